@@ -1,0 +1,41 @@
+# Two entry points (see README): `make demo` installs everything and runs the main demo,
+# `make test` installs what the tests need and runs the default (fast) test suite.
+VENV ?= .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed
+OUT ?= results/demo
+
+.PHONY: install system-deps demo test test-slow lint typecheck bench clean
+
+system-deps:
+	@bash scripts/install_system_deps.sh
+
+$(STAMP): pyproject.toml
+	python3 -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e '.[dev]'
+	touch $(STAMP)
+
+install: system-deps $(STAMP)
+
+demo: install
+	MUJOCO_GL=$${MUJOCO_GL:-egl} $(VENV)/bin/coexistence demo --out $(OUT)
+
+test: install
+	MUJOCO_GL=$${MUJOCO_GL:-egl} $(PY) -m pytest
+
+test-slow: install
+	MUJOCO_GL=$${MUJOCO_GL:-egl} $(PY) -m pytest -m slow
+
+lint: $(STAMP)
+	$(VENV)/bin/ruff check src tests benchmarks
+	$(VENV)/bin/ruff format --check src tests benchmarks
+
+typecheck: $(STAMP)
+	$(VENV)/bin/mypy
+
+bench: $(STAMP)
+	$(PY) benchmarks/run_all.py
+
+clean:
+	rm -rf $(VENV) results .pytest_cache .mypy_cache .ruff_cache

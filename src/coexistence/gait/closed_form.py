@@ -1,0 +1,148 @@
+"""Closed-form bounded CoM trajectory for a piecewise-linear ZMP (thesis eq. 3.6-3.9).
+
+For one axis, the bounded solution of the LIP (eq. 3.1) is the sum of
+
+- the unstable component x_u(t) = eta * int_t^inf exp(-eta (tau - t)) x_z(tau) dtau (eq. 3.7),
+  anticausal, fixed by the boundedness condition (eq. 3.6/3.8), and
+- the stable component x_s(t) = exp(-eta (t - t_0)) x_s(t_0)
+  + eta * int_(t_0)^t exp(-eta (t - tau)) x_z(tau) dtau, causal, from the initial CoM,
+
+with x_c = (x_u + x_s) / 2 and x_c' = eta (x_u - x_s) / 2 (eq. 3.3). Eq. 3.9 is this sum written
+with x_s(t_0) = 2 x_c(t_0) - x_u(t_0). For a ZMP linear on [t_i, t_(i+1)] with slope s both
+integrals are exact:
+
+    x_u(t) = z(t) + s/eta + exp(-eta (t_(i+1) - t)) (x_u(t_(i+1)) - z_(i+1) - s/eta)
+    x_s(t) = z(t) - s/eta + exp(-eta (t - t_i))     (x_s(t_i)     - z_i     + s/eta)
+
+evaluated by a backward sweep for x_u (starting at rest over the last ZMP, x_u = z_last) and a
+forward sweep for x_s. Every exponential has a non-positive argument, so a 500-step plan is as
+well conditioned as a one-step plan. The initial CoM velocity is not free: boundedness sets it to
+eta (x_u(t_0) - x_c(t_0)).
+
+Bound (derived in the test suite's docstring and checked there): with S the largest |ZMP slope|,
+|x_u - z| <= S/eta and |x_s - z| <= max(S/eta, |x_s(t_0) - z(t_0)|), hence
+|x_c - z| <= (S/eta + max(S/eta, |x_s(t_0) - z(t_0)|)) / 2.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from coexistence.errors import ParameterError, require_finite, require_positive
+from coexistence.gait.zmp import PiecewiseLinearZmp
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class ComSamples:
+    """CoM samples at times ``t``: arrays of shape (n, 2), world frame.
+
+    Attributes:
+        t: sample times (s), shape (n,).
+        com: CoM position (m).
+        com_velocity: CoM velocity (m/s).
+        com_acceleration: CoM acceleration eta^2 (x_c - x_z) (m/s^2).
+        zmp: the reference ZMP (m).
+    """
+
+    t: FloatArray
+    com: FloatArray
+    com_velocity: FloatArray
+    com_acceleration: FloatArray
+    zmp: FloatArray
+
+
+@dataclass(frozen=True)
+class BoundedComTrajectory:
+    """The bounded CoM trajectory of a piecewise-linear ZMP (eq. 3.7-3.9), both axes.
+
+    Attributes:
+        zmp: the reference ZMP.
+        eta: sqrt(g / z_CoM) (1/s).
+        initial_com: CoM position at the first ZMP knot (m), shape (2,); defaults to the
+            first ZMP point.
+    """
+
+    zmp: PiecewiseLinearZmp
+    eta: float
+    initial_com: FloatArray | None = None
+    _unstable: FloatArray = field(init=False, repr=False, compare=False)
+    _stable: FloatArray = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        require_positive("eta (1/s)", self.eta)
+        c0 = (
+            self.zmp.points[0]
+            if self.initial_com is None
+            else np.asarray(self.initial_com, dtype=float)
+        )
+        if c0.shape != (2,):
+            raise ParameterError(f"initial_com must have shape (2,), got {c0.shape}")
+        require_finite("initial_com (m)", c0)
+        object.__setattr__(self, "initial_com", np.array(c0, dtype=float))
+        t, z, eta = self.zmp.times, self.zmp.points, self.eta
+        h = np.diff(t)
+        s = self.zmp.slopes
+        decay = np.exp(-eta * h)[:, None]
+        xu = np.empty_like(z)
+        xu[-1] = z[-1]
+        for i in range(t.size - 2, -1, -1):
+            xu[i] = z[i] + s[i] / eta + decay[i] * (xu[i + 1] - z[i + 1] - s[i] / eta)
+        xs = np.empty_like(z)
+        xs[0] = 2.0 * c0 - xu[0]
+        for i in range(t.size - 1):
+            xs[i + 1] = z[i + 1] - s[i] / eta + decay[i] * (xs[i] - z[i] + s[i] / eta)
+        object.__setattr__(self, "_unstable", xu)
+        object.__setattr__(self, "_stable", xs)
+
+    @property
+    def initial_velocity(self) -> FloatArray:
+        """CoM velocity at the first knot imposed by boundedness (eq. 3.8) (m/s), shape (2,)."""
+        assert self.initial_com is not None
+        return self.eta * (self._unstable[0] - self.initial_com)
+
+    def components(self, t: ArrayLike) -> tuple[FloatArray, FloatArray]:
+        """(x_u, x_s) at times ``t`` >= the first knot (m), each of shape (n, 2)."""
+        tt = np.atleast_1d(np.asarray(t, dtype=float))
+        times, z, eta = self.zmp.times, self.zmp.points, self.eta
+        if tt.size and (not np.all(np.isfinite(tt)) or tt.min() < times[0]):
+            raise ParameterError(
+                f"sample times must be finite and >= the first ZMP knot {times[0]} s"
+            )
+        i = self.zmp.segment_index(tt)
+        last = i == times.size - 1
+        slopes = np.vstack([self.zmp.slopes, np.zeros((1, 2))])[i]
+        zt = self.zmp.evaluate(tt)
+        nxt = np.minimum(i + 1, times.size - 1)
+        to_next = np.where(last, 0.0, times[nxt] - tt)[:, None]
+        xu = (
+            zt
+            + slopes / eta
+            + np.exp(-eta * to_next) * (self._unstable[nxt] - z[nxt] - slopes / eta)
+        )
+        xu[last] = z[-1]
+        since = (tt - times[i])[:, None]
+        xs = zt - slopes / eta + np.exp(-eta * since) * (self._stable[i] - z[i] + slopes / eta)
+        return xu, xs
+
+    def sample(self, t: ArrayLike) -> ComSamples:
+        """CoM position, velocity and acceleration at times ``t`` (s)."""
+        tt = np.atleast_1d(np.asarray(t, dtype=float))
+        xu, xs = self.components(tt)
+        com = 0.5 * (xu + xs)
+        vel = 0.5 * self.eta * (xu - xs)
+        zmp = self.zmp.evaluate(tt)
+        return ComSamples(
+            t=tt, com=com, com_velocity=vel, com_acceleration=self.eta**2 * (com - zmp), zmp=zmp
+        )
+
+    def abs_deviation_bound(self) -> float:
+        """Upper bound on |x_c - x_z| over the whole trajectory (m), per axis (module doc)."""
+        slopes = self.zmp.slopes
+        smax = float(np.max(np.abs(slopes))) if slopes.size else 0.0
+        start = float(np.max(np.abs(self._stable[0] - self.zmp.points[0])))
+        return 0.5 * (smax / self.eta + max(smax / self.eta, start))
