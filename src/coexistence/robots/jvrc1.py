@@ -22,3 +22,44 @@ JVRC1 = RobotConstants(
     walk_timing=GaitTiming(single_support=0.7, double_support=0.3),
     evasion_timing=GaitTiming(single_support=0.7, double_support=0.3),
 )
+
+
+# ---------------------------------------------------------------------------------------------
+# Full-body constants (owned by the full-body/MuJoCo work, issue 7; everything above is the
+# gait-level part). The model is assets/jvrc1/jvrc1.xml, rebuilt by model_build/build_jvrc1.py.
+# ---------------------------------------------------------------------------------------------
+
+from coexistence.robots.fullbody import FallThresholds, FootFrames, FullBodyConstants  # noqa: E402
+
+JVRC1_FULLBODY = FullBodyConstants(
+    name="jvrc1",
+    model_file="jvrc1/jvrc1.xml",
+    root_body="PELVIS_S",
+    torso_body="WAIST_R_S",
+    left_foot=FootFrames("left_sole", "left_foot", "L_ANKLE_P_S", (0.03, 0.0, -0.105)),
+    right_foot=FootFrames("right_sole", "right_foot", "R_ANKLE_P_S", (0.03, 0.0, -0.105)),
+    gaze_site="gaze",
+    head_camera="head_camera",
+    left_hand_site="l_wrist",
+    right_hand_site="r_wrist",
+    leg_joints_left=("L_HIP_P", "L_HIP_R", "L_HIP_Y", "L_KNEE", "L_ANKLE_R", "L_ANKLE_P"),
+    leg_joints_right=("R_HIP_P", "R_HIP_R", "R_HIP_Y", "R_KNEE", "R_ANKLE_R", "R_ANKLE_P"),
+    arm_joints_left=(
+        "L_SHOULDER_P", "L_SHOULDER_R", "L_SHOULDER_Y", "L_ELBOW_P", "L_ELBOW_Y", "L_WRIST_R",
+        "L_WRIST_Y",
+    ),
+    arm_joints_right=(
+        "R_SHOULDER_P", "R_SHOULDER_R", "R_SHOULDER_Y", "R_ELBOW_P", "R_ELBOW_Y", "R_WRIST_R",
+        "R_WRIST_Y",
+    ),
+    head_joints=("NECK_Y", "NECK_R", "NECK_P"),
+    waist_joints=("WAIST_Y", "WAIST_P", "WAIST_R"),
+    coupled_joints=(),
+    stand_keyframe="stand",
+    # Knees bent about 70 deg. JVRC1.lip.com_height (0.72 m, HRP-4's) needs 95 deg knees; the
+    # controller tracks whatever CoM height the gait generator asks for.
+    standing_com_height=0.80,
+    foot_separation=0.19,
+    # Pelvis origin is 0.75 m high standing; 0.5 rad = 29 deg of tilt.
+    fall=FallThresholds(min_root_height=0.45, max_tilt=0.5),
+)  # fmt: skip

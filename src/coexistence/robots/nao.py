@@ -23,3 +23,40 @@ NAO = RobotConstants(
     walk_timing=GaitTiming(single_support=0.2, double_support=0.1),
     evasion_timing=GaitTiming(single_support=0.425, double_support=0.122),
 )
+
+
+# ---------------------------------------------------------------------------------------------
+# Full-body constants (owned by the full-body/MuJoCo work, issue 7; everything above is the
+# gait-level part). The model is assets/nao/nao.xml, rebuilt by model_build/build_nao.py.
+# ---------------------------------------------------------------------------------------------
+
+from coexistence.robots.fullbody import FallThresholds, FootFrames, FullBodyConstants  # noqa: E402
+
+NAO_FULLBODY = FullBodyConstants(
+    name="nao",
+    model_file="nao/nao.xml",
+    root_body="torso",
+    torso_body="torso",
+    left_foot=FootFrames("left_sole", "left_foot", "l_ankle", (0.02, 0.0, -0.04511)),
+    right_foot=FootFrames("right_sole", "right_foot", "r_ankle", (0.02, 0.0, -0.04511)),
+    gaze_site="gaze",
+    head_camera="head_camera",
+    left_hand_site="l_gripper",
+    right_hand_site="r_gripper",
+    leg_joints_left=(
+        "LHipYawPitch", "LHipRoll", "LHipPitch", "LKneePitch", "LAnklePitch", "LAnkleRoll",
+    ),
+    leg_joints_right=(
+        "RHipYawPitch", "RHipRoll", "RHipPitch", "RKneePitch", "RAnklePitch", "RAnkleRoll",
+    ),
+    arm_joints_left=("LShoulderPitch", "LShoulderRoll", "LElbowYaw", "LElbowRoll", "LWristYaw"),
+    arm_joints_right=("RShoulderPitch", "RShoulderRoll", "RElbowYaw", "RElbowRoll", "RWristYaw"),
+    head_joints=("HeadYaw", "HeadPitch"),
+    waist_joints=(),
+    coupled_joints=(("RHipYawPitch", "LHipYawPitch"),),  # one motor on the real NAO
+    stand_keyframe="stand",
+    standing_com_height=0.26,  # = NAO.lip.com_height; the keyframe is solved for it
+    foot_separation=0.1,
+    # Torso origin is 0.31 m high standing, about 0.05 m lying; 0.5 rad = 29 deg of tilt.
+    fall=FallThresholds(min_root_height=0.18, max_tilt=0.5),
+)  # fmt: skip

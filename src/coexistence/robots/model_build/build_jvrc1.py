@@ -75,6 +75,10 @@ def _gains(name: str) -> ActuatorGains:
     return ARM
 
 
+def _floats(values: np.ndarray) -> tuple[float, ...]:
+    return tuple(round(float(v), 4) for v in values)
+
+
 def mesh_geoms(urdf: Path, root: Body, *, skip: set[str]) -> list[GeomSpec]:
     """One primitive per link mesh, fitted to the mesh bounds expressed in the body frame."""
     mesh_dir = urdf.parent.parent / "meshes"
@@ -110,11 +114,11 @@ def mesh_geoms(urdf: Path, root: Body, *, skip: set[str]) -> list[GeomSpec]:
             a, b = centre.copy(), centre.copy()
             a[axis] = lo[axis] + radius
             b[axis] = hi[axis] - radius
-            out.append(GeomSpec(body_name, "capsule", (round(radius, 4),),
-                                fromto=tuple(np.round(np.r_[a, b], 4)), rgba=rgba))  # fmt: skip
+            out.append(GeomSpec(body_name, "capsule", (round(float(radius), 4),),
+                                fromto=_floats(np.r_[a, b]), rgba=rgba))  # fmt: skip
         else:
-            out.append(GeomSpec(body_name, "box", tuple(np.round(0.9 * half, 4)),
-                                pos=tuple(np.round(centre, 4)), rgba=rgba))  # fmt: skip
+            size, pos = _floats(0.9 * half), _floats(centre)
+            out.append(GeomSpec(body_name, "box", size, pos=(pos[0], pos[1], pos[2]), rgba=rgba))
     return out
 
 

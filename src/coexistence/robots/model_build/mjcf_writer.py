@@ -167,16 +167,16 @@ def to_xml(robot: RobotMjcf) -> str:
         )
         if body.joint is not None:
             j = body.joint
-            g = robot.gains[j.name]
+            jg = robot.gains[j.name]
             jattrs = {
                 "name": j.name,
                 "axis": _fmt(j.axis),
                 "range": _fmt([j.lower, j.upper]),
             }
-            if g.armature > 0.0:
-                jattrs["armature"] = f"{g.armature:g}"
-            if g.damping > 0.0:
-                jattrs["damping"] = f"{g.damping:g}"
+            if jg.armature > 0.0:
+                jattrs["armature"] = f"{jg.armature:g}"
+            if jg.damping > 0.0:
+                jattrs["damping"] = f"{jg.damping:g}"
             ET.SubElement(el, "joint", jattrs)
         for g in geoms_of.get(body.name, []):
             gattrs = {"type": g.kind, "size": _fmt(g.size), "rgba": _fmt(g.rgba)}
@@ -229,16 +229,16 @@ def to_xml(robot: RobotMjcf) -> str:
     for name in joint_names(robot.root):
         if name in robot.unactuated:
             continue
-        j, g = joints[name], robot.gains[name]
+        j, gain = joints[name], robot.gains[name]
         aattrs = {
             "name": name,
             "joint": name,
-            "kp": f"{g.kp:g}",
-            "kv": f"{g.kv:g}",
+            "kp": f"{gain.kp:g}",
+            "kv": f"{gain.kv:g}",
             "ctrlrange": _fmt([j.lower, j.upper]),
         }
-        if g.force_limit is not None:
-            aattrs["forcerange"] = _fmt([-g.force_limit, g.force_limit])
+        if gain.force_limit is not None:
+            aattrs["forcerange"] = _fmt([-gain.force_limit, gain.force_limit])
         ET.SubElement(act, "position", aattrs)
 
     if robot.keyframes:

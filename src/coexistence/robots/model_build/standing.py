@@ -55,7 +55,12 @@ def solve_standing(
     limits = [mink.ConfigurationLimit(model, min_distance_from_limits=0.02)]
     for _ in range(iterations):
         v = mink.solve_ik(
-            configuration, tasks, dt, "daqp", damping=1e-3, limits=limits,
+            configuration,
+            tasks,
+            dt,
+            "daqp",
+            damping=1e-3,
+            limits=limits,
             constraints=constraints,
         )
         configuration.integrate_inplace(v, dt)

@@ -67,7 +67,7 @@ def combine(parts: list[Inertia]) -> Inertia:
     mass = sum(p.mass for p in parts)
     if mass <= 0.0:
         return Inertia(0.0, np.zeros(3), np.zeros((3, 3)))
-    com = sum(p.mass * p.com for p in parts) / mass
+    com = np.sum([p.mass * p.com for p in parts], axis=0) / mass
     inertia = np.zeros((3, 3))
     for p in parts:
         d = p.com - com
@@ -166,19 +166,22 @@ def reduce_urdf(
     root_el = ET.parse(path).getroot()
     links = {link.get("name", ""): link for link in root_el.findall("link")}
     joints: list[_UrdfJoint] = []
-    for j in root_el.findall("joint"):
-        limit = j.find("limit")
-        axis_el = j.find("axis")
-        parent_el, child_el = j.find("parent"), j.find("child")
+    for el in root_el.findall("joint"):
+        limit = el.find("limit")
+        axis_el = el.find("axis")
+        parent_el, child_el = el.find("parent"), el.find("child")
         assert parent_el is not None and child_el is not None
         joints.append(
             _UrdfJoint(
-                name=j.get("name", ""),
-                kind=j.get("type", "fixed"),
+                name=el.get("name", ""),
+                kind=el.get("type", "fixed"),
                 parent=parent_el.get("link", ""),
                 child=child_el.get("link", ""),
-                origin=_origin(j.find("origin")),
-                axis=np.array((axis_el.get("xyz", "1 0 0") if axis_el is not None else "1 0 0").split(), dtype=float),
+                origin=_origin(el.find("origin")),
+                axis=np.array(
+                    (axis_el.get("xyz", "1 0 0") if axis_el is not None else "1 0 0").split(),
+                    dtype=float,
+                ),
                 lower=float(limit.get("lower", "0")) if limit is not None else 0.0,
                 upper=float(limit.get("upper", "0")) if limit is not None else 0.0,
                 effort=float(limit.get("effort", "0")) if limit is not None else 0.0,

@@ -1,0 +1,150 @@
+"""The type of a robot's full-body constants (MJCF model, frames, posture, fall thresholds).
+
+Each robot module (:mod:`coexistence.robots.nao`, :mod:`coexistence.robots.jvrc1`) instantiates
+:class:`FullBodyConstants` once, in a section at its end; :func:`get_fullbody` looks them up by
+robot name. Frames are MuJoCo names in the committed MJCF (``robots/assets/<robot>/``):
+
+- sole sites sit at the centre of the foot rectangle, on the sole, x forward, z up
+  (the foot frame of :class:`coexistence.gait.timing.FootGeometry`);
+- the gaze site looks along its +x axis (the head camera's line of sight).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+from coexistence.errors import ParameterError, UnknownChoiceError, require_positive
+
+ASSETS = Path(__file__).resolve().parent / "assets"
+"""Directory of the committed robot models."""
+
+
+@dataclass(frozen=True)
+class FallThresholds:
+    """When the robot is declared fallen (any condition).
+
+    Attributes:
+        min_root_height: root (pelvis/torso) height below which the robot fell (m, world z).
+        max_tilt: torso tilt from vertical beyond which the robot fell (rad).
+    """
+
+    min_root_height: float
+    max_tilt: float
+
+    def __post_init__(self) -> None:
+        require_positive("min_root_height (m)", self.min_root_height)
+        if not 0.0 < self.max_tilt < math.pi:
+            raise ParameterError(f"max_tilt must be in (0, pi) rad, got {self.max_tilt!r}")
+
+
+@dataclass(frozen=True)
+class FootFrames:
+    """One foot: ``sole_site`` (frame at the sole-rectangle centre), ``geom`` (its box),
+    ``ankle_body`` (the body holding both) and ``sole_offset`` (sole-site position in the ankle
+    body frame, (x, y, z) in m)."""
+
+    sole_site: str
+    geom: str
+    ankle_body: str
+    sole_offset: tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class FullBodyConstants:
+    """Full-body constants of one robot (SI units, MuJoCo names).
+
+    Attributes:
+        name: robot name (as :func:`coexistence.robots.get_robot`).
+        model_file: the MJCF file, relative to :data:`ASSETS`.
+        root_body: the free-floating body (pelvis / torso).
+        torso_body: the body kept upright by the controller.
+        left_foot, right_foot: foot frames.
+        gaze_site: head frame whose +x axis is pointed at gaze targets.
+        head_camera: MuJoCo camera fixed to the head.
+        left_hand_site, right_hand_site: hand frames.
+        leg_joints_left, leg_joints_right: leg joints, hip to ankle.
+        arm_joints_left, arm_joints_right: arm joints, shoulder to wrist.
+        head_joints: neck joints.
+        waist_joints: trunk joints (may be empty).
+        coupled_joints: (follower, leader) pairs tied by a joint equality in the model.
+        stand_keyframe: MJCF keyframe of the nominal standing posture.
+        standing_com_height: CoM height above the soles in that posture (m).
+        foot_separation: lateral distance between sole centres in that posture (m).
+        fall: fall thresholds.
+        control_period: period of the joint commands (s).
+    """
+
+    name: str
+    model_file: str
+    root_body: str
+    torso_body: str
+    left_foot: FootFrames
+    right_foot: FootFrames
+    gaze_site: str
+    head_camera: str
+    left_hand_site: str
+    right_hand_site: str
+    leg_joints_left: tuple[str, ...]
+    leg_joints_right: tuple[str, ...]
+    arm_joints_left: tuple[str, ...]
+    arm_joints_right: tuple[str, ...]
+    head_joints: tuple[str, ...]
+    waist_joints: tuple[str, ...]
+    coupled_joints: tuple[tuple[str, str], ...]
+    stand_keyframe: str
+    standing_com_height: float
+    foot_separation: float
+    fall: FallThresholds
+    control_period: float = 0.01
+
+    def __post_init__(self) -> None:
+        require_positive("standing_com_height (m)", self.standing_com_height)
+        require_positive("foot_separation (m)", self.foot_separation)
+        require_positive("control_period (s)", self.control_period)
+        if self.fall.min_root_height >= self.standing_com_height:
+            raise ParameterError(
+                f"fall.min_root_height {self.fall.min_root_height} m must be below the "
+                f"standing CoM height {self.standing_com_height} m"
+            )
+
+    @property
+    def model_path(self) -> Path:
+        """Absolute path of the MJCF file."""
+        return ASSETS / self.model_file
+
+    @property
+    def joints(self) -> tuple[str, ...]:
+        """Every hinge joint listed in the constants."""
+        return (
+            self.leg_joints_left
+            + self.leg_joints_right
+            + self.waist_joints
+            + self.head_joints
+            + self.arm_joints_left
+            + self.arm_joints_right
+        )
+
+    @property
+    def arm_joints(self) -> tuple[str, ...]:
+        """Both arms' joints, left then right."""
+        return self.arm_joints_left + self.arm_joints_right
+
+
+def fullbody_names() -> tuple[str, ...]:
+    """Robot names with a full-body model."""
+    return ("nao", "jvrc1")
+
+
+def get_fullbody(name: str) -> FullBodyConstants:
+    """The full-body constants of robot ``name`` (one of :func:`fullbody_names`)."""
+    if name == "nao":
+        from coexistence.robots.nao import NAO_FULLBODY
+
+        return NAO_FULLBODY
+    if name == "jvrc1":
+        from coexistence.robots.jvrc1 import JVRC1_FULLBODY
+
+        return JVRC1_FULLBODY
+    raise UnknownChoiceError("full-body robot", name, fullbody_names())
