@@ -1,0 +1,206 @@
+"""Whole-body kinematic controller (thesis sec. 4.5): differential IK over all tasks.
+
+Each control period ``dt`` one quadratic program is solved for the generalized velocity
+``v`` (nv,) of the floating-base model (mink's formulation):
+
+    min_v  sum_i || W_i (J_i v + g_i e_i / dt) ||^2 + lambda ||v||^2
+    s.t.   q_min <= q + v dt <= q_max          (joint limits, ConfigurationLimit)
+           J_c v = -e_c / dt                   (joint couplings, e.g. NAO's hip yaw-pitch)
+
+with the tasks (costs ``W_i`` in :class:`ControllerWeights`): both sole frames (full pose, flat),
+the CoM (3D, with velocity feed-forward), the torso upright at the reference heading, the head
+gaze, and the arms/rest posture. ``q`` is then integrated over ``dt``; its joint part is the
+set point of the position actuators.
+
+Choice of solver: mink + DAQP. The QP is small (nv = 30 for NAO, 38 for JVRC-1; box
+inequalities only), DAQP is a dual active-set solver that warm-starts poorly but needs no
+factorization set-up and solves these problems in about 0.1 ms, far below the 10 ms period
+(measured by ``benchmarks/bench_fullbody.py``). A hierarchical (null-space) scheme would make
+the feet strictly prior; here the foot and CoM weights are 100-1000x the others, which keeps
+their error below 1 mm in practice while the QP stays one solve with hard joint limits.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import mink
+import mujoco
+import numpy as np
+
+from coexistence.control.references import JointCommand, WholeBodyReference
+from coexistence.control.tasks import (
+    ArmsAndRestPostureTask,
+    CenterOfMassTask,
+    FootTask,
+    GazeTask,
+    JointCouplingTask,
+    TorsoUprightTask,
+)
+from coexistence.errors import ParameterError, require_positive
+from coexistence.gait.swing import FootPose
+from coexistence.robots.fullbody import FullBodyConstants
+
+
+@dataclass(frozen=True)
+class ControllerWeights:
+    """Task costs of the IK problem (relative weights; units 1/m or 1/rad of each error).
+
+    Attributes:
+        foot_position, foot_orientation: sole tasks.
+        com: CoM task (per axis).
+        torso: torso orientation.
+        gaze: head look-at (direction error).
+        arms: arm posture; head_rest: head posture when there is no gaze target;
+        rest: every other joint towards the nominal posture.
+        damping: Tikhonov damping ``lambda`` of the velocity.
+        limit_margin: minimum distance kept from joint limits (rad).
+    """
+
+    foot_position: float = 1000.0
+    foot_orientation: float = 300.0
+    com: float = 1000.0
+    torso: float = 10.0
+    gaze: float = 5.0
+    arms: float = 1.0
+    head_rest: float = 1.0
+    rest: float = 0.02
+    damping: float = 1e-6
+    limit_margin: float = 0.01
+
+    def __post_init__(self) -> None:
+        for name in ("foot_position", "foot_orientation", "com"):
+            require_positive(name, getattr(self, name))
+        for name in ("torso", "gaze", "arms", "head_rest", "rest", "damping", "limit_margin"):
+            value = getattr(self, name)
+            if not np.isfinite(value) or value < 0.0:
+                raise ParameterError(f"{name} must be a finite number >= 0, got {value!r}")
+
+
+class KinematicController:
+    """Differential IK of one robot. The model is never modified; the controller owns a
+    :class:`mink.Configuration` (its workspace).
+
+    Args:
+        robot: full-body constants (frames, joints, standing keyframe).
+        model: the robot's MuJoCo model (default: loaded from ``robot.model_path``). A scene
+            model holding the robot and other bodies works too, provided the robot's free
+            joint is the first joint (as :mod:`coexistence.sim.mujoco` builds it).
+        weights: task costs.
+        solver: a qpsolvers solver name.
+    """
+
+    def __init__(
+        self,
+        robot: FullBodyConstants,
+        model: mujoco.MjModel | None = None,
+        *,
+        weights: ControllerWeights | None = None,
+        solver: str = "daqp",
+    ) -> None:
+        self.robot = robot
+        self.model = (
+            model if model is not None else mujoco.MjModel.from_xml_path(str(robot.model_path))
+        )
+        self.weights = weights or ControllerWeights()
+        self.solver = solver
+        m = self.model
+        key = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, robot.stand_keyframe)
+        if key < 0:
+            raise ParameterError(f"model has no keyframe {robot.stand_keyframe!r}")
+        self.rest_q = m.key_qpos[key].copy()
+        self.configuration = mink.Configuration(m, self.rest_q)
+        w = self.weights
+        self.left_foot = FootTask(
+            robot.left_foot.sole_site,
+            position_cost=w.foot_position,
+            orientation_cost=w.foot_orientation,
+        )
+        self.right_foot = FootTask(
+            robot.right_foot.sole_site,
+            position_cost=w.foot_position,
+            orientation_cost=w.foot_orientation,
+        )
+        self.com = CenterOfMassTask(w.com)
+        self.torso = TorsoUprightTask(robot.torso_body, cost=w.torso)
+        self.gaze = GazeTask(robot.gaze_site, cost=w.gaze)
+        self.posture = ArmsAndRestPostureTask(
+            m, robot, self.rest_q, arm_cost=w.arms, head_cost=w.head_rest, rest_cost=w.rest
+        )
+        self._tasks: list[mink.Task] = [
+            self.left_foot.task,
+            self.right_foot.task,
+            self.com.task,
+            self.torso.task,
+            self.posture.task,
+        ]
+        self._tasks_with_gaze = [*self._tasks, self.gaze.task]
+        self.constraints: list[mink.Task] = (
+            [JointCouplingTask(m, robot.coupled_joints)] if robot.coupled_joints else []
+        )
+        self.limits: list[mink.Limit] = [
+            mink.ConfigurationLimit(m, min_distance_from_limits=w.limit_margin)
+        ]
+        actuated_joints = m.actuator_trnid[:, 0]
+        if np.any(m.actuator_trntype != mujoco.mjtTrn.mjTRN_JOINT):
+            raise ParameterError("every actuator must drive a joint")
+        self._actuator_qadr = m.jnt_qposadr[actuated_joints].copy()
+
+    def actuator_targets(self, q: np.ndarray) -> np.ndarray:
+        """Position-actuator set points (nu,) (rad) of configuration ``q`` (nq,)."""
+        return q[self._actuator_qadr].copy()
+
+    def standing_reference(self, q: np.ndarray | None = None) -> WholeBodyReference:
+        """The reference that holds configuration ``q`` (default: the standing keyframe):
+        its CoM, sole poses and heading, no gaze target, nominal arms."""
+        data = mujoco.MjData(self.model)
+        data.qpos[:] = self.rest_q if q is None else q
+        mujoco.mj_kinematics(self.model, data)
+        mujoco.mj_comPos(self.model, data)
+        root = self.model.body(self.robot.root_body).id
+        feet = []
+        for foot in (self.robot.left_foot, self.robot.right_foot):
+            site = data.site(foot.sole_site)
+            rot = site.xmat.reshape(3, 3)
+            feet.append(FootPose(site.xpos.copy(), float(np.arctan2(rot[1, 0], rot[0, 0]))))
+        return WholeBodyReference(
+            com=data.subtree_com[root].copy(),
+            com_velocity=np.zeros(3),
+            left_foot=feet[0],
+            right_foot=feet[1],
+        )
+
+    def step(self, q: np.ndarray, reference: WholeBodyReference, dt: float) -> JointCommand:
+        """One IK step from configuration ``q`` (nq,) towards ``reference`` over ``dt`` (s).
+
+        ``q`` is normally the previous command's ``q`` (the kinematic loop is closed on the
+        model, the dynamic loop on the gait generator through the measured CoM/ZMP); a
+        measured configuration works too. Joint limits are enforced on the result.
+        """
+        start = time.perf_counter()
+        require_positive("dt (s)", dt)
+        self.configuration.update(q)
+        self.left_foot.update(reference.left_foot)
+        self.right_foot.update(reference.right_foot)
+        self.com.update(reference, dt)
+        self.torso.update(reference)
+        gaze = self.gaze.update(reference)
+        self.posture.update(reference, gaze_active=gaze)
+        v = mink.solve_ik(
+            self.configuration,
+            self._tasks_with_gaze if gaze else self._tasks,
+            dt,
+            self.solver,
+            damping=self.weights.damping,
+            safety_break=False,
+            limits=self.limits,
+            constraints=self.constraints,
+        )
+        q_next = self.configuration.integrate(v, dt)
+        return JointCommand(
+            q=q_next,
+            qvel=v,
+            actuator_targets=self.actuator_targets(q_next),
+            solve_time=time.perf_counter() - start,
+        )

@@ -1,0 +1,115 @@
+"""Inputs and outputs of the kinematic controller (frozen values, SI units, world frame).
+
+The world frame is MuJoCo's: z up, ground at z = 0. Foot poses are those of the sole frames
+(centre of the sole rectangle, see :class:`coexistence.robots.fullbody.FootFrames`), as
+:class:`coexistence.gait.swing.FootPose` (position (3,), yaw); roll and pitch are always flat.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from coexistence.errors import ParameterError
+from coexistence.gait.swing import FootPose
+
+FloatArray = NDArray[np.float64]
+
+
+def _vector(owner: str, name: str, value: object, size: int) -> FloatArray:
+    array = np.array(value, dtype=float)
+    if array.shape != (size,):
+        raise ParameterError(f"{owner}.{name} must have shape ({size},), got {array.shape}")
+    if not np.all(np.isfinite(array)):
+        raise ParameterError(f"{owner}.{name} must be finite, got {array}")
+    array.setflags(write=False)
+    return array
+
+
+@dataclass(frozen=True)
+class ArmPosture:
+    """Joint angles of both arms (rad), in the order of
+    :attr:`FullBodyConstants.arm_joints_left` / ``arm_joints_right``; shapes (n_arm,)."""
+
+    left: FloatArray
+    right: FloatArray
+
+    def __post_init__(self) -> None:
+        for name in ("left", "right"):
+            value = np.array(getattr(self, name), dtype=float)
+            if value.ndim != 1 or not np.all(np.isfinite(value)):
+                raise ParameterError(f"ArmPosture.{name} must be a finite 1-D array, got {value}")
+            value.setflags(write=False)
+            object.__setattr__(self, name, value)
+
+
+@dataclass(frozen=True)
+class WholeBodyReference:
+    """What the task generators ask of the whole body for the end of the next control period.
+
+    Attributes:
+        com: CoM position (x, y, z) (m), shape (3,).
+        com_velocity: CoM velocity (m/s), shape (3,); feed-forward: the CoM target of a step of
+            ``dt`` is ``com + dt * com_velocity``.
+        left_foot, right_foot: sole poses (position (3,) m, yaw rad), flat.
+        head_target: point the gaze site's +x axis at this point (m), shape (3,); ``None``
+            keeps the head at its nominal posture.
+        arm_posture: arm joint targets; ``None`` keeps the nominal arm posture.
+        torso_yaw: torso heading (rad); ``None`` uses the mean of the feet yaws.
+    """
+
+    com: FloatArray
+    com_velocity: FloatArray
+    left_foot: FootPose
+    right_foot: FootPose
+    head_target: FloatArray | None = None
+    arm_posture: ArmPosture | None = None
+    torso_yaw: float | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "com", _vector("WholeBodyReference", "com", self.com, 3))
+        object.__setattr__(
+            self,
+            "com_velocity",
+            _vector("WholeBodyReference", "com_velocity", self.com_velocity, 3),
+        )
+        for name in ("left_foot", "right_foot"):
+            foot = getattr(self, name)
+            _vector("WholeBodyReference", f"{name}.position", foot.position, 3)
+            if not np.isfinite(foot.yaw):
+                raise ParameterError(f"WholeBodyReference.{name}.yaw must be finite")
+        if self.head_target is not None:
+            object.__setattr__(
+                self,
+                "head_target",
+                _vector("WholeBodyReference", "head_target", self.head_target, 3),
+            )
+
+    @property
+    def heading(self) -> float:
+        """Torso yaw target (rad): ``torso_yaw`` or the circular mean of the feet yaws."""
+        if self.torso_yaw is not None:
+            return float(self.torso_yaw)
+        yaws = (self.left_foot.yaw, self.right_foot.yaw)
+        return float(np.arctan2(np.sum(np.sin(yaws)), np.sum(np.cos(yaws))))
+
+
+@dataclass(frozen=True)
+class JointCommand:
+    """Output of one controller step.
+
+    Attributes:
+        q: configuration reached by integrating the IK velocity over ``dt``, shape (nq,):
+            free-joint position (m) and quaternion (w, x, y, z), then joint angles (rad).
+        qvel: the IK velocity, shape (nv,) (m/s, rad/s; free-joint angular part in the body
+            frame, MuJoCo convention).
+        actuator_targets: position-actuator set points (rad), shape (nu,), actuator order.
+        solve_time: wall time of the step (s).
+    """
+
+    q: FloatArray
+    qvel: FloatArray
+    actuator_targets: FloatArray
+    solve_time: float

@@ -1,0 +1,71 @@
+"""Posture task: arms at the manipulation generator's posture (thesis sec. 4.5.2), the head
+at rest when there is no gaze target, and every other joint weakly towards the nominal
+standing posture (resolves the redundancy of the legs and the waist)."""
+
+from __future__ import annotations
+
+import mink
+import mujoco
+import numpy as np
+
+from coexistence.control.references import WholeBodyReference
+from coexistence.errors import ParameterError
+from coexistence.robots.fullbody import FullBodyConstants
+
+
+class ArmsAndRestPostureTask:
+    """A mink posture task with per-joint costs (1/rad) and a per-step target.
+
+    Args:
+        model: the robot model; ``rest_q`` (nq,) the nominal configuration.
+        arm_cost, head_cost, rest_cost: costs of the arm joints, of the head joints when no gaze
+            target is set, and of every other joint.
+    """
+
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        robot: FullBodyConstants,
+        rest_q: np.ndarray,
+        *,
+        arm_cost: float,
+        head_cost: float,
+        rest_cost: float,
+    ) -> None:
+        self.task = mink.PostureTask(model, cost=rest_cost)
+        self._rest_q = rest_q.copy()
+        self._target = rest_q.copy()
+
+        def qadr(names: tuple[str, ...]) -> np.ndarray:
+            return np.array([model.jnt_qposadr[model.joint(n).id] for n in names], dtype=int)
+
+        def dofadr(names: tuple[str, ...]) -> np.ndarray:
+            return np.array([model.jnt_dofadr[model.joint(n).id] for n in names], dtype=int)
+
+        self._left_q = qadr(robot.arm_joints_left)
+        self._right_q = qadr(robot.arm_joints_right)
+        cost = np.full(model.nv, rest_cost)
+        cost[:6] = 0.0  # the floating base is set by the other tasks
+        cost[dofadr(robot.arm_joints)] = arm_cost
+        head = dofadr(robot.head_joints)
+        self._cost_gaze, self._cost_rest = cost.copy(), cost.copy()
+        self._cost_gaze[head] = rest_cost
+        self._cost_rest[head] = head_cost
+        self.task.set_cost(self._cost_rest)
+
+    def update(self, reference: WholeBodyReference, *, gaze_active: bool) -> None:
+        """Set the arm targets from ``reference.arm_posture`` (nominal when ``None``)."""
+        self._target[:] = self._rest_q
+        posture = reference.arm_posture
+        if posture is not None:
+            if posture.left.shape != self._left_q.shape or posture.right.shape != (
+                self._right_q.shape
+            ):
+                raise ParameterError(
+                    f"arm posture shapes {posture.left.shape}, {posture.right.shape}; expected "
+                    f"{self._left_q.shape}, {self._right_q.shape}"
+                )
+            self._target[self._left_q] = posture.left
+            self._target[self._right_q] = posture.right
+        self.task.set_target(self._target)
+        self.task.set_cost(self._cost_gaze if gaze_active else self._cost_rest)

@@ -1,0 +1,31 @@
+"""MuJoCo full-body simulation: static scene, mutable simulation, state feedback, perception,
+offscreen rendering."""
+
+from coexistence.sim.mujoco.perception import UnexpectedContact
+from coexistence.sim.mujoco.scene import (
+    BoxSpec,
+    CylinderSpec,
+    FullBodyScene,
+    PersonSpec,
+    SceneSpec,
+    build_scene,
+    wall,
+)
+from coexistence.sim.mujoco.simulation import FullBodySimulation, Push
+from coexistence.sim.mujoco.state import FallReason, FootContact, RobotState
+
+__all__ = [
+    "BoxSpec",
+    "CylinderSpec",
+    "FallReason",
+    "FootContact",
+    "FullBodyScene",
+    "FullBodySimulation",
+    "PersonSpec",
+    "Push",
+    "RobotState",
+    "SceneSpec",
+    "UnexpectedContact",
+    "build_scene",
+    "wall",
+]

@@ -1,0 +1,117 @@
+"""Offscreen rendering of a full-body run: an MP4 (imageio-ffmpeg) and a PNG strip of
+snapshots, from the scene's ``tracking`` camera (follows the robot's CoM) or any camera.
+
+The OpenGL back end is MuJoCo's, chosen by the ``MUJOCO_GL`` environment variable: ``egl``
+(Mesa llvmpipe on the CPU here) or ``osmesa``. It is read when MuJoCo first creates a context,
+so set it before running Python; if it is unset this module sets ``egl`` (effective only if no
+context exists yet). :class:`RenderingUnavailable` says what to install when no back end works.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+from pathlib import Path
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import imageio.v2 as imageio
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from coexistence.errors import CoexistenceError, ParameterError, require_positive
+
+SUPPORTED_BACKENDS = ("egl", "osmesa")
+
+
+class RenderingUnavailable(CoexistenceError, RuntimeError):
+    """No offscreen OpenGL context could be created."""
+
+
+def make_renderer(model: mujoco.MjModel, *, width: int = 640, height: int = 480) -> mujoco.Renderer:
+    """A :class:`mujoco.Renderer`; raises :class:`RenderingUnavailable` with the fix if the
+    ``MUJOCO_GL`` back end does not work."""
+    backend = os.environ.get("MUJOCO_GL", "")
+    if backend not in SUPPORTED_BACKENDS:
+        raise RenderingUnavailable(
+            f"MUJOCO_GL={backend!r}; offscreen rendering needs one of {SUPPORTED_BACKENDS}"
+        )
+    try:
+        return mujoco.Renderer(model, height=height, width=width)
+    except Exception as error:  # the GL back ends raise several unrelated types
+        raise RenderingUnavailable(
+            f"cannot create an offscreen OpenGL context with MUJOCO_GL={backend!r} ({error}); "
+            "try MUJOCO_GL=egl or MUJOCO_GL=osmesa and install the Debian packages libegl1 / "
+            "libosmesa6 (scripts/install_system_deps.sh)"
+        ) from error
+
+
+class VideoRecorder:
+    """Renders frames of ``data`` at ``fps`` into memory; :meth:`save_mp4` and
+    :meth:`save_strip` write them.
+
+    Args:
+        model: the scene model; camera: camera name (default ``tracking``).
+        width, height: frame size (pixels); fps: frame rate (Hz).
+    """
+
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        *,
+        camera: str = "tracking",
+        width: int = 640,
+        height: int = 480,
+        fps: float = 30.0,
+    ) -> None:
+        require_positive("fps (Hz)", fps)
+        if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, camera) < 0:
+            cams = [model.camera(i).name for i in range(model.ncam)]
+            raise ParameterError(f"unknown camera {camera!r}; cameras: {cams}")
+        self.camera = camera
+        self.fps = fps
+        self._renderer = make_renderer(model, width=width, height=height)
+        self._frames: list[NDArray[np.uint8]] = []
+        self._times: list[float] = []
+        self._next = 0.0
+
+    @property
+    def frames(self) -> Sequence[NDArray[np.uint8]]:
+        """The frames so far, each (height, width, 3) RGB."""
+        return self._frames
+
+    def capture(self, data: mujoco.MjData, *, force: bool = False) -> bool:
+        """Render a frame if one is due at ``data.time`` (or ``force``); True if rendered."""
+        if not force and data.time + 1e-9 < self._next:
+            return False
+        self._renderer.update_scene(data, camera=self.camera)
+        self._frames.append(self._renderer.render().copy())
+        self._times.append(float(data.time))
+        self._next = float(data.time) + 1.0 / self.fps
+        return True
+
+    def save_mp4(self, path: Path) -> Path:
+        """Write the frames as an H.264 MP4; returns ``path``."""
+        if not self._frames:
+            raise ParameterError("no frames captured")
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with imageio.get_writer(path, fps=self.fps, codec="libx264", quality=7,
+                                macro_block_size=8) as writer:  # fmt: skip
+            for frame in self._frames:
+                writer.append_data(frame)  # type: ignore[attr-defined]
+        return path
+
+    def save_strip(self, path: Path, *, count: int = 6) -> Path:
+        """Write ``count`` evenly spaced frames side by side as one PNG; returns ``path``."""
+        if not self._frames:
+            raise ParameterError("no frames captured")
+        idx = np.linspace(0, len(self._frames) - 1, min(count, len(self._frames))).round()
+        strip = np.concatenate([self._frames[int(i)] for i in idx], axis=1)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        imageio.imwrite(path, strip)
+        return path
+
+    def close(self) -> None:
+        """Free the GL context."""
+        self._renderer.close()

@@ -1,0 +1,133 @@
+"""The mutable side of a full-body run: MuJoCo data over a static :class:`FullBodyScene`.
+
+One :meth:`FullBodySimulation.step` is one control period (``robot.control_period``, 10 ms):
+the position actuators hold the joint command while the physics advances ``control_substeps``
+steps of ``model.opt.timestep`` (1-2 ms); pushes and people positions are applied in between.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from coexistence.control.references import JointCommand
+from coexistence.errors import ParameterError, require_finite, require_positive
+from coexistence.sim.mujoco import perception, state
+from coexistence.sim.mujoco.scene import FullBodyScene
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class Push:
+    """A force (3,) (N, world) applied at the torso's CoM from ``start`` to ``end`` (s)."""
+
+    force: FloatArray
+    start: float
+    end: float
+
+
+class FullBodySimulation:
+    """MuJoCo data of one scene; starts standing in the robot's ``stand`` keyframe."""
+
+    def __init__(self, scene: FullBodyScene) -> None:
+        self.scene = scene
+        self.model = scene.model
+        self.data = mujoco.MjData(scene.model)
+        self._weight = float(
+            self.model.body_subtreemass[scene.root_body] * -self.model.opt.gravity[2]
+        )
+        self._push: Push | None = None
+        self._fall_reason: state.FallReason | None = None
+        self.reset()
+
+    @property
+    def time(self) -> float:
+        """Simulated time (s)."""
+        return float(self.data.time)
+
+    @property
+    def weight(self) -> float:
+        """The robot's weight (N)."""
+        return self._weight
+
+    def reset(self, qpos: np.ndarray | None = None) -> None:
+        """Back to ``qpos`` (nq,) (default: standing), at rest, time 0, people at their start."""
+        mujoco.mj_resetData(self.model, self.data)
+        self.data.qpos[:] = self.scene.stand_qpos if qpos is None else qpos
+        self.data.ctrl[:] = self.data.qpos[self.model.jnt_qposadr[self.model.actuator_trnid[:, 0]]]
+        for p in self.scene.spec.people:
+            mocap = self.model.body_mocapid[self.scene.person_bodies[p.name]]
+            self.data.mocap_pos[mocap] = [*p.position, 0.0]
+        self._push = None
+        self._fall_reason = None
+        mujoco.mj_forward(self.model, self.data)
+
+    def step(self, command: JointCommand | np.ndarray) -> None:
+        """Hold ``command`` (or actuator targets (nu,), rad) for one control period."""
+        targets = command.actuator_targets if isinstance(command, JointCommand) else command
+        self.data.ctrl[:] = targets
+        for _ in range(self.scene.control_substeps):
+            self._apply_push()
+            mujoco.mj_step(self.model, self.data)
+        if self._fall_reason is None:
+            contacts = state.robot_floor_contacts(self.scene, self.data)
+            self._fall_reason = state.detect_fall(self.scene, self.data, contacts)
+
+    def push(self, force: np.ndarray, duration: float, *, start: float | None = None) -> None:
+        """Apply ``force`` (3,) (N, world) at the torso's CoM for ``duration`` (s) from
+        ``start`` (s, default: now)."""
+        force = np.asarray(force, dtype=float)
+        if force.shape != (3,):
+            raise ParameterError(f"push force must have shape (3,), got {force.shape}")
+        require_finite("push force (N)", force)
+        require_positive("push duration (s)", duration)
+        t0 = self.time if start is None else start
+        self._push = Push(force, t0, t0 + duration)
+
+    def _apply_push(self) -> None:
+        xfrc = self.data.xfrc_applied[self.scene.torso_body]
+        push = self._push
+        if push is not None and push.start <= self.data.time < push.end:
+            xfrc[:3] = push.force
+        else:
+            xfrc[:3] = 0.0
+
+    def set_person_position(self, name: str, position: np.ndarray) -> None:
+        """Move person ``name`` kinematically to (x, y) (m, world)."""
+        if name not in self.scene.person_bodies:
+            from coexistence.errors import UnknownChoiceError
+
+            raise UnknownChoiceError("person", name, self.scene.person_bodies)
+        mocap = self.model.body_mocapid[self.scene.person_bodies[name]]
+        self.data.mocap_pos[mocap, :2] = position
+
+    def state(self) -> state.RobotState:
+        """The measured robot state now (calls ``mj_subtreeVel`` for the CoM velocity)."""
+        m, d, sc = self.model, self.data, self.scene
+        mujoco.mj_subtreeVel(m, d)
+        contacts = state.robot_floor_contacts(sc, d)
+        return state.RobotState(
+            time=self.time,
+            com=d.subtree_com[sc.root_body].copy(),
+            com_velocity=d.subtree_linvel[sc.root_body].copy(),
+            zmp=state.measure_zmp(contacts),
+            feet=state.foot_contact(sc, contacts, self._weight),
+            root_position=d.xpos[sc.root_body].copy(),
+            torso_tilt=state.torso_tilt(sc, d),
+            fell=self._fall_reason is not None,
+            fall_reason=self._fall_reason,
+            qpos=d.qpos.copy(),
+            qvel=d.qvel.copy(),
+        )
+
+    def distances(self) -> dict[str, float]:
+        """Robot-to-object distances (m), see :func:`perception.distances`."""
+        return perception.distances(self.scene, self.data)
+
+    def unexpected_contacts(self) -> list[perception.UnexpectedContact]:
+        """Current unexpected contacts, see :func:`perception.unexpected_contacts`."""
+        return perception.unexpected_contacts(self.scene, self.data)

@@ -1,0 +1,159 @@
+"""State feedback measured from the simulator: CoM, ZMP from contact forces, contacts, tilt,
+fall.
+
+Measured ZMP (centre of pressure of the ground reaction on the floor plane z = h, world frame).
+With contact i at p_i = (x_i, y_i, z_i) exerting force f_i = (fx_i, fy_i, fz_i) on the robot,
+the moment about p = (x, y, h) has no horizontal component when
+
+    x = sum_i (x_i fz_i - (z_i - h) fx_i) / sum_i fz_i,
+    y = sum_i (y_i fz_i - (z_i - h) fy_i) / sum_i fz_i,
+
+(exact for point forces; the (z_i - h) terms only matter because MuJoCo's contact points sit
+inside the penetration, a fraction of a millimetre below the floor). In static equilibrium the
+ZMP equals the CoM's ground projection; it is undefined (``None``) without ground contact.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from coexistence.gait.lipm import LipState
+from coexistence.sim.mujoco.scene import FullBodyScene
+
+FloatArray = NDArray[np.float64]
+
+CONTACT_FORCE_THRESHOLD = 1e-3
+"""Fraction of the robot's weight above which a foot counts as in contact."""
+
+
+class FallReason(enum.Enum):
+    """Why the robot was declared fallen."""
+
+    ROOT_TOO_LOW = "root below its minimum height"
+    TORSO_TILTED = "torso tilted beyond its threshold"
+    BODY_ON_FLOOR = "a body other than the feet touches the floor"
+
+
+@dataclass(frozen=True)
+class FootContact:
+    """Normal ground-reaction force on each foot (N) and whether it is in contact."""
+
+    left_force: float
+    right_force: float
+    left: bool
+    right: bool
+
+    @property
+    def double_support(self) -> bool:
+        """Both feet on the ground."""
+        return self.left and self.right
+
+
+@dataclass(frozen=True)
+class RobotState:
+    """What the robot's sensors would give, from the simulator (world frame, SI units).
+
+    Attributes:
+        time: simulated time (s).
+        com: CoM position (m), shape (3,); com_velocity: (m/s), shape (3,).
+        zmp: measured ZMP on the floor (m), shape (2,); ``None`` without ground contact.
+        feet: contact forces and flags.
+        root_position: root-body origin (m), shape (3,).
+        torso_tilt: angle between the torso's z axis and the vertical (rad).
+        fell: the robot has fallen (latched); fall_reason: the first reason seen.
+        qpos: robot configuration, shape (nq,); qvel: shape (nv,).
+    """
+
+    time: float
+    com: FloatArray
+    com_velocity: FloatArray
+    zmp: FloatArray | None
+    feet: FootContact
+    root_position: FloatArray
+    torso_tilt: float
+    fell: bool
+    fall_reason: FallReason | None
+    qpos: FloatArray
+    qvel: FloatArray
+
+    def lip_state(self) -> LipState:
+        """The horizontal LIP state for the gait generator (ZMP = CoM projection if none)."""
+        zmp = self.zmp if self.zmp is not None else self.com[:2]
+        return LipState(com=self.com[:2].copy(), com_velocity=self.com_velocity[:2].copy(),
+                        zmp=np.asarray(zmp, dtype=float).copy())  # fmt: skip
+
+
+def robot_floor_contacts(
+    scene: FullBodyScene, data: mujoco.MjData
+) -> list[tuple[int, FloatArray, FloatArray]]:
+    """Every robot-floor contact as (robot geom id, point (3,) m, force on the robot (3,) N)."""
+    out = []
+    floor = scene.floor_geom
+    force6 = np.zeros(6)
+    for i in range(data.ncon):
+        c = data.contact[i]
+        if c.geom1 == floor:
+            robot_geom, sign = int(c.geom2), 1.0
+        elif c.geom2 == floor:
+            robot_geom, sign = int(c.geom1), -1.0
+        else:
+            continue
+        mujoco.mj_contactForce(scene.model, data, i, force6)
+        # Contact frame rows: normal (from geom1 to geom2) then tangents; the force acts on geom2.
+        world = c.frame.reshape(3, 3).T @ force6[:3]
+        out.append((robot_geom, c.pos.copy(), sign * world))
+    return out
+
+
+def measure_zmp(
+    contacts: list[tuple[int, FloatArray, FloatArray]], *, floor_height: float = 0.0,
+    min_force: float = 1e-6,
+) -> FloatArray | None:  # fmt: skip
+    """The ZMP (2,) (m) of the contact forces (formula in the module docstring), or ``None``
+    when the total normal force is below ``min_force`` (N)."""
+    total = 0.0
+    moment = np.zeros(2)
+    for _, p, f in contacts:
+        total += f[2]
+        moment += p[:2] * f[2] - (p[2] - floor_height) * f[:2]
+    if total < min_force:
+        return None
+    return moment / total
+
+
+def foot_contact(
+    scene: FullBodyScene, contacts: list[tuple[int, FloatArray, FloatArray]], weight: float
+) -> FootContact:
+    """Normal force on each foot geom and the contact flags (force > threshold x weight)."""
+    left_geom, right_geom = scene.foot_geoms
+    left = sum(f[2] for g, _, f in contacts if g == left_geom)
+    right = sum(f[2] for g, _, f in contacts if g == right_geom)
+    threshold = CONTACT_FORCE_THRESHOLD * weight
+    return FootContact(float(left), float(right), bool(left > threshold), bool(right > threshold))
+
+
+def torso_tilt(scene: FullBodyScene, data: mujoco.MjData) -> float:
+    """Angle between the torso body's z axis and the world vertical (rad)."""
+    zz = float(data.xmat[scene.torso_body][8])
+    return math.acos(max(-1.0, min(1.0, zz)))
+
+
+def detect_fall(
+    scene: FullBodyScene, data: mujoco.MjData, contacts: list[tuple[int, FloatArray, FloatArray]]
+) -> FallReason | None:
+    """The first fall condition that holds (thresholds from the robot constants), or None."""
+    fall = scene.robot.fall
+    if data.xpos[scene.root_body][2] < fall.min_root_height:
+        return FallReason.ROOT_TOO_LOW
+    if torso_tilt(scene, data) > fall.max_tilt:
+        return FallReason.TORSO_TILTED
+    feet = set(scene.foot_geoms)
+    if any(g not in feet for g, _, _ in contacts):
+        return FallReason.BODY_ON_FLOOR
+    return None
