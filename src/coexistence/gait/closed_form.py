@@ -72,6 +72,7 @@ class BoundedComTrajectory:
     initial_com: FloatArray | None = None
     _unstable: FloatArray = field(init=False, repr=False, compare=False)
     _stable: FloatArray = field(init=False, repr=False, compare=False)
+    _slopes: FloatArray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         require_positive("eta (1/s)", self.eta)
@@ -85,19 +86,30 @@ class BoundedComTrajectory:
         require_finite("initial_com (m)", c0)
         object.__setattr__(self, "initial_com", np.array(c0, dtype=float))
         t, z, eta = self.zmp.times, self.zmp.points, self.eta
-        h = np.diff(t)
-        s = self.zmp.slopes
-        decay = np.exp(-eta * h)[:, None]
-        xu = np.empty_like(z)
-        xu[-1] = z[-1]
-        for i in range(t.size - 2, -1, -1):
-            xu[i] = z[i] + s[i] / eta + decay[i] * (xu[i + 1] - z[i + 1] - s[i] / eta)
-        xs = np.empty_like(z)
-        xs[0] = 2.0 * c0 - xu[0]
-        for i in range(t.size - 1):
-            xs[i + 1] = z[i + 1] - s[i] / eta + decay[i] * (xs[i] - z[i] + s[i] / eta)
-        object.__setattr__(self, "_unstable", xu)
-        object.__setattr__(self, "_stable", xs)
+        decay = np.exp(-eta * np.diff(t)).tolist()
+        offset = (self.zmp.slopes / eta).tolist()  # s_i / eta per segment, (n - 1, 2)
+        zl = z.tolist()
+        n = t.size
+        # The sweeps are scalar recurrences; plain floats are ~10x faster than numpy here.
+        xu = [[0.0, 0.0] for _ in range(n)]
+        xu[-1] = list(zl[-1])
+        for i in range(n - 2, -1, -1):
+            d, o, zi, zn, un = decay[i], offset[i], zl[i], zl[i + 1], xu[i + 1]
+            xu[i] = [
+                zi[0] + o[0] + d * (un[0] - zn[0] - o[0]),
+                zi[1] + o[1] + d * (un[1] - zn[1] - o[1]),
+            ]
+        xs = [[0.0, 0.0] for _ in range(n)]
+        xs[0] = [2.0 * float(c0[0]) - xu[0][0], 2.0 * float(c0[1]) - xu[0][1]]
+        for i in range(n - 1):
+            d, o, zi, zn, si = decay[i], offset[i], zl[i], zl[i + 1], xs[i]
+            xs[i + 1] = [
+                zn[0] - o[0] + d * (si[0] - zi[0] + o[0]),
+                zn[1] - o[1] + d * (si[1] - zi[1] + o[1]),
+            ]
+        object.__setattr__(self, "_slopes", np.vstack([self.zmp.slopes, np.zeros((1, 2))]))
+        object.__setattr__(self, "_unstable", np.array(xu))
+        object.__setattr__(self, "_stable", np.array(xs))
 
     @property
     def initial_velocity(self) -> FloatArray:
@@ -109,14 +121,14 @@ class BoundedComTrajectory:
         """(x_u, x_s) at times ``t`` >= the first knot (m), each of shape (n, 2)."""
         tt = np.atleast_1d(np.asarray(t, dtype=float))
         times, z, eta = self.zmp.times, self.zmp.points, self.eta
-        if tt.size and (not np.all(np.isfinite(tt)) or tt.min() < times[0]):
+        if not tt.min(initial=np.inf) >= times[0] or not np.isfinite(tt).all():
             raise ParameterError(
                 f"sample times must be finite and >= the first ZMP knot {times[0]} s"
             )
         i = self.zmp.segment_index(tt)
         last = i == times.size - 1
-        slopes = np.vstack([self.zmp.slopes, np.zeros((1, 2))])[i]
-        zt = self.zmp.evaluate(tt)
+        slopes = self._slopes[i]
+        zt = z[i] + slopes * (tt - times[i])[:, None]
         nxt = np.minimum(i + 1, times.size - 1)
         to_next = np.where(last, 0.0, times[nxt] - tt)[:, None]
         xu = (

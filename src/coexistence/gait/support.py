@@ -15,6 +15,9 @@ from coexistence.gait.timing import FootGeometry
 
 FloatArray = NDArray[np.float64]
 
+#: Edges shorter than this (m) are skipped by :func:`signed_distance`.
+MIN_EDGE = 1e-12
+
 
 def foot_rectangle(foot: Footstep, geometry: FootGeometry) -> FloatArray:
     """Corners of a sole rectangle (m, world), counter-clockwise, shape (4, 2)."""
@@ -55,13 +58,19 @@ def signed_distance(point: ArrayLike, polygon: ArrayLike) -> float:
     """Signed distance (m) from ``point`` (2,) to a convex CCW ``polygon`` (m, 2).
 
     Positive inside (the distance to the nearest edge), negative outside (minus the Euclidean
-    distance to the polygon), zero on the boundary.
+    distance to the polygon), zero on the boundary. Edges shorter than ``MIN_EDGE`` are
+    ignored (they carry no direction); a polygon that is a single point gives minus the
+    distance to it.
     """
     p = np.asarray(point, dtype=float)
     v = np.asarray(polygon, dtype=float)
     a, b = v, np.roll(v, -1, axis=0)
     edge = b - a
     length = np.linalg.norm(edge, axis=1)
+    keep = length > MIN_EDGE
+    if not np.any(keep):
+        return -float(np.linalg.norm(p - v[0]))
+    a, edge, length = a[keep], edge[keep], length[keep]
     inward = np.stack([-edge[:, 1], edge[:, 0]], axis=1) / length[:, None]
     halfplane = np.einsum("ij,ij->i", p - a, inward)
     if np.all(halfplane >= 0.0):

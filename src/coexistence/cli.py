@@ -1,0 +1,154 @@
+"""The ``coexistence`` command line.
+
+- ``coexistence run SCENARIO --out DIR``: run a scenario file (or a shipped scenario by name),
+  write ``metrics.json``, ``trajectory.npz`` and plots into DIR.
+- ``coexistence scenarios``: list the shipped scenarios, one line each.
+- ``coexistence demo --out DIR``: run the main demo.
+- ``coexistence bench NAME [--json]``: run a benchmark from ``benchmarks/``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import json
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from coexistence.errors import CoexistenceError, UnknownChoiceError
+
+BENCHMARK_DIR = Path(__file__).resolve().parents[2] / "benchmarks"
+#: Scenarios run by ``coexistence demo``, in order.
+DEMO_SCENARIOS = ("zmp_walk",)
+
+
+def _progress_bar(quiet: bool, description: str) -> tuple[Any, Any]:
+    """A callback driving a tqdm bar on stderr, and the bar (both None when quiet)."""
+    if quiet:
+        return None, None
+    from tqdm import tqdm
+
+    bar = tqdm(
+        total=100,
+        desc=description,
+        unit="%",
+        leave=False,
+        file=sys.stderr,
+        bar_format="{desc}: {percentage:3.0f}%|{bar}| {elapsed}<{remaining}",
+    )
+
+    def update(fraction: float) -> None:
+        bar.n = round(100 * min(1.0, fraction))
+        bar.refresh()
+
+    return update, bar
+
+
+def _run_one(scenario_arg: str, out: Path, quiet: bool) -> int:
+    from coexistence.sim.outputs import write_outputs
+    from coexistence.sim.runner import run_scenario
+    from coexistence.sim.scenario import load_scenario, resolve_scenario_path
+
+    scenario = load_scenario(resolve_scenario_path(scenario_arg))
+    update, bar = _progress_bar(quiet, scenario.scenario.name)
+    try:
+        result = run_scenario(scenario, progress=update)
+    finally:
+        if bar is not None:
+            bar.close()
+    files = write_outputs(result, out)
+    m = result.metrics_json()
+    print(
+        f"{m['scenario']} ({m['robot']}, {m['model']}, {m['generator']}): "
+        f"{m['duration_s']:.1f} s simulated in {m['wall_time_s']:.2f} s"
+    )
+    print(
+        f"  ZMP in support polygon: {not m['zmp_left_support_polygon']} "
+        f"(min margin {1000 * float(m['min_zmp_margin_m']):.2f} mm), "  # type: ignore[arg-type]
+        f"CoM bounded: {m['com_bounded']}, final at rest: {m['final_at_rest']}, "
+        f"{m['n_footsteps']} footsteps"
+    )
+    print(f"  wrote {', '.join(str(f) for f in files)}")
+    return 0
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    return _run_one(args.scenario, Path(args.out), args.quiet)
+
+
+def _cmd_scenarios(args: argparse.Namespace) -> int:
+    from coexistence.sim.scenario import load_scenario, shipped_scenarios
+
+    for path in shipped_scenarios():
+        s = load_scenario(path).scenario
+        print(f"{path.stem:32s} {s.robot:6s} {s.model:8s} {s.duration:6.1f} s  {s.description}")
+    return 0
+
+
+def _cmd_demo(args: argparse.Namespace) -> int:
+    out = Path(args.out)
+    for name in DEMO_SCENARIOS:
+        _run_one(name, out / name, args.quiet)
+    print(f"demo results in {out}/")
+    return 0
+
+
+def _benchmark_names() -> list[str]:
+    return sorted(p.stem.removeprefix("bench_") for p in BENCHMARK_DIR.glob("bench_*.py"))
+
+
+def _cmd_bench(args: argparse.Namespace) -> int:
+    path = BENCHMARK_DIR / f"bench_{args.name}.py"
+    if not path.exists():
+        raise UnknownChoiceError("benchmark", args.name, _benchmark_names())
+    spec = importlib.util.spec_from_file_location(f"bench_{args.name}", path)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    results = module.run_benchmark()
+    if args.json:
+        print(json.dumps(results, indent=2))
+    else:
+        for key, value in results.items():
+            print(f"{key:40s} {value}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="coexistence",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    sub = parser.add_subparsers(dest="command", required=True)
+    run = sub.add_parser("run", help="run a scenario and write its outputs")
+    run.add_argument("scenario", help="a scenario file, or the name of a shipped scenario")
+    run.add_argument("--out", required=True, help="output folder (created)")
+    run.add_argument("--quiet", action="store_true", help="no progress bar")
+    run.set_defaults(func=_cmd_run)
+    scen = sub.add_parser("scenarios", help="list the shipped scenarios")
+    scen.set_defaults(func=_cmd_scenarios)
+    demo = sub.add_parser("demo", help="run the main demo")
+    demo.add_argument("--out", default="results/demo", help="output folder (created)")
+    demo.add_argument("--quiet", action="store_true", help="no progress bar")
+    demo.set_defaults(func=_cmd_demo)
+    bench = sub.add_parser("bench", help="run a benchmark from benchmarks/")
+    bench.add_argument("name", help="benchmark name, e.g. closed_form")
+    bench.add_argument("--json", action="store_true", help="print a JSON object")
+    bench.set_defaults(func=_cmd_bench)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return int(args.func(args))
+    except CoexistenceError as error:
+        print(f"coexistence: error: {error}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

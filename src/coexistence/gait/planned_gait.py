@@ -1,0 +1,82 @@
+"""A planned gait (thesis sec. 3.2): footsteps -> reference ZMP -> bounded CoM in closed form.
+
+:class:`PlannedGait` bundles a footstep plan, its piecewise-linear ZMP (:mod:`.zmp`), the
+bounded CoM of eq. 3.7-3.9 (:mod:`.closed_form`) and the swing-foot trajectories, and samples
+them together with the ZMP margin to the support polygon.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from coexistence.gait.closed_form import BoundedComTrajectory, ComSamples
+from coexistence.gait.footsteps import FootstepPlan, PhaseKind
+from coexistence.gait.support import signed_distance, support_polygon
+from coexistence.gait.swing import SwingTrajectory
+from coexistence.gait.timing import FootGeometry
+from coexistence.gait.zmp import PiecewiseLinearZmp, zmp_from_plan
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class PlannedGait:
+    """A footstep plan with its ZMP and bounded CoM trajectories.
+
+    Build with :meth:`from_plan`. ``swing_height`` is the swing apex (m).
+    """
+
+    plan: FootstepPlan
+    zmp: PiecewiseLinearZmp
+    com: BoundedComTrajectory
+    foot: FootGeometry
+    swing_height: float
+
+    @classmethod
+    def from_plan(
+        cls,
+        plan: FootstepPlan,
+        *,
+        eta: float,
+        foot: FootGeometry,
+        swing_height: float,
+        settle_time: float = 0.0,
+        initial_com: ArrayLike | None = None,
+    ) -> PlannedGait:
+        """Plan the ZMP of ``plan`` and its bounded CoM (eta in 1/s, settle_time in s)."""
+        zmp = zmp_from_plan(plan, settle_time=settle_time)
+        c0 = None if initial_com is None else np.asarray(initial_com, dtype=float)
+        return cls(plan, zmp, BoundedComTrajectory(zmp, eta, c0), foot, swing_height)
+
+    @property
+    def start_time(self) -> float:
+        """First time the trajectories are defined (s)."""
+        return float(self.zmp.times[0])
+
+    def sample(self, t: ArrayLike) -> ComSamples:
+        """CoM and ZMP at times ``t`` (s) (see :class:`ComSamples`)."""
+        return self.com.sample(t)
+
+    def zmp_margin(self, t: ArrayLike, zmp: ArrayLike) -> FloatArray:
+        """Signed distance (m) of ``zmp`` (n, 2) to the support polygon at times ``t`` (n,)."""
+        tt = np.atleast_1d(np.asarray(t, dtype=float))
+        zz = np.asarray(zmp, dtype=float).reshape(-1, 2)
+        return np.array(
+            [
+                signed_distance(z, support_polygon(self.plan.phase_at(float(ti)), self.foot))
+                for ti, z in zip(tt, zz, strict=True)
+            ]
+        )
+
+    def swing_at(self, t: float) -> SwingTrajectory | None:
+        """The swing in progress at ``t`` (s), None in double support."""
+        phase = self.plan.phase_at(t)
+        if phase.kind is not PhaseKind.SINGLE_SUPPORT:
+            return None
+        assert phase.swing_from is not None and phase.swing_to is not None
+        return SwingTrajectory(
+            phase.swing_from, phase.swing_to, phase.start, phase.end, self.swing_height
+        )

@@ -1,0 +1,1 @@
+"""Simulation: scenario files, the reduced-model (LIPM) loop, recordings and metrics."""

@@ -1,0 +1,1 @@
+"""Plots and videos (matplotlib with the Agg backend: no display needed)."""

@@ -1,0 +1,83 @@
+"""Scenario files: schema validation with errors naming the file and the key."""
+
+from pathlib import Path
+
+import pytest
+
+from coexistence.errors import ScenarioError, UnknownChoiceError
+from coexistence.sim.scenario import load_scenario, resolve_scenario_path, shipped_scenarios
+
+GOOD = """
+[scenario]
+name = "t"
+robot = "nao"
+duration = 3.0
+
+[gait]
+generator = "zmp_plan"
+
+[zmp_plan]
+steps = 3
+step_length = 0.05
+"""
+
+
+def write(tmp_path: Path, text: str) -> Path:
+    path = tmp_path / "s.toml"
+    path.write_text(text)
+    return path
+
+
+def test_good_file_loads_with_defaults(tmp_path: Path) -> None:
+    s = load_scenario(write(tmp_path, GOOD))
+    assert s.scenario.control_period == 0.01
+    assert s.zmp_plan is not None and s.zmp_plan.first_support == "right"
+
+
+@pytest.mark.parametrize(
+    ("text", "key", "message"),
+    [
+        (
+            GOOD.replace("duration = 3.0", 'duration = "long"'),
+            "scenario.duration",
+            "expected a number",
+        ),
+        (GOOD.replace("steps = 3", "steps = 3\nspeed = 2"), "zmp_plan", "unknown key"),
+        (GOOD.replace('robot = "nao"', 'robot = "asimo"'), "scenario", "valid choices: jvrc1, nao"),
+        (GOOD.replace('generator = "zmp_plan"', 'generator = "magic"'), "gait.generator", "one of"),
+        (GOOD.replace("duration = 3.0", "duration = -1.0"), "scenario", "duration must be > 0"),
+        (GOOD.replace("steps = 3\n", ""), "zmp_plan.steps", "missing required key"),
+        (GOOD.split("[zmp_plan]")[0], "zmp_plan", "missing table"),
+        (GOOD + "\n[extra]\nx = 1\n", "", "unknown key(s) extra"),
+        (GOOD.replace("duration = 3.0", "duration = nan"), "scenario.duration", "finite"),
+    ],
+)
+def test_bad_files_name_file_key_and_expectation(
+    tmp_path: Path, text: str, key: str, message: str
+) -> None:
+    path = write(tmp_path, text)
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(path)
+    assert info.value.path == str(path)
+    assert info.value.key == key
+    assert message in str(info.value)
+
+
+def test_malformed_toml_and_missing_file(tmp_path: Path) -> None:
+    with pytest.raises(ScenarioError, match="malformed TOML"):
+        load_scenario(write(tmp_path, "[scenario\nname="))
+    with pytest.raises(ScenarioError, match="cannot read"):
+        load_scenario(tmp_path / "nope.toml")
+
+
+def test_every_shipped_scenario_loads() -> None:
+    paths = shipped_scenarios()
+    assert any(p.stem == "zmp_walk" for p in paths)
+    for path in paths:
+        assert load_scenario(path).scenario.name == path.stem
+
+
+def test_resolve_by_name_and_unknown_name_lists_choices() -> None:
+    assert resolve_scenario_path("zmp_walk").name == "zmp_walk.toml"
+    with pytest.raises(UnknownChoiceError, match="zmp_walk"):
+        resolve_scenario_path("no_such_scenario")
