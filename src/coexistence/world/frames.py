@@ -1,0 +1,60 @@
+"""Planar poses and frame changes.
+
+A pose is (x (m), y (m), theta (rad)) of a body frame in the world frame, shape (3,) or (n, 3).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+FloatArray = NDArray[np.float64]
+
+
+def wrap_angle(angle: float) -> float:
+    """Angle wrapped to (-pi, pi] (rad)."""
+    wrapped = math.remainder(angle, 2.0 * math.pi)  # in [-pi, pi]
+    return math.pi if wrapped == -math.pi else wrapped
+
+
+def wrap_angles(angles: ArrayLike) -> FloatArray:
+    """Vectorised :func:`wrap_angle`, same shape as ``angles``."""
+    a = np.asarray(angles, dtype=float)
+    wrapped = np.asarray(np.remainder(a + math.pi, 2.0 * math.pi) - math.pi)
+    return np.where(wrapped == -math.pi, math.pi, wrapped)
+
+
+def to_frame(pose: ArrayLike, points: ArrayLike) -> FloatArray:
+    """World points (..., 2) expressed in the frame of ``pose`` (3,) (m)."""
+    x, y, theta = (float(v) for v in np.asarray(pose, dtype=float))
+    c, s = math.cos(theta), math.sin(theta)
+    p = np.asarray(points, dtype=float)
+    dx, dy = p[..., 0] - x, p[..., 1] - y
+    return np.stack([c * dx + s * dy, -s * dx + c * dy], axis=-1)
+
+
+def rotate_to_frame(pose: ArrayLike, vectors: ArrayLike) -> FloatArray:
+    """World vectors (..., 2) (free vectors: velocities, directions) in the frame of ``pose``."""
+    theta = float(np.asarray(pose, dtype=float)[2])
+    c, s = math.cos(theta), math.sin(theta)
+    v = np.asarray(vectors, dtype=float)
+    return np.stack([c * v[..., 0] + s * v[..., 1], -s * v[..., 0] + c * v[..., 1]], axis=-1)
+
+
+def rotate_to_world(pose: ArrayLike, vectors: ArrayLike) -> FloatArray:
+    """Vectors (..., 2) given in the frame of ``pose``, expressed in the world frame."""
+    theta = float(np.asarray(pose, dtype=float)[2])
+    c, s = math.cos(theta), math.sin(theta)
+    v = np.asarray(vectors, dtype=float)
+    return np.stack([c * v[..., 0] - s * v[..., 1], s * v[..., 0] + c * v[..., 1]], axis=-1)
+
+
+def poses_to_world(pose: ArrayLike, local_poses: ArrayLike) -> FloatArray:
+    """Poses (..., 3) given in the frame of ``pose`` (3,), expressed in the world frame."""
+    origin = np.asarray(pose, dtype=float)
+    local = np.asarray(local_poses, dtype=float)
+    xy = rotate_to_world(origin, local[..., :2]) + origin[:2]
+    theta = local[..., 2] + origin[2]
+    return np.concatenate([xy, theta[..., None]], axis=-1)
