@@ -52,8 +52,8 @@ FINGERS = tuple(
                                               "LLITTLE")
 )  # fmt: skip
 
-LEG = ActuatorGains(kp=3000.0, kv=60.0, armature=0.1, damping=1.0)
-WAIST = ActuatorGains(kp=1500.0, kv=40.0, armature=0.1, damping=1.0)
+LEG = ActuatorGains(kp=10000.0, kv=150.0, armature=0.1, damping=1.0)
+WAIST = ActuatorGains(kp=5000.0, kv=100.0, armature=0.1, damping=1.0)
 ARM = ActuatorGains(kp=300.0, kv=8.0, armature=0.05, damping=0.5)
 HEAD = ActuatorGains(kp=100.0, kv=3.0, armature=0.02, damping=0.2)
 

@@ -47,7 +47,7 @@ FINGERS = tuple(
 )  # fmt: skip
 WELDED = ("LHand", "RHand", *FINGERS)
 
-LEG = ActuatorGains(kp=60.0, kv=1.2, armature=0.01, damping=0.05)
+LEG = ActuatorGains(kp=200.0, kv=2.5, armature=0.01, damping=0.05)
 ARM = ActuatorGains(kp=20.0, kv=0.4, armature=0.004, damping=0.02)
 HEAD = ActuatorGains(kp=15.0, kv=0.3, armature=0.004, damping=0.02)
 

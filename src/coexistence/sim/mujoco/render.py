@@ -1,10 +1,11 @@
 """Offscreen rendering of a full-body run: an MP4 (imageio-ffmpeg) and a PNG strip of
 snapshots, from the scene's ``tracking`` camera (follows the robot's CoM) or any camera.
 
-The OpenGL back end is MuJoCo's, chosen by the ``MUJOCO_GL`` environment variable: ``egl``
-(Mesa llvmpipe on the CPU here) or ``osmesa``. It is read when MuJoCo first creates a context,
-so set it before running Python; if it is unset this module sets ``egl`` (effective only if no
-context exists yet). :class:`RenderingUnavailable` says what to install when no back end works.
+The OpenGL back end is chosen by the ``MUJOCO_GL`` environment variable: ``egl`` (Mesa
+llvmpipe on the CPU here) or ``osmesa``; unset, ``egl`` is tried then ``osmesa``. MuJoCo binds
+its back end when it is first imported, so :func:`make_renderer` selects the context class
+explicitly (it works whatever was imported first). :class:`RenderingUnavailable` says what to
+install when no back end works.
 """
 
 from __future__ import annotations
@@ -13,11 +14,10 @@ import os
 from collections.abc import Sequence
 from pathlib import Path
 
-os.environ.setdefault("MUJOCO_GL", "egl")
-
 import imageio.v2 as imageio
 import mujoco
 import numpy as np
+from mujoco.rendering.classic import gl_context
 from numpy.typing import NDArray
 
 from coexistence.errors import CoexistenceError, ParameterError, require_positive
@@ -30,21 +30,30 @@ class RenderingUnavailable(CoexistenceError, RuntimeError):
 
 
 def make_renderer(model: mujoco.MjModel, *, width: int = 640, height: int = 480) -> mujoco.Renderer:
-    """A :class:`mujoco.Renderer`; raises :class:`RenderingUnavailable` with the fix if the
-    ``MUJOCO_GL`` back end does not work."""
-    backend = os.environ.get("MUJOCO_GL", "")
-    if backend not in SUPPORTED_BACKENDS:
+    """A :class:`mujoco.Renderer` on the ``MUJOCO_GL`` back end (egl then osmesa if unset);
+    raises :class:`RenderingUnavailable` with the fix if none works."""
+    backend = os.environ.get("MUJOCO_GL", "").lower().strip()
+    if backend and backend not in SUPPORTED_BACKENDS:
         raise RenderingUnavailable(
             f"MUJOCO_GL={backend!r}; offscreen rendering needs one of {SUPPORTED_BACKENDS}"
         )
-    try:
-        return mujoco.Renderer(model, height=height, width=width)
-    except Exception as error:  # the GL back ends raise several unrelated types
-        raise RenderingUnavailable(
-            f"cannot create an offscreen OpenGL context with MUJOCO_GL={backend!r} ({error}); "
-            "try MUJOCO_GL=egl or MUJOCO_GL=osmesa and install the Debian packages libegl1 / "
-            "libosmesa6 (scripts/install_system_deps.sh)"
-        ) from error
+    errors = []
+    for name in (backend,) if backend else SUPPORTED_BACKENDS:
+        try:
+            if name == "egl":
+                from mujoco.egl import GLContext
+            else:
+                from mujoco.osmesa import GLContext
+            # MuJoCo picked its context class from MUJOCO_GL at import; select it explicitly.
+            gl_context.GLContext = GLContext
+            return mujoco.Renderer(model, height=height, width=width)
+        except Exception as error:  # the GL back ends raise several unrelated types
+            errors.append(f"{name}: {error}")
+    raise RenderingUnavailable(
+        f"cannot create an offscreen OpenGL context ({'; '.join(errors)}); set MUJOCO_GL=egl "
+        "or MUJOCO_GL=osmesa and install the Debian packages libegl1 / libosmesa6 "
+        "(scripts/install_system_deps.sh)"
+    )
 
 
 class VideoRecorder:

@@ -187,21 +187,21 @@
     </body>
   </worldbody>
   <actuator>
-    <position name="R_HIP_P" joint="R_HIP_P" kp="3000" kv="60" ctrlrange="-2.0944 0.785398" />
-    <position name="R_HIP_R" joint="R_HIP_R" kp="3000" kv="60" ctrlrange="-0.785398 0.349066" />
-    <position name="R_HIP_Y" joint="R_HIP_Y" kp="3000" kv="60" ctrlrange="-0.523599 0.785398" />
-    <position name="R_KNEE" joint="R_KNEE" kp="3000" kv="60" ctrlrange="0 2.61799" />
-    <position name="R_ANKLE_R" joint="R_ANKLE_R" kp="3000" kv="60" ctrlrange="-0.610865 0.785398" />
-    <position name="R_ANKLE_P" joint="R_ANKLE_P" kp="3000" kv="60" ctrlrange="-1.48353 0.959931" />
-    <position name="L_HIP_P" joint="L_HIP_P" kp="3000" kv="60" ctrlrange="-2.0944 0.785398" />
-    <position name="L_HIP_R" joint="L_HIP_R" kp="3000" kv="60" ctrlrange="-0.349066 0.785398" />
-    <position name="L_HIP_Y" joint="L_HIP_Y" kp="3000" kv="60" ctrlrange="-0.785398 0.523599" />
-    <position name="L_KNEE" joint="L_KNEE" kp="3000" kv="60" ctrlrange="0 2.61799" />
-    <position name="L_ANKLE_R" joint="L_ANKLE_R" kp="3000" kv="60" ctrlrange="-0.785398 0.610865" />
-    <position name="L_ANKLE_P" joint="L_ANKLE_P" kp="3000" kv="60" ctrlrange="-1.48353 0.959931" />
-    <position name="WAIST_Y" joint="WAIST_Y" kp="1500" kv="40" ctrlrange="-0.785398 0.785398" />
-    <position name="WAIST_P" joint="WAIST_P" kp="1500" kv="40" ctrlrange="-0.523599 1.0472" />
-    <position name="WAIST_R" joint="WAIST_R" kp="1500" kv="40" ctrlrange="-0.872665 0.872665" />
+    <position name="R_HIP_P" joint="R_HIP_P" kp="10000" kv="150" ctrlrange="-2.0944 0.785398" />
+    <position name="R_HIP_R" joint="R_HIP_R" kp="10000" kv="150" ctrlrange="-0.785398 0.349066" />
+    <position name="R_HIP_Y" joint="R_HIP_Y" kp="10000" kv="150" ctrlrange="-0.523599 0.785398" />
+    <position name="R_KNEE" joint="R_KNEE" kp="10000" kv="150" ctrlrange="0 2.61799" />
+    <position name="R_ANKLE_R" joint="R_ANKLE_R" kp="10000" kv="150" ctrlrange="-0.610865 0.785398" />
+    <position name="R_ANKLE_P" joint="R_ANKLE_P" kp="10000" kv="150" ctrlrange="-1.48353 0.959931" />
+    <position name="L_HIP_P" joint="L_HIP_P" kp="10000" kv="150" ctrlrange="-2.0944 0.785398" />
+    <position name="L_HIP_R" joint="L_HIP_R" kp="10000" kv="150" ctrlrange="-0.349066 0.785398" />
+    <position name="L_HIP_Y" joint="L_HIP_Y" kp="10000" kv="150" ctrlrange="-0.785398 0.523599" />
+    <position name="L_KNEE" joint="L_KNEE" kp="10000" kv="150" ctrlrange="0 2.61799" />
+    <position name="L_ANKLE_R" joint="L_ANKLE_R" kp="10000" kv="150" ctrlrange="-0.785398 0.610865" />
+    <position name="L_ANKLE_P" joint="L_ANKLE_P" kp="10000" kv="150" ctrlrange="-1.48353 0.959931" />
+    <position name="WAIST_Y" joint="WAIST_Y" kp="5000" kv="100" ctrlrange="-0.785398 0.785398" />
+    <position name="WAIST_P" joint="WAIST_P" kp="5000" kv="100" ctrlrange="-0.523599 1.0472" />
+    <position name="WAIST_R" joint="WAIST_R" kp="5000" kv="100" ctrlrange="-0.872665 0.872665" />
     <position name="NECK_Y" joint="NECK_Y" kp="100" kv="3" ctrlrange="-1.22173 1.22173" />
     <position name="NECK_R" joint="NECK_R" kp="100" kv="3" ctrlrange="-0.872665 0.872665" />
     <position name="NECK_P" joint="NECK_P" kp="100" kv="3" ctrlrange="-0.872665 1.0472" />
