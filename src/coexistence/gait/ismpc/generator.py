@@ -1,0 +1,498 @@
+"""IS-MPC locomotion generator (thesis sec. 3.3, Fig. 3.3): implements
+:class:`coexistence.gait.locomotion.LocomotionGenerator`.
+
+Every control period ``step(t, state, reference)``:
+
+1. advances the gait clock to the sample of ``t``; footsteps whose touch-down time has come are
+   frozen from the last plan (they are fixed from now on);
+2. expresses the measured state (CoM position/velocity and ZMP: pushes and model errors are fed
+   back) and the touched-down footsteps in the planning frame of the current support foot;
+3. first stage: footstep yaws (eq. 3.11, :mod:`.orientation_stage`), unless single-stage;
+4. second stage: ZMP velocities and footstep positions (eq. 3.12-3.15), fast path
+   (:mod:`.solver`) or the dense reference (:mod:`.reference_solver`);
+5. returns the first ZMP velocity, the CoM/ZMP plan, the next footsteps, the swing trajectory.
+
+Fallback order (never raises in the loop): solved -> OK; QP infeasible, solver failure or any
+error -> the previous plan shifted by the elapsed samples, status FALLBACK (logged once on the
+transition); no previous plan or horizon exhausted -> zero ZMP velocity, status FAILED.
+
+Extension points: ``orientation_costs`` (eq. 5.13) and ``half_planes`` (eq. 5.14) keyword
+arguments of :meth:`IsMpc.step` (footstep adaptation), and the gait clock ``sample`` which an
+emergency stop will hold (zero references, swing foot held) without touching the QP code.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+from enum import Enum
+
+import numpy as np
+from numpy.typing import NDArray
+
+from coexistence.gait.footsteps import Footstep, GaitPhase, PhaseKind, Side
+from coexistence.gait.ismpc.footstep_timing import (
+    INITIAL_STANCE,
+    GaitClock,
+    horizon_structure,
+)
+from coexistence.gait.ismpc.layout import DecisionLayout
+from coexistence.gait.ismpc.orientation_stage import OrientationCost, plan_orientations
+from coexistence.gait.ismpc.parameters import Formulation, MpcParameters, TailKind
+from coexistence.gait.ismpc.prediction import Prediction, prediction_matrices
+from coexistence.gait.ismpc.problem import FootstepHalfPlane, StageInput
+from coexistence.gait.ismpc.qp import assemble_qp
+from coexistence.gait.ismpc.reference_solver import solve_dense
+from coexistence.gait.ismpc.solver import FastSolver
+from coexistence.gait.ismpc.stability import anticipative_tail, stability_row
+from coexistence.gait.lipm import LipState
+from coexistence.gait.locomotion import LocomotionOutput, SolveStatus, VelocityReference
+from coexistence.gait.swing import SwingTrajectory
+
+FloatArray = NDArray[np.float64]
+_log = logging.getLogger(__name__)
+
+
+class SolverChoice(Enum):
+    """Which solver path the generator uses for the position stage."""
+
+    FAST = "fast"  # cached, warm-started DAQP workspaces (:mod:`.solver`)
+    REFERENCE = "reference"  # dense assembly + qpsolvers every cycle (:mod:`.reference_solver`)
+
+
+@dataclass(frozen=True)
+class PlanningFrame:
+    """Planning frame of one cycle: origin (m, world) and yaw (rad) of the support foot."""
+
+    origin: FloatArray
+    yaw: float
+
+    def to_local(self, p: FloatArray) -> FloatArray:
+        """World points (..., 2) to the frame."""
+        c, s = math.cos(self.yaw), math.sin(self.yaw)
+        d = p - self.origin
+        return np.stack([c * d[..., 0] + s * d[..., 1], -s * d[..., 0] + c * d[..., 1]], axis=-1)
+
+    def rotate_to_world(self, v: FloatArray) -> FloatArray:
+        """Frame vectors (..., 2) to world vectors."""
+        c, s = math.cos(self.yaw), math.sin(self.yaw)
+        return np.stack([c * v[..., 0] - s * v[..., 1], s * v[..., 0] + c * v[..., 1]], axis=-1)
+
+    def to_world(self, p: FloatArray) -> FloatArray:
+        """Frame points (..., 2) to the world."""
+        return self.rotate_to_world(p) + self.origin
+
+
+@dataclass(frozen=True)
+class MpcSolution:
+    """One solved cycle, planning frame (see :class:`StageInput`).
+
+    Attributes:
+        sample: gait sample of the cycle.
+        x: decision vector (see ``layout``).
+        layout: index map of ``x``.
+        stage_input: the data the QP was built from.
+        frame: the planning frame.
+        zmp_velocities: planned ZMP velocities (m/s, world), shape (N, 2).
+        com_plan, zmp_plan: predicted CoM and ZMP (m, world), shape (N, 2).
+        footsteps: the decision footsteps, in order (world).
+        first_footstep: global index j of ``footsteps[0]``.
+    """
+
+    sample: int
+    x: FloatArray
+    layout: DecisionLayout
+    stage_input: StageInput
+    frame: PlanningFrame
+    zmp_velocities: FloatArray
+    com_plan: FloatArray
+    zmp_plan: FloatArray
+    footsteps: tuple[Footstep, ...]
+    first_footstep: int
+
+
+class IsMpc:
+    """The Intrinsically Stable MPC gait generator (thesis sec. 3.3).
+
+    Args:
+        parameters: the parameter set (formulation and tail are chosen there).
+        initial_swing: f_-1, the standing foot that swings first (world).
+        initial_support: f_0, the other standing foot, support of the first step (world).
+        start_time: time of gait sample 0 (s); the gait opens with a double support.
+        solver: fast path or the dense reference.
+    """
+
+    def __init__(
+        self,
+        parameters: MpcParameters,
+        *,
+        initial_swing: Footstep,
+        initial_support: Footstep,
+        start_time: float = 0.0,
+        solver: SolverChoice = SolverChoice.FAST,
+    ) -> None:
+        from coexistence.errors import ParameterError
+
+        if initial_swing.side == initial_support.side:
+            raise ParameterError("initial_swing and initial_support must be different feet")
+        p = parameters
+        self.parameters = p
+        self.clock = GaitClock(p.n_single, p.n_double, p.n_samples, p.n_initial)
+        self.prediction: Prediction = prediction_matrices(p.eta, p.delta, p.n_samples)
+        self._row = stability_row(p.eta, p.delta, p.n_samples, p.tail)
+        self._solver_choice = solver
+        self._fast = FastSolver(p, self.prediction, self._row)
+        self._start = float(start_time)
+        self._feet: dict[int, Footstep] = {-1: initial_swing, 0: initial_support}
+        gap = np.array([initial_swing.x - initial_support.x, initial_swing.y - initial_support.y])
+        self._stance_half_width = 0.5 * float(np.linalg.norm(gap))
+        self._last_fixed = 0
+        self._plan: dict[int, Footstep] = {}
+        self._last: MpcSolution | None = None
+        self._status = SolveStatus.OK
+        self.last_error: BaseException | None = None
+        self.last_iteration_time = 0.0
+        i = np.arange(1, p.n_samples + 1, dtype=float)
+        self._sample_index = i
+        self._times = i * p.delta
+
+    @classmethod
+    def standing(
+        cls,
+        parameters: MpcParameters,
+        *,
+        x: float = 0.0,
+        y: float = 0.0,
+        yaw: float = 0.0,
+        first_swing: Side = Side.LEFT,
+        start_time: float = 0.0,
+        solver: SolverChoice = SolverChoice.FAST,
+    ) -> IsMpc:
+        """A generator for a robot standing at (x, y, yaw) (m, rad) with its feet ell apart."""
+        half = 0.5 * parameters.lateral_distance
+
+        def foot(side: Side) -> Footstep:
+            off = half * int(side)
+            return Footstep(x - math.sin(yaw) * off, y + math.cos(yaw) * off, yaw, side)
+
+        return cls(
+            parameters,
+            initial_swing=foot(first_swing),
+            initial_support=foot(Side(first_swing).other),
+            start_time=start_time,
+            solver=solver,
+        )
+
+    # ----------------------------------------------------------------------------------------
+    @property
+    def last_solution(self) -> MpcSolution | None:
+        """The last successful cycle (None before the first)."""
+        return self._last
+
+    @property
+    def fixed_footsteps(self) -> dict[int, Footstep]:
+        """Touched-down footsteps by global index (f_-1, f_0, ...)."""
+        return dict(self._feet)
+
+    def sample_at(self, t: float) -> int:
+        """Gait sample of time ``t`` (s)."""
+        return max(0, round((t - self._start) / self.parameters.delta))
+
+    def side(self, j: int) -> Side:
+        """Side of footstep f_j."""
+        s0 = int(self._feet[0].side)
+        return Side(s0 if j % 2 == 0 else -s0)
+
+    # ----------------------------------------------------------------------------------------
+    def step(
+        self,
+        t: float,
+        state: LipState,
+        reference: VelocityReference,
+        *,
+        orientation_costs: Sequence[OrientationCost] = (),
+        half_planes: Sequence[FootstepHalfPlane] = (),
+    ) -> LocomotionOutput:
+        """Plan from the measured ``state`` at ``t`` (s) towards ``reference`` (robot frame).
+
+        ``orientation_costs`` (eq. 5.13, targets in world yaw) and ``half_planes`` (eq. 5.14,
+        world frame) are the footstep-adaptation hooks; footstep indices count the decision
+        footsteps of this cycle (0 = the next one to touch down).
+        """
+        started = time.perf_counter()
+        n = self.sample_at(t)
+        self._freeze(n)
+        try:
+            solution = self.plan(n, state, reference, orientation_costs, half_planes)
+        except Exception as error:  # the loop never raises: fall back and keep the error
+            self.last_error = error
+            solution = None
+        self.last_iteration_time = time.perf_counter() - started
+        if solution is not None:
+            if self._status is not SolveStatus.OK:
+                _log.info("IS-MPC recovered at t = %.3f s", t)
+            self._status = SolveStatus.OK
+            self._last = solution
+            self._plan.update(
+                {solution.first_footstep + k: f for k, f in enumerate(solution.footsteps)}
+            )
+            out = self._output(n, solution.zmp_velocities[0], solution, 0, SolveStatus.OK)
+        else:
+            out = self._fallback(n, t)
+        object.__setattr__(out, "solve_time", time.perf_counter() - started)
+        return out
+
+    def _freeze(self, n: int) -> None:
+        """Fix the footsteps whose touch-down sample has been reached (from the last plan)."""
+        j = self._last_fixed + 1
+        while self.clock.touchdown_sample(j) <= n:
+            planned = self._plan.get(j)
+            if planned is None:  # never planned (e.g. a jump in time): step in place
+                prev = self._feet[j - 2]
+                planned = Footstep(prev.x, prev.y, prev.yaw, prev.side)
+            self._feet[j] = planned
+            self._last_fixed = j
+            j += 1
+
+    def _resolve(self, j: int) -> tuple[float, float, float]:
+        """(x, y, yaw) world of a fixed footstep or of the initial stance."""
+        if j == INITIAL_STANCE:
+            a, b = self._feet[-1], self._feet[0]
+            dyaw = math.atan2(math.sin(b.yaw - a.yaw), math.cos(b.yaw - a.yaw))
+            return 0.5 * (a.x + b.x), 0.5 * (a.y + b.y), a.yaw + 0.5 * dyaw
+        f = self._feet[j]
+        return f.x, f.y, f.yaw
+
+    def stage_input(
+        self,
+        n: int,
+        state: LipState,
+        reference: VelocityReference,
+        orientation_costs: Sequence[OrientationCost] = (),
+        half_planes: Sequence[FootstepHalfPlane] = (),
+    ) -> tuple[StageInput, PlanningFrame, int]:
+        """Build the cycle's :class:`StageInput` (runs the first stage); returns it with the
+        planning frame and the phase-offset key. Footsteps must be frozen up to ``n``."""
+        p = self.parameters
+        structure = horizon_structure(self.clock, n)
+        j_now = structure.step
+        fx, fy, fyaw = self._resolve(max(j_now - 1, 0))
+        frame = PlanningFrame(np.array([fx, fy]), fyaw)
+        c, s = math.cos(fyaw), math.sin(fyaw)
+        rot = np.array([[c, s], [-s, c]])  # world -> frame
+        o = frame.origin
+        st = np.empty((2, 3))
+        st[:, 0] = rot @ (state.com - o)
+        st[:, 1] = rot @ state.com_velocity
+        st[:, 2] = rot @ (state.zmp - o)
+        fixed_abs = [r if r == INITIAL_STANCE else j_now + r for r in structure.fixed]
+        n_fixed = len(fixed_abs)
+        fixed_pos = np.empty((n_fixed, 2))
+        yaws = np.empty(n_fixed + structure.n_free)
+        for k, j in enumerate(fixed_abs):
+            x, y, yaw = self._resolve(j)
+            fixed_pos[k] = rot @ (np.array([x, y]) - o)
+            yaws[k] = math.atan2(math.sin(yaw - fyaw), math.cos(yaw - fyaw))
+        free_abs = [j_now + r for r in structure.free]
+        m = len(free_abs)
+        sides = np.array([float(self.side(j)) for j in free_abs])
+        theta0 = float(yaws[int(structure.previous[0])])
+        costs = tuple(
+            OrientationCost(cst.footstep, cst.weight, cst.target - fyaw)
+            for cst in orientation_costs
+        )
+        use_costs = costs if p.formulation is not Formulation.SINGLE_STAGE else ()
+        yaws[n_fixed:] = plan_orientations(
+            theta0,
+            m,
+            omega=reference.omega,
+            step_duration=p.step_duration,
+            theta_max=p.theta_max,
+            extra_costs=use_costs,
+        )
+        ang = reference.omega * self._times
+        ca, sa = np.cos(ang), np.sin(ang)
+        vref = np.stack(
+            [reference.vx * ca - reference.vy * sa, reference.vx * sa + reference.vy * ca], axis=1
+        )
+        nominal = np.empty((m, 2))
+        nominal[:, 0] = reference.vx * p.step_duration
+        nominal[:, 1] = sides * p.lateral_distance + reference.vy * p.step_duration
+        tail = np.zeros(2)
+        if p.tail is TailKind.ANTICIPATIVE and p.formulation is not Formulation.STANDARD:
+            j0 = max(j_now, 1)
+            step_yaw = 0.0 if j0 - 1 == max(j_now - 1, 0) else float(yaws[0])
+            tail = anticipative_tail(
+                eta=p.eta,
+                delta=p.delta,
+                clock=self.clock,
+                sample=n,
+                step_yaw=step_yaw,
+                step_side=int(self.side(j0)),
+                vx=reference.vx,
+                vy=reference.vy,
+                yaw_per_step=min(max(reference.omega * p.step_duration, -p.theta_max), p.theta_max),
+                lateral_distance=p.lateral_distance,
+                step_duration=p.step_duration,
+            )
+        planes = tuple(
+            FootstepHalfPlane(hp.footstep, rot @ hp.normal, rot @ (hp.point - o))
+            for hp in half_planes
+        )
+        inp = StageInput(
+            structure=structure,
+            state=st,
+            fixed_positions=fixed_pos,
+            yaws=yaws,
+            free_sides=sides,
+            velocity_reference=vref,
+            nominal_steps=nominal,
+            omega=reference.omega,
+            tail=tail,
+            half_planes=planes,
+            stance_half_width=self._stance_half_width,
+        )
+        return inp, frame, self.clock.offset_key(n)
+
+    def plan(
+        self,
+        n: int,
+        state: LipState,
+        reference: VelocityReference,
+        orientation_costs: Sequence[OrientationCost] = (),
+        half_planes: Sequence[FootstepHalfPlane] = (),
+    ) -> MpcSolution | None:
+        """One MPC iteration at gait sample ``n`` (both stages and the solve); None if the QP
+        is infeasible or the solver fails. Footsteps must be frozen up to ``n``."""
+        inp, frame, offset = self.stage_input(n, state, reference, orientation_costs, half_planes)
+        if self._solver_choice is SolverChoice.FAST:
+            result, layout = self._fast.solve(offset, inp)
+            x = result.x
+        else:
+            qp = assemble_qp(self.parameters, self.prediction, inp, self._row)
+            layout = qp.layout
+            x = solve_dense(qp)
+        if x is None:
+            return None
+        return self._solution(n, x, layout, inp, frame)
+
+    def _solution(
+        self, n: int, x: FloatArray, layout: DecisionLayout, inp: StageInput, frame: PlanningFrame
+    ) -> MpcSolution:
+        pred = self.prediction
+        zx, zy = x[layout.zmp_velocity_x], x[layout.zmp_velocity_y]
+        st = inp.state
+        com = np.stack(
+            [pred.com_s @ st[0] + pred.com_u @ zx, pred.com_s @ st[1] + pred.com_u @ zy], 1
+        )
+        zmp = np.stack(
+            [pred.zmp_s @ st[0] + pred.zmp_u @ zx, pred.zmp_s @ st[1] + pred.zmp_u @ zy], 1
+        )
+        zdot = np.stack([zx, zy], axis=1)
+        n_fixed = len(inp.structure.fixed)
+        if layout.with_yaw:
+            yaws = x[layout.footstep_yaw]
+        else:
+            yaws = inp.yaws[n_fixed:]
+        fw = frame.to_world(np.stack([x[layout.footstep_x], x[layout.footstep_y]], axis=1))
+        j_first = inp.structure.step + inp.structure.free[0]
+        steps = tuple(
+            Footstep(
+                float(fw[k, 0]), float(fw[k, 1]), float(frame.yaw + yaws[k]), self.side(j_first + k)
+            )
+            for k in range(layout.n_footsteps)
+        )
+        return MpcSolution(
+            sample=n,
+            x=x,
+            layout=layout,
+            stage_input=inp,
+            frame=frame,
+            zmp_velocities=frame.rotate_to_world(zdot),
+            com_plan=frame.to_world(com),
+            zmp_plan=frame.to_world(zmp),
+            footsteps=steps,
+            first_footstep=j_first,
+        )
+
+    # ----------------------------------------------------------------------------------------
+    def _phase(self, n: int) -> tuple[GaitPhase, SwingTrajectory | None]:
+        clock, p = self.clock, self.parameters
+        j = clock.step_at(n)
+        dt, t0 = p.delta, self._start
+        if j == 0:
+            phase = GaitPhase(
+                PhaseKind.DOUBLE_SUPPORT,
+                0,
+                (self._feet[-1], self._feet[0]),
+                None,
+                None,
+                t0,
+                t0 + clock.n_double * dt,
+            )
+            return phase, None
+        start = t0 + clock.step_start(j) * dt
+        touch = t0 + clock.touchdown_sample(j) * dt
+        if clock.phase_kind(n) is PhaseKind.SINGLE_SUPPORT:
+            target = self._plan.get(j, self._feet[j - 2])
+            lift = self._feet[j - 2]
+            phase = GaitPhase(
+                PhaseKind.SINGLE_SUPPORT, j, (self._feet[j - 1],), lift, target, start, touch
+            )
+            swing = SwingTrajectory(lift, target, start, touch, p.swing_height)
+            return phase, swing
+        phase = GaitPhase(
+            PhaseKind.DOUBLE_SUPPORT,
+            j,
+            (self._feet[j - 1], self._feet[j]),
+            None,
+            None,
+            touch,
+            start + clock.n_step * dt,
+        )
+        return phase, None
+
+    def _output(
+        self, n: int, zdot: FloatArray, sol: MpcSolution, shift: int, status: SolveStatus
+    ) -> LocomotionOutput:
+        phase, swing = self._phase(n)
+        j_next = self._last_fixed + 1
+        upcoming = tuple(self._plan[j] for j in sorted(self._plan) if j >= j_next)
+        com, zmp = sol.com_plan, sol.zmp_plan
+        if shift:
+            com = np.vstack([com[shift:], np.repeat(com[-1:], shift, axis=0)])
+            zmp = np.vstack([zmp[shift:], np.repeat(zmp[-1:], shift, axis=0)])
+        return LocomotionOutput(
+            zmp_velocity=np.array(zdot, dtype=float),
+            phase=phase,
+            swing=swing,
+            next_footsteps=upcoming,
+            com_plan=com,
+            zmp_plan=zmp,
+            status=status,
+            solve_time=0.0,
+        )
+
+    def _fallback(self, n: int, t: float) -> LocomotionOutput:
+        last = self._last
+        if self._status is SolveStatus.OK:
+            _log.warning("IS-MPC falls back at t = %.3f s: %s", t, self.last_error or "QP failed")
+        shift = -1 if last is None else n - last.sample
+        if last is None or not 0 <= shift < self.parameters.n_samples:
+            self._status = SolveStatus.FAILED
+            phase, swing = self._phase(n)
+            return LocomotionOutput(
+                np.zeros(2),
+                phase,
+                swing,
+                (),
+                np.zeros((0, 2)),
+                np.zeros((0, 2)),
+                SolveStatus.FAILED,
+                0.0,
+            )
+        self._status = SolveStatus.FALLBACK
+        return self._output(n, last.zmp_velocities[shift], last, shift, SolveStatus.FALLBACK)

@@ -1,0 +1,204 @@
+"""The fast solver path of the position stage.
+
+Structure exploited (thesis sec. 3.3, see docs/ismpc.md):
+
+- The Hessian (eq. 3.12 plus the footstep regularisation) is block diagonal in x and y and does
+  not depend on the state, the reference or the yaws: it only depends on the horizon pattern.
+- In the planning frame (the support foot of the step in progress), the constraint matrix only
+  depends on the horizon pattern (the phase offset within the step) and the footstep yaws
+  relative to the support foot; the state, the fixed footsteps and the reference only move the
+  bounds and the linear cost term. In a straight or a steady turning walk the relative yaws
+  repeat every step.
+- So one DAQP workspace (:class:`daqp.Model`) is kept per phase offset, set up once with its
+  Hessian factorised and its constraint matrix transformed; every cycle only the linear term
+  and the bounds are updated. DAQP is a dual active-set method (exact); the workspace keeps
+  the active set of its last solve, the same phase one step earlier, which is the periodic
+  shift of the current one: the warm start. When the relative yaws change (a new omega, the
+  first stage clipping, extra constraints), only the matrix of that phase is refreshed.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from coexistence.gait.ismpc import constraints, single_stage
+from coexistence.gait.ismpc.layout import DecisionLayout
+from coexistence.gait.ismpc.parameters import Formulation, MpcParameters
+from coexistence.gait.ismpc.prediction import Prediction
+from coexistence.gait.ismpc.problem import StageInput
+from coexistence.gait.ismpc.qp import (
+    cost_hessian,
+    difference_operator,
+    regularisation_target,
+)
+
+FloatArray = NDArray[np.float64]
+
+_INF = 1e30
+_SENSE_EQUALITY = 5  # DAQP: active + immutable
+
+
+@dataclass
+class _Workspace:
+    """Cached data of one phase offset (mutable: the solver's workspace, not a value)."""
+
+    layout: DecisionLayout
+    model: object
+    key: tuple[float, ...]
+    d: FloatArray
+    n_rows: int
+    lower: FloatArray = field(repr=False)
+    upper: FloatArray = field(repr=False)
+
+
+@dataclass(frozen=True)
+class SolveResult:
+    """Outcome of one fast solve: the decision vector (None on failure) and DAQP's exit flag."""
+
+    x: FloatArray | None
+    exitflag: int
+    iterations: int
+
+
+class FastSolver:
+    """Cached, warm-started DAQP solver of the position stage (see the module docstring).
+
+    Args:
+        params: the parameter set (its formulation selects the constraint set).
+        pred: prediction matrices for ``params``.
+        stability_row: weights of the stability constraint (eq. 3.15) for the tail.
+    """
+
+    def __init__(self, params: MpcParameters, pred: Prediction, stability_row: FloatArray):
+        self._params = params
+        self._pred = pred
+        self._row = stability_row
+        self._single = params.formulation is Formulation.SINGLE_STAGE
+        self._stability = params.formulation is not Formulation.STANDARD
+        self._spaces: dict[int, _Workspace] = {}
+        n = params.n_samples
+        vu = pred.vel_u
+        self._qx_state = 2.0 * params.k_x * vu.T @ pred.vel_s  # (N, 3)
+        self._qy_state = 2.0 * params.k_y * vu.T @ pred.vel_s
+        self._qx_ref = -2.0 * params.k_x * vu.T  # (N, N)
+        self._qy_ref = -2.0 * params.k_y * vu.T
+        self._zero_theta = np.zeros(n)
+        self._zmp_half = (
+            single_stage.reduced_zmp_half_sides(params)
+            if self._single
+            else (0.5 * params.zmp_box_x, 0.5 * params.zmp_box_y)
+        )
+
+    def reset(self) -> None:
+        """Drop every cached workspace."""
+        self._spaces.clear()
+
+    # ----------------------------------------------------------------------------------------
+    def _matrix(self, layout: DecisionLayout, inp: StageInput, theta: FloatArray) -> FloatArray:
+        blocks = [constraints.zmp_matrix(layout, self._pred, inp.structure.weight_free, theta)]
+        if self._single:
+            blocks.append(single_stage.kinematic_matrix(self._params, layout, inp))
+        else:
+            blocks.append(constraints.kinematic_matrix(layout, inp))
+        if self._stability:
+            blocks.append(constraints.stability_matrix(layout, self._row))
+        if inp.half_planes:
+            blocks.append(constraints.half_plane_rows(layout, inp.half_planes)[0])
+        return np.vstack(blocks)
+
+    def _key(self, inp: StageInput) -> tuple[float, ...]:
+        planes = tuple(
+            float(v) for p in inp.half_planes for v in (p.footstep, p.normal[0], p.normal[1])
+        )
+        if self._single:
+            return (*inp.free_sides.tolist(), -1.0, *planes)
+        return (*inp.yaws.tolist(), -1.0, *planes)
+
+    def _workspace(self, offset: int, inp: StageInput, theta: FloatArray) -> _Workspace:
+        import daqp
+
+        key = self._key(inp)
+        space = self._spaces.get(offset)
+        if space is not None and space.key == key:
+            return space
+        m = inp.structure.n_free
+        layout = DecisionLayout(self._params.n_samples, m, with_yaw=self._single)
+        a = self._matrix(layout, inp, theta)
+        if space is not None and space.n_rows == a.shape[0] and space.layout == layout:
+            space.model.update(A=a)  # type: ignore[attr-defined]
+            space.key = key
+            return space
+        d, _ = difference_operator(inp, len(inp.structure.fixed))
+        h = cost_hessian(self._params, self._pred, layout, d)
+        n_rows = a.shape[0]
+        sense = np.zeros(n_rows, dtype=np.int32)
+        n_eq = 2 if self._stability else 0
+        first_eq = n_rows - n_eq - len(inp.half_planes)
+        sense[first_eq : first_eq + n_eq] = _SENSE_EQUALITY
+        lower = np.full(n_rows, -_INF)
+        upper = np.full(n_rows, _INF)
+        model = daqp.Model()
+        model.setup(h, np.zeros(layout.size), a, upper, lower, sense)
+        space = _Workspace(layout, model, key, d, n_rows, lower, upper)
+        self._spaces[offset] = space
+        return space
+
+    def solve(self, offset: int, inp: StageInput) -> tuple[SolveResult, DecisionLayout]:
+        """Solve the position stage of ``inp``; ``offset`` is the phase-offset cache key
+        (:meth:`GaitClock.offset_key`)."""
+        params = self._params
+        theta = self._zero_theta if self._single else constraints.box_yaws(inp)
+        if self._single:  # the translated regions depend on the sides: one workspace each
+            offset = 2 * offset + (1 if inp.free_sides[0] > 0 else 0)
+        space = self._workspace(offset, inp, theta)
+        layout = space.layout
+        n = layout.n_samples
+        lower, upper = space.lower, space.upper
+        zl, zu = constraints.zmp_bounds(params, inp, theta, self._zmp_half)
+        lower[: 2 * n] = zl
+        upper[: 2 * n] = zu
+        r = 2 * n
+        if self._single:
+            kl, ku = single_stage.kinematic_bounds(params, layout, inp)
+        else:
+            kl, ku = constraints.kinematic_bounds(params, inp, layout)
+        lower[r : r + kl.size] = kl
+        upper[r : r + kl.size] = ku
+        r += kl.size
+        if self._stability:
+            rhs = constraints.stability_rhs(params.eta, inp)
+            lower[r : r + 2] = rhs
+            upper[r : r + 2] = rhs
+            r += 2
+        for plane in inp.half_planes:
+            lower[r] = float(plane.normal @ plane.point)
+            r += 1
+        q = self._linear(layout, inp, space.d)
+        model = space.model
+        model.update(f=q, bupper=upper, blower=lower)  # type: ignore[attr-defined]
+        x, _, exitflag, info = model.solve()  # type: ignore[attr-defined]
+        iterations = int(info["iterations"])
+        if exitflag < 1:
+            return SolveResult(None, int(exitflag), iterations), layout
+        return SolveResult(np.asarray(x), int(exitflag), iterations), layout
+
+    def _linear(self, layout: DecisionLayout, inp: StageInput, d: FloatArray) -> FloatArray:
+        params = self._params
+        q = np.empty(layout.size)
+        v = inp.velocity_reference
+        q[layout.zmp_velocity_x] = self._qx_state @ inp.state[0] + self._qx_ref @ v[:, 0]
+        q[layout.zmp_velocity_y] = self._qy_state @ inp.state[1] + self._qy_ref @ v[:, 1]
+        e = regularisation_target(inp)
+        eps2 = -2.0 * params.footstep_regularization
+        q[layout.footstep_x] = eps2 * (d.T @ e[:, 0])
+        q[layout.footstep_y] = eps2 * (d.T @ e[:, 1])
+        if layout.with_yaw:
+            n_fixed = len(inp.structure.fixed)
+            prev = inp.structure.previous
+            e0 = np.where(prev < n_fixed, inp.yaws[prev], 0.0) + inp.omega * params.step_duration
+            w = 2.0 * params.orientation_weight / params.step_duration**2
+            q[layout.footstep_yaw] = -w * (d.T @ e0)
+        return q
