@@ -7,6 +7,7 @@ them together with the ZMP margin to the support polygon.
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -14,6 +15,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from coexistence.gait.closed_form import BoundedComTrajectory, ComSamples
 from coexistence.gait.footsteps import FootstepPlan, PhaseKind
+from coexistence.gait.lipm import LipState
+from coexistence.gait.locomotion import LocomotionOutput, SolveStatus, VelocityReference
 from coexistence.gait.support import signed_distance, support_polygon
 from coexistence.gait.swing import SwingTrajectory
 from coexistence.gait.timing import FootGeometry
@@ -79,4 +82,41 @@ class PlannedGait:
         assert phase.swing_from is not None and phase.swing_to is not None
         return SwingTrajectory(
             phase.swing_from, phase.swing_to, phase.start, phase.end, self.swing_height
+        )
+
+
+class PlannedGaitGenerator:
+    """A :class:`PlannedGait` played back as a :class:`LocomotionGenerator`.
+
+    The plan is open loop: the measured state and the reference are ignored (the closed form
+    already is the LIP motion for the planned ZMP). ``com_plan``/``zmp_plan`` hold the planned
+    CoM/ZMP at t + i * ``preview_step`` for i = 1..``preview_samples``.
+    """
+
+    def __init__(
+        self, gait: PlannedGait, *, preview_step: float = 0.01, preview_samples: int = 1
+    ) -> None:
+        self.gait = gait
+        self._offsets = preview_step * np.arange(1, preview_samples + 1, dtype=float)
+
+    def step(self, t: float, state: LipState, reference: VelocityReference) -> LocomotionOutput:
+        """The planned output at time ``t`` (s)."""
+        started = time.perf_counter()
+        tt = max(t, self.gait.start_time)
+        phase = self.gait.plan.phase_at(tt)
+        preview = self.gait.sample(tt + self._offsets)
+        upcoming = tuple(
+            self.gait.plan.foot(j)
+            for j in range(1, self.gait.plan.n_steps + 1)
+            if self.gait.plan.touchdown_time(j) > tt
+        )
+        return LocomotionOutput(
+            zmp_velocity=self.gait.zmp.velocity(tt),
+            phase=phase,
+            swing=self.gait.swing_at(tt),
+            next_footsteps=upcoming,
+            com_plan=preview.com,
+            zmp_plan=preview.zmp,
+            status=SolveStatus.OK,
+            solve_time=time.perf_counter() - started,
         )

@@ -1,0 +1,59 @@
+"""Pushes on the reduced model.
+
+A horizontal force F (N) on the CoM of mass m adds F/m to eq. 3.1:
+c'' = eta^2 (c - z) + F/m = eta^2 (c - (z - F / (m eta^2))). Over a control period with F
+constant this is exactly the LIP with its ZMP shifted by -F / (m eta^2), so the exact
+propagation of :func:`coexistence.gait.lipm.propagate` applies unchanged. An impulse J (N s) is a
+CoM velocity jump J / m.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from coexistence.errors import ParameterError, require_finite
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class Push:
+    """``[[pushes]]``: a horizontal push on the CoM, world frame.
+
+    Either ``impulse`` (N s, applied at ``time`` as a velocity jump) or ``force`` (N, held for
+    ``duration`` s from ``time``).
+    """
+
+    time: float
+    force: tuple[float, ...] = ()
+    duration: float = 0.0
+    impulse: tuple[float, ...] = ()
+
+    def __post_init__(self) -> None:
+        if self.time < 0.0:
+            raise ParameterError(f"push time must be >= 0 s, got {self.time}")
+        if bool(self.force) == bool(self.impulse):
+            raise ParameterError(
+                "a push needs exactly one of force = [fx, fy] (with duration) or impulse = [jx, jy]"
+            )
+        vector = self.force or self.impulse
+        if len(vector) != 2:
+            raise ParameterError(f"push vector must have 2 components (x, y), got {vector}")
+        require_finite("push vector", vector)
+        if self.force and self.duration <= 0.0:
+            raise ParameterError(f"a force push needs duration > 0 s, got {self.duration}")
+
+    def force_at(self, t: float) -> FloatArray:
+        """Force (N), shape (2,), at time ``t`` (s): nonzero on [time, time + duration)."""
+        if self.force and self.time <= t < self.time + self.duration:
+            return np.array(self.force, dtype=float)
+        return np.zeros(2)
+
+    def velocity_jump(self, t0: float, t1: float, mass: float) -> FloatArray:
+        """CoM velocity jump (m/s) if the impulse falls in [t0, t1)."""
+        if self.impulse and t0 <= self.time < t1:
+            return np.array(self.impulse, dtype=float) / mass
+        return np.zeros(2)
