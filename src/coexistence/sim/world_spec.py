@@ -1,0 +1,181 @@
+"""Scenario tables for people and obstacles, and the scene they build.
+
+``[[humans]]`` (moving people, unexpected objects for the robot)::
+
+    [[humans]]
+    name = "visitor"
+    radius = 0.25              # footprint disc (m)
+    height = 1.7               # for the 3-D scene (m)
+    appear_time = 0.0          # absent before (s)
+    leave_time = 60.0          # optional: absent after (s)
+    motion = "line"            # "line" | "waypoints" | "pursuer" | "still"
+    start = [3.0, 0.0]         # m, world
+    velocity = [-0.3, 0.0]     # m/s, for "line"
+    start_time = 2.0           # s, the motion starts (the person waits at start before)
+    waypoints = [[3, 0], [0, 3]]  # m, for "waypoints" (start is the first waypoint)
+    speed = 0.5                # m/s, for "waypoints" and "pursuer"
+    heading = 3.14             # rad, for "pursuer"
+    turn_rate = 0.2            # rad/s, for a unicycle "pursuer" (point pursuer if absent)
+
+``[[obstacles]]`` (static; ``mapped = true`` if the robot's map knows it)::
+
+    [[obstacles]]
+    name = "pillar"
+    shape = "disc"             # "disc" | "segment" | "polygon"
+    center = [1.0, 0.5]        # disc (m)
+    radius = 0.2               # disc radius, or segment half thickness (m)
+    a = [0, 2]                 # segment end points (m)
+    b = [3, 2]
+    vertices = [[0, 0], [1, 0], [1, 1]]   # polygon (m)
+    height = 1.0               # for the 3-D scene (m)
+    mapped = true
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+from coexistence.errors import ParameterError
+from coexistence.world.motion import (
+    Motion,
+    PursuerMotion,
+    PursuerState,
+    StraightLineMotion,
+    WaypointMotion,
+)
+from coexistence.world.shapes import Disc, Polygon, Segment, Shape
+
+FloatArray = NDArray[np.float64]
+
+
+def _pair(name: str, value: tuple[float, ...]) -> FloatArray:
+    if len(value) != 2:
+        raise ParameterError(f"{name} must be [x, y], got {list(value)}")
+    return np.array(value, dtype=float)
+
+
+@dataclass(frozen=True)
+class HumanSpec:
+    """``[[humans]]``: a moving person (see the module docstring)."""
+
+    name: str
+    start: tuple[float, ...]
+    radius: float = 0.25
+    height: float = 1.7
+    appear_time: float = 0.0
+    leave_time: float | None = None
+    motion: Literal["line", "waypoints", "pursuer", "still"] = "line"
+    velocity: tuple[float, ...] = (0.0, 0.0)
+    start_time: float = 0.0
+    waypoints: tuple[tuple[float, ...], ...] = ()
+    speed: float = 0.0
+    heading: float = 0.0
+    turn_rate: float | None = None
+
+    def __post_init__(self) -> None:
+        _pair(f"humans.{self.name}.start", self.start)
+        if not self.radius > 0.0 or not self.height > 0.0:
+            raise ParameterError(f"human {self.name!r}: radius and height must be > 0 m")
+        if self.leave_time is not None and self.leave_time <= self.appear_time:
+            raise ParameterError(f"human {self.name!r}: leave_time must be after appear_time")
+        if self.motion == "waypoints" and (not self.waypoints or self.speed <= 0.0):
+            raise ParameterError(f"human {self.name!r}: motion 'waypoints' needs waypoints "
+                                 "and speed > 0")
+        if self.motion == "pursuer" and self.speed <= 0.0:
+            raise ParameterError(f"human {self.name!r}: motion 'pursuer' needs speed > 0")
+        self.build_motion()  # validates the geometry once
+
+    def build_motion(self) -> Motion | PursuerMotion:
+        """The motion model of this person."""
+        start = _pair(f"humans.{self.name}.start", self.start)
+        if self.motion == "line":
+            return StraightLineMotion(start, _pair("velocity", self.velocity), self.start_time)
+        if self.motion == "still":
+            return StraightLineMotion(start, np.zeros(2), self.start_time)
+        if self.motion == "waypoints":
+            points = np.array([start, *[_pair("waypoint", w) for w in self.waypoints]])
+            return WaypointMotion(points, self.speed, self.start_time)
+        return PursuerMotion(start, self.speed, self.heading, self.turn_rate, self.start_time)
+
+    def present(self, t: float) -> bool:
+        """Whether the person is in the scene at ``t`` (s)."""
+        return t >= self.appear_time and (self.leave_time is None or t < self.leave_time)
+
+
+@dataclass(frozen=True)
+class ObstacleSpec:
+    """``[[obstacles]]``: a static obstacle (see the module docstring)."""
+
+    name: str
+    shape: Literal["disc", "segment", "polygon"]
+    center: tuple[float, ...] = ()
+    radius: float = 0.0
+    a: tuple[float, ...] = ()
+    b: tuple[float, ...] = ()
+    vertices: tuple[tuple[float, ...], ...] = ()
+    height: float = 1.0
+    mapped: bool = True
+
+    def __post_init__(self) -> None:
+        self.build_shape()
+
+    def build_shape(self) -> Shape:
+        """The planar shape of this obstacle."""
+        if self.shape == "disc":
+            return Disc(_pair(f"obstacles.{self.name}.center", self.center), self.radius)
+        if self.shape == "segment":
+            return Segment(_pair(f"obstacles.{self.name}.a", self.a),
+                           _pair(f"obstacles.{self.name}.b", self.b), self.radius)
+        return Polygon(np.array([_pair("vertex", v) for v in self.vertices]))
+
+
+class Crowd:
+    """The people of a scenario moving over time (mutable: pursuers steer each step).
+
+    ``positions(t)`` gives every person's position (m), shape (h, 2), NaN rows for people not
+    present at ``t``.
+    """
+
+    def __init__(self, humans: tuple[HumanSpec, ...]) -> None:
+        self.humans = humans
+        self._motions = [h.build_motion() for h in humans]
+        self._pursuers: dict[int, PursuerState] = {
+            i: m.initial_state() for i, m in enumerate(self._motions)
+            if isinstance(m, PursuerMotion)
+        }
+
+    def step(self, t: float, dt: float, target: FloatArray) -> None:
+        """Advance pursuers from ``t`` by ``dt`` (s), steering at ``target`` (m, (2,))."""
+        for state in self._pursuers.values():
+            if t >= state.motion.start_time:
+                state.step(dt, target)
+
+    def positions(self, t: float) -> FloatArray:
+        out = np.full((len(self.humans), 2), math.nan)
+        for i, (spec, motion) in enumerate(zip(self.humans, self._motions, strict=True)):
+            if not spec.present(t):
+                continue
+            if i in self._pursuers:
+                out[i] = self._pursuers[i].position
+            else:
+                assert not isinstance(motion, PursuerMotion)
+                out[i] = motion.position(t)
+        return out
+
+    def velocities(self, t: float) -> FloatArray:
+        """Every person's velocity (m/s), shape (h, 2), NaN for absent people."""
+        out = np.full((len(self.humans), 2), math.nan)
+        for i, (spec, motion) in enumerate(zip(self.humans, self._motions, strict=True)):
+            if not spec.present(t):
+                continue
+            if i in self._pursuers:
+                out[i] = self._pursuers[i].velocity
+            else:
+                assert not isinstance(motion, PursuerMotion)
+                out[i] = motion.velocity(t)
+        return out
