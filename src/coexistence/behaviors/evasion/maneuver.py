@@ -51,7 +51,8 @@ class EvasionManeuver:
         unicycle: the reference unicycle (robot frame at detection, unicycle time).
         origin: robot pose (x, y, theta) at detection (m, rad, world), shape (3,).
         start_time: time the maneuver starts (s), the plan's start and the unicycle's t = 0.
-        poses: body poses of the footsteps f_0 ... f_K (m, rad, world), shape (K + 1, 3).
+        poses: body poses of the footsteps f_0 ... f_K (m, rad, world), shape (K + 1, 3), K =
+            ``plan.n_steps``; the last two are equal (the final step brings the feet together).
         plan: the timed footstep plan (f_-1 is the foot beside f_0 at the start).
         zmp: the reference ZMP through the footsteps.
         com: the bounded CoM trajectory of ``zmp`` (eq. 3.9), starting over the initial stance.
@@ -87,8 +88,9 @@ class EvasionManeuver:
 
     @property
     def unicycle_duration(self) -> float:
-        """Unicycle time to cover the maneuver's path (s); the velocity reference is zero after."""
-        return self.params.path_length(self.theta_eva) / self.params.speed
+        """Unicycle time of the sampled path, K_samples Delta t (s), covering at least
+        ``params.path_length(theta_eva)``; the velocity reference is zero after it."""
+        return (self.poses.shape[0] - 2) * self.params.sample_interval
 
     @property
     def end_time(self) -> float:
@@ -156,7 +158,6 @@ def plan_maneuver(
     )
     zmp = zmp_from_plan(plan)
     com = BoundedComTrajectory(zmp, params.lip.eta)
-    poses = poses[:-1]
     poses.setflags(write=False)
     return EvasionManeuver(
         estimate=estimate,

@@ -1,0 +1,30 @@
+"""Tests of the evasion parameter set."""
+
+import dataclasses
+
+import pytest
+
+from coexistence.behaviors.evasion.parameters import EvasionParameters
+from coexistence.errors import ParameterError
+
+
+def test_nao_thesis_values() -> None:
+    """Thesis ch. 7.1: v = 0.04 m/s, k = 0.2, Delta = 0.08 m, DS/SS 0.122 s / 0.425 s."""
+    p = EvasionParameters.nao_thesis()
+    assert (p.speed, p.k, p.step_size) == (0.04, 0.2, 0.08)
+    assert (p.timing.double_support, p.timing.single_support) == (0.122, 0.425)
+    assert p.v_bar == -0.04
+    assert p.sample_interval == pytest.approx(2.0)
+    assert p.turn_per_step == pytest.approx(0.4)
+    assert p.path_speed == pytest.approx(0.08 / 0.547)
+    assert p.lead_time == 0.122
+    assert p.path_length(0.0) == pytest.approx(0.4)
+
+
+@pytest.mark.parametrize(
+    "change",
+    [{"speed": 0.0}, {"k": -1.0}, {"straight_distance": -0.1}, {"side_choice_samples": 1}],
+)
+def test_invalid_parameters_are_refused(change: dict[str, float]) -> None:
+    with pytest.raises(ParameterError):
+        dataclasses.replace(EvasionParameters.nao_thesis(), **change)
