@@ -44,4 +44,6 @@ def test_frame_round_trip(x: float, y: float, theta: float, px: float, py: float
 
 def test_to_frame_known_value() -> None:
     # robot at (1, 0) facing +y: the world point (1, 1) is straight ahead
-    np.testing.assert_allclose(to_frame((1.0, 0.0, math.pi / 2), (1.0, 1.0)), [1.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(
+        to_frame((1.0, 0.0, math.pi / 2), (1.0, 1.0)), [1.0, 0.0], atol=1e-12
+    )

@@ -56,7 +56,9 @@ def test_unicycle_step_is_exact_on_a_circle() -> None:
         pose = unicycle_step(pose, v, omega, 0.1)
         assert math.hypot(pose[0], pose[1] - 0.4) == pytest.approx(0.4, abs=1e-12)
     assert pose[2] == pytest.approx(math.remainder(5.0, 2 * math.pi))
-    np.testing.assert_allclose(unicycle_step((1, 1, math.pi / 2), 2.0, 0.0, 0.5), [1, 2, math.pi / 2])
+    np.testing.assert_allclose(
+        unicycle_step((1, 1, math.pi / 2), 2.0, 0.0, 0.5), [1, 2, math.pi / 2]
+    )
 
 
 def test_steer_towards_takes_the_short_way_round() -> None:
@@ -76,7 +78,9 @@ def test_unicycle_pursuer_turns_towards_the_target_at_constant_speed() -> None:
     assert state.time == pytest.approx(0.1)
     for _ in range(100):
         state.step(0.1, target=(0.0, 5.0))
-    assert state.heading == pytest.approx(math.atan2(5.0 - state.position[1], -state.position[0]), abs=0.11)
+    assert state.heading == pytest.approx(
+        math.atan2(5.0 - state.position[1], -state.position[0]), abs=0.11
+    )
 
 
 def test_point_pursuer_reaches_the_target_and_stays() -> None:

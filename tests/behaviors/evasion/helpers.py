@@ -10,7 +10,9 @@ from coexistence.world.motion import StraightLineMotion, observe
 PERCEPTION = np.arange(0.0, 0.3, 1.0 / 30.0)
 
 
-def aimed_estimate(theta_obs: float, *, distance: float = 2.0, speed: float = 0.5) -> ApproachEstimate:
+def aimed_estimate(
+    theta_obs: float, *, distance: float = 2.0, speed: float = 0.5
+) -> ApproachEstimate:
     """Noise-free estimate of an obstacle coming from ``theta_obs`` (robot at the origin facing
     +x), aimed at the robot."""
     start = distance * np.array([math.cos(theta_obs), math.sin(theta_obs)])

@@ -102,7 +102,9 @@ def test_only_the_history_window_is_fitted() -> None:
     p = np.where((t < 1.5)[:, None], np.stack([2.0 + 0 * t, -1.5 + t], 1), 0.0)
     late = t >= 1.5
     p[late] = np.stack([2.0 - 0.8 * (t[late] - 1.5), 0.0 * t[late]], 1)
-    e = estimate_approach(Track(t, p), (0.0, 0.0, 0.0), detection=ApproachDetection(history_window=0.4))
+    e = estimate_approach(
+        Track(t, p), (0.0, 0.0, 0.0), detection=ApproachDetection(history_window=0.4)
+    )
     np.testing.assert_allclose(e.velocity, [-0.8, 0.0], atol=1e-9)
 
 

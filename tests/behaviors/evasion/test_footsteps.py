@@ -19,7 +19,7 @@ from coexistence.behaviors.evasion.unicycle import EvasionUnicycle
 from coexistence.errors import ParameterError, PlanningError
 from coexistence.gait.closed_form import BoundedComTrajectory
 from coexistence.gait.footsteps import Side
-from coexistence.gait.support import support_polygon, signed_distance
+from coexistence.gait.support import signed_distance, support_polygon
 from coexistence.gait.zmp import zmp_from_plan
 from coexistence.world.frames import wrap_angles
 
@@ -82,10 +82,14 @@ def test_zmp_stays_in_the_support_polygon(theta: float, x: float, y: float, yaw:
     assert min(margins) >= -1e-9
     assert np.all(np.isfinite(samples.com))
     np.testing.assert_allclose(samples.com[-1], poses[-1, :2], atol=2e-3)
-    assert np.max(np.abs(samples.com - samples.zmp)) <= com.abs_deviation_bound() * math.sqrt(2) + 1e-9
+    assert (
+        np.max(np.abs(samples.com - samples.zmp)) <= com.abs_deviation_bound() * math.sqrt(2) + 1e-9
+    )
 
 
-@pytest.mark.parametrize(("theta", "first_swing"), [(1.0, Side.RIGHT), (-1.0, Side.LEFT), (0.0, Side.RIGHT)])
+@pytest.mark.parametrize(
+    ("theta", "first_swing"), [(1.0, Side.RIGHT), (-1.0, Side.LEFT), (0.0, Side.RIGHT)]
+)
 def test_first_swing_foot_is_on_the_side_the_path_bends_to(theta: float, first_swing: Side) -> None:
     uni, poses, plan = _plan(theta)
     assert plan.initial_swing.side is first_swing

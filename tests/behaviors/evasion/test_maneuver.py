@@ -51,7 +51,7 @@ def test_velocity_reference_is_the_unicycle_input() -> None:
     assert (after.vx, after.omega) == (-0.04, 0.0)
     assert m.velocity_reference(t0 - 0.1).is_zero
     assert m.velocity_reference(t0 + m.unicycle_duration + 0.1).is_zero
-    v, omega = m.unicycle_velocities(t0 + np.array([0.0, 1.0, 100.0]))
+    v, _omega = m.unicycle_velocities(t0 + np.array([0.0, 1.0, 100.0]))
     np.testing.assert_allclose(v, [-0.04, -0.04, 0.0])
     # the unicycle path is the footstep path: each body pose is a unicycle sample
     samples = m.unicycle_poses(t0 + PARAMS.sample_interval * np.arange(m.poses.shape[0] - 1))
@@ -64,7 +64,9 @@ def test_maneuver_is_equivariant_to_the_robot_pose() -> None:
     local = StraightLineMotion.towards((2.0, 0.7), (0.0, 0.0), 0.6)
     t = PERCEPTION
     world_track = Track(t, poses_to_world(pose, np.column_stack([local.position(t), 0 * t]))[:, :2])
-    a = plan_evasion(observe(local, t), (0, 0, 0), strategy=EvasionStrategy.MOVE_ASIDE, params=PARAMS)
+    a = plan_evasion(
+        observe(local, t), (0, 0, 0), strategy=EvasionStrategy.MOVE_ASIDE, params=PARAMS
+    )
     b = plan_evasion(world_track, pose, strategy=EvasionStrategy.MOVE_ASIDE, params=PARAMS)
     assert b.theta_eva == pytest.approx(a.theta_eva, abs=1e-9)
     np.testing.assert_allclose(b.poses, poses_to_world(pose, a.poses), atol=1e-9)

@@ -61,11 +61,15 @@ def test_move_aside_leaves_the_side_the_course_passes_on() -> None:
     assert d.predicted_clearance > other + 0.1
     mirrored = StraightLineMotion((2.5, -0.2), (-0.6, 0.0))
     e = estimate_approach(observe(mirrored, PERCEPTION), (0.0, 0.0, 0.0))
-    assert choose_evasion(EvasionStrategy.MOVE_ASIDE, e, PARAMS).theta_eva == pytest.approx(-math.pi / 2)
+    assert choose_evasion(EvasionStrategy.MOVE_ASIDE, e, PARAMS).theta_eva == pytest.approx(
+        -math.pi / 2
+    )
 
 
 def test_clearance_is_finite_for_degenerate_estimates() -> None:
-    still = estimate_approach(observe(StraightLineMotion((1.0, 0.0), (0.0, 0.0)), PERCEPTION), (0, 0, 0))
+    still = estimate_approach(
+        observe(StraightLineMotion((1.0, 0.0), (0.0, 0.0)), PERCEPTION), (0, 0, 0)
+    )
     for strategy in EvasionStrategy:
         d = choose_evasion(strategy, still, PARAMS)
         assert math.isfinite(d.theta_eva) and math.isfinite(d.predicted_clearance)
@@ -73,5 +77,5 @@ def test_clearance_is_finite_for_degenerate_estimates() -> None:
 
 def test_parse() -> None:
     assert EvasionStrategy.parse("move_aside") is EvasionStrategy.MOVE_ASIDE
-    with pytest.raises(UnknownChoiceError, match="move_back, move_aside|move_aside, move_back"):
+    with pytest.raises(UnknownChoiceError, match="valid choices: move_aside, move_back"):
         EvasionStrategy.parse("run")

@@ -31,7 +31,7 @@ def integrate_reference(v_bar: float, k: float, theta_eva: float, t_end: float, 
         k4 = f(state + h * k3)
         return state + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
 
-    n = int(round(t_end / dt))
+    n = round(t_end / dt)
     out = np.empty((n + 1, 3))
     x = np.zeros(3)
     out[0] = x
@@ -52,7 +52,8 @@ def integrate_reference(v_bar: float, k: float, theta_eva: float, t_end: float, 
 
 
 @pytest.mark.parametrize(
-    "theta_eva", [0.0, 0.3, -0.3, math.pi / 2, -math.pi / 2, math.pi - 1e-3, -(math.pi - 1e-3), math.pi]
+    "theta_eva",
+    [0.0, 0.3, -0.3, math.pi / 2, -math.pi / 2, math.pi - 1e-3, -(math.pi - 1e-3), math.pi],
 )
 @pytest.mark.parametrize("v_bar", [-0.04, 0.1])
 def test_closed_form_equals_fine_integration(theta_eva: float, v_bar: float) -> None:
@@ -74,7 +75,9 @@ def test_alignment_time_and_final_heading(theta_eva: float) -> None:
     assert after[2] == theta_eva
     # straight line after t_s: travelled along -heading (backwards) at |v_bar|
     direction = (after[:2] - at[:2]) / 10.0
-    np.testing.assert_allclose(direction, -0.04 * np.array([math.cos(theta_eva), math.sin(theta_eva)]), atol=1e-12)
+    np.testing.assert_allclose(
+        direction, -0.04 * np.array([math.cos(theta_eva), math.sin(theta_eva)]), atol=1e-12
+    )
 
 
 def test_arc_is_a_backward_circle_of_radius_v_over_k() -> None:
@@ -93,7 +96,9 @@ def test_arc_is_a_backward_circle_of_radius_v_over_k() -> None:
     k=st.floats(0.05, 2.0),
     t=st.floats(1e-3, 60.0),
 )
-def test_closed_form_derivative_is_the_unicycle_model(theta: float, v: float, k: float, t: float) -> None:
+def test_closed_form_derivative_is_the_unicycle_model(
+    theta: float, v: float, k: float, t: float
+) -> None:
     uni = EvasionUnicycle(v, k, theta)
     h = 1e-5
     if abs(t - uni.t_s) < 2 * h:
@@ -102,7 +107,9 @@ def test_closed_form_derivative_is_the_unicycle_model(theta: float, v: float, k:
     rate = (hi - lo) / (2 * h)
     heading = float(uni.poses(t)[2])
     vs, omega = uni.inputs(t)
-    np.testing.assert_allclose(rate, [vs * math.cos(heading), vs * math.sin(heading), omega], atol=1e-6)
+    np.testing.assert_allclose(
+        rate, [vs * math.cos(heading), vs * math.sin(heading), omega], atol=1e-6
+    )
 
 
 def test_inputs_and_rest_before_start() -> None:
