@@ -12,8 +12,9 @@ Structure exploited (thesis sec. 3.3, see docs/ismpc.md):
 - So one DAQP workspace (:class:`daqp.Model`) is kept per phase offset, set up once with its
   Hessian factorised and its constraint matrix transformed; every cycle only the linear term
   and the bounds are updated. DAQP is a dual active-set method (exact); the workspace keeps
-  the active set of its last solve, the same phase one step earlier, which is the periodic
-  shift of the current one: the warm start. When the relative yaws change (a new omega, the
+  the active set of its last solve. Workspaces are kept per phase offset *and* side of the next
+  footstep, so that this is the same phase two steps (one gait period) earlier, the periodic
+  shift of the current active set: the warm start. When the relative yaws change (a new omega, the
   first stage clipping, extra constraints), only the matrix of that phase is refreshed.
 """
 
@@ -151,8 +152,9 @@ class FastSolver:
         (:meth:`GaitClock.offset_key`)."""
         params = self._params
         theta = self._zero_theta if self._single else constraints.box_yaws(inp)
-        if self._single:  # the translated regions depend on the sides: one workspace each
-            offset = 2 * offset + (1 if inp.free_sides[0] > 0 else 0)
+        # left and right steps mirror each other's active sets (and, in the single stage, the
+        # translated regions depend on the sides): one workspace per side of the next footstep
+        offset = 2 * offset + (1 if inp.free_sides[0] > 0 else 0)
         space = self._workspace(offset, inp, theta)
         layout = space.layout
         n = layout.n_samples

@@ -1,0 +1,108 @@
+"""Closed-loop reduced-model walks of the IS-MPC generator (thesis sec. 3.3, Fig. 7.11)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from coexistence.gait.ismpc import IsMpc, MpcParameters, SolverChoice, TailKind
+from coexistence.gait.lipm import LipState
+from coexistence.gait.locomotion import SolveStatus, VelocityReference
+from tests.gait.ismpc.walking import constant, walk
+
+NAO = MpcParameters.nao()
+
+
+def test_straight_walk_tracks_the_velocity():
+    rec = walk(NAO, constant(vx=0.1), 8.0)
+    com = np.array(rec.com)
+    mean_vx = (com[-1, 0] - com[300, 0]) / (rec.times[-1] - rec.times[300])
+    assert mean_vx == pytest.approx(0.1, abs=0.01)
+    assert np.max(np.abs(com[:, 1])) < 0.1
+
+
+def test_turning_heading_rate_matches_omega():
+    rec = walk(NAO, constant(vx=0.1, omega=0.2), 8.0)
+    feet = rec.footsteps
+    gen = rec.generator
+    ts = NAO.step_duration
+    yaws = np.unwrap([f.yaw for f in feet[2:]])
+    rate = (yaws[-1] - yaws[0]) / (ts * (len(yaws) - 1))
+    assert rate == pytest.approx(0.2, rel=1e-6)
+    assert gen.last_solution is not None
+
+
+def test_velocity_steps_sideways_and_backwards():
+    schedule = [
+        (0.0, VelocityReference(0.1, 0.0, 0.0)),
+        (2.0, VelocityReference(0.0, 0.05, 0.0)),
+        (4.0, VelocityReference(-0.08, 0.0, 0.0)),
+        (6.0, VelocityReference(0.05, -0.05, -0.2)),
+        (8.0, VelocityReference(0.0, 0.0, 0.0)),
+    ]
+
+    def reference(t: float) -> VelocityReference:
+        return [r for start, r in schedule if t >= start][-1]
+
+    rec = walk(NAO, reference, 10.0)  # checks every sample (see walking.py)
+    com = np.array(rec.com)
+    k = {t: round(t / NAO.delta) for t in (2.0, 4.0, 6.0)}
+    # backwards is tracked; sideways keeps every invariant but is tracked weakly with the
+    # thesis weights (the lateral sway term of eq. 3.12 dominates, docs/ismpc.md)
+    assert com[k[6.0], 0] - com[k[4.0], 0] == pytest.approx(-0.16, abs=0.04)
+    final = rec.final_state
+    assert final is not None and np.linalg.norm(final.com_velocity) < 0.1
+
+
+@pytest.mark.parametrize("tail", list(TailKind))
+def test_every_tail_walks(tail: TailKind):
+    walk(NAO.replace(tail=tail), constant(vx=0.1, omega=0.1), 4.0)
+
+
+def test_hrp4_set_walks():
+    walk(MpcParameters.hrp4(), constant(vx=0.2), 5.0)
+
+
+def test_push_is_recovered_by_replanning_footsteps():
+    calm = walk(NAO, constant(vx=0.0), 5.0)
+    pushed = walk(NAO, constant(vx=0.0), 5.0, push=(2.05, (0.1, 0.0)))
+    calm_x = [f.x for f in calm.footsteps]
+    pushed_x = [f.x for f in pushed.footsteps]
+    assert max(pushed_x) > max(calm_x) + 0.03  # the MPC stepped forward (Fig. 7.11)
+    final = pushed.final_state  # sagittal motion stopped again (lateral sway is in-place stepping)
+    assert final is not None and abs(final.com_velocity[0]) < 0.02
+
+
+def test_fast_and_reference_solvers_walk_identically():
+    fast = walk(NAO, constant(vx=0.1, omega=0.2), 1.5)
+    ref = walk(NAO, constant(vx=0.1, omega=0.2), 1.5, solver=SolverChoice.REFERENCE)
+    np.testing.assert_allclose(np.array(fast.com), np.array(ref.com), atol=1e-6)
+
+
+def test_infeasible_push_falls_back_without_raising():
+    gen = IsMpc.standing(NAO)
+    state = LipState.at_rest([0.0, 0.0])
+    out = gen.step(0.0, state, VelocityReference())
+    assert out.status is SolveStatus.OK
+    kicked = LipState(state.com, np.array([3.0, 0.0]), state.zmp)
+    out = gen.step(NAO.delta, kicked, VelocityReference())
+    assert out.status is SolveStatus.FALLBACK
+    assert out.com_plan.shape == (NAO.n_samples, 2)
+    fresh = IsMpc.standing(NAO)
+    out = fresh.step(0.0, kicked, VelocityReference())
+    assert out.status is SolveStatus.FAILED and np.all(out.zmp_velocity == 0.0)
+
+
+def test_outputs_have_documented_shapes():
+    gen = IsMpc.standing(NAO, yaw=math.pi / 4, x=1.0, y=-2.0)
+    center = np.mean([[f.x, f.y] for f in gen.fixed_footsteps.values()], axis=0)
+    state = LipState.at_rest(center)
+    out = gen.step(0.0, state, VelocityReference(0.1))
+    assert out.zmp_velocity.shape == (2,)
+    assert out.com_plan.shape == (NAO.n_samples, 2) and out.zmp_plan.shape == (NAO.n_samples, 2)
+    assert len(out.next_footsteps) >= 1
+    for k in range(1, 40):
+        out = gen.step(k * NAO.delta, state, VelocityReference(0.1))
+    assert out.swing is not None and out.swing.touch_down == out.next_footsteps[0]
