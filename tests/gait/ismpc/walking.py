@@ -7,6 +7,7 @@ within theta_max, the stability constraint at the solution, the CoM bounded.
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -93,7 +94,7 @@ def walk(
     record.final_state = state
     if check:
         feet = record.footsteps
-        for prev, foot in zip(feet[1:-1], feet[2:], strict=True):
+        for prev, foot in itertools.pairwise(feet[1:]):
             assert abs(math.remainder(foot.yaw - prev.yaw, 2 * math.pi)) <= params.theta_max + 1e-9
             if params.formulation is not Formulation.SINGLE_STAGE:
                 assert feasibility_violation(params, prev, foot) <= TOL, (prev, foot)

@@ -70,10 +70,8 @@ def zmp_bounds(
     c, s = np.cos(theta), np.sin(theta)
     local_x = c * px + s * py
     local_y = -s * px + c * py
-    if half_sides is None:
-        hx, hy = 0.5 * params.zmp_box_x, 0.5 * params.zmp_box_y
-    else:
-        hx, hy = half_sides
+    hx, hy0 = (0.5 * params.zmp_box_x, 0.5 * params.zmp_box_y) if half_sides is None else half_sides
+    hy: float | FloatArray = hy0
     stance = inp.structure.in_stance
     if stance[0]:  # the initial stance's box spans both standing feet laterally
         hy = np.where(stance, hy + inp.stance_half_width, hy)
