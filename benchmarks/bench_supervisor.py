@@ -1,0 +1,68 @@
+"""Time per tick of the safety supervisor under the scripted input stream of
+scenarios/supervisor_script.toml (every Fig. 4.2 transition, faults included).
+
+Prints the median and 99th percentile of the tick time in microseconds (target: < 20 us, so
+the supervisor never matters next to a 10 ms control period).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import time
+import tomllib
+from pathlib import Path
+
+from coexistence.safety import SafetyInputs, SafetySupervisor, SupervisorScript
+
+SCRIPT = Path(__file__).resolve().parents[1] / "scenarios" / "supervisor_script.toml"
+
+
+def load_stream() -> tuple[SupervisorScript, list[SafetyInputs]]:
+    """The shipped script and its input samples (built once, outside the timed loop)."""
+    with SCRIPT.open("rb") as f:
+        script = SupervisorScript.from_mapping(tomllib.load(f), source=str(SCRIPT))
+    return script, list(script.inputs())
+
+
+def run_benchmark(ticks: int = 20000) -> dict[str, float]:
+    """Time ``ticks`` supervisor ticks; returns median, p99, mean and max in microseconds."""
+    script, stream = load_stream()
+    samples: list[float] = []
+    clock = time.perf_counter_ns
+    while len(samples) < ticks:
+        supervisor = SafetySupervisor(script.config)
+        tick = supervisor.tick
+        for x in stream[: ticks - len(samples)]:
+            start = clock()
+            tick(x)
+            samples.append((clock() - start) * 1e-3)
+    samples.sort()
+    return {
+        "ticks": float(len(samples)),
+        "median_us": statistics.median(samples),
+        "p99_us": samples[min(len(samples) - 1, int(0.99 * len(samples)))],
+        "mean_us": statistics.fmean(samples),
+        "max_us": samples[-1],
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--ticks", type=int, default=20000, help="number of ticks to time")
+    parser.add_argument("--json", action="store_true", help="print a JSON object")
+    args = parser.parse_args()
+    result = run_benchmark(args.ticks)
+    if args.json:
+        print(json.dumps(result))
+    else:
+        print(
+            f"supervisor tick over {int(result['ticks'])} ticks: median "
+            f"{result['median_us']:.2f} us, p99 {result['p99_us']:.2f} us, "
+            f"max {result['max_us']:.1f} us"
+        )
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,351 @@
+"""Input fault detection: a faulty input is a stop trigger, never a crash.
+
+Checked every tick, before any behavior is evaluated:
+
+- the timestamp is finite and strictly increases, and no more than ``timeout`` s passed since
+  the previous accepted sample (otherwise the supervisor was not run for that long);
+- ``d_uo``, ``r_fall`` and ``l_battery`` are finite and in their physical range; a missing one
+  (``None``) holds its last valid value for at most ``timeout`` s, then it is stale; one that
+  was never received is missing;
+- the optional quantities (``d_uo_rate``, speeds, stopping time and distance), when given, are
+  finite and in range;
+- the operator release names an operational state (idle, manipulation or locomotion), the task
+  is a ``TaskKind`` and the contact chain a ``KinematicChain`` (or ``None``).
+
+Each violation is reported as an :class:`InputFault`; the supervisor latches a stop with
+:attr:`~coexistence.safety.states.StopEvent.INPUT_FAULT` and logs the faults. A faulty value is
+replaced by the last valid one (or, if none was ever received, ``d_uo = 0`` -- an object is
+assumed inside the proximal area --, ``r_fall = 0``, ``l_battery = 1``; the latched fault stop
+keeps the robot stopped regardless). A sample with a bad timestamp is discarded entirely.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from enum import Enum
+
+from coexistence.errors import require_positive
+from coexistence.safety.distance_rate import DistanceRateEstimator
+from coexistence.safety.inputs import KinematicChain, SafetyInputs, TaskKind
+from coexistence.safety.states import OPERATIONAL_STATES
+
+
+class InputChannel(Enum):
+    """The monitored quantities of :class:`~coexistence.safety.inputs.SafetyInputs`."""
+
+    TIMESTAMP = "timestamp"
+    D_UO = "d_uo"
+    D_UO_RATE = "d_uo_rate"
+    R_FALL = "r_fall"
+    L_BATTERY = "l_battery"
+    ROBOT_SPEED = "robot_speed"
+    HUMAN_SPEED = "human_speed"
+    STOPPING_TIME = "stopping_time"
+    STOPPING_DISTANCE = "stopping_distance"
+    OPERATOR_RELEASE = "operator_release"
+    TASK = "task"
+    CONTACT_CHAIN = "contact_chain"
+
+
+class FaultKind(Enum):
+    """What is wrong with an input."""
+
+    NOT_FINITE = "not finite"
+    OUT_OF_RANGE = "out of range"
+    MISSING = "missing"
+    STALE = "stale"
+    TIME_NOT_INCREASING = "timestamp not increasing"
+    INVALID_COMMAND = "invalid command"
+
+
+@dataclass(frozen=True, slots=True)
+class InputFault:
+    """One detected input fault.
+
+    Attributes:
+        channel: the faulty quantity.
+        kind: what is wrong with it.
+        value: the offending value as received (``None`` if missing), for the log.
+        expected: what was expected, e.g. ``"in [0, 1]"``.
+    """
+
+    channel: InputChannel
+    kind: FaultKind
+    value: object
+    expected: str
+
+    def describe(self) -> str:
+        """One-line description for the event log."""
+        return (
+            f"{self.channel.value} {self.kind.value}: got {self.value!r}, expected {self.expected}"
+        )
+
+
+@dataclass(frozen=True, slots=True)
+class InputLimits:
+    """Physical ranges of the inputs; a value outside is a fault.
+
+    Attributes:
+        d_uo_max: sensing range, m (report it when no object is detected).
+        d_uo_rate_max: bound on ``|d_uo_rate|``, m/s.
+        speed_max: bound on the robot and human speeds, m/s.
+        stopping_time_max: bound on the stopping time, s.
+        stopping_distance_max: bound on the stopping distance, m.
+        timeout: a held input older than this, or a gap between samples longer than this, is
+            stale, s.
+    """
+
+    d_uo_max: float = 100.0
+    d_uo_rate_max: float = 20.0
+    speed_max: float = 10.0
+    stopping_time_max: float = 10.0
+    stopping_distance_max: float = 10.0
+    timeout: float = 0.1
+
+    def __post_init__(self) -> None:
+        for name in (
+            "d_uo_max",
+            "d_uo_rate_max",
+            "speed_max",
+            "stopping_time_max",
+            "stopping_distance_max",
+            "timeout",
+        ):
+            require_positive(f"input limit {name}", getattr(self, name))
+
+
+_UNIT = "in [0, 1]"
+
+
+class InputMonitor:
+    """Checks each :class:`SafetyInputs` and holds the last valid values.
+
+    After :meth:`check`, the attributes ``d_uo`` (m), ``d_uo_rate`` (m/s or ``None`` if
+    unknown), ``r_fall``, ``l_battery`` hold the values the supervisor must use this tick.
+
+    Args:
+        limits: physical ranges and the staleness timeout.
+        rate_window: interval of the ``d_uo_rate`` estimate, s.
+    """
+
+    __slots__ = (
+        "_bounds",
+        "_d_max",
+        "_last_d_uo_t",
+        "_last_l_battery_t",
+        "_last_r_fall_t",
+        "_last_t",
+        "_limits",
+        "_rate",
+        "_rate_max",
+        "_timeout",
+        "d_uo",
+        "d_uo_rate",
+        "l_battery",
+        "r_fall",
+        "time",
+    )
+
+    def __init__(self, limits: InputLimits | None = None, *, rate_window: float = 0.1) -> None:
+        self._limits = limits if limits is not None else InputLimits()
+        self._timeout = self._limits.timeout
+        self._d_max = self._limits.d_uo_max
+        self._rate_max = self._limits.d_uo_rate_max
+        self._rate = DistanceRateEstimator(rate_window)
+        lim = self._limits
+        self._bounds = {
+            InputChannel.ROBOT_SPEED: lim.speed_max,
+            InputChannel.HUMAN_SPEED: lim.speed_max,
+            InputChannel.STOPPING_TIME: lim.stopping_time_max,
+            InputChannel.STOPPING_DISTANCE: lim.stopping_distance_max,
+        }
+        self._last_t: float | None = None
+        self._last_d_uo_t: float | None = None
+        self._last_r_fall_t: float | None = None
+        self._last_l_battery_t: float | None = None
+        self.d_uo = 0.0
+        self.d_uo_rate: float | None = None
+        self.r_fall = 0.0
+        self.l_battery = 1.0
+        self.time = 0.0
+        self.reset()
+
+    @property
+    def last_timestamp(self) -> float | None:
+        """Timestamp of the last accepted sample, s (``None`` before the first)."""
+        return self._last_t
+
+    def reset(self, last_timestamp: float | None = None) -> None:
+        """Forget every held value and the history; optionally set the last sample time, s.
+
+        After a reset every required input is missing until received again.
+        """
+        self._rate.reset()
+        self._last_t = last_timestamp
+        self._last_d_uo_t = self._last_r_fall_t = self._last_l_battery_t = None
+        self.d_uo = 0.0
+        self.d_uo_rate = None
+        self.r_fall = 0.0
+        self.l_battery = 1.0
+        self.time = 0.0 if last_timestamp is None else last_timestamp
+
+    def check(self, x: SafetyInputs) -> tuple[InputFault, ...]:
+        """Check one sample, update the held values, return the faults found (often ``()``)."""
+        faults: list[InputFault] | None = None
+        t = x.timestamp
+        last_t = self._last_t
+        timeout = self._timeout
+        if not isinstance(t, int | float) or not math.isfinite(t):
+            return (InputFault(InputChannel.TIMESTAMP, FaultKind.NOT_FINITE, t, "a finite time"),)
+        if last_t is not None:
+            if t <= last_t:
+                return (
+                    InputFault(
+                        InputChannel.TIMESTAMP,
+                        FaultKind.TIME_NOT_INCREASING,
+                        t,
+                        f"> {last_t!r} (previous sample)",
+                    ),
+                )
+            if t - last_t > timeout:
+                faults = [
+                    InputFault(
+                        InputChannel.TIMESTAMP,
+                        FaultKind.STALE,
+                        t,
+                        f"a sample within {timeout} s of the previous one at {last_t!r}",
+                    )
+                ]
+                self._rate.reset()
+        self._last_t = t
+        self.time = t
+
+        # d_uo and its rate.
+        d = x.d_uo
+        estimated: float | None = None
+        if d is None:
+            fault = self._held(InputChannel.D_UO, self._last_d_uo_t, t)
+            if fault is not None:
+                faults = _append(faults, fault)
+        elif not math.isfinite(d):
+            faults = _append(
+                faults, InputFault(InputChannel.D_UO, FaultKind.NOT_FINITE, d, "finite")
+            )
+        elif d < 0.0 or d > self._d_max:
+            faults = _append(
+                faults,
+                InputFault(InputChannel.D_UO, FaultKind.OUT_OF_RANGE, d, f"in [0, {self._d_max}]"),
+            )
+        else:
+            self.d_uo = d
+            self._last_d_uo_t = t
+            estimated = self._rate.update(t, d)
+        rate = x.d_uo_rate
+        if rate is None:
+            self.d_uo_rate = estimated
+        elif not math.isfinite(rate) or abs(rate) > self._rate_max:
+            faults = _append(
+                faults,
+                InputFault(
+                    InputChannel.D_UO_RATE,
+                    FaultKind.NOT_FINITE if not math.isfinite(rate) else FaultKind.OUT_OF_RANGE,
+                    rate,
+                    f"finite, |rate| <= {self._rate_max}",
+                ),
+            )
+            self.d_uo_rate = estimated
+        else:
+            self.d_uo_rate = rate
+
+        # r_fall and l_battery, both dimensionless in [0, 1].
+        r = x.r_fall
+        if r is None:
+            fault = self._held(InputChannel.R_FALL, self._last_r_fall_t, t)
+            if fault is not None:
+                faults = _append(faults, fault)
+        elif not (0.0 <= r <= 1.0):
+            faults = _append(faults, _unit_fault(InputChannel.R_FALL, r))
+        else:
+            self.r_fall = r
+            self._last_r_fall_t = t
+        b = x.l_battery
+        if b is None:
+            fault = self._held(InputChannel.L_BATTERY, self._last_l_battery_t, t)
+            if fault is not None:
+                faults = _append(faults, fault)
+        elif not (0.0 <= b <= 1.0):
+            faults = _append(faults, _unit_fault(InputChannel.L_BATTERY, b))
+        else:
+            self.l_battery = b
+            self._last_l_battery_t = t
+
+        # Optional quantities.
+        if x.robot_speed is not None or x.human_speed is not None:
+            faults = self._check_optional(faults, InputChannel.ROBOT_SPEED, x.robot_speed)
+            faults = self._check_optional(faults, InputChannel.HUMAN_SPEED, x.human_speed)
+        if x.stopping_time is not None or x.stopping_distance is not None:
+            faults = self._check_optional(faults, InputChannel.STOPPING_TIME, x.stopping_time)
+            faults = self._check_optional(
+                faults, InputChannel.STOPPING_DISTANCE, x.stopping_distance
+            )
+        release = x.operator_release
+        if release is not None and release not in OPERATIONAL_STATES:
+            faults = _append(
+                faults,
+                InputFault(
+                    InputChannel.OPERATOR_RELEASE,
+                    FaultKind.INVALID_COMMAND,
+                    release,
+                    "one of idle, manipulation, locomotion",
+                ),
+            )
+        if x.task.__class__ is not TaskKind:
+            faults = _append(
+                faults,
+                InputFault(InputChannel.TASK, FaultKind.INVALID_COMMAND, x.task, "a TaskKind"),
+            )
+        chain = x.contact_chain
+        if chain is not None and chain.__class__ is not KinematicChain:
+            faults = _append(
+                faults,
+                InputFault(
+                    InputChannel.CONTACT_CHAIN, FaultKind.INVALID_COMMAND, chain, "a KinematicChain"
+                ),
+            )
+        return () if faults is None else tuple(faults)
+
+    def _held(self, channel: InputChannel, last: float | None, t: float) -> InputFault | None:
+        if last is None:
+            return InputFault(channel, FaultKind.MISSING, None, "a value (none received yet)")
+        if t - last > self._timeout:
+            return InputFault(
+                channel, FaultKind.STALE, None, f"a value newer than {self._timeout} s"
+            )
+        return None
+
+    def _check_optional(
+        self, faults: list[InputFault] | None, channel: InputChannel, value: float | None
+    ) -> list[InputFault] | None:
+        if value is None:
+            return faults
+        bound = self._bounds[channel]
+        if not math.isfinite(value):
+            return _append(faults, InputFault(channel, FaultKind.NOT_FINITE, value, "finite"))
+        if value < 0.0 or value > bound:
+            return _append(
+                faults, InputFault(channel, FaultKind.OUT_OF_RANGE, value, f"in [0, {bound}]")
+            )
+        return faults
+
+
+def _append(faults: list[InputFault] | None, fault: InputFault) -> list[InputFault]:
+    if faults is None:
+        return [fault]
+    faults.append(fault)
+    return faults
+
+
+def _unit_fault(channel: InputChannel, value: float) -> InputFault:
+    kind = FaultKind.NOT_FINITE if not math.isfinite(value) else FaultKind.OUT_OF_RANGE
+    return InputFault(channel, kind, value, f"finite, {_UNIT}")
