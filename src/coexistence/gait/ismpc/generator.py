@@ -54,6 +54,17 @@ from coexistence.gait.swing import SwingTrajectory
 
 FloatArray = NDArray[np.float64]
 _log = logging.getLogger(__name__)
+_SIDES = {1: Side.LEFT, -1: Side.RIGHT}
+
+
+def _footstep(x: float, y: float, yaw: float, side: int) -> Footstep:
+    """A :class:`Footstep` built without re-validation (hot path; values come from the QP)."""
+    f = object.__new__(Footstep)
+    object.__setattr__(f, "x", float(x))
+    object.__setattr__(f, "y", float(y))
+    object.__setattr__(f, "yaw", float(yaw))
+    object.__setattr__(f, "side", _SIDES[side])
+    return f
 
 
 class SolverChoice(Enum):
@@ -158,6 +169,9 @@ class IsMpc:
         i = np.arange(1, p.n_samples + 1, dtype=float)
         self._sample_index = i
         self._times = i * p.delta
+        self._com_s = np.ascontiguousarray(self.prediction.com_s)
+        self._zmp_u = np.ascontiguousarray(self.prediction.zmp_u)
+        self._reference_cache: tuple[VelocityReference, FloatArray] | None = None
 
     @classmethod
     def standing(
@@ -284,21 +298,21 @@ class IsMpc:
         c, s = math.cos(fyaw), math.sin(fyaw)
         rot = np.array([[c, s], [-s, c]])  # world -> frame
         o = frame.origin
-        st = np.empty((2, 3))
-        st[:, 0] = rot @ (state.com - o)
-        st[:, 1] = rot @ state.com_velocity
-        st[:, 2] = rot @ (state.zmp - o)
+        st = rot @ np.stack((state.com - o, state.com_velocity, state.zmp - o), axis=1)
         fixed_abs = [r if r == INITIAL_STANCE else j_now + r for r in structure.fixed]
         n_fixed = len(fixed_abs)
         fixed_pos = np.empty((n_fixed, 2))
         yaws = np.empty(n_fixed + structure.n_free)
         for k, j in enumerate(fixed_abs):
             x, y, yaw = self._resolve(j)
-            fixed_pos[k] = rot @ (np.array([x, y]) - o)
-            yaws[k] = math.atan2(math.sin(yaw - fyaw), math.cos(yaw - fyaw))
+            dx, dy = x - fx, y - fy
+            fixed_pos[k, 0] = c * dx + s * dy
+            fixed_pos[k, 1] = -s * dx + c * dy
+            yaws[k] = math.remainder(yaw - fyaw, 2.0 * math.pi)
         free_abs = [j_now + r for r in structure.free]
         m = len(free_abs)
-        sides = np.array([float(self.side(j)) for j in free_abs])
+        s0 = int(self._feet[0].side)
+        sides = np.array([float(s0 if j % 2 == 0 else -s0) for j in free_abs])
         theta0 = float(yaws[int(structure.previous[0])])
         costs = tuple(
             OrientationCost(cst.footstep, cst.weight, cst.target - fyaw)
@@ -313,11 +327,17 @@ class IsMpc:
             theta_max=p.theta_max,
             extra_costs=use_costs,
         )
-        ang = reference.omega * self._times
-        ca, sa = np.cos(ang), np.sin(ang)
-        vref = np.stack(
-            [reference.vx * ca - reference.vy * sa, reference.vx * sa + reference.vy * ca], axis=1
-        )
+        cached = self._reference_cache
+        if cached is not None and cached[0] == reference:
+            vref = cached[1]
+        else:
+            ang = reference.omega * self._times
+            ca, sa = np.cos(ang), np.sin(ang)
+            vref = np.stack(
+                [reference.vx * ca - reference.vy * sa, reference.vx * sa + reference.vy * ca],
+                axis=1,
+            )
+            self._reference_cache = (reference, vref)
         nominal = np.empty((m, 2))
         nominal[:, 0] = reference.vx * p.step_duration
         nominal[:, 1] = sides * p.lateral_distance + reference.vy * p.step_duration
@@ -382,28 +402,24 @@ class IsMpc:
     def _solution(
         self, n: int, x: FloatArray, layout: DecisionLayout, inp: StageInput, frame: PlanningFrame
     ) -> MpcSolution:
-        pred = self.prediction
-        zx, zy = x[layout.zmp_velocity_x], x[layout.zmp_velocity_y]
-        st = inp.state
-        com = np.stack(
-            [pred.com_s @ st[0] + pred.com_u @ zx, pred.com_s @ st[1] + pred.com_u @ zy], 1
-        )
-        zmp = np.stack(
-            [pred.zmp_s @ st[0] + pred.zmp_u @ zx, pred.zmp_s @ st[1] + pred.zmp_u @ zy], 1
-        )
-        zdot = np.stack([zx, zy], axis=1)
+        zdot = x[: 2 * layout.n_samples].reshape(2, -1).T  # (N, 2), planning frame
+        st = inp.state.T  # (3, 2)
+        com = self._com_s @ st + self.prediction.com_u @ zdot
+        zmp = st[2] + self._zmp_u @ zdot  # the ZMP integrates its velocity
+        c, s = math.cos(frame.yaw), math.sin(frame.yaw)
+        rot_t = np.array([[c, s], [-s, c]])  # row vectors times rot^T = world
+        o = frame.origin
         n_fixed = len(inp.structure.fixed)
-        if layout.with_yaw:
-            yaws = x[layout.footstep_yaw]
-        else:
-            yaws = inp.yaws[n_fixed:]
-        fw = frame.to_world(np.stack([x[layout.footstep_x], x[layout.footstep_y]], axis=1))
+        yaws = x[layout.footstep_yaw] if layout.with_yaw else inp.yaws[n_fixed:]
+        m = layout.n_footsteps
+        fw = x[2 * layout.n_samples : 2 * layout.n_samples + 2 * m].reshape(2, m).T @ rot_t + o
         j_first = inp.structure.step + inp.structure.free[0]
+        s0 = int(self._feet[0].side)
         steps = tuple(
-            Footstep(
-                float(fw[k, 0]), float(fw[k, 1]), float(frame.yaw + yaws[k]), self.side(j_first + k)
+            _footstep(
+                fw[k, 0], fw[k, 1], frame.yaw + yaws[k], s0 if (j_first + k) % 2 == 0 else -s0
             )
-            for k in range(layout.n_footsteps)
+            for k in range(m)
         )
         return MpcSolution(
             sample=n,
@@ -411,9 +427,9 @@ class IsMpc:
             layout=layout,
             stage_input=inp,
             frame=frame,
-            zmp_velocities=frame.rotate_to_world(zdot),
-            com_plan=frame.to_world(com),
-            zmp_plan=frame.to_world(zmp),
+            zmp_velocities=zdot @ rot_t,
+            com_plan=com @ rot_t + o,
+            zmp_plan=zmp @ rot_t + o,
             footsteps=steps,
             first_footstep=j_first,
         )

@@ -18,6 +18,7 @@ tracking cost, so it only breaks ties (docs/ismpc.md).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -72,13 +73,14 @@ def regularisation_target(inp: StageInput) -> FloatArray:
     """e_j = R_p d_j^nom + (f_p if p is fixed) (m), shape (M, 2)."""
     n_fixed = len(inp.structure.fixed)
     prev = inp.structure.previous
-    yaw = inp.yaws[prev]
-    c, s = np.cos(yaw), np.sin(yaw)
     d = inp.nominal_steps
-    e = np.stack([c * d[:, 0] - s * d[:, 1], s * d[:, 0] + c * d[:, 1]], axis=1)
-    fixed = prev < n_fixed
-    if np.any(fixed):
-        e[fixed] += inp.fixed_positions[prev[fixed]]
+    e = np.empty_like(d)
+    for j, p in enumerate(prev.tolist()):
+        c, s = math.cos(inp.yaws[p]), math.sin(inp.yaws[p])
+        e[j, 0] = c * d[j, 0] - s * d[j, 1]
+        e[j, 1] = s * d[j, 0] + c * d[j, 1]
+        if p < n_fixed:
+            e[j] += inp.fixed_positions[p]
     return e
 
 

@@ -9,6 +9,10 @@ Structure exploited (thesis sec. 3.3, see docs/ismpc.md):
   relative to the support foot; the state, the fixed footsteps and the reference only move the
   bounds and the linear cost term. In a straight or a steady turning walk the relative yaws
   repeat every step.
+- Each workspace also caches the KKT factorisation of the last optimal active set (range-space
+  form, :class:`_ActiveSetKkt`); a new cycle first tries that active set: a few matrix-vector
+  products and an optimality check (primal feasibility of every row, signs of the
+  multipliers). If the check passes the result is the exact optimum; otherwise DAQP solves.
 - So one DAQP workspace (:class:`daqp.Model`) is kept per phase offset, set up once with its
   Hessian factorised and its constraint matrix transformed; every cycle only the linear term
   and the bounds are updated. DAQP is a dual active-set method (exact); the workspace keeps
@@ -40,6 +44,45 @@ FloatArray = NDArray[np.float64]
 
 _INF = 1e30
 _SENSE_EQUALITY = 5  # DAQP: active + immutable
+_PRIMAL_TOL = 1e-9  # m (or m/s): feasibility tolerance of the cached active-set check
+_DUAL_TOL = 1e-10  # sign tolerance of the multipliers
+
+
+def _factorise(space: _Workspace, lam: FloatArray) -> _ActiveSetKkt | None:
+    """Factorise the KKT system of the active set given by DAQP's multipliers ``lam``."""
+    active = (lam != 0.0) | space.equality
+    rows = np.flatnonzero(active)
+    if rows.size == 0:
+        return None
+    a_w = space.a[rows]
+    g = space.hinv @ a_w.T
+    try:
+        k = np.linalg.inv(a_w @ g)
+    except np.linalg.LinAlgError:  # degenerate active set: let DAQP handle every cycle
+        return None
+    if not np.all(np.isfinite(k)):
+        return None
+    eq = space.equality[rows]
+    upper_side = lam[rows] > 0.0
+    sign = np.where(eq, 0.0, np.where(upper_side, 1.0, -1.0))
+    return _ActiveSetKkt(rows, upper_side | eq, sign, g, k, space.a @ g)
+
+
+@dataclass(frozen=True)
+class _ActiveSetKkt:
+    """KKT system of one active set W, factorised once (range-space form).
+
+    With G = H^-1 A_W^T and K = (A_W G)^-1, the equality-constrained optimum for any (q, b) is
+    ``lambda = -K (b_W + A_W H^-1 q)``, ``x = -H^-1 q - G lambda``; it is the QP optimum iff
+    every row is feasible and the multipliers of the inequalities have the right sign.
+    """
+
+    rows: NDArray[np.int64]
+    upper_side: NDArray[np.bool_]  # bound of each active row: upper (True) or lower
+    sign: FloatArray  # +1 upper-active, -1 lower-active, 0 equality (free sign)
+    g: FloatArray  # (n, |W|)
+    k: FloatArray  # (|W|, |W|)
+    ag: FloatArray  # A G, (m, |W|)
 
 
 @dataclass
@@ -53,6 +96,10 @@ class _Workspace:
     n_rows: int
     lower: FloatArray = field(repr=False)
     upper: FloatArray = field(repr=False)
+    a: FloatArray = field(repr=False)
+    hinv: FloatArray = field(repr=False)
+    equality: NDArray[np.bool_] = field(repr=False)
+    kkt: _ActiveSetKkt | None = None
 
 
 @dataclass(frozen=True)
@@ -80,6 +127,10 @@ class FastSolver:
         self._single = params.formulation is Formulation.SINGLE_STAGE
         self._stability = params.formulation is not Formulation.STANDARD
         self._spaces: dict[int, _Workspace] = {}
+        self._hinv: dict[DecisionLayout, FloatArray] = {}
+        #: cycles solved by the cached active set / by DAQP (diagnostics)
+        self.cached_solves = 0
+        self.daqp_solves = 0
         n = params.n_samples
         vu = pred.vel_u
         self._qx_state = 2.0 * params.k_x * vu.T @ pred.vel_s  # (N, 3)
@@ -87,6 +138,7 @@ class FastSolver:
         self._qx_ref = -2.0 * params.k_x * vu.T  # (N, N)
         self._qy_ref = -2.0 * params.k_y * vu.T
         self._zero_theta = np.zeros(n)
+        self._same_k = params.k_x == params.k_y
         self._zmp_half = (
             single_stage.reduced_zmp_half_sides(params)
             if self._single
@@ -131,6 +183,8 @@ class FastSolver:
         if space is not None and space.n_rows == a.shape[0] and space.layout == layout:
             space.model.update(A=a)  # type: ignore[attr-defined]
             space.key = key
+            space.a = a
+            space.kkt = None
             return space
         d, _ = difference_operator(inp, len(inp.structure.fixed))
         h = cost_hessian(self._params, self._pred, layout, d)
@@ -143,7 +197,13 @@ class FastSolver:
         upper = np.full(n_rows, _INF)
         model = daqp.Model()
         model.setup(h, np.zeros(layout.size), a, upper, lower, sense)
-        space = _Workspace(layout, model, key, d, n_rows, lower, upper)
+        hinv = self._hinv.get(layout)
+        if hinv is None or hinv.shape != h.shape or not np.allclose(hinv @ h, np.eye(len(h))):
+            hinv = np.linalg.inv(h)
+            self._hinv[layout] = hinv
+        space = _Workspace(
+            layout, model, key, d, n_rows, lower, upper, a, hinv, sense == _SENSE_EQUALITY
+        )
         self._spaces[offset] = space
         return space
 
@@ -179,24 +239,48 @@ class FastSolver:
             lower[r] = float(plane.normal @ plane.point)
             r += 1
         q = self._linear(layout, inp, space.d)
+        kkt = space.kkt
+        if kkt is not None:  # 1. the cached active set, checked for optimality (exact)
+            h = space.hinv @ q
+            ah = space.a @ h
+            b_w = np.where(kkt.upper_side, upper[kkt.rows], lower[kkt.rows])
+            lam = -(kkt.k @ (b_w + ah[kkt.rows]))
+            ax = -ah - kkt.ag @ lam
+            if (
+                (ax <= upper + _PRIMAL_TOL).all()
+                and (ax >= lower - _PRIMAL_TOL).all()
+                and (lam * kkt.sign >= -_DUAL_TOL).all()
+            ):
+                self.cached_solves += 1
+                return SolveResult(-h - kkt.g @ lam, 1, 0), layout
+        # 2. DAQP from its warm active set; its final active set is cached for next time
         model = space.model
         model.update(f=q, bupper=upper, blower=lower)  # type: ignore[attr-defined]
         x, _, exitflag, info = model.solve()  # type: ignore[attr-defined]
+        self.daqp_solves += 1
         iterations = int(info["iterations"])
         if exitflag < 1:
             return SolveResult(None, int(exitflag), iterations), layout
+        space.kkt = _factorise(space, np.asarray(info["lam"]))
         return SolveResult(np.asarray(x), int(exitflag), iterations), layout
 
     def _linear(self, layout: DecisionLayout, inp: StageInput, d: FloatArray) -> FloatArray:
         params = self._params
         q = np.empty(layout.size)
+        n, m = layout.n_samples, layout.n_footsteps
         v = inp.velocity_reference
-        q[layout.zmp_velocity_x] = self._qx_state @ inp.state[0] + self._qx_ref @ v[:, 0]
-        q[layout.zmp_velocity_y] = self._qy_state @ inp.state[1] + self._qy_ref @ v[:, 1]
+        zq = q[: 2 * n].reshape(2, n)
+        zq[0] = self._qx_state @ inp.state[0]
+        zq[1] = self._qy_state @ inp.state[1]
+        if self._same_k:
+            zq += (self._qx_ref @ v).T
+        else:
+            zq[0] += self._qx_ref @ v[:, 0]
+            zq[1] += self._qy_ref @ v[:, 1]
         e = regularisation_target(inp)
-        eps2 = -2.0 * params.footstep_regularization
-        q[layout.footstep_x] = eps2 * (d.T @ e[:, 0])
-        q[layout.footstep_y] = eps2 * (d.T @ e[:, 1])
+        q[2 * n : 2 * n + 2 * m] = ((-2.0 * params.footstep_regularization) * (d.T @ e)).T.reshape(
+            -1
+        )
         if layout.with_yaw:
             n_fixed = len(inp.structure.fixed)
             prev = inp.structure.previous
