@@ -47,11 +47,22 @@ def _progress_bar(quiet: bool, description: str) -> tuple[Any, Any]:
 
 
 def _run_one(scenario_arg: str, out: Path, quiet: bool) -> int:
+    from coexistence.safety import SupervisorScript
     from coexistence.sim.outputs import write_outputs
     from coexistence.sim.runner import run_scenario
-    from coexistence.sim.scenario import load_scenario, resolve_scenario_path
+    from coexistence.sim.scenario import load_scenario_file, resolve_scenario_path
+    from coexistence.sim.script_run import run_supervisor_script
 
-    scenario = load_scenario(resolve_scenario_path(scenario_arg))
+    scenario = load_scenario_file(resolve_scenario_path(scenario_arg))
+    if isinstance(scenario, SupervisorScript):
+        metrics, written = run_supervisor_script(scenario, out)
+        print(
+            f"{metrics['scenario']} (supervisor script): {metrics['ticks']} ticks in "
+            f"{metrics['wall_time_s']:.2f} s, {len(metrics['transitions'])} distinct "  # type: ignore[arg-type]
+            f"transitions, final state {metrics['final_state']}"
+        )
+        print(f"  wrote {', '.join(str(f) for f in written)}")
+        return 0
     update, bar = _progress_bar(quiet, scenario.scenario.name)
     try:
         result = run_scenario(scenario, progress=update)
@@ -79,10 +90,18 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 
 def _cmd_scenarios(args: argparse.Namespace) -> int:
-    from coexistence.sim.scenario import load_scenario, shipped_scenarios
+    from coexistence.safety import SupervisorScript
+    from coexistence.sim.scenario import load_scenario_file, shipped_scenarios
 
     for path in shipped_scenarios():
-        s = load_scenario(path).scenario
+        loaded = load_scenario_file(path)
+        if isinstance(loaded, SupervisorScript):
+            print(
+                f"{path.stem:32s} {'-':6s} {'script':8s} {loaded.duration:6.1f} s  "
+                f"{loaded.description}"
+            )
+            continue
+        s = loaded.scenario
         print(f"{path.stem:32s} {s.robot:6s} {s.model:8s} {s.duration:6.1f} s  {s.description}")
     return 0
 

@@ -9,9 +9,19 @@ import pytest
 from coexistence.cli import main
 from coexistence.sim.outputs import write_outputs
 from coexistence.sim.runner import run_scenario
-from coexistence.sim.scenario import load_scenario, resolve_scenario_path, shipped_scenarios
+from coexistence.sim.scenario import (
+    Scenario,
+    load_scenario,
+    load_scenario_file,
+    resolve_scenario_path,
+    shipped_scenarios,
+)
 
-LIPM_SCENARIOS = [p for p in shipped_scenarios() if load_scenario(p).scenario.model == "lipm"]
+LIPM_SCENARIOS = [
+    p
+    for p in shipped_scenarios()
+    if isinstance(s := load_scenario_file(p), Scenario) and s.scenario.model == "lipm"
+]
 
 
 @pytest.mark.parametrize("path", LIPM_SCENARIOS, ids=[p.stem for p in LIPM_SCENARIOS])
@@ -84,3 +94,13 @@ def test_write_outputs_creates_folder(tmp_path: Path) -> None:
     result = run_scenario(load_scenario(resolve_scenario_path("zmp_walk")))
     files = write_outputs(result, tmp_path / "a" / "b")
     assert all(f.exists() for f in files)
+
+
+def test_supervisor_script_runs_from_the_cli_and_writes_its_timeline(tmp_path: Path) -> None:
+    assert main(["run", "supervisor_script", "--out", str(tmp_path), "--quiet"]) == 0
+    metrics = json.loads((tmp_path / "metrics.json").read_text())
+    timeline = metrics["timeline"]
+    assert metrics["ticks"] == len(timeline["time"]) == len(timeline["state"])
+    states = set(timeline["state"])
+    assert states == {"idle", "manipulation", "locomotion", "falling", "stopping"}
+    assert (tmp_path / "timeline.png").read_bytes()[:4] == b"\x89PNG"

@@ -5,7 +5,13 @@ from pathlib import Path
 import pytest
 
 from coexistence.errors import ScenarioError, UnknownChoiceError
-from coexistence.sim.scenario import load_scenario, resolve_scenario_path, shipped_scenarios
+from coexistence.safety import SupervisorScript
+from coexistence.sim.scenario import (
+    load_scenario,
+    load_scenario_file,
+    resolve_scenario_path,
+    shipped_scenarios,
+)
 
 GOOD = """
 [scenario]
@@ -74,7 +80,9 @@ def test_every_shipped_scenario_loads() -> None:
     paths = shipped_scenarios()
     assert any(p.stem == "zmp_walk" for p in paths)
     for path in paths:
-        assert load_scenario(path).scenario.name == path.stem
+        loaded = load_scenario_file(path)
+        name = loaded.name if isinstance(loaded, SupervisorScript) else loaded.scenario.name
+        assert name == path.stem
 
 
 def test_resolve_by_name_and_unknown_name_lists_choices() -> None:

@@ -32,10 +32,11 @@ from __future__ import annotations
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Literal
+from typing import Any, Literal
 
 from coexistence.errors import ParameterError, ScenarioError, UnknownChoiceError
 from coexistence.robots import RobotConstants, get_robot, robot_names
+from coexistence.safety.script import SupervisorScript
 from coexistence.sim.schema import NOT_IN_FILE, from_table
 
 #: Folder of the scenarios shipped with the project.
@@ -113,8 +114,8 @@ def parse_scenario(table: dict[str, object], *, source: str) -> Scenario:
     return from_table(Scenario, table, source=source, code_fields={"source": source})
 
 
-def load_scenario(path: str | Path) -> Scenario:
-    """Load and validate a scenario file; errors name the file and the key."""
+def read_toml(path: str | Path) -> dict[str, Any]:
+    """Parse a TOML file; unreadable or malformed files raise :class:`ScenarioError`."""
     p = Path(path)
     try:
         text = p.read_text(encoding="utf-8")
@@ -124,7 +125,21 @@ def load_scenario(path: str | Path) -> Scenario:
         table = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
         raise ScenarioError(str(p), "", f"malformed TOML: {error}") from error
-    return parse_scenario(table, source=str(p))
+    return table
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Load and validate a robot scenario file; errors name the file and the key."""
+    return parse_scenario(read_toml(path), source=str(path))
+
+
+def load_scenario_file(path: str | Path) -> Scenario | SupervisorScript:
+    """Load any shipped kind of scenario file: a robot scenario (``[scenario]`` table) or a
+    supervisor input script (``[script]`` table, schema in :mod:`coexistence.safety.script`)."""
+    table = read_toml(path)
+    if "script" in table:
+        return SupervisorScript.from_mapping(table, source=str(path))
+    return parse_scenario(table, source=str(path))
 
 
 def shipped_scenarios() -> list[Path]:

@@ -84,8 +84,9 @@ class HumanSpec:
         if self.leave_time is not None and self.leave_time <= self.appear_time:
             raise ParameterError(f"human {self.name!r}: leave_time must be after appear_time")
         if self.motion == "waypoints" and (not self.waypoints or self.speed <= 0.0):
-            raise ParameterError(f"human {self.name!r}: motion 'waypoints' needs waypoints "
-                                 "and speed > 0")
+            raise ParameterError(
+                f"human {self.name!r}: motion 'waypoints' needs waypoints and speed > 0"
+            )
         if self.motion == "pursuer" and self.speed <= 0.0:
             raise ParameterError(f"human {self.name!r}: motion 'pursuer' needs speed > 0")
         self.build_motion()  # validates the geometry once
@@ -129,8 +130,11 @@ class ObstacleSpec:
         if self.shape == "disc":
             return Disc(_pair(f"obstacles.{self.name}.center", self.center), self.radius)
         if self.shape == "segment":
-            return Segment(_pair(f"obstacles.{self.name}.a", self.a),
-                           _pair(f"obstacles.{self.name}.b", self.b), self.radius)
+            return Segment(
+                _pair(f"obstacles.{self.name}.a", self.a),
+                _pair(f"obstacles.{self.name}.b", self.b),
+                self.radius,
+            )
         return Polygon(np.array([_pair("vertex", v) for v in self.vertices]))
 
 
@@ -145,7 +149,8 @@ class Crowd:
         self.humans = humans
         self._motions = [h.build_motion() for h in humans]
         self._pursuers: dict[int, PursuerState] = {
-            i: m.initial_state() for i, m in enumerate(self._motions)
+            i: m.initial_state()
+            for i, m in enumerate(self._motions)
             if isinstance(m, PursuerMotion)
         }
 

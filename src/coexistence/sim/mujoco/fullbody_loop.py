@@ -1,0 +1,365 @@
+"""The full-body closed loop: gait generator -> whole-body IK -> MuJoCo physics, every period.
+
+Each control period ``dt`` (10 ms), in this order (upkie-style fallback order at the end):
+
+1. measure: the simulator's :class:`RobotState` at ``t`` gives the LIP state (CoM position and
+   velocity, measured ZMP; :meth:`RobotState.lip_state`);
+2. plan: ``generator.step(t, lip_state, reference(t, lip_state))`` (the IS-MPC replans from the
+   measured state, so pushes and model errors are corrected; a planned gait ignores it);
+3. map to tasks (:class:`TaskMapper`): CoM at the plan's next sample (``com_plan[0]``, the CoM at
+   ``t + dt``) at the constant LIP height, minus the estimated CoM offset (below); support
+   feet at their footsteps on the floor; the swing foot on ``output.swing`` at ``t + dt``;
+   torso upright at the feet heading; head looking ``gaze_distance`` ahead;
+4. IK (:class:`KinematicController`) from its own previous command (the kinematic loop is closed
+   on the model, the dynamic loop on the generator through the measured CoM/ZMP);
+5. physics over ``[t, t + dt)`` with the pushes due in it; stop if the robot fell.
+
+CoM offset compensation (gravity sag). The position servos sag under load (kp dq = tau), the
+support foot rolls on its edge, and the real multibody differs from the IK's own configuration:
+the measured CoM c_m sits a few millimetres from the IK model's CoM c_k. Feeding c_m to the
+MPC and sending its plan (which starts at c_m) to the IK would add that offset e = c_m - c_k
+again every period: the CoM would run away at e / dt. The mapper therefore keeps a low-pass
+estimate e_hat of e (time constant ``offset_time_constant``) and asks the IK for
+``com_plan[0] - e_hat``, so that the *measured* CoM follows the plan. Fast deviations (a push)
+pass the filter and reach the MPC as a state error; the slowly varying sag does not.
+
+Capture-point feedback (for open-loop generators, e.g. the planned gait). A planned gait
+ignores the measured state; ``dcm_gain`` k adds the divergent-component feedback
+``c_ref = c_plan + k (xi_plan - xi_m) / eta`` with xi = c + c'/eta, which moves the CoM target
+against a capture-point error (a push forward moves the target back, the ZMP forward). It is 0
+for the IS-MPC, which already replans from the measured state.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from coexistence.control.kinematic_controller import KinematicController
+from coexistence.control.references import JointCommand, WholeBodyReference
+from coexistence.errors import ParameterError, require_non_negative, require_positive
+from coexistence.gait.footsteps import Footstep
+from coexistence.gait.lipm import GRAVITY, LipState
+from coexistence.gait.locomotion import LocomotionGenerator, LocomotionOutput, VelocityReference
+from coexistence.gait.swing import FootPose
+from coexistence.robots.fullbody import FullBodyConstants
+from coexistence.sim.disturbances import Push
+from coexistence.sim.mujoco.simulation import FullBodySimulation
+from coexistence.sim.mujoco.state import RobotState
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class LoopSettings:
+    """Parameters of the task mapping (SI units).
+
+    Attributes:
+        com_height: CoM height above the floor kept while walking (m), the LIP height.
+        offset_time_constant: time constant of the CoM-offset estimate (s); 0 takes the offset
+            as it is measured (incremental mapping: the IK CoM moves by the plan's increment
+            from the measured CoM; the right choice for a generator fed the measured state).
+        dcm_gain: capture-point feedback gain k (dimensionless, 0 = off); for open-loop
+            generators only (see the module docstring).
+        gaze_distance: the head looks at a point this far ahead of the CoM (m), at gaze height.
+        touchdown_depth: the swing sole is aimed this far below the floor at touch-down (m),
+            ramped in over the last quarter of the swing, so that the foot lands firmly
+            despite the servo lag instead of hovering.
+        impulse_duration: an impulse push J (N s) is applied as the force J / this (s).
+        velocity_feedforward: add the servo velocity feed-forward (:class:`ServoFeedForward`).
+        zmp_feedback: weight w of the measured ZMP in the state fed to the generator,
+            ``z = z_plan + w (z_measured - z_plan)`` with z_plan the ZMP the last plan predicted
+            for now (1 = measured ZMP; the CoM position and velocity are always measured).
+    """
+
+    com_height: float
+    offset_time_constant: float = 0.2
+    dcm_gain: float = 0.0
+    gaze_distance: float = 2.0
+    touchdown_depth: float = 0.0
+    impulse_duration: float = 0.01
+    velocity_feedforward: bool = True
+    zmp_feedback: float = 1.0
+
+    def __post_init__(self) -> None:
+        require_positive("com_height (m)", self.com_height)
+        require_non_negative("offset_time_constant (s)", self.offset_time_constant)
+        require_non_negative("dcm_gain", self.dcm_gain)
+        require_positive("gaze_distance (m)", self.gaze_distance)
+        require_non_negative("touchdown_depth (m)", self.touchdown_depth)
+        require_positive("impulse_duration (s)", self.impulse_duration)
+        if not 0.0 <= self.zmp_feedback <= 1.0:
+            raise ParameterError(f"zmp_feedback must be in [0, 1], got {self.zmp_feedback}")
+
+
+@dataclass(frozen=True)
+class FullBodyTick:
+    """One control period of the full-body loop.
+
+    Attributes:
+        t: time at the start of the period (s).
+        lip_state: the measured LIP state fed to the generator (m, m/s, world).
+        zmp: the measured ZMP (m), shape (2,); ``None`` without ground contact.
+        reference: the velocity command.
+        output: the generator's output.
+        body_reference: what the IK was asked for (end of the period).
+        command: the joint command held over the period.
+        robot: the robot state at the *end* of the period (``robot.fell`` is latched).
+        com_offset: the CoM-offset estimate e_hat subtracted from the CoM target (m), (3,).
+    """
+
+    t: float
+    lip_state: LipState
+    zmp: FloatArray | None
+    reference: VelocityReference
+    output: LocomotionOutput
+    body_reference: WholeBodyReference
+    command: JointCommand
+    robot: RobotState
+    com_offset: FloatArray
+
+    @property
+    def fell(self) -> bool:
+        """The robot had fallen by the end of this period."""
+        return self.robot.fell
+
+
+def foot_pose(step: Footstep, z: float = 0.0) -> FootPose:
+    """The sole pose of a footstep on the floor (z in m)."""
+    return FootPose(np.array([step.x, step.y, z]), float(step.yaw))
+
+
+class TaskMapper:
+    """Maps a :class:`LocomotionOutput` and the measured state to a
+    :class:`WholeBodyReference` (module docstring, step 3); owns the CoM-offset estimate.
+
+    Args:
+        controller: the IK (its model and robot give the CoM of a commanded configuration).
+        settings: mapping parameters.
+        eta: LIP eta (1/s), for the capture-point feedback.
+    """
+
+    def __init__(
+        self, controller: KinematicController, settings: LoopSettings, *, eta: float
+    ) -> None:
+        require_positive("eta (1/s)", eta)
+        self.settings = settings
+        self.eta = eta
+        self._model = controller.model
+        self._data = mujoco.MjData(controller.model)
+        self._root = controller.model.body(controller.robot.root_body).id
+        self._gaze = controller.model.site(controller.robot.gaze_site).id
+        self.offset = np.zeros(3)
+        self._last_support: tuple[FootPose, FootPose] | None = None
+
+    def model_com(self, q: FloatArray) -> FloatArray:
+        """CoM (3,) (m, world) of configuration ``q`` (nq,) in the IK model."""
+        self._data.qpos[:] = q
+        mujoco.mj_kinematics(self._model, self._data)
+        mujoco.mj_comPos(self._model, self._data)
+        return np.array(self._data.subtree_com[self._root])
+
+    def update_offset(self, measured_com: FloatArray, q_command: FloatArray, dt: float) -> None:
+        """Low-pass the offset between the measured CoM and the commanded one (first order,
+        time constant ``offset_time_constant``)."""
+        model_com = self.model_com(q_command)  # also places the gaze site for reference()
+        tau = self.settings.offset_time_constant
+        error = measured_com - model_com
+        if tau == 0.0:  # incremental mapping: the IK CoM moves by the plan's increment
+            self.offset = error
+            return
+        self.offset += (1.0 - math.exp(-dt / tau)) * (error - self.offset)
+
+    def reference(
+        self, t: float, dt: float, state: RobotState, output: LocomotionOutput
+    ) -> WholeBodyReference:
+        """The IK reference for the end of the period ``[t, t + dt]``."""
+        s = self.settings
+        if len(output.com_plan):
+            com_xy = np.array(output.com_plan[0], dtype=float)
+        else:  # no plan (generator FAILED): hold the measured CoM
+            com_xy = state.com[:2].copy()
+        if s.dcm_gain > 0.0 and len(output.com_plan) >= 2:
+            plan_velocity = (output.com_plan[1] - output.com_plan[0]) / dt
+            xi_plan = com_xy + plan_velocity / self.eta
+            xi_measured = state.com[:2] + state.com_velocity[:2] / self.eta
+            com_xy = com_xy + s.dcm_gain * (xi_plan - xi_measured) / self.eta
+        com = np.array([com_xy[0], com_xy[1], s.com_height]) - self.offset
+        feet = self._feet(t + dt, output)
+        heading = float(
+            np.arctan2(
+                math.sin(feet[0].yaw) + math.sin(feet[1].yaw),
+                math.cos(feet[0].yaw) + math.cos(feet[1].yaw),
+            )
+        )
+        gaze_height = float(self._data.site_xpos[self._gaze][2])
+        ahead = s.gaze_distance * np.array([math.cos(heading), math.sin(heading), 0.0])
+        head_target = np.array([com[0], com[1], gaze_height]) + ahead
+        return WholeBodyReference(
+            com=com,
+            com_velocity=np.zeros(3),
+            left_foot=feet[0],
+            right_foot=feet[1],
+            head_target=head_target,
+            torso_yaw=heading,
+        )
+
+    def _feet(self, t: float, output: LocomotionOutput) -> tuple[FootPose, FootPose]:
+        """(left, right) sole targets at ``t``: support feet on the floor, swing on its
+        trajectory (aimed ``touchdown_depth`` below the floor near touch-down)."""
+        poses: dict[int, FootPose] = {int(f.side): foot_pose(f) for f in output.phase.support}
+        swing = output.swing
+        if swing is not None:
+            position, yaw = swing.evaluate(t)
+            tau = (t - swing.t_lift) / (swing.t_touch - swing.t_lift)
+            depth = self.settings.touchdown_depth * min(1.0, max(0.0, 4.0 * tau - 3.0))
+            position = np.array(position, dtype=float)
+            position[2] -= depth
+            poses[int(swing.touch_down.side)] = FootPose(position, float(yaw))
+        if len(poses) != 2:
+            raise ParameterError(
+                f"the gait phase must place both feet (support + swing), got sides {list(poses)}"
+            )
+        left = poses[1]
+        right = poses[-1]
+        return left, right
+
+
+class ServoFeedForward:
+    """Actuator set points with velocity feed-forward for MuJoCo position servos.
+
+    A position actuator exerts ``kp (u - q) - kv q'``; holding ``u = q_cmd`` makes the joint lag
+    a moving command by ``(kv / kp) q'_cmd`` (12.5 ms on NAO's legs, 15 ms on JVRC-1's), which
+    delays the CoM and shifts the measured ZMP by several millimetres at every weight transfer.
+    ``u = q_cmd + (kv / kp) q'_cmd`` turns the servo into ``kp (q_cmd - q) + kv (q'_cmd - q')``.
+
+    Args:
+        model: the scene model (position actuators on hinge joints).
+        velocity: apply the feed-forward (False: plain set points).
+    """
+
+    def __init__(self, model: mujoco.MjModel, *, velocity: bool = True) -> None:
+        kp = model.actuator_gainprm[:, 0]
+        kv = -model.actuator_biasprm[:, 2]
+        if np.any(kp <= 0.0):
+            raise ParameterError("every actuator must be a position servo with kp > 0")
+        self.ratio = np.where(velocity, kv / kp, 0.0)
+        self.dof = model.jnt_dofadr[model.actuator_trnid[:, 0]].copy()
+        """Velocity index (nv) of each actuator's joint, shape (nu,)."""
+
+    def targets(self, command: JointCommand) -> FloatArray:
+        """Actuator set points (nu,) (rad) of ``command``."""
+        return command.actuator_targets + self.ratio * command.qvel[self.dof]
+
+
+def default_settings(robot: FullBodyConstants) -> LoopSettings:
+    """The tuned loop settings of a robot: its gait-level LIP height (see
+    :mod:`coexistence.robots.jvrc1` for why JVRC-1 walks at its standing height)."""
+    from coexistence.robots import get_robot
+
+    return LoopSettings(com_height=get_robot(robot.name).lip.com_height)
+
+
+def _apply_pushes(
+    simulation: FullBodySimulation, pushes: Sequence[Push], t: float, dt: float, settings: LoopSettings
+) -> None:
+    """Start on the simulator the pushes whose start time falls in ``[t, t + dt)``."""
+    for p in pushes:
+        if not t <= p.time < t + dt:
+            continue
+        if p.force:
+            force, duration = np.array([*p.force, 0.0]), p.duration
+        else:
+            duration = settings.impulse_duration
+            force = np.array([*p.impulse, 0.0]) / duration
+        simulation.push(force, duration, start=p.time)
+
+
+def run_fullbody_closed_loop(
+    generator: LocomotionGenerator,
+    *,
+    simulation: FullBodySimulation,
+    controller: KinematicController,
+    reference: Callable[[float, LipState], VelocityReference],
+    duration: float,
+    control_period: float = 0.01,
+    pushes: Sequence[Push] = (),
+    on_tick: Callable[[FullBodyTick], None] | None = None,
+    settings: LoopSettings | None = None,
+) -> list[FullBodyTick]:
+    """Run ``generator`` on the full-body robot for ``duration`` (s); returns every tick.
+
+    ``reference(t, state)`` gives the velocity command (scripted, or from a behavior);
+    ``settings`` default to :func:`default_settings` of the robot. Pushes
+    (:class:`coexistence.sim.disturbances.Push`, world xy) act on the torso's CoM; an impulse
+    is applied as a force over ``settings.impulse_duration``. The run stops early, after the
+    tick that records it, if the robot fell. ``control_period`` must be the simulator's.
+    """
+    require_positive("duration (s)", duration)
+    if abs(control_period - controller.robot.control_period) > 1e-12:
+        raise ParameterError(
+            f"control_period {control_period} s must equal the robot's "
+            f"{controller.robot.control_period} s (one FullBodySimulation.step)"
+        )
+    settings = settings or default_settings(controller.robot)
+    eta = math.sqrt(GRAVITY / settings.com_height)
+    mapper = TaskMapper(controller, settings, eta=eta)
+    servo = ServoFeedForward(simulation.model, velocity=settings.velocity_feedforward)
+    q = simulation.data.qpos.copy()
+    ticks: list[FullBodyTick] = []
+    n = round(duration / control_period)
+    state = simulation.state()
+    planned_zmp: FloatArray | None = None
+    for _ in range(n):
+        t = state.time
+        lip = state.lip_state()
+        if planned_zmp is not None and settings.zmp_feedback < 1.0:
+            w = settings.zmp_feedback
+            lip = LipState(lip.com, lip.com_velocity, planned_zmp + w * (lip.zmp - planned_zmp))
+        ref = reference(t, lip)
+        out = generator.step(t, lip, ref)
+        mapper.update_offset(state.com, q, control_period)
+        body = mapper.reference(t, control_period, state, out)
+        command = controller.step(q, body, control_period)
+        q = command.q
+        planned_zmp = np.array(out.zmp_plan[0], dtype=float) if len(out.zmp_plan) else None
+        _apply_pushes(simulation, pushes, t, control_period, settings)
+        simulation.step(servo.targets(command))
+        after = simulation.state()
+        tick = FullBodyTick(
+            t=t,
+            lip_state=lip,
+            zmp=state.zmp,
+            reference=ref,
+            output=out,
+            body_reference=body,
+            command=command,
+            robot=after,
+            com_offset=mapper.offset.copy(),
+        )
+        ticks.append(tick)
+        if on_tick is not None:
+            on_tick(tick)
+        if after.fell:
+            break
+        state = after
+    return ticks
+
+
+def settle(
+    simulation: FullBodySimulation, controller: KinematicController, *, duration: float = 0.5
+) -> None:
+    """Hold the standing reference of the current configuration for ``duration`` (s), so
+    that the contact transient of the initial keyframe has died out before a gait starts."""
+    require_positive("duration (s)", duration)
+    reference = controller.standing_reference(simulation.data.qpos)
+    q = simulation.data.qpos.copy()
+    for _ in range(round(duration / controller.robot.control_period)):
+        command = controller.step(q, reference, controller.robot.control_period)
+        q = command.q
+        simulation.step(command)

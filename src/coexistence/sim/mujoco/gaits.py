@@ -1,0 +1,95 @@
+"""Gait generators set up for a full-body simulation: the IS-MPC and the planned walk, both
+starting from the feet where the simulated robot stands.
+
+The gait-level parameter sets are the thesis's (:meth:`MpcParameters.nao`,
+:meth:`MpcParameters.hrp4`); :func:`fullbody_mpc_parameters` only aligns them with the
+full-body model: the LIP height is the robot's gait-level one (``robots/<robot>.py``).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from coexistence.errors import UnknownChoiceError
+from coexistence.gait.footsteps import Footstep, Side, plan_along_poses, straight_walk_poses
+from coexistence.gait.ismpc import IsMpc, MpcParameters
+from coexistence.gait.planned_gait import PlannedGait, PlannedGaitGenerator
+from coexistence.robots import get_robot
+from coexistence.sim.mujoco.simulation import FullBodySimulation
+
+
+def standing_feet(simulation: FullBodySimulation) -> tuple[Footstep, Footstep]:
+    """(left, right) footsteps (m, rad, world) of the sole sites where the robot stands now."""
+    robot = simulation.scene.robot
+    out = []
+    for frames, side in ((robot.left_foot, Side.LEFT), (robot.right_foot, Side.RIGHT)):
+        site = simulation.data.site(frames.sole_site)
+        rot = site.xmat.reshape(3, 3)
+        out.append(
+            Footstep(float(site.xpos[0]), float(site.xpos[1]),
+                     float(np.arctan2(rot[1, 0], rot[0, 0])), side)  # fmt: skip
+        )
+    return out[0], out[1]
+
+
+def fullbody_mpc_parameters(name: str, **overrides: Any) -> MpcParameters:
+    """The IS-MPC set of full-body robot ``name`` (``nao``: thesis ch. 7.2; ``jvrc1``: the
+    HRP-4 set) with the robot's gait-level LIP height; ``overrides`` as
+    :meth:`MpcParameters.replace`."""
+    robot = get_robot(name)
+    if name == "nao":
+        return MpcParameters.nao(lip=robot.lip, **overrides)
+    if name == "jvrc1":
+        return MpcParameters.hrp4(lip=robot.lip, **overrides)
+    raise UnknownChoiceError("full-body robot", name, ("nao", "jvrc1"))
+
+
+def fullbody_ismpc(
+    simulation: FullBodySimulation,
+    parameters: MpcParameters | None = None,
+    *,
+    first_swing: Side = Side.LEFT,
+) -> IsMpc:
+    """An IS-MPC starting at the simulation's current time from the feet where they stand."""
+    params = parameters or fullbody_mpc_parameters(simulation.scene.robot.name)
+    left, right = standing_feet(simulation)
+    swing, support = (left, right) if first_swing is Side.LEFT else (right, left)
+    return IsMpc(params, initial_swing=swing, initial_support=support,
+                 start_time=simulation.time)  # fmt: skip
+
+
+def planned_walk(
+    simulation: FullBodySimulation,
+    *,
+    steps: int,
+    step_length: float,
+    turn_per_step: float = 0.0,
+    lateral_step: float = 0.0,
+    settle_time: float = 0.5,
+    first_support: Side = Side.RIGHT,
+    preview_samples: int = 2,
+) -> PlannedGaitGenerator:
+    """The planned (open-loop) walk of sec. 3.2 from where the robot stands: ``steps`` steps of
+    ``step_length`` (m) and ``turn_per_step`` (rad), the robot's walk timing and swing height,
+    the ZMP held at the feet midpoint for ``settle_time`` (s) first."""
+    robot = get_robot(simulation.scene.robot.name)
+    left, right = standing_feet(simulation)
+    mid = 0.5 * (left.position + right.position)
+    yaw = 0.5 * (left.yaw + right.yaw)
+    width = float(np.linalg.norm(left.position - right.position))
+    poses = straight_walk_poses(
+        steps, step_length, turn_per_step=turn_per_step, lateral_step=lateral_step,
+        start=(float(mid[0]), float(mid[1]), yaw),
+    )  # fmt: skip
+    start = simulation.time + settle_time
+    plan = plan_along_poses(
+        poses, first_support=first_support, step_width=width, timing=robot.walk_timing,
+        start_time=start,
+    )  # fmt: skip
+    gait = PlannedGait.from_plan(
+        plan, eta=robot.lip.eta, foot=robot.foot, swing_height=robot.step.swing_height,
+        settle_time=settle_time, initial_com=mid,
+    )  # fmt: skip
+    return PlannedGaitGenerator(gait, preview_samples=preview_samples)
