@@ -15,7 +15,7 @@ JVRC1 = RobotConstants(
     name="jvrc1",
     description="HRP-4-class JVRC-1 (62 kg, 1.7 m), IS-MPC HRP-4 parameter set",
     mass=62.0,
-    lip=LipModel(com_height=0.72),
+    lip=LipModel(com_height=0.80),  # full-body JVRC-1 standing height, see the docstring
     foot=FootGeometry(length=0.22, width=0.12),
     zmp_box=0.1,
     step=StepGeometry(step_width=0.19, max_step_length=0.3, swing_height=0.05),

@@ -266,7 +266,11 @@ def default_settings(robot: FullBodyConstants) -> LoopSettings:
 
 
 def _apply_pushes(
-    simulation: FullBodySimulation, pushes: Sequence[Push], t: float, dt: float, settings: LoopSettings
+    simulation: FullBodySimulation,
+    pushes: Sequence[Push],
+    t: float,
+    dt: float,
+    settings: LoopSettings,
 ) -> None:
     """Start on the simulator the pushes whose start time falls in ``[t, t + dt)``."""
     for p in pushes:

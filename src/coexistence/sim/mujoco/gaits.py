@@ -28,8 +28,12 @@ def standing_feet(simulation: FullBodySimulation) -> tuple[Footstep, Footstep]:
         site = simulation.data.site(frames.sole_site)
         rot = site.xmat.reshape(3, 3)
         out.append(
-            Footstep(float(site.xpos[0]), float(site.xpos[1]),
-                     float(np.arctan2(rot[1, 0], rot[0, 0])), side)  # fmt: skip
+            Footstep(
+                float(site.xpos[0]),
+                float(site.xpos[1]),
+                float(np.arctan2(rot[1, 0], rot[0, 0])),
+                side,
+            )  # fmt: skip
         )
     return out[0], out[1]
 
