@@ -57,7 +57,7 @@ def _factorise(space: _Workspace, lam: FloatArray) -> _ActiveSetKkt | None:
     a_w = space.a[rows]
     g = space.hinv @ a_w.T
     try:
-        k = np.linalg.inv(a_w @ g)
+        k: FloatArray = np.asarray(np.linalg.inv(a_w @ g), dtype=np.float64)
     except np.linalg.LinAlgError:  # degenerate active set: let DAQP handle every cycle
         return None
     if not np.all(np.isfinite(k)):
@@ -197,10 +197,11 @@ class FastSolver:
         upper = np.full(n_rows, _INF)
         model = daqp.Model()
         model.setup(h, np.zeros(layout.size), a, upper, lower, sense)
-        hinv = self._hinv.get(layout)
-        if hinv is None or hinv.shape != h.shape or not np.allclose(hinv @ h, np.eye(len(h))):
-            hinv = np.linalg.inv(h)
-            self._hinv[layout] = hinv
+        cached = self._hinv.get(layout)
+        if cached is None or not np.allclose(cached @ h, np.eye(len(h))):
+            cached = np.asarray(np.linalg.inv(h), dtype=np.float64)
+            self._hinv[layout] = cached
+        hinv: FloatArray = cached
         space = _Workspace(
             layout, model, key, d, n_rows, lower, upper, a, hinv, sense == _SENSE_EQUALITY
         )
