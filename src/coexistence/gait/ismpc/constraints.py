@@ -19,6 +19,8 @@ measured state and the fixed footsteps).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -107,16 +109,17 @@ def kinematic_bounds(
     lower, upper = np.zeros(2 * m), np.zeros(2 * m)
     for j in range(m):
         p = int(s.previous[j])
-        shift = np.zeros(2)
+        sx = sy = 0.0
         if p < n_fixed:
-            c, sn = np.cos(inp.yaws[p]), np.sin(inp.yaws[p])
-            fp = inp.fixed_positions[p]
-            shift = np.array([c * fp[0] + sn * fp[1], -sn * fp[0] + c * fp[1]])
-        centre_y = inp.free_sides[j] * params.lateral_distance
-        lower[j] = -params.feasibility_x + shift[0]
-        upper[j] = params.feasibility_x + shift[0]
-        lower[m + j] = centre_y - params.feasibility_y + shift[1]
-        upper[m + j] = centre_y + params.feasibility_y + shift[1]
+            yaw = float(inp.yaws[p])
+            c, sn = math.cos(yaw), math.sin(yaw)
+            fx, fy = float(inp.fixed_positions[p, 0]), float(inp.fixed_positions[p, 1])
+            sx, sy = c * fx + sn * fy, -sn * fx + c * fy
+        centre_y = float(inp.free_sides[j]) * params.lateral_distance
+        lower[j] = -params.feasibility_x + sx
+        upper[j] = params.feasibility_x + sx
+        lower[m + j] = centre_y - params.feasibility_y + sy
+        upper[m + j] = centre_y + params.feasibility_y + sy
     return lower, upper
 
 

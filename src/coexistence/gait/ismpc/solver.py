@@ -99,6 +99,8 @@ class _Workspace:
     a: FloatArray = field(repr=False)
     hinv: FloatArray = field(repr=False)
     equality: NDArray[np.bool_] = field(repr=False)
+    cos: FloatArray = field(repr=False, default_factory=lambda: np.zeros(0))
+    sin: FloatArray = field(repr=False, default_factory=lambda: np.zeros(0))
     kkt: _ActiveSetKkt | None = None
 
 
@@ -170,13 +172,14 @@ class FastSolver:
             return (*inp.free_sides.tolist(), -1.0, *planes)
         return (*inp.yaws.tolist(), -1.0, *planes)
 
-    def _workspace(self, offset: int, inp: StageInput, theta: FloatArray) -> _Workspace:
+    def _workspace(self, offset: int, inp: StageInput) -> _Workspace:
         import daqp
 
         key = self._key(inp)
         space = self._spaces.get(offset)
         if space is not None and space.key == key:
             return space
+        theta = self._zero_theta if self._single else constraints.box_yaws(inp)
         m = inp.structure.n_free
         layout = DecisionLayout(self._params.n_samples, m, with_yaw=self._single)
         a = self._matrix(layout, inp, theta)
@@ -185,6 +188,7 @@ class FastSolver:
             space.key = key
             space.a = a
             space.kkt = None
+            space.cos, space.sin = np.cos(theta), np.sin(theta)
             return space
         d, _ = difference_operator(inp, len(inp.structure.fixed))
         h = cost_hessian(self._params, self._pred, layout, d)
@@ -205,6 +209,7 @@ class FastSolver:
         space = _Workspace(
             layout, model, key, d, n_rows, lower, upper, a, hinv, sense == _SENSE_EQUALITY
         )
+        space.cos, space.sin = np.cos(theta), np.sin(theta)
         self._spaces[offset] = space
         return space
 
@@ -212,17 +217,31 @@ class FastSolver:
         """Solve the position stage of ``inp``; ``offset`` is the phase-offset cache key
         (:meth:`GaitClock.offset_key`)."""
         params = self._params
-        theta = self._zero_theta if self._single else constraints.box_yaws(inp)
         # left and right steps mirror each other's active sets (and, in the single stage, the
         # translated regions depend on the sides): one workspace per side of the next footstep
         offset = 2 * offset + (1 if inp.free_sides[0] > 0 else 0)
-        space = self._workspace(offset, inp, theta)
+        space = self._workspace(offset, inp)
         layout = space.layout
         n = layout.n_samples
         lower, upper = space.lower, space.upper
-        zl, zu = constraints.zmp_bounds(params, inp, theta, self._zmp_half)
-        lower[: 2 * n] = zl
-        upper[: 2 * n] = zu
+        # ZMP bounds (eq. 3.13) with the cached cos/sin of the box yaws
+        fixed_c = inp.structure.weight_fixed @ inp.fixed_positions
+        px = inp.state[0, 2] - fixed_c[:, 0]
+        py = inp.state[1, 2] - fixed_c[:, 1]
+        c, sn = space.cos, space.sin
+        hx, hy = self._zmp_half
+        stance = inp.structure.in_stance
+        lx = c * px + sn * py
+        ly = c * py - sn * px
+        np.subtract(hx, lx, out=upper[:n])
+        np.subtract(-hx, lx, out=lower[:n])
+        if stance[0]:
+            hys = np.where(stance, hy + inp.stance_half_width, hy)
+            np.subtract(hys, ly, out=upper[n : 2 * n])
+            np.subtract(-hys, ly, out=lower[n : 2 * n])
+        else:
+            np.subtract(hy, ly, out=upper[n : 2 * n])
+            np.subtract(-hy, ly, out=lower[n : 2 * n])
         r = 2 * n
         if self._single:
             kl, ku = single_stage.kinematic_bounds(params, layout, inp)
