@@ -3,6 +3,11 @@
 The thesis's HRP-4 (1.51 m, 39 kg) is represented by JVRC-1 (about 1.7 m, 62 kg), whose
 proportions are HRP-4's. Gait values: CoM height 0.72 m, single/double support 0.7 s / 0.3 s
 (the IS-MPC HRP-4 set), sole about 0.22 m x 0.12 m, feet 0.19 m apart.
+
+LIP height: 0.80 m, not HRP-4's 0.72 m. The full-body JVRC-1 stands (keyframe ``stand``) with
+its CoM at 0.80 m and the knees bent about 70 deg; 0.72 m needs about 95 deg of knee bend, and
+a walk starting from the standing posture would first have to drop the CoM by 8 cm (which
+tipped the robot over in the full-body loop). The gait is planned at the height the body has.
 """
 
 from __future__ import annotations

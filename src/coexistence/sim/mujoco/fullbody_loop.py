@@ -43,12 +43,13 @@ from numpy.typing import NDArray
 from coexistence.control.kinematic_controller import KinematicController
 from coexistence.control.references import JointCommand, WholeBodyReference
 from coexistence.errors import ParameterError, require_non_negative, require_positive
-from coexistence.gait.footsteps import Footstep
+from coexistence.gait.footsteps import Footstep, Side
 from coexistence.gait.lipm import GRAVITY, LipState
 from coexistence.gait.locomotion import LocomotionGenerator, LocomotionOutput, VelocityReference
 from coexistence.gait.swing import FootPose
 from coexistence.robots.fullbody import FullBodyConstants
 from coexistence.sim.disturbances import Push
+from coexistence.sim.mujoco.sag import SagFeedForward
 from coexistence.sim.mujoco.simulation import FullBodySimulation
 from coexistence.sim.mujoco.state import RobotState
 
@@ -72,6 +73,7 @@ class LoopSettings:
             despite the servo lag instead of hovering.
         impulse_duration: an impulse push J (N s) is applied as the force J / this (s).
         velocity_feedforward: add the servo velocity feed-forward (:class:`ServoFeedForward`).
+        sag_feedforward: add the gravity-sag feed-forward (:mod:`.sag`) to the set points.
         zmp_feedback: weight w of the measured ZMP in the state fed to the generator,
             ``z = z_plan + w (z_measured - z_plan)`` with z_plan the ZMP the last plan predicted
             for now (1 = measured ZMP; the CoM position and velocity are always measured).
@@ -85,6 +87,7 @@ class LoopSettings:
     impulse_duration: float = 0.01
     velocity_feedforward: bool = True
     zmp_feedback: float = 1.0
+    sag_feedforward: bool = True
 
     def __post_init__(self) -> None:
         require_positive("com_height (m)", self.com_height)
@@ -257,6 +260,24 @@ class ServoFeedForward:
         return command.actuator_targets + self.ratio * command.qvel[self.dof]
 
 
+def sag_offsets(
+    sag: SagFeedForward, q: FloatArray, output: LocomotionOutput, state: RobotState
+) -> FloatArray:
+    """The sag feed-forward (nu,) (rad) of the commanded ``q`` with the weight shared as the
+    generator's phase says: all on the support foot in single support, split by the planned
+    ZMP's position between the feet in double support."""
+    zmp = np.array(output.zmp_plan[0] if len(output.zmp_plan) else state.com[:2], dtype=float)
+    support = output.phase.support
+    if len(support) == 1:
+        left = support[0].side is Side.LEFT
+        return sag.offsets(q, zmp, 1.0 if left else 0.0, left, not left)
+    feet = {f.side: f.position for f in support}
+    axis = feet[Side.LEFT] - feet[Side.RIGHT]
+    length2 = max(float(axis @ axis), 1e-12)
+    share = float(np.clip(float((zmp - feet[Side.RIGHT]) @ axis) / length2, 0.0, 1.0))
+    return sag.offsets(q, zmp, share, True, True)
+
+
 def default_settings(robot: FullBodyConstants) -> LoopSettings:
     """The tuned loop settings of a robot: its gait-level LIP height (see
     :mod:`coexistence.robots.jvrc1` for why JVRC-1 walks at its standing height)."""
@@ -314,6 +335,7 @@ def run_fullbody_closed_loop(
     eta = math.sqrt(GRAVITY / settings.com_height)
     mapper = TaskMapper(controller, settings, eta=eta)
     servo = ServoFeedForward(simulation.model, velocity=settings.velocity_feedforward)
+    sag = SagFeedForward(simulation.model, controller.robot) if settings.sag_feedforward else None
     q = simulation.data.qpos.copy()
     ticks: list[FullBodyTick] = []
     n = round(duration / control_period)
@@ -333,7 +355,10 @@ def run_fullbody_closed_loop(
         q = command.q
         planned_zmp = np.array(out.zmp_plan[0], dtype=float) if len(out.zmp_plan) else None
         _apply_pushes(simulation, pushes, t, control_period, settings)
-        simulation.step(servo.targets(command))
+        targets = servo.targets(command)
+        if sag is not None:
+            targets = targets + sag_offsets(sag, command.q, out, state)
+        simulation.step(targets)
         after = simulation.state()
         tick = FullBodyTick(
             t=t,

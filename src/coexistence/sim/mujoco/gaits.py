@@ -16,6 +16,7 @@ from coexistence.errors import UnknownChoiceError
 from coexistence.gait.footsteps import Footstep, Side, plan_along_poses, straight_walk_poses
 from coexistence.gait.ismpc import IsMpc, MpcParameters
 from coexistence.gait.planned_gait import PlannedGait, PlannedGaitGenerator
+from coexistence.gait.timing import GaitTiming
 from coexistence.robots import get_robot
 from coexistence.sim.mujoco.simulation import FullBodySimulation
 
@@ -33,7 +34,7 @@ def standing_feet(simulation: FullBodySimulation) -> tuple[Footstep, Footstep]:
                 float(site.xpos[1]),
                 float(np.arctan2(rot[1, 0], rot[0, 0])),
                 side,
-            )  # fmt: skip
+            )
         )
     return out[0], out[1]
 
@@ -74,10 +75,13 @@ def planned_walk(
     settle_time: float = 0.5,
     first_support: Side = Side.RIGHT,
     preview_samples: int = 2,
+    timing: GaitTiming | None = None,
+    swing_height: float | None = None,
 ) -> PlannedGaitGenerator:
     """The planned (open-loop) walk of sec. 3.2 from where the robot stands: ``steps`` steps of
-    ``step_length`` (m) and ``turn_per_step`` (rad), the robot's walk timing and swing height,
-    the ZMP held at the feet midpoint for ``settle_time`` (s) first."""
+    ``step_length`` (m) and ``turn_per_step`` (rad), ``timing`` and ``swing_height`` (m)
+    (default: the robot's walk timing and swing height), the ZMP held at the feet midpoint for
+    ``settle_time`` (s) first."""
     robot = get_robot(simulation.scene.robot.name)
     left, right = standing_feet(simulation)
     mid = 0.5 * (left.position + right.position)
@@ -89,11 +93,11 @@ def planned_walk(
     )  # fmt: skip
     start = simulation.time + settle_time
     plan = plan_along_poses(
-        poses, first_support=first_support, step_width=width, timing=robot.walk_timing,
+        poses, first_support=first_support, step_width=width, timing=timing or robot.walk_timing,
         start_time=start,
     )  # fmt: skip
     gait = PlannedGait.from_plan(
-        plan, eta=robot.lip.eta, foot=robot.foot, swing_height=robot.step.swing_height,
-        settle_time=settle_time, initial_com=mid,
+        plan, eta=robot.lip.eta, foot=robot.foot, settle_time=settle_time, initial_com=mid,
+        swing_height=swing_height or robot.step.swing_height,
     )  # fmt: skip
     return PlannedGaitGenerator(gait, preview_samples=preview_samples)
