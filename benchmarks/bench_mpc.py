@@ -8,8 +8,10 @@ first ZMP velocity). Every cycle is timed three ways on the same data:
   first stage (eq. 3.11), the cycle's data in the planning frame, the matrix update, the solve
   (cached active-set check, else warm DAQP) and the CoM/ZMP/footstep plan extraction;
 - ``step``: the whole :meth:`IsMpc.step` (also the gait clock and the output objects);
-- ``generic``: the same QP assembled densely from scratch and solved by DAQP through qpsolvers
-  (no caching, no warm start), which is what a plain implementation does.
+- ``generic``: the same QPs (the recorded data of every cycle), assembled densely from scratch
+  and solved by DAQP through qpsolvers (no caching, no warm start), which is what a plain
+  implementation does; run after the walk so that the two paths do not evict each other's
+  cached data.
 
 Medians and p99 in microseconds over the walk after ``warmup`` seconds (the first cycles of each
 phase offset set up their solver workspaces; that cost is reported as ``setup_total_ms``).
@@ -41,23 +43,26 @@ def _walk(name: str, duration: float, warmup: float) -> dict[str, float]:
     gen = IsMpc.standing(params)
     state = LipState.at_rest([0.0, 0.0])
     iteration, step, generic, setup = [], [], [], 0.0
+    inputs = []
     n_warm = round(warmup / params.delta)
     for k in range(round(duration / params.delta)):
         t = k * params.delta
         out = gen.step(t, state, reference)
         elapsed = gen.last_iteration_time  # clock, both stages, update, solve, plan extraction
-        inp, _, _ = gen.stage_input(gen.sample_at(t), state, reference)
-        started = time.perf_counter()
-        qp = assemble_qp(params, gen.prediction, inp, gen._row)
-        solve_dense(qp, solver="daqp")
-        generic_elapsed = time.perf_counter() - started
         if k >= n_warm:
             iteration.append(elapsed)
             step.append(out.solve_time)
-            generic.append(generic_elapsed)
+            solution = gen.last_solution
+            if solution is not None:
+                inputs.append(solution.stage_input)
         else:
             setup += elapsed
         state = propagate(state, params.lip, out.zmp_velocity, params.delta)
+    for inp in inputs:  # the same problems, after the walk (so neither pollutes the other's cache)
+        started = time.perf_counter()
+        qp = assemble_qp(params, gen.prediction, inp, gen._row)
+        solve_dense(qp, solver="daqp")
+        generic.append(time.perf_counter() - started)
     it, st, ge = (1e6 * np.array(v) for v in (iteration, step, generic))
     return {
         f"{name}_iteration_median_us": float(np.median(it)),
