@@ -156,3 +156,20 @@ def test_rejects_bad_inputs() -> None:
         PiecewiseLinearZmp(np.array([0.0, 0.0]), np.zeros((2, 2)))
     with pytest.raises(ParameterError, match="finite"):
         PiecewiseLinearZmp(np.array([0.0, np.nan]), np.zeros((2, 2)))
+
+
+def test_rest_start_moves_the_first_knot_so_the_com_starts_at_rest() -> None:
+    from coexistence.gait.closed_form import rest_start_zmp
+
+    plan = plan_along_poses(straight_walk_poses(6, 0.08), first_support=Side.RIGHT,
+                            step_width=0.1, timing=GaitTiming(0.425, 0.122),
+                            initial_double_support=0.3)
+    zmp = zmp_from_plan(plan)
+    assert np.max(np.abs(BoundedComTrajectory(zmp, ETA).initial_velocity)) > 0.05
+    c0 = zmp.points[0]
+    shifted, z0 = rest_start_zmp(zmp, ETA, c0)
+    traj = BoundedComTrajectory(shifted, ETA, c0)
+    np.testing.assert_allclose(traj.initial_velocity, 0.0, atol=1e-12)
+    np.testing.assert_allclose(shifted.points[1:], zmp.points[1:])
+    # The anticipatory shift is towards the swing foot (left, +y) and inside the stance.
+    assert 0.0 < z0[1] < 0.05 + 0.044

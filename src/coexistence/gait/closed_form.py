@@ -26,6 +26,7 @@ Bound (derived in the test suite's docstring and checked there): with S the larg
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -158,3 +159,29 @@ class BoundedComTrajectory:
         smax = float(np.max(np.abs(slopes))) if slopes.size else 0.0
         start = float(np.max(np.abs(self._stable[0] - self.zmp.points[0])))
         return 0.5 * (smax / self.eta + max(smax / self.eta, start))
+
+
+def rest_start_zmp(zmp: PiecewiseLinearZmp, eta: float, initial_com: ArrayLike) -> tuple[
+        PiecewiseLinearZmp, FloatArray]:
+    """Move the first ZMP knot so that the bounded CoM starts at rest at ``initial_com``.
+
+    Boundedness (eq. 3.8) fixes the initial velocity to eta (x_u(t_0) - x_c(t_0)); it is zero
+    iff x_u(t_0) = x_c(t_0). Only the first segment of x_u(t_0) depends on the first knot z_0,
+    linearly, with weight beta = eta int_0^h exp(-eta s) (1 - s/h) ds
+    = 1 - (1 - exp(-eta h)) / (eta h), h the first segment's duration; so
+    z_0* = z_0 + (x_c(t_0) - x_u(t_0)) / beta. The CoP may jump there at t_0 (the ZMP, not the
+    CoM, is discontinuous). The caller checks z_0* lies in the support polygon (it does when h
+    is long enough: beta grows with eta h).
+
+    Returns the new ZMP and z_0* (m), shape (2,).
+    """
+    c0 = np.asarray(initial_com, dtype=float)
+    if zmp.times.size < 2:
+        return zmp, zmp.points[0].copy()
+    h = float(zmp.times[1] - zmp.times[0])
+    beta = 1.0 - (1.0 - math.exp(-eta * h)) / (eta * h)
+    xu0, _ = BoundedComTrajectory(zmp, eta, c0).components(zmp.times[:1])
+    z0 = zmp.points[0] + (c0 - xu0[0]) / beta
+    points = zmp.points.copy()
+    points[0] = z0
+    return PiecewiseLinearZmp(zmp.times, points), z0

@@ -78,3 +78,16 @@ def signed_distance(point: ArrayLike, polygon: ArrayLike) -> float:
     u = np.clip(np.einsum("ij,ij->i", p - a, edge) / length**2, 0.0, 1.0)
     nearest = a + u[:, None] * edge
     return -float(np.min(np.linalg.norm(nearest - p, axis=1)))
+
+
+def closest_point_on_polygon(point: ArrayLike, polygon: ArrayLike) -> FloatArray:
+    """The point of a convex CCW ``polygon`` (m, 2) nearest to ``point`` (2,) (m)."""
+    p = np.asarray(point, dtype=float)
+    if signed_distance(p, polygon) >= 0.0:
+        return p.copy()
+    v = np.asarray(polygon, dtype=float)
+    a, edge = v, np.roll(v, -1, axis=0) - v
+    length2 = np.maximum(np.einsum("ij,ij->i", edge, edge), MIN_EDGE**2)
+    u = np.clip(np.einsum("ij,ij->i", p - a, edge) / length2, 0.0, 1.0)
+    nearest = a + u[:, None] * edge
+    return nearest[int(np.argmin(np.linalg.norm(nearest - p, axis=1)))]

@@ -127,3 +127,17 @@ def test_degenerate_inputs_give_finite_plans(strategy: EvasionStrategy, track: T
     t = np.linspace(m.start_time, m.end_time, 200)
     s = m.com_samples(t)
     assert np.all(np.isfinite(s.com)) and np.all(np.isfinite(m.poses))
+
+
+@pytest.mark.parametrize("strategy", list(EvasionStrategy))
+def test_maneuver_starts_at_rest_with_the_zmp_inside_the_stance(strategy: EvasionStrategy) -> None:
+    """Regression: without the rest start the planned CoM began with ~0.2 m/s of lateral
+    velocity while the robot stood still (boundedness, eq. 3.8, imposes it)."""
+    from coexistence.gait.support import signed_distance, support_polygon
+
+    motion = StraightLineMotion.towards((2.0, 0.5), (0.0, 0.0), 0.5)
+    track = observe(motion, PERCEPTION, noise_std=0.005)
+    m = plan_evasion(track, (0.0, 0.0, 0.0), strategy=strategy, params=PARAMS)
+    np.testing.assert_allclose(m.com.initial_velocity, 0.0, atol=1e-9)
+    polygon = support_polygon(m.plan.phase_at(m.start_time), PARAMS.foot)
+    assert signed_distance(m.zmp.points[0], polygon) >= 0.0

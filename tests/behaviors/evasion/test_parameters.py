@@ -17,7 +17,7 @@ def test_nao_thesis_values() -> None:
     assert p.sample_interval == pytest.approx(2.0)
     assert p.turn_per_step == pytest.approx(0.4)
     assert p.path_speed == pytest.approx(0.08 / 0.547)
-    assert p.lead_time == 0.122
+    assert p.lead_time == 0.3  # opening double support for the rest start (not in the thesis)
     assert p.path_length(0.0) == pytest.approx(0.4)
 
 

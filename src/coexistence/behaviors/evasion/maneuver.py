@@ -31,9 +31,10 @@ from coexistence.behaviors.evasion.strategy import (
 )
 from coexistence.behaviors.evasion.unicycle import EvasionUnicycle
 from coexistence.errors import require_finite
-from coexistence.gait.closed_form import BoundedComTrajectory, ComSamples
+from coexistence.gait.closed_form import BoundedComTrajectory, ComSamples, rest_start_zmp
 from coexistence.gait.footsteps import FootstepPlan
 from coexistence.gait.locomotion import VelocityReference
+from coexistence.gait.support import closest_point_on_polygon, signed_distance, support_polygon
 from coexistence.gait.zmp import PiecewiseLinearZmp, zmp_from_plan
 from coexistence.world.frames import poses_to_world
 from coexistence.world.motion import Track
@@ -157,7 +158,10 @@ def plan_maneuver(
         initial_double_support=params.lead_time,
     )
     zmp = zmp_from_plan(plan)
-    com = BoundedComTrajectory(zmp, params.lip.eta)
+    standing_com = zmp.points[0].copy()  # the robot stands with its CoM over the stance midpoint
+    if params.rest_start:
+        zmp = _rest_start(zmp, plan, params)
+    com = BoundedComTrajectory(zmp, params.lip.eta, standing_com)
     poses.setflags(write=False)
     return EvasionManeuver(
         estimate=estimate,
@@ -172,6 +176,21 @@ def plan_maneuver(
         params=params,
         planning_time=time.perf_counter() - clock,
     )
+
+
+def _rest_start(
+    zmp: PiecewiseLinearZmp, plan: FootstepPlan, params: EvasionParameters
+) -> PiecewiseLinearZmp:
+    """The ZMP with its first knot moved so the CoM starts at rest over the initial stance;
+    the knot is projected into the initial double-support polygon if it falls outside (the
+    CoM then starts with the smallest velocity the stance allows)."""
+    shifted, z0 = rest_start_zmp(zmp, params.lip.eta, zmp.points[0])
+    polygon = support_polygon(plan.phase_at(plan.start_time), params.foot)
+    if signed_distance(z0, polygon) >= 0.0:
+        return shifted
+    points = shifted.points.copy()
+    points[0] = closest_point_on_polygon(z0, polygon)
+    return PiecewiseLinearZmp(shifted.times, points)
 
 
 def plan_evasion(

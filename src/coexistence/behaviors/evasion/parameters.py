@@ -31,6 +31,9 @@ class EvasionParameters:
         detection: thresholds of the approach test.
         initial_double_support: opening double support of the plan (s), None for the timing's.
         side_choice_samples: samples of the clearance prediction choosing the move-aside side.
+        rest_start: shift the first ZMP knot so the bounded CoM starts at rest (see
+            :func:`coexistence.gait.closed_form.rest_start_zmp`); without it boundedness
+            imposes an initial CoM velocity on a robot standing still.
     """
 
     speed: float
@@ -45,6 +48,7 @@ class EvasionParameters:
     detection: ApproachDetection = field(default_factory=ApproachDetection)
     initial_double_support: float | None = None
     side_choice_samples: int = 48
+    rest_start: bool = True
 
     def __post_init__(self) -> None:
         require_positive("speed |v_bar| (m/s)", self.speed)
@@ -73,7 +77,9 @@ class EvasionParameters:
     @classmethod
     def nao_thesis(cls) -> EvasionParameters:
         """Thesis ch. 7.1 on NAO: v_bar = 0.04 m/s, k = 0.2 rad/s, Delta = 0.08 m, single/double
-        support 0.425 s / 0.122 s (Delta t = 2 s of unicycle time, 0.4 rad per step)."""
+        support 0.425 s / 0.122 s (Delta t = 2 s of unicycle time, 0.4 rad per step). The
+        opening double support (not given in the thesis) is 0.3 s: long enough for the rest
+        start's anticipatory ZMP shift to stay inside the initial stance."""
         return cls(
             speed=0.04,
             k=0.2,
@@ -82,6 +88,7 @@ class EvasionParameters:
             step_width=NAO.step.step_width,
             foot=NAO.foot,
             lip=NAO.lip,
+            initial_double_support=0.3,
         )
 
     @property
