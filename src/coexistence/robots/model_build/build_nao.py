@@ -47,7 +47,11 @@ FINGERS = tuple(
 )  # fmt: skip
 WELDED = ("LHand", "RHand", *FINGERS)
 
-LEG = ActuatorGains(kp=200.0, kv=2.5, armature=0.01, damping=0.05)
+# Legs: 600 N m/rad (3x the first build). At 200 the loaded stance leg sags and lags enough
+# that the measured ZMP leaves the plan by several cm at the thesis timing (0.2/0.1 s) and the
+# IS-MPC walk falls within 10 s; at 600 it walks for 30 s (docs/fullbody.md, Walking). 2000
+# rings (the contact and the 10 ms IK updates excite it). kv/kp = 12.5 ms as before.
+LEG = ActuatorGains(kp=600.0, kv=7.5, armature=0.01, damping=0.05)
 ARM = ActuatorGains(kp=20.0, kv=0.4, armature=0.004, damping=0.02)
 HEAD = ActuatorGains(kp=15.0, kv=0.3, armature=0.004, damping=0.02)
 

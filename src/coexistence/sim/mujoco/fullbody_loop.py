@@ -23,11 +23,23 @@ estimate e_hat of e (time constant ``offset_time_constant``) and asks the IK for
 ``com_plan[0] - e_hat``, so that the *measured* CoM follows the plan. Fast deviations (a push)
 pass the filter and reach the MPC as a state error; the slowly varying sag does not.
 
-Capture-point feedback (for open-loop generators, e.g. the planned gait). A planned gait
-ignores the measured state; ``dcm_gain`` k adds the divergent-component feedback
-``c_ref = c_plan + k (xi_plan - xi_m) / eta`` with xi = c + c'/eta, which moves the CoM target
-against a capture-point error (a push forward moves the target back, the ZMP forward). It is 0
-for the IS-MPC, which already replans from the measured state.
+State fed to the generator (:class:`LipObserver`). The IS-MPC's constraints are tight (NAO
+set: ZMP box 2 cm, the current support foot fixed for the whole single support): a raw
+measured state (CoM velocity kicked by every touch-down, the CoP jumping to a sole edge) is
+outside what they allow within ~10 ms of the first lift-off, the QP is infeasible and the
+generator falls back to its shifted plan every other tick (diagnosed in docs/fullbody.md). The
+loop therefore feeds a Luenberger observer of the LIP state, x_hat+ = A x_hat + B zdot + L (y -
+(A x_hat + B zdot)), predicted with the generator's own ZMP velocity and corrected towards
+the measured CoM and CoM velocity with per-tick gains (time constant dt / L, 0.2 s by
+default); the ZMP state is the predicted (planned) one, the standard IS-MPC practice in
+simulation. Persistent errors (a push, drift) reach the MPC within a few tenths of a second and
+move its footsteps; the touch-down transients do not.
+
+Capture-point feedback (DCM tracking, fast). ``dcm_gain`` k adds
+``c_ref = c_plan + k (xi_plan - xi_m) / eta`` with xi = c + c'/eta to the CoM target, which
+moves the CoM against a capture-point error within the period (a push forward moves the target
+back, the ZMP forward). It is the fast inner loop under the IS-MPC (default 0.5) and the only
+feedback of an open-loop generator (the planned gait).
 """
 
 from __future__ import annotations
@@ -44,7 +56,7 @@ from coexistence.control.kinematic_controller import KinematicController
 from coexistence.control.references import JointCommand, WholeBodyReference
 from coexistence.errors import ParameterError, require_non_negative, require_positive
 from coexistence.gait.footsteps import Footstep, Side
-from coexistence.gait.lipm import GRAVITY, LipState
+from coexistence.gait.lipm import GRAVITY, LipModel, LipState, propagate
 from coexistence.gait.locomotion import LocomotionGenerator, LocomotionOutput, VelocityReference
 from coexistence.gait.swing import FootPose
 from coexistence.robots.fullbody import FullBodyConstants
@@ -74,9 +86,9 @@ class LoopSettings:
         impulse_duration: an impulse push J (N s) is applied as the force J / this (s).
         velocity_feedforward: add the servo velocity feed-forward (:class:`ServoFeedForward`).
         sag_feedforward: add the gravity-sag feed-forward (:mod:`.sag`) to the set points.
-        zmp_feedback: weight w of the measured ZMP in the state fed to the generator,
-            ``z = z_plan + w (z_measured - z_plan)`` with z_plan the ZMP the last plan predicted
-            for now (1 = measured ZMP; the CoM position and velocity are always measured).
+        observer_com_gain, observer_velocity_gain, observer_zmp_gain: per-period gains L
+            (0..1) of the :class:`LipObserver` on the measured CoM, CoM velocity and ZMP (1 =
+            feed the measurement as it is, 0 = the generator's own prediction).
     """
 
     com_height: float
@@ -86,8 +98,10 @@ class LoopSettings:
     touchdown_depth: float = 0.0
     impulse_duration: float = 0.01
     velocity_feedforward: bool = True
-    zmp_feedback: float = 1.0
     sag_feedforward: bool = True
+    observer_com_gain: float = 0.05
+    observer_velocity_gain: float = 0.05
+    observer_zmp_gain: float = 0.0
 
     def __post_init__(self) -> None:
         require_positive("com_height (m)", self.com_height)
@@ -96,8 +110,10 @@ class LoopSettings:
         require_positive("gaze_distance (m)", self.gaze_distance)
         require_non_negative("touchdown_depth (m)", self.touchdown_depth)
         require_positive("impulse_duration (s)", self.impulse_duration)
-        if not 0.0 <= self.zmp_feedback <= 1.0:
-            raise ParameterError(f"zmp_feedback must be in [0, 1], got {self.zmp_feedback}")
+        for name in ("observer_com_gain", "observer_velocity_gain", "observer_zmp_gain"):
+            value = getattr(self, name)
+            if not 0.0 <= value <= 1.0:
+                raise ParameterError(f"{name} must be in [0, 1], got {value!r}")
 
 
 @dataclass(frozen=True)
@@ -106,7 +122,7 @@ class FullBodyTick:
 
     Attributes:
         t: time at the start of the period (s).
-        lip_state: the measured LIP state fed to the generator (m, m/s, world).
+        lip_state: the observed LIP state fed to the generator (:class:`LipObserver`).
         zmp: the measured ZMP (m), shape (2,); ``None`` without ground contact.
         reference: the velocity command.
         output: the generator's output.
@@ -135,6 +151,45 @@ class FullBodyTick:
 def foot_pose(step: Footstep, z: float = 0.0) -> FootPose:
     """The sole pose of a footstep on the floor (z in m)."""
     return FootPose(np.array([step.x, step.y, z]), float(step.yaw))
+
+
+class LipObserver:
+    """Observer of the LIP state fed to the generator (module docstring).
+
+    ``update(measured, zmp_velocity)``: predict the previous estimate over ``dt`` with the
+    ZMP velocity the generator commanded (exact LIP motion, :func:`propagate`), then correct
+    each component by its gain towards the measurement. The first call returns the measurement.
+
+    Args:
+        settings: the observer gains.
+        com_height: LIP height (m).
+        dt: control period (s).
+    """
+
+    def __init__(self, settings: LoopSettings, *, com_height: float, dt: float) -> None:
+        require_positive("dt (s)", dt)
+        self._model = LipModel(com_height=com_height)
+        self._dt = dt
+        self._gains = (
+            settings.observer_com_gain,
+            settings.observer_velocity_gain,
+            settings.observer_zmp_gain,
+        )
+        self.estimate: LipState | None = None
+
+    def update(self, measured: LipState, zmp_velocity: FloatArray | None) -> LipState:
+        """The state (m, m/s, world) to feed the generator now."""
+        if self.estimate is None or zmp_velocity is None:
+            self.estimate = measured
+            return measured
+        p = propagate(self.estimate, self._model, zmp_velocity, self._dt)
+        lc, lv, lz = self._gains
+        self.estimate = LipState(
+            p.com + lc * (measured.com - p.com),
+            p.com_velocity + lv * (measured.com_velocity - p.com_velocity),
+            p.zmp + lz * (measured.zmp - p.zmp),
+        )
+        return self.estimate
 
 
 class TaskMapper:
@@ -280,10 +335,11 @@ def sag_offsets(
 
 def default_settings(robot: FullBodyConstants) -> LoopSettings:
     """The tuned loop settings of a robot: its gait-level LIP height (see
-    :mod:`coexistence.robots.jvrc1` for why JVRC-1 walks at its standing height)."""
+    :mod:`coexistence.robots.jvrc1` for why JVRC-1 walks at its standing height), capture-point
+    gain 0.5 and the observer gains 0.05 (0.2 s) on the CoM and its velocity."""
     from coexistence.robots import get_robot
 
-    return LoopSettings(com_height=get_robot(robot.name).lip.com_height)
+    return LoopSettings(com_height=get_robot(robot.name).lip.com_height, dcm_gain=0.5)
 
 
 def _apply_pushes(
@@ -340,20 +396,18 @@ def run_fullbody_closed_loop(
     ticks: list[FullBodyTick] = []
     n = round(duration / control_period)
     state = simulation.state()
-    planned_zmp: FloatArray | None = None
+    observer = LipObserver(settings, com_height=settings.com_height, dt=control_period)
+    zmp_velocity: FloatArray | None = None
     for _ in range(n):
         t = state.time
-        lip = state.lip_state()
-        if planned_zmp is not None and settings.zmp_feedback < 1.0:
-            w = settings.zmp_feedback
-            lip = LipState(lip.com, lip.com_velocity, planned_zmp + w * (lip.zmp - planned_zmp))
+        lip = observer.update(state.lip_state(), zmp_velocity)
         ref = reference(t, lip)
         out = generator.step(t, lip, ref)
         mapper.update_offset(state.com, q, control_period)
         body = mapper.reference(t, control_period, state, out)
         command = controller.step(q, body, control_period)
         q = command.q
-        planned_zmp = np.array(out.zmp_plan[0], dtype=float) if len(out.zmp_plan) else None
+        zmp_velocity = np.asarray(out.zmp_velocity, dtype=float)
         _apply_pushes(simulation, pushes, t, control_period, settings)
         targets = servo.targets(command)
         if sag is not None:

@@ -20,6 +20,9 @@ from coexistence.gait.timing import GaitTiming
 from coexistence.robots import get_robot
 from coexistence.sim.mujoco.simulation import FullBodySimulation
 
+NAO_SWING_HEIGHT = 0.03
+"""Swing apex (m) of the full-body NAO's IS-MPC (see :func:`fullbody_mpc_parameters`)."""
+
 
 def standing_feet(simulation: FullBodySimulation) -> tuple[Footstep, Footstep]:
     """(left, right) footsteps (m, rad, world) of the sole sites where the robot stands now."""
@@ -41,11 +44,15 @@ def standing_feet(simulation: FullBodySimulation) -> tuple[Footstep, Footstep]:
 
 def fullbody_mpc_parameters(name: str, **overrides: Any) -> MpcParameters:
     """The IS-MPC set of full-body robot ``name`` (``nao``: thesis ch. 7.2; ``jvrc1``: the
-    HRP-4 set) with the robot's gait-level LIP height; ``overrides`` as
+    HRP-4 set) with the robot's gait-level LIP height (NAO: swing apex
+    :data:`NAO_SWING_HEIGHT`); ``overrides`` as
     :meth:`MpcParameters.replace`."""
     robot = get_robot(name)
     if name == "nao":
-        return MpcParameters.nao(lip=robot.lip, **overrides)
+        # Swing apex 0.03 m, not the set's 0.02 m: at 0.02 m the toe of the full-body NAO
+        # scuffs the floor at mid-swing (servo lag and the swing leg's sag).
+        values: dict[str, Any] = {"swing_height": NAO_SWING_HEIGHT, **overrides}
+        return MpcParameters.nao(lip=robot.lip, **values)
     if name == "jvrc1":
         return MpcParameters.hrp4(lip=robot.lip, **overrides)
     raise UnknownChoiceError("full-body robot", name, ("nao", "jvrc1"))

@@ -140,17 +140,17 @@
   <actuator>
     <position name="HeadYaw" joint="HeadYaw" kp="15" kv="0.3" ctrlrange="-2.08567 2.08567" />
     <position name="HeadPitch" joint="HeadPitch" kp="15" kv="0.3" ctrlrange="-0.671952 0.514872" />
-    <position name="LHipYawPitch" joint="LHipYawPitch" kp="200" kv="2.5" ctrlrange="-1.14529 0.740718" />
-    <position name="LHipRoll" joint="LHipRoll" kp="200" kv="2.5" ctrlrange="-0.379435 0.79046" />
-    <position name="LHipPitch" joint="LHipPitch" kp="200" kv="2.5" ctrlrange="-1.53589 0.48398" />
-    <position name="LKneePitch" joint="LKneePitch" kp="200" kv="2.5" ctrlrange="-0.0923279 2.11255" />
-    <position name="LAnklePitch" joint="LAnklePitch" kp="200" kv="2.5" ctrlrange="-1.18944 0.922581" />
-    <position name="LAnkleRoll" joint="LAnkleRoll" kp="200" kv="2.5" ctrlrange="-0.397761 0.768992" />
-    <position name="RHipRoll" joint="RHipRoll" kp="200" kv="2.5" ctrlrange="-0.79046 0.379435" />
-    <position name="RHipPitch" joint="RHipPitch" kp="200" kv="2.5" ctrlrange="-1.53589 0.48398" />
-    <position name="RKneePitch" joint="RKneePitch" kp="200" kv="2.5" ctrlrange="-0.0923279 2.11255" />
-    <position name="RAnklePitch" joint="RAnklePitch" kp="200" kv="2.5" ctrlrange="-1.1863 0.932006" />
-    <position name="RAnkleRoll" joint="RAnkleRoll" kp="200" kv="2.5" ctrlrange="-0.768992 0.397761" />
+    <position name="LHipYawPitch" joint="LHipYawPitch" kp="600" kv="7.5" ctrlrange="-1.14529 0.740718" />
+    <position name="LHipRoll" joint="LHipRoll" kp="600" kv="7.5" ctrlrange="-0.379435 0.79046" />
+    <position name="LHipPitch" joint="LHipPitch" kp="600" kv="7.5" ctrlrange="-1.53589 0.48398" />
+    <position name="LKneePitch" joint="LKneePitch" kp="600" kv="7.5" ctrlrange="-0.0923279 2.11255" />
+    <position name="LAnklePitch" joint="LAnklePitch" kp="600" kv="7.5" ctrlrange="-1.18944 0.922581" />
+    <position name="LAnkleRoll" joint="LAnkleRoll" kp="600" kv="7.5" ctrlrange="-0.397761 0.768992" />
+    <position name="RHipRoll" joint="RHipRoll" kp="600" kv="7.5" ctrlrange="-0.79046 0.379435" />
+    <position name="RHipPitch" joint="RHipPitch" kp="600" kv="7.5" ctrlrange="-1.53589 0.48398" />
+    <position name="RKneePitch" joint="RKneePitch" kp="600" kv="7.5" ctrlrange="-0.0923279 2.11255" />
+    <position name="RAnklePitch" joint="RAnklePitch" kp="600" kv="7.5" ctrlrange="-1.1863 0.932006" />
+    <position name="RAnkleRoll" joint="RAnkleRoll" kp="600" kv="7.5" ctrlrange="-0.768992 0.397761" />
     <position name="LShoulderPitch" joint="LShoulderPitch" kp="20" kv="0.4" ctrlrange="-2.08567 2.08567" />
     <position name="LShoulderRoll" joint="LShoulderRoll" kp="20" kv="0.4" ctrlrange="-0.314159 1.32645" />
     <position name="LElbowYaw" joint="LElbowYaw" kp="20" kv="0.4" ctrlrange="-2.08567 2.08567" />
