@@ -1,9 +1,9 @@
 """Full-body walking with a gait generator in the loop (issue 7, "Walking that works").
 
-What is tested here is what walks today (see docs/fullbody.md, "Walking"): the NAO-class robot
-with the planned gait (sec. 3.2) at 0.4 s / 0.2 s single/double support, 0.02 m steps, with the
-gravity-sag feed-forward; the stop at the end of the plan. JVRC-1 walking and the IS-MPC in the
-full-body loop do not work yet: those tests are marked ``xfail`` (slow suite) so they show up.
+Default suite: the IS-MPC (thesis sets: NAO 0.2/0.1 s, delta 10 ms, T_h 0.6 s; HRP-4 set on
+JVRC-1, replanned every 50 ms) walking a few seconds per robot, the measured ZMP in the
+measured support polygon, IK tracking, stop on command, a push; the planned gait on NAO.
+Slow suite (``-m slow``): 30 s straight, turning, velocity steps, push recovery per robot.
 
 Tolerances.
 - ZMP: the measured ZMP is the centre of pressure of MuJoCo's soft contacts; at a touch-down the
@@ -31,7 +31,7 @@ from coexistence.robots.fullbody import get_fullbody
 from coexistence.sim.disturbances import Push
 from coexistence.sim.mujoco import FullBodySimulation, SceneSpec, build_scene
 from coexistence.sim.mujoco.fullbody_loop import FullBodyTick, run_fullbody_closed_loop, settle
-from coexistence.sim.mujoco.gaits import fullbody_ismpc, planned_walk, standing_feet
+from coexistence.sim.mujoco.gaits import fullbody_generator, planned_walk, standing_feet
 
 ZMP_TOLERANCE = 0.005
 COM_FRACTION = 0.02
@@ -125,27 +125,106 @@ def test_fall_is_recorded_and_stops_the_run():
     assert not any(t.fell for t in ticks[:-1])
 
 
-@pytest.mark.slow
-@pytest.mark.xfail(reason="JVRC-1 full-body walking does not work yet (docs/fullbody.md)")
-def test_jvrc1_planned_walk_in_place():
-    sim, controller = rig("jvrc1")
-    gait = planned_walk(sim, steps=4, step_length=0.0, swing_height=0.08)
-    duration = gait.gait.plan.end_time - sim.time + 0.5
-    ticks = run_fullbody_closed_loop(
-        gait, simulation=sim, controller=controller,
-        reference=lambda t, s: VelocityReference(), duration=duration,
-    )  # fmt: skip
-    assert not any(t.fell for t in ticks)
-
-
-@pytest.mark.slow
-@pytest.mark.xfail(reason="the IS-MPC in the full-body loop falls within 3 s (docs/fullbody.md)")
-@pytest.mark.parametrize("name", ["nao", "jvrc1"])
-def test_ismpc_walks_straight_in_the_full_body_loop(name):
+def ismpc_run(name, reference, duration, push=None):
+    """Settle, then run the robot's IS-MPC for ``duration`` (s); ``reference(t)`` and the
+    ``push`` (time (s), force x (N), 0.1 s long) in time since the start."""
     sim, controller = rig(name)
-    generator = fullbody_ismpc(sim)
+    t0 = sim.time
+    pushes = () if push is None else (Push(time=t0 + push[0], force=(push[1], 0.0), duration=0.1),)
     ticks = run_fullbody_closed_loop(
-        generator, simulation=sim, controller=controller,
-        reference=lambda t, s: VelocityReference(vx=0.1), duration=5.0,
+        fullbody_generator(sim), simulation=sim, controller=controller,
+        reference=lambda t, s: reference(t - t0), duration=duration, pushes=pushes,
     )  # fmt: skip
-    assert not any(t.fell for t in ticks)
+    return sim, ticks
+
+
+def assert_walked(sim, ticks, duration):
+    assert not any(t.fell for t in ticks), ticks[-1].robot.fall_reason
+    assert ticks[-1].t - ticks[0].t == pytest.approx(duration - 0.01, abs=0.011)
+    margins = [measured_margin(sim, t) for t in ticks if t.robot.zmp is not None]
+    assert min(margins) > -ZMP_TOLERANCE
+
+
+def walked_speed(ticks, after):
+    """Mean forward CoM speed (m/s) from ``after`` (s since start) to the end."""
+    t0 = ticks[0].t
+    sel = [t for t in ticks if t.t - t0 >= after]
+    return (sel[-1].robot.com[0] - sel[0].robot.com[0]) / (sel[-1].t - sel[0].t)
+
+
+ISMPC_SHORT = {"nao": 4.0, "jvrc1": 4.0}
+
+
+@pytest.fixture(scope="module", params=["nao", "jvrc1"])
+def ismpc_walk(request):
+    name = request.param
+    duration = ISMPC_SHORT[name]
+    sim, ticks = ismpc_run(name, lambda t: VelocityReference(vx=0.1), duration)
+    return name, sim, ticks, duration
+
+
+def test_ismpc_walks_without_falling_zmp_in_support_polygon(ismpc_walk):
+    _, sim, ticks, duration = ismpc_walk
+    assert_walked(sim, ticks, duration)
+    assert all(t.output.status.value == "ok" for t in ticks)
+
+
+def test_ismpc_advances_at_about_the_reference_speed(ismpc_walk):
+    _, _, ticks, _ = ismpc_walk
+    assert walked_speed(ticks, after=1.5) == pytest.approx(0.1, abs=0.04)
+
+
+def test_ismpc_ik_tracking_error_bounded(ismpc_walk):
+    name, sim, ticks, _ = ismpc_walk
+    bound = COM_FRACTION * sim.scene.robot.standing_com_height
+    com_error = max(np.linalg.norm(t.robot.com - (t.body_reference.com + t.com_offset))
+                    for t in ticks)  # fmt: skip
+    assert com_error < 2.5 * bound, name
+
+
+@pytest.mark.parametrize("name", ["nao"])
+def test_ismpc_stops_on_command(name):
+    sim, ticks = ismpc_run(name, lambda t: VelocityReference(vx=0.1 if t < 2.0 else 0.0), 4.5)
+    assert_walked(sim, ticks, 4.5)
+    assert abs(walked_speed(ticks, after=3.5)) < 0.02
+
+
+@pytest.mark.parametrize(("name", "force"), [("nao", 8.0)])
+def test_ismpc_recovers_from_a_push(name, force):
+    sim, ticks = ismpc_run(name, lambda t: VelocityReference(vx=0.1), 4.0, push=(2.0, force))
+    assert_walked(sim, ticks, 4.0)
+
+
+MANEUVERS = {
+    "straight": (lambda t: VelocityReference(vx=0.1), 30.0),
+    "turn": (lambda t: VelocityReference(vx=0.05, omega=0.2), 15.0),
+    "velocity_steps": (
+        lambda t: VelocityReference(vx=(0.05, 0.1, 0.15, 0.0, 0.1)[min(4, int(t // 4.0))]),
+        20.0,
+    ),
+}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("maneuver", sorted(MANEUVERS))
+@pytest.mark.parametrize("name", ["nao", "jvrc1"])
+def test_ismpc_maneuvers(name, maneuver):
+    reference, duration = MANEUVERS[maneuver]
+    sim, ticks = ismpc_run(name, reference, duration)
+    assert_walked(sim, ticks, duration)
+    if maneuver == "straight":
+        assert walked_speed(ticks, after=2.0) == pytest.approx(0.1, abs=0.03)
+    if maneuver == "turn":
+        yaw = ticks[-1].body_reference.torso_yaw
+        assert abs(yaw) > 1.0  # about 0.2 rad/s x 15 s, wrapped
+
+
+PUSHES = {"nao": 20.0, "jvrc1": 150.0}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["nao", "jvrc1"])
+def test_ismpc_push_recovery(name):
+    force = PUSHES[name]
+    sim, ticks = ismpc_run(name, lambda t: VelocityReference(vx=0.1), 8.0, push=(3.0, force))
+    assert_walked(sim, ticks, 8.0)

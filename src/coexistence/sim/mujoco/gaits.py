@@ -8,13 +8,16 @@ full-body model: the LIP height is the robot's gait-level one (``robots/<robot>.
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any
 
 import numpy as np
 
-from coexistence.errors import UnknownChoiceError
+from coexistence.errors import ParameterError, UnknownChoiceError
 from coexistence.gait.footsteps import Footstep, Side, plan_along_poses, straight_walk_poses
 from coexistence.gait.ismpc import IsMpc, MpcParameters
+from coexistence.gait.lipm import LipState
+from coexistence.gait.locomotion import LocomotionGenerator, LocomotionOutput, VelocityReference
 from coexistence.gait.planned_gait import PlannedGait, PlannedGaitGenerator
 from coexistence.gait.timing import GaitTiming
 from coexistence.robots import get_robot
@@ -108,3 +111,69 @@ def planned_walk(
         swing_height=swing_height or robot.step.swing_height,
     )  # fmt: skip
     return PlannedGaitGenerator(gait, preview_samples=preview_samples)
+
+
+class MultiRateGenerator:
+    """Runs a generator every ``every``-th control period and plays its plan back in between
+    (implements :class:`LocomotionGenerator`).
+
+    On the HRP-4 set (N = 100) one IS-MPC cycle takes about 20 ms on one core, twice the
+    10 ms control period. Replanning every ``every`` periods keeps the model (delta = 10 ms,
+    T_h = 1 s) and the feedback (each replan starts from the observed state) and divides the
+    cost; in between, the output is the last plan shifted by the elapsed samples (CoM and ZMP
+    plans, ZMP velocity from the ZMP plan). ``every`` must divide the generator's single,
+    double and initial double support samples, so that every gait-phase change falls on a
+    replanning period (the phase and swing of a played-back tick are the last replan's).
+
+    Args:
+        generator: the generator to run (e.g. :class:`IsMpc`).
+        every: replanning period in control periods (1 = every period).
+        delta: the generator's sampling time (s) = the control period.
+    """
+
+    def __init__(self, generator: LocomotionGenerator, *, every: int, delta: float) -> None:
+        if every < 1:
+            raise ParameterError(f"every must be a positive number of periods, got {every}")
+        self.generator = generator
+        self.every = every
+        self.delta = delta
+        self._last: LocomotionOutput | None = None
+        self._age = 0
+
+    def step(self, t: float, state: LipState, reference: VelocityReference) -> LocomotionOutput:
+        """Replan (every ``every``-th call, or without a usable plan) or play back."""
+        last = self._last
+        if last is None or self._age + 1 >= self.every or len(last.zmp_plan) <= self._age + 2:
+            self._last = self.generator.step(t, state, reference)
+            self._age = 0
+            return self._last
+        self._age += 1
+        s = self._age
+        zmp = last.zmp_plan
+        return dataclasses.replace(
+            last,
+            zmp_velocity=(zmp[s] - zmp[s - 1]) / self.delta,
+            com_plan=last.com_plan[s:],
+            zmp_plan=zmp[s:],
+            solve_time=0.0,
+        )
+
+
+def fullbody_generator(
+    simulation: FullBodySimulation,
+    parameters: MpcParameters | None = None,
+    *,
+    first_swing: Side = Side.LEFT,
+) -> LocomotionGenerator:
+    """The IS-MPC of the robot (:func:`fullbody_ismpc`), replanned every
+    :data:`REPLAN_EVERY` periods (:class:`MultiRateGenerator`; NAO: every period)."""
+    mpc = fullbody_ismpc(simulation, parameters, first_swing=first_swing)
+    every = REPLAN_EVERY.get(simulation.scene.robot.name, 1)
+    if every == 1:
+        return mpc
+    return MultiRateGenerator(mpc, every=every, delta=mpc.parameters.delta)
+
+
+REPLAN_EVERY = {"nao": 1, "jvrc1": 5}
+"""Replanning period (control periods) of the full-body IS-MPC per robot: NAO's set (N = 60)
+solves in about 1.5 ms, every period; the HRP-4 set (N = 100) in about 20 ms, every 50 ms."""
