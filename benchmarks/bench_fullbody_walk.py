@@ -1,6 +1,8 @@
 """Real-time factor of the full-body closed loop (gait generator + task mapping + IK + physics,
 no rendering, one core) for each robot and generator: the planned gait walking 0.02 m steps
-and the IS-MPC asked for 0.1 m/s. A run that falls is timed up to the fall (reported)."""
+and the IS-MPC asked for 0.1 m/s (:func:`fullbody_generator`: NAO set replanned every period,
+HRP-4 set every 5th). ``generator_share`` is the fraction of the wall time spent in the
+generator. A run that falls is timed up to the fall (reported)."""
 
 from __future__ import annotations
 
@@ -14,7 +16,7 @@ from coexistence.gait.timing import GaitTiming
 from coexistence.robots.fullbody import fullbody_names, get_fullbody
 from coexistence.sim.mujoco import FullBodySimulation, SceneSpec, build_scene
 from coexistence.sim.mujoco.fullbody_loop import run_fullbody_closed_loop, settle
-from coexistence.sim.mujoco.gaits import fullbody_ismpc, planned_walk
+from coexistence.sim.mujoco.gaits import fullbody_generator, planned_walk
 
 GENERATORS = ("planned", "ismpc")
 
@@ -33,7 +35,7 @@ def bench(name: str, generator: str, duration: float) -> dict[str, float]:
         swing = 0.04 if name == "nao" else 0.08
         gen = planned_walk(sim, steps=40, step_length=0.02, timing=timing, swing_height=swing)
     else:
-        gen = fullbody_ismpc(sim)
+        gen = fullbody_generator(sim)
         vx = 0.1
     t0 = sim.time
     start = time.perf_counter()
@@ -48,6 +50,7 @@ def bench(name: str, generator: str, duration: float) -> dict[str, float]:
         "real_time_factor": simulated / wall,
         "simulated_s": simulated,
         "generator_ms": 1e3 * sum(t.output.solve_time for t in ticks) / n,
+        "generator_share": sum(t.output.solve_time for t in ticks) / wall,
         "ik_ms": 1e3 * sum(t.command.solve_time for t in ticks) / n,
         "tick_ms": 1e3 * wall / n,
         "fell": float(ticks[-1].fell),
@@ -72,7 +75,8 @@ def main() -> None:
         for gen, r in by_gen.items():
             print(
                 f"{name:6s} {gen:8s} {r['real_time_factor']:5.1f}x real time over "
-                f"{r['simulated_s']:.2f} s  (generator {r['generator_ms']:.2f} ms, IK "
+                f"{r['simulated_s']:.2f} s  (generator {r['generator_ms']:.2f} ms per tick = "
+                f"{100 * r['generator_share']:.0f}% of the time, IK "
                 f"{r['ik_ms']:.2f} ms, tick {r['tick_ms']:.2f} ms, fell: {bool(r['fell'])})"
             )
 

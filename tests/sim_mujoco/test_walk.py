@@ -182,14 +182,14 @@ def test_ismpc_ik_tracking_error_bounded(ismpc_walk):
     assert com_error < 2.5 * bound, name
 
 
-@pytest.mark.parametrize("name", ["nao"])
+@pytest.mark.parametrize("name", ["nao", "jvrc1"])
 def test_ismpc_stops_on_command(name):
     sim, ticks = ismpc_run(name, lambda t: VelocityReference(vx=0.1 if t < 2.0 else 0.0), 4.5)
     assert_walked(sim, ticks, 4.5)
     assert abs(walked_speed(ticks, after=3.5)) < 0.02
 
 
-@pytest.mark.parametrize(("name", "force"), [("nao", 8.0)])
+@pytest.mark.parametrize(("name", "force"), [("nao", 8.0), ("jvrc1", 100.0)])
 def test_ismpc_recovers_from_a_push(name, force):
     sim, ticks = ismpc_run(name, lambda t: VelocityReference(vx=0.1), 4.0, push=(2.0, force))
     assert_walked(sim, ticks, 4.0)
