@@ -30,7 +30,8 @@ def test_every_shipped_reduced_model_scenario_runs_without_nan(path: Path) -> No
     rec = result.recording
     for array in (rec.t, rec.com, rec.com_vel, rec.zmp, rec.zmp_margin, rec.footsteps):
         assert np.all(np.isfinite(array))
-    assert rec.t[-1] == pytest.approx(rec.t[0] + result.scenario.scenario.duration)
+    if not result.metrics_json().get("diverged", False):  # a diverged run stops early
+        assert rec.t[-1] == pytest.approx(rec.t[0] + result.scenario.scenario.duration)
     np.testing.assert_allclose(rec.com[:, 2], result.robot.lip.com_height)
 
 

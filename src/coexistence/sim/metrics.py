@@ -43,8 +43,11 @@ class GaitMetrics:
         return asdict(self)
 
 
-def gait_metrics(recording: Recording, *, com_zmp_bound: float) -> GaitMetrics:
-    """Compute :class:`GaitMetrics` of a recording against the generator's CoM bound (m)."""
+def gait_metrics(
+    recording: Recording, *, com_zmp_bound: float, diverged: bool = False
+) -> GaitMetrics:
+    """Compute :class:`GaitMetrics` of a recording against the generator's CoM bound (m);
+    ``diverged`` (a run ended early by divergence) makes the CoM unbounded."""
     margin = recording.zmp_margin
     deviation = np.abs(recording.com[:, :2] - recording.zmp)
     max_dev = float(np.max(deviation)) if deviation.size else 0.0
@@ -54,7 +57,9 @@ def gait_metrics(recording: Recording, *, com_zmp_bound: float) -> GaitMetrics:
         zmp_left_support_polygon=bool(np.any(margin < -ZMP_TOLERANCE)),
         max_zmp_violation_m=float(max(0.0, -float(np.min(margin)))),
         min_zmp_margin_m=float(np.min(margin)),
-        com_bounded=bool(max_dev <= com_zmp_bound and np.all(np.isfinite(recording.com))),
+        com_bounded=bool(
+            max_dev <= com_zmp_bound and np.all(np.isfinite(recording.com)) and not diverged
+        ),
         max_com_zmp_distance_m=max_dev,
         com_zmp_bound_m=float(com_zmp_bound),
         final_at_rest=end_speed < REST_SPEED and end_offset < REST_DISTANCE,

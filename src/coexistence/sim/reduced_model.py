@@ -60,11 +60,12 @@ def run_closed_loop(
     duration: float,
     control_period: float,
     pushes: Sequence[Push] = (),
-    on_tick: Callable[[ClosedLoopTick], None] | None = None,
+    on_tick: Callable[[ClosedLoopTick], bool | None] | None = None,
 ) -> list[ClosedLoopTick]:
     """Run ``generator`` on the reduced model for ``duration`` (s); returns every tick.
 
-    ``reference(t, state)`` gives the velocity command (scripted, or from a behavior).
+    ``reference(t, state)`` gives the velocity command (scripted, or from a behavior);
+    ``on_tick`` sees every tick and ends the run early by returning True.
     """
     n = round(duration / control_period) + 1
     state = initial_state
@@ -75,8 +76,8 @@ def run_closed_loop(
         out = generator.step(t, state, ref)
         tick = ClosedLoopTick(t, state, ref, out)
         ticks.append(tick)
-        if on_tick is not None:
-            on_tick(tick)
+        if on_tick is not None and on_tick(tick):
+            break
         state = step_lip(state, model, out.zmp_velocity, t, control_period, pushes, mass)
     return ticks
 

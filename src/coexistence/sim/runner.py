@@ -13,6 +13,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 
@@ -28,6 +29,12 @@ from coexistence.sim.scenario import Scenario, ZmpPlanSection, robot_of
 ProgressCallback = Callable[[float], None]
 
 
+class MetricsSection(Protocol):
+    """Generator- or behavior-specific metrics merged into ``metrics.json``."""
+
+    def to_json(self) -> dict[str, object]: ...
+
+
 @dataclass(frozen=True)
 class RunResult:
     """Outcome of a run: the recording, its metrics and the wall time (s)."""
@@ -37,6 +44,7 @@ class RunResult:
     recording: Recording
     gait: GaitMetrics
     wall_time: float
+    sections: tuple[MetricsSection, ...] = ()
 
     def metrics_json(self) -> dict[str, object]:
         """The content of ``metrics.json``."""
@@ -49,6 +57,7 @@ class RunResult:
             "duration_s": section.duration,
             "control_period_s": section.control_period,
             **self.gait.to_json(),
+            **{k: v for section in self.sections for k, v in section.to_json().items()},
             "wall_time_s": self.wall_time,
         }
 
@@ -85,6 +94,22 @@ def run_scenario(scenario: Scenario, *, progress: ProgressCallback | None = None
     """Run ``scenario`` on the reduced model; ``progress`` is told how far it is."""
     robot = robot_of(scenario)
     started = time.perf_counter()
+    if scenario.gait.generator == "ismpc":
+        from coexistence.sim.mpc_run import run_ismpc
+
+        recording, mpc_metrics, bound = run_ismpc(scenario, robot, progress)
+        metrics = gait_metrics(recording, com_zmp_bound=bound, diverged=mpc_metrics.diverged)
+        return RunResult(
+            scenario, robot, recording, metrics, time.perf_counter() - started, (mpc_metrics,)
+        )
+    recording, bound = _run_planned(scenario, robot, progress)
+    metrics = gait_metrics(recording, com_zmp_bound=bound)
+    return RunResult(scenario, robot, recording, metrics, time.perf_counter() - started)
+
+
+def _run_planned(
+    scenario: Scenario, robot: RobotConstants, progress: ProgressCallback | None
+) -> tuple[Recording, float]:
     section = scenario.scenario
     assert scenario.zmp_plan is not None  # checked by Scenario.__post_init__
     gait = build_planned_gait(scenario.zmp_plan, robot)
@@ -107,5 +132,4 @@ def run_scenario(scenario: Scenario, *, progress: ProgressCallback | None = None
         zmp_margin=margin,
         footsteps=gait.plan.as_array(),
     )
-    metrics = gait_metrics(recording, com_zmp_bound=gait.com.abs_deviation_bound())
-    return RunResult(scenario, robot, recording, metrics, time.perf_counter() - started)
+    return recording, gait.com.abs_deviation_bound()

@@ -24,7 +24,24 @@ Schema (every key is checked; unknown keys are errors)::
     double_support = 0.122       # s, optional
     swing_height = 0.02          # m, optional: defaults to the robot's
 
-Later sections (IS-MPC, commands, humans, obstacles, pushes, expectations) extend this schema.
+    [ismpc]                      # when generator = "ismpc" (all keys optional, see IsMpcSection)
+    formulation = "two_stage"    # "two_stage" | "single_stage" | "standard" (no stability
+                                 # constraint, for comparison)
+    tail = "periodic"            # "periodic" | "truncated" | "anticipative"
+    horizon = 0.6                # T_h (s), a multiple of the MPC period
+    k_x = 10.0                   # overrides of the robot's parameter set
+
+    [[commands]]                 # reference velocities, robot frame, from `time` on
+    time = 0.0                   # s
+    vx = 0.1                     # m/s
+    vy = 0.0                     # m/s
+    omega = 0.0                  # rad/s
+
+    [[pushes]]                   # pushes on the CoM, world frame
+    time = 5.0                   # s
+    impulse = [2.0, 0.0]         # N s (a velocity jump), or
+    force = [20.0, 0.0]          # N held for
+    duration = 0.1               # s
 """
 
 from __future__ import annotations
@@ -37,6 +54,8 @@ from typing import Any, Literal
 from coexistence.errors import ParameterError, ScenarioError, UnknownChoiceError
 from coexistence.robots import RobotConstants, get_robot, robot_names
 from coexistence.safety.script import SupervisorScript
+from coexistence.sim.commands import CommandSchedule, VelocityCommand
+from coexistence.sim.disturbances import Push
 from coexistence.sim.schema import NOT_IN_FILE, from_table
 
 #: Folder of the scenarios shipped with the project.
@@ -69,7 +88,30 @@ class ScenarioSection:
 class GaitSection:
     """``[gait]``: which locomotion task generator."""
 
-    generator: Literal["zmp_plan"]
+    generator: Literal["zmp_plan", "ismpc"]
+
+
+@dataclass(frozen=True)
+class IsMpcSection:
+    """``[ismpc]``: the IS-MPC (thesis sec. 3.3) and changes to the robot's parameter set.
+
+    ``parameter_set`` defaults to the robot's ("nao" for nao, "hrp4" for jvrc1). Every other
+    key, when present, overrides the set's value (SI units): ``horizon`` T_h (s), ``k_x``,
+    ``k_y`` (velocity weights of eq. 3.12), ``single_support``/``double_support`` (s),
+    ``initial_double_support`` (s), ``theta_max`` (rad).
+    """
+
+    parameter_set: Literal["nao", "hrp4"] | None = None
+    formulation: Literal["two_stage", "single_stage", "standard"] = "two_stage"
+    tail: Literal["periodic", "truncated", "anticipative"] = "periodic"
+    horizon: float | None = None
+    k_x: float | None = None
+    k_y: float | None = None
+    single_support: float | None = None
+    double_support: float | None = None
+    initial_double_support: float | None = None
+    theta_max: float | None = None
+    divergence_distance: float = 0.25
 
 
 @dataclass(frozen=True)
@@ -100,6 +142,9 @@ class Scenario:
     scenario: ScenarioSection
     gait: GaitSection
     zmp_plan: ZmpPlanSection | None = None
+    ismpc: IsMpcSection | None = None
+    commands: tuple[VelocityCommand, ...] = ()
+    pushes: tuple[Push, ...] = ()
     source: str = field(default="<memory>", metadata=NOT_IN_FILE)
 
     def __post_init__(self) -> None:
@@ -107,6 +152,9 @@ class Scenario:
             raise ScenarioError(
                 self.source, "zmp_plan", "missing table; required when gait.generator = 'zmp_plan'"
             )
+        if self.gait.generator == "ismpc" and self.ismpc is None:
+            object.__setattr__(self, "ismpc", IsMpcSection())
+        CommandSchedule(self.commands)  # validates the command times
 
 
 def parse_scenario(table: dict[str, object], *, source: str) -> Scenario:

@@ -16,6 +16,7 @@ import numpy as np
 
 from coexistence.gait.footsteps import Footstep
 from coexistence.gait.ismpc import Formulation, IsMpc, MpcParameters, SolverChoice
+from coexistence.gait.ismpc.checks import feasibility_violation
 from coexistence.gait.ismpc.stability import stability_row
 from coexistence.gait.lipm import LipState, propagate
 from coexistence.gait.locomotion import SolveStatus, VelocityReference
@@ -39,15 +40,6 @@ class WalkRecord:
     def footsteps(self) -> list[Footstep]:
         feet = self.generator.fixed_footsteps
         return [feet[j] for j in sorted(feet)]
-
-
-def feasibility_violation(params: MpcParameters, previous: Footstep, foot: Footstep) -> float:
-    """How far (m) ``foot`` is outside its region (eq. 3.14) in ``previous``'s frame."""
-    c, s = math.cos(previous.yaw), math.sin(previous.yaw)
-    dx, dy = foot.x - previous.x, foot.y - previous.y
-    lx, ly = c * dx + s * dy, -s * dx + c * dy
-    ly -= int(foot.side) * params.lateral_distance
-    return max(abs(lx) - params.feasibility_x, abs(ly) - params.feasibility_y, 0.0)
 
 
 def walk(

@@ -1,0 +1,193 @@
+"""IS-MPC scenarios on the reduced model (thesis sec. 3.3, 7.2).
+
+The IS-MPC plans every control period from the measured LIP state (:mod:`.reduced_model`),
+tracking the scripted ``[[commands]]`` under the ``[[pushes]]``. The run stops early once the
+CoM has diverged: farther than ``divergence_distance`` from the support feet (the standard MPC
+at a short horizon, Fig. 3.5).
+
+Metrics (:class:`MpcMetrics`, SI units): mean tracked velocity against the mean reference, in
+the robot frame (the frame of the support foot), and the turning rate; the largest violation of
+the ZMP constraint (eq. 3.13, :func:`~coexistence.gait.ismpc.checks.zmp_box_violation`), of the
+kinematic constraint (eq. 3.14) and of theta_max; the divergence flag; solver fallbacks and
+failures; the MPC iteration time (median, p99).
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Callable
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from coexistence.gait.ismpc import Formulation, IsMpc, MpcParameters, TailKind
+from coexistence.gait.ismpc.checks import (
+    feasibility_violation,
+    yaw_step_violation,
+    zmp_box_violation,
+)
+from coexistence.gait.lipm import LipState
+from coexistence.gait.locomotion import SolveStatus
+from coexistence.gait.support import signed_distance, support_polygon
+from coexistence.robots import RobotConstants
+from coexistence.sim.commands import CommandSchedule
+from coexistence.sim.recording import Recording
+from coexistence.sim.reduced_model import ClosedLoopTick, run_closed_loop, touched_down_footsteps
+from coexistence.sim.scenario import IsMpcSection, Scenario
+
+
+@dataclass(frozen=True)
+class MpcMetrics:
+    """IS-MPC closed-loop metrics (see the module docstring)."""
+
+    formulation: str
+    tail: str
+    horizon_s: float
+    mean_velocity_m_s: tuple[float, float]
+    mean_reference_m_s: tuple[float, float]
+    mean_turn_rate_rad_s: float
+    mean_reference_turn_rate_rad_s: float
+    max_zmp_constraint_violation_m: float
+    max_kinematic_violation_m: float
+    max_yaw_step_violation_rad: float
+    diverged: bool
+    diverged_at_s: float | None
+    solver_fallbacks: int
+    solver_failures: int
+    mpc_iteration_median_us: float
+    mpc_iteration_p99_us: float
+
+    def to_json(self) -> dict[str, object]:
+        return asdict(self)
+
+
+def mpc_parameters(section: IsMpcSection, robot: RobotConstants) -> MpcParameters:
+    """The robot's IS-MPC parameter set with the section's overrides."""
+    name = section.parameter_set or ("hrp4" if robot.name == "jvrc1" else "nao")
+    base = MpcParameters.hrp4() if name == "hrp4" else MpcParameters.nao()
+    changes: dict[str, object] = {
+        "formulation": Formulation(section.formulation),
+        "tail": TailKind(section.tail),
+    }
+    for key in ("horizon", "k_x", "k_y", "initial_double_support", "theta_max"):
+        value = getattr(section, key)
+        if value is not None:
+            changes[key] = value
+    if section.single_support is not None or section.double_support is not None:
+        changes["timing"] = type(base.timing)(
+            single_support=section.single_support or base.timing.single_support,
+            double_support=section.double_support or base.timing.double_support,
+        )
+    return base.replace(**changes)
+
+
+def run_ismpc(
+    scenario: Scenario, robot: RobotConstants, progress: Callable[[float], None] | None
+) -> tuple[Recording, MpcMetrics, float]:
+    """Run an ``ismpc`` scenario; returns the recording, its metrics and the CoM bound (m)."""
+    section = scenario.ismpc
+    assert section is not None
+    params = mpc_parameters(section, robot)
+    duration = scenario.scenario.duration
+    mpc = IsMpc.standing(params)
+    schedule = CommandSchedule(scenario.commands)
+    diverged_at: float | None = None
+
+    def watch(tick: ClosedLoopTick) -> bool:
+        nonlocal diverged_at
+        centre = np.mean([f.position for f in tick.output.phase.support], axis=0)
+        if progress is not None and round(tick.t / params.delta) % 50 == 0:
+            progress(tick.t / duration)
+        if float(np.linalg.norm(tick.state.com - centre)) > section.divergence_distance:
+            diverged_at = tick.t
+            return True
+        return False
+
+    ticks = run_closed_loop(
+        mpc,
+        model=params.lip,
+        mass=robot.mass,
+        initial_state=LipState.at_rest([0.0, 0.0]),
+        reference=lambda t, s: schedule.at(t),
+        duration=duration,
+        control_period=params.delta,
+        pushes=scenario.pushes,
+        on_tick=watch,
+    )
+    recording = _recording(ticks, robot)
+    return (
+        recording,
+        _metrics(ticks, params, section, mpc, diverged_at),
+        (section.divergence_distance),
+    )
+
+
+def _recording(ticks: list[ClosedLoopTick], robot: RobotConstants) -> Recording:
+    n = len(ticks)
+    com = np.array([k.state.com for k in ticks])
+    vel = np.array([k.state.com_velocity for k in ticks])
+    zmp = np.array([k.state.zmp for k in ticks])
+    margin = np.array(
+        [signed_distance(k.state.zmp, support_polygon(k.output.phase, robot.foot)) for k in ticks]
+    )
+    reference = np.array([(k.reference.vx, k.reference.vy, k.reference.omega) for k in ticks])
+    status = np.array([list(SolveStatus).index(k.output.status) for k in ticks], dtype=float)
+    return Recording(
+        t=np.array([k.t for k in ticks]),
+        com=np.hstack([com, np.full((n, 1), robot.lip.com_height)]),
+        com_vel=np.hstack([vel, np.zeros((n, 1))]),
+        zmp=zmp,
+        zmp_margin=margin,
+        footsteps=touched_down_footsteps(ticks),
+        extra={
+            "reference": reference,  # (n, 3): vx (m/s), vy (m/s), omega (rad/s), robot frame
+            "solve_time": np.array([k.output.solve_time for k in ticks]),  # (n,) s
+            "status": status,  # (n,): 0 ok, 1 fallback, 2 failed
+        },
+    )
+
+
+def _metrics(
+    ticks: list[ClosedLoopTick],
+    params: MpcParameters,
+    section: IsMpcSection,
+    mpc: IsMpc,
+    diverged_at: float | None,
+) -> MpcMetrics:
+    local_v = []
+    for k in ticks:
+        heading = k.output.phase.support[0].yaw
+        c, s = math.cos(heading), math.sin(heading)
+        vx, vy = k.state.com_velocity
+        local_v.append((c * vx + s * vy, -s * vx + c * vy))
+    feet = [mpc.fixed_footsteps[j] for j in sorted(mpc.fixed_footsteps)]
+    kinematic = [feasibility_violation(params, a, b) for a, b in itertools.pairwise(feet[1:])]
+    yaw_steps = [yaw_step_violation(params, a, b) for a, b in itertools.pairwise(feet[1:])]
+    duration = ticks[-1].t - ticks[0].t if len(ticks) > 1 else 0.0
+    turn = (feet[-1].yaw - feet[1].yaw) / duration if len(feet) > 2 and duration > 0 else 0.0
+    times = np.array([k.output.solve_time for k in ticks]) * 1e6
+    statuses = [k.output.status for k in ticks]
+    return MpcMetrics(
+        formulation=section.formulation,
+        tail=section.tail,
+        horizon_s=params.horizon,
+        mean_velocity_m_s=tuple(np.mean(local_v, axis=0).tolist()),
+        mean_reference_m_s=(
+            float(np.mean([k.reference.vx for k in ticks])),
+            float(np.mean([k.reference.vy for k in ticks])),
+        ),
+        mean_turn_rate_rad_s=float(turn),
+        mean_reference_turn_rate_rad_s=float(np.mean([k.reference.omega for k in ticks])),
+        max_zmp_constraint_violation_m=max(
+            zmp_box_violation(params, k.state.zmp, k.output.phase) for k in ticks
+        ),
+        max_kinematic_violation_m=max(kinematic, default=0.0),
+        max_yaw_step_violation_rad=max(yaw_steps, default=0.0),
+        diverged=diverged_at is not None,
+        diverged_at_s=diverged_at,
+        solver_fallbacks=statuses.count(SolveStatus.FALLBACK),
+        solver_failures=statuses.count(SolveStatus.FAILED),
+        mpc_iteration_median_us=float(np.median(times)),
+        mpc_iteration_p99_us=float(np.percentile(times, 99)),
+    )
