@@ -1,0 +1,528 @@
+"""Emergency stop of a walking humanoid with the capture point (thesis sec. 5.3, 7.3, eq. 5.15).
+
+:class:`EmergencyStop` wraps an :class:`~coexistence.gait.ismpc.IsMpc` and is itself a
+:class:`~coexistence.gait.locomotion.LocomotionGenerator`. Its fallback order, every cycle:
+
+1. ``WALKING`` (no stop requested, or its time not reached): the IS-MPC, unchanged.
+2. ``STEPPING`` (stop requested): the IS-MPC with the reference velocities set to zero; the
+   capture point x_cp = x_c + x_c'/eta (eq. 5.15) of the measured state is checked against the
+   current *stance region*: the support polygon (the support sole in single support, the hull
+   of both soles in double support) shrunk by ``sole_margin`` (or, optionally, the walking ZMP
+   boxes of eq. 3.13). Inside (0-step capturable): the gait clock is held (3). Outside: the
+   zero-reference MPC steps on, which places the next footstep to slow the CoM down
+   (thesis: "setting to zero the reference velocity leads to a choice of the next step such
+   that the robot will reduce as much as possible its CoM velocity"); checked again next cycle.
+   If the held-clock QP is infeasible although the capture point is inside, the robot keeps
+   stepping.
+3. ``HOLDING``: the held-clock IS-MPC (:class:`~coexistence.gait.ismpc.stance.StanceStage`)
+   stops the CoM over the stance region; a swing foot in the air is held where it was.
+4. ``LOWERING``: once static, a held swing foot goes back down to its lift-off placement in
+   ``descent_duration`` (default: the single-support duration), the CoM kept static.
+5. ``STOPPED``: static with both feet down; the :class:`StopReport` is available. The
+   held-clock QP keeps running (it rejects small disturbances within the stance region).
+
+Static balance: |x_c'| <= ``velocity_tolerance``, |x_c - x_z| <= ``position_tolerance`` (the CoM
+acceleration eta^2 (x_c - x_z) is then below eta^2 times it) and the ZMP in the stance region.
+A step is a touch-down of a new footstep after the stop request; the held foot returning to its
+lift-off placement is not a step. A stop is final: to walk again build a new generator from the
+final feet.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from enum import Enum
+
+import numpy as np
+from numpy.typing import NDArray
+
+from coexistence.errors import (
+    LifecycleError,
+    ParameterError,
+    require_non_negative,
+    require_positive,
+)
+from coexistence.gait.footsteps import Footstep, GaitPhase, PhaseKind
+from coexistence.gait.ismpc import IsMpc, MpcParameters, OrientationCost
+from coexistence.gait.ismpc.problem import FootstepHalfPlane
+from coexistence.gait.ismpc.stance import (
+    HeldSwingTrajectory,
+    StancePlan,
+    StanceRegionKind,
+    StanceStage,
+    stance_region,
+)
+from coexistence.gait.lipm import LipState
+from coexistence.gait.locomotion import LocomotionOutput, SolveStatus, VelocityReference
+from coexistence.gait.support import signed_distance, support_polygon
+from coexistence.safety.requests import StopRequest
+from coexistence.safety.states import StopAction
+from coexistence.sim.disturbances import Push
+from coexistence.sim.reduced_model import ClosedLoopTick, step_lip, touched_down_footsteps
+
+FloatArray = NDArray[np.float64]
+_log = logging.getLogger(__name__)
+_ZERO = VelocityReference(0.0, 0.0, 0.0)
+
+
+class StopMode(Enum):
+    """Where the emergency stop is (module docstring)."""
+
+    WALKING = "walking"
+    STEPPING = "stepping"
+    HOLDING = "holding"
+    LOWERING = "lowering"
+    STOPPED = "stopped"
+
+
+@dataclass(frozen=True)
+class EmergencyStopParameters:
+    """Parameters of the emergency stop, SI units.
+
+    Attributes:
+        velocity_tolerance: |x_c'| below which the CoM is stationary (m/s).
+        position_tolerance: |x_c - x_z| below which the CoM is over the ZMP (m).
+        capture_margin: the capture point must be this far inside the stance region (m).
+        descent_duration: time to bring a held swing foot back down (s); None: the
+            single-support duration of the gait.
+        region: the stance region the ZMP may use once the clock is held (and in which the
+            capture point is tested): the soles shrunk by ``sole_margin`` (default, the
+            thesis's support polygon) or the walking ZMP boxes.
+        sole_margin: margin of the ``SOLE`` region from the sole edges (m).
+    """
+
+    velocity_tolerance: float = 1e-3
+    position_tolerance: float = 1e-3
+    capture_margin: float = 0.0
+    descent_duration: float | None = None
+    region: StanceRegionKind = StanceRegionKind.SOLE
+    sole_margin: float = 0.005
+
+    def __post_init__(self) -> None:
+        require_positive("velocity_tolerance (m/s)", self.velocity_tolerance)
+        require_positive("position_tolerance (m)", self.position_tolerance)
+        if not math.isfinite(self.capture_margin):
+            raise ParameterError(f"capture_margin must be finite, got {self.capture_margin}")
+        if self.descent_duration is not None:
+            require_positive("descent_duration (s)", self.descent_duration)
+        require_non_negative("sole_margin (m)", self.sole_margin)
+        if not isinstance(self.region, StanceRegionKind):
+            raise ParameterError(
+                f"region must be a StanceRegionKind ({list(StanceRegionKind)}), got {self.region!r}"
+            )
+
+
+@dataclass(frozen=True)
+class StopReport:
+    """Outcome of an emergency stop (times in s, distances in m, world frame).
+
+    Attributes:
+        trigger_time: first cycle at which the stop acted.
+        trigger_phase: single or double support at the trigger.
+        capture_point_inside: whether the capture point was in the stance region at the trigger.
+        steps_taken: footsteps touched down after the trigger before the clock was held.
+        hold_time: when the gait clock was held.
+        held_phase: single or double support when the clock was held.
+        swing_held: the robot stopped with a foot in the air (single support).
+        static_time: first time static balance was reached.
+        end_time: static with both feet down (``static_time`` + the descent if a foot was held).
+        capture_point_margin: signed distance of the final capture point to the final support
+            polygon (soles; positive inside).
+        zmp_margin: the same for the final ZMP.
+        reached_static_balance: static and the ZMP inside the support polygon.
+        final_support: the feet on the ground at the end.
+    """
+
+    trigger_time: float
+    trigger_phase: PhaseKind
+    capture_point_inside: bool
+    steps_taken: int
+    hold_time: float
+    held_phase: PhaseKind
+    swing_held: bool
+    static_time: float
+    end_time: float
+    capture_point_margin: float
+    zmp_margin: float
+    reached_static_balance: bool
+    final_support: tuple[Footstep, ...]
+
+    @property
+    def time_to_stop(self) -> float:
+        """end_time - trigger_time (s)."""
+        return self.end_time - self.trigger_time
+
+
+@dataclass
+class _Held:
+    """Mutable bookkeeping of the held clock (internal)."""
+
+    phase: GaitPhase
+    swing: HeldSwingTrajectory | None
+    start: float
+    plan: StancePlan
+    plan_time: float
+    static_time: float = math.nan
+
+
+class EmergencyStop:
+    """The emergency-stop controller around an IS-MPC (module docstring for the modes).
+
+    Args:
+        mpc: the gait generator (its parameters give the LIP, timing and ZMP boxes).
+        parameters: tolerances of the stop.
+    """
+
+    def __init__(self, mpc: IsMpc, parameters: EmergencyStopParameters | None = None) -> None:
+        self.mpc = mpc
+        self.parameters = parameters or EmergencyStopParameters()
+        p: MpcParameters = mpc.parameters
+        self._descent = self.parameters.descent_duration or p.timing.single_support
+        self._stance = StanceStage(p, mpc.prediction)
+        self._mode = StopMode.WALKING
+        self._request: float | None = None
+        self._trigger: tuple[float, PhaseKind, bool, int] | None = None
+        self._held: _Held | None = None
+        self._steps = 0
+        self._report: StopReport | None = None
+
+    # ----------------------------------------------------------------------------------------
+    @property
+    def mode(self) -> StopMode:
+        return self._mode
+
+    @property
+    def requested_time(self) -> float | None:
+        """Time the stop was requested for (s), None if never."""
+        return self._request
+
+    @property
+    def report(self) -> StopReport | None:
+        """The stop's outcome, available once ``mode`` is STOPPED (None before)."""
+        return self._report
+
+    def request_stop(self, t: float) -> None:
+        """Stop from time ``t`` (s) on (acts at the first cycle with time >= t). A second
+        request while a stop is pending or running keeps the first (idempotent, as the
+        supervisor repeats its StopRequest every tick)."""
+        if not math.isfinite(t):
+            raise ParameterError(f"stop time must be finite, got {t}")
+        if self._request is None:
+            self._request = float(t)
+
+    def handle(self, request: StopRequest, t: float) -> None:
+        """Take a supervisor :class:`StopRequest` at time ``t`` (s): action A4 (stop walking
+        as soon as possible, keeping balance) is the locomotion stop."""
+        if request.action is not StopAction.A4:
+            raise LifecycleError(
+                f"the locomotion emergency stop performs action A4, got {request.action.name} "
+                f"(valid: {StopAction.A4.name}; A1-A3 are not locomotion actions)"
+            )
+        self.request_stop(t)
+
+    # ----------------------------------------------------------------------------------------
+    def step(
+        self,
+        t: float,
+        state: LipState,
+        reference: VelocityReference,
+        *,
+        orientation_costs: Sequence[OrientationCost] = (),
+        half_planes: Sequence[FootstepHalfPlane] = (),
+    ) -> LocomotionOutput:
+        """One control period (see the module docstring for the order)."""
+        eps = 1e-9
+        if self._mode is StopMode.WALKING:
+            if self._request is None or t < self._request - eps:
+                return self.mpc.step(
+                    t,
+                    state,
+                    reference,
+                    orientation_costs=orientation_costs,
+                    half_planes=half_planes,
+                )
+            self._mode = StopMode.STEPPING
+            _log.info("emergency stop triggered at t = %.3f s", t)
+        if self._mode is StopMode.STEPPING:
+            return self._stepping(t, state, orientation_costs, half_planes)
+        return self._held_step(t, state)
+
+    # ----------------------------------------------------------------------------------------
+    def _region(self, feet: tuple[Footstep, ...]) -> FloatArray:
+        prm = self.parameters
+        return stance_region(feet, self.mpc.parameters, kind=prm.region, margin=prm.sole_margin)
+
+    def _last_fixed(self) -> int:
+        return max(self.mpc.fixed_footsteps)
+
+    def _stepping(
+        self,
+        t: float,
+        state: LipState,
+        orientation_costs: Sequence[OrientationCost],
+        half_planes: Sequence[FootstepHalfPlane],
+    ) -> LocomotionOutput:
+        out = self.mpc.step(
+            t, state, _ZERO, orientation_costs=orientation_costs, half_planes=half_planes
+        )
+        p = self.mpc.parameters
+        region = self._region(out.phase.support)
+        cp = state.capture_point(p.lip)
+        inside = signed_distance(cp, region) >= self.parameters.capture_margin
+        if self._trigger is None:
+            self._trigger = (t, out.phase.kind, inside, self._last_fixed())
+        self._steps = self._last_fixed() - self._trigger[3]
+        if not inside:
+            return out
+        started = time.perf_counter()
+        plan = self._stance.solve(state, region)
+        if plan is None:
+            _log.info("capture point inside but the held-clock QP is infeasible: keep stepping")
+            return out
+        swing = None
+        if out.phase.kind is PhaseKind.SINGLE_SUPPORT and out.swing is not None:
+            swing = HeldSwingTrajectory.hold(out.swing, t, descent_duration=self._descent)
+        ph = out.phase
+        phase = GaitPhase(
+            ph.kind,
+            ph.step_index,
+            ph.support,
+            swing.lift_off if swing else None,
+            swing.touch_down if swing else None,
+            t,
+            math.inf,
+        )
+        self._held = _Held(phase, swing, t, plan, t)
+        self._mode = StopMode.HOLDING
+        _log.info("gait clock held at t = %.3f s (%s, %d steps)", t, ph.kind.value, self._steps)
+        return self._output(plan, 0, SolveStatus.OK, started)
+
+    def _output(
+        self, plan: StancePlan, shift: int, status: SolveStatus, started: float
+    ) -> LocomotionOutput:
+        held = self._held
+        assert held is not None
+        com, zmp = plan.com_plan, plan.zmp_plan
+        zdot = plan.zmp_velocities[shift] if shift < len(plan.zmp_velocities) else np.zeros(2)
+        if shift:
+            com = np.vstack([com[shift:], np.repeat(com[-1:], min(shift, len(com)), axis=0)])
+            zmp = np.vstack([zmp[shift:], np.repeat(zmp[-1:], min(shift, len(zmp)), axis=0)])
+        return LocomotionOutput(
+            zmp_velocity=np.array(zdot, dtype=float),
+            phase=held.phase,
+            swing=held.swing if held.phase.kind is PhaseKind.SINGLE_SUPPORT else None,
+            next_footsteps=(),
+            com_plan=com,
+            zmp_plan=zmp,
+            status=status,
+            solve_time=time.perf_counter() - started,
+        )
+
+    def _held_step(self, t: float, state: LipState) -> LocomotionOutput:
+        started = time.perf_counter()
+        held = self._held
+        assert held is not None
+        p = self.mpc.parameters
+        swing = held.swing
+        if (
+            self._mode is StopMode.LOWERING
+            and swing is not None
+            and t >= swing.landing_time - 1e-9
+            and held.phase.kind is PhaseKind.SINGLE_SUPPORT
+        ):
+            stance = held.phase.support[0]
+            held.phase = GaitPhase(
+                PhaseKind.DOUBLE_SUPPORT,
+                held.phase.step_index,
+                (stance, swing.lift_off),
+                None,
+                None,
+                swing.landing_time,
+                math.inf,
+            )
+        region = self._region(held.phase.support)
+        at_rest = (
+            not np.any(state.com_velocity)
+            and np.array_equal(state.com, state.zmp)
+            and signed_distance(state.zmp, region) >= 0.0
+        )
+        if at_rest:  # exactly static: zero ZMP velocity is the QP's optimum (cost 0)
+            n = p.n_samples
+            plan: StancePlan | None = StancePlan(
+                np.zeros((n, 2)), np.repeat(state.com[None], n, 0), np.repeat(state.zmp[None], n, 0)
+            )
+        else:
+            plan = self._stance.solve(state, region)
+        if plan is not None:
+            held.plan, held.plan_time = plan, t
+            out = self._output(plan, 0, SolveStatus.OK, started)
+        else:
+            shift = round((t - held.plan_time) / p.delta)
+            status = SolveStatus.FALLBACK if shift < p.n_samples else SolveStatus.FAILED
+            out = self._output(held.plan, shift, status, started)
+        tol = self.parameters
+        static = (
+            float(np.linalg.norm(state.com_velocity)) <= tol.velocity_tolerance
+            and float(np.linalg.norm(state.com - state.zmp)) <= tol.position_tolerance
+            and signed_distance(state.zmp, region) >= -1e-6
+        )
+        if static and math.isnan(held.static_time):
+            held.static_time = t
+        if self._mode is StopMode.HOLDING and static:
+            if held.phase.kind is PhaseKind.SINGLE_SUPPORT and swing is not None:
+                held.swing = swing.released(t)
+                self._mode = StopMode.LOWERING
+                _log.info("static in single support at t = %.3f s: lowering the swing foot", t)
+                out = LocomotionOutput(
+                    out.zmp_velocity,
+                    out.phase,
+                    held.swing,
+                    (),
+                    out.com_plan,
+                    out.zmp_plan,
+                    out.status,
+                    out.solve_time,
+                )
+            else:
+                self._finish(t, state)
+        elif (
+            self._mode is StopMode.LOWERING
+            and static
+            and held.phase.kind is PhaseKind.DOUBLE_SUPPORT
+        ):
+            self._finish(t, state)
+        return out
+
+    def _finish(self, t: float, state: LipState) -> None:
+        held, trig = self._held, self._trigger
+        assert held is not None and trig is not None
+        p = self.mpc.parameters
+        polygon = support_polygon(held.phase, p.foot)
+        cp = state.capture_point(p.lip)
+        zmp_margin = signed_distance(state.zmp, polygon)
+        self._report = StopReport(
+            trigger_time=trig[0],
+            trigger_phase=trig[1],
+            capture_point_inside=trig[2],
+            steps_taken=self._steps,
+            hold_time=held.start,
+            held_phase=PhaseKind.SINGLE_SUPPORT if held.swing else PhaseKind.DOUBLE_SUPPORT,
+            swing_held=held.swing is not None,
+            static_time=held.static_time,
+            end_time=t,
+            capture_point_margin=signed_distance(cp, polygon),
+            zmp_margin=zmp_margin,
+            reached_static_balance=zmp_margin >= 0.0,
+            final_support=held.phase.support,
+        )
+        self._mode = StopMode.STOPPED
+        _log.info("emergency stop completed at t = %.3f s", t)
+
+
+# ------------------------------------------------------------------------------------------
+# Scenario-ready closed loop (thesis sec. 7.3)
+
+
+@dataclass(frozen=True)
+class EmergencyStopScenario:
+    """An emergency stop while walking straight on the reduced model.
+
+    Attributes:
+        parameters: the IS-MPC set (HRP-4-class by default, as in the thesis).
+        speed: v_x of the walk before the stop (m/s).
+        trigger_time: the stop request (s).
+        gait_start: when the gait (and the simulation) starts, robot at rest at the origin,
+            facing +x (s); it sets the gait phase at ``trigger_time``.
+        duration: simulated time from ``gait_start`` (s).
+        mass: robot mass (kg), for pushes.
+        pushes: optional pushes.
+        stop: tolerances of the stop.
+    """
+
+    parameters: MpcParameters = field(default_factory=MpcParameters.hrp4)
+    speed: float = 0.2
+    trigger_time: float = 5.0
+    gait_start: float = 0.0
+    duration: float = 10.0
+    mass: float = 39.0
+    pushes: tuple[Push, ...] = ()
+    stop: EmergencyStopParameters = field(default_factory=EmergencyStopParameters)
+
+    def __post_init__(self) -> None:
+        require_positive("duration (s)", self.duration)
+        require_positive("mass (kg)", self.mass)
+        if self.trigger_time < self.gait_start:
+            raise ParameterError(
+                f"trigger_time {self.trigger_time} s is before gait_start {self.gait_start} s"
+            )
+
+    def replace(self, **changes: object) -> EmergencyStopScenario:
+        import dataclasses
+
+        return dataclasses.replace(self, **changes)  # type: ignore[arg-type]
+
+
+@dataclass(frozen=True)
+class EmergencyStopRun:
+    """A simulated emergency stop.
+
+    Attributes:
+        scenario: what was run.
+        ticks: every control period (measured state, reference, output).
+        report: the stop's outcome (None if it did not complete in ``duration``).
+        footsteps: touched-down footsteps, rows (time (s), x, y, yaw, side), shape (k, 5).
+    """
+
+    scenario: EmergencyStopScenario
+    ticks: tuple[ClosedLoopTick, ...]
+    report: StopReport | None
+    footsteps: FloatArray
+
+
+def simulate_emergency_stop(scenario: EmergencyStopScenario) -> EmergencyStopRun:
+    """Walk at ``speed`` from ``gait_start``, request the stop at ``trigger_time``, run until
+    ``gait_start + duration`` (the loop ends early once stopped and 0.5 s have passed)."""
+    p = scenario.parameters
+    mpc = IsMpc.standing(p, start_time=scenario.gait_start)
+    controller = EmergencyStop(mpc, scenario.stop)
+    controller.request_stop(scenario.trigger_time)
+    state = LipState.at_rest([0.0, 0.0])
+    walk = VelocityReference(scenario.speed, 0.0, 0.0)
+    ticks: list[ClosedLoopTick] = []
+    n = round(scenario.duration / p.delta) + 1
+    for k in range(n):
+        t = scenario.gait_start + k * p.delta
+        ref = walk if t < scenario.trigger_time - 1e-9 else _ZERO
+        out = controller.step(t, state, ref)
+        ticks.append(ClosedLoopTick(t, state, ref, out))
+        report = controller.report
+        if report is not None and t >= report.end_time + 0.5:
+            break
+        state = step_lip(state, p.lip, out.zmp_velocity, t, p.delta, scenario.pushes, scenario.mass)
+    return EmergencyStopRun(
+        scenario, tuple(ticks), controller.report, touched_down_footsteps(ticks)
+    )
+
+
+def estop_double_support() -> EmergencyStopScenario:
+    """Fig. 7.12: HRP-4-class, v_x = 0.2 m/s, stop at t = 5 s in double support (gait from
+    t = 0: t = 5 s is the first sample of a double support); capture point inside the hull of
+    the feet: stops without stepping."""
+    return EmergencyStopScenario(speed=0.2, trigger_time=5.0, gait_start=0.0, duration=8.0)
+
+
+def estop_single_support() -> EmergencyStopScenario:
+    """Fig. 7.13: HRP-4-class, v_x = 0.2 m/s, stop at t = 7 s, 0.03 s after a lift-off (gait
+    from t = 0.67 s); the capture point is inside the support sole: stops in single support
+    with the swing foot held, then puts it back where it lifted off."""
+    return EmergencyStopScenario(speed=0.2, trigger_time=7.0, gait_start=0.67, duration=10.0)
+
+
+def estop_fast() -> EmergencyStopScenario:
+    """Fig. 7.14: HRP-4-class, v_x = 0.3 m/s, stop at t = 5 s in mid single support (gait from
+    t = 0.1 s); the capture point is ahead of the sole: one more step, then stops."""
+    return EmergencyStopScenario(speed=0.3, trigger_time=5.0, gait_start=0.1, duration=8.0)
