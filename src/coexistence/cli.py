@@ -46,7 +46,7 @@ def _progress_bar(quiet: bool, description: str) -> tuple[Any, Any]:
     return update, bar
 
 
-def _run_one(scenario_arg: str, out: Path, quiet: bool) -> int:
+def _run_one(scenario_arg: str, out: Path, quiet: bool, video: bool = False) -> int:
     from coexistence.safety import SupervisorScript
     from coexistence.sim.outputs import write_outputs
     from coexistence.sim.runner import run_scenario
@@ -65,7 +65,7 @@ def _run_one(scenario_arg: str, out: Path, quiet: bool) -> int:
         return 0
     update, bar = _progress_bar(quiet, scenario.scenario.name)
     try:
-        result = run_scenario(scenario, progress=update)
+        result = run_scenario(scenario, progress=update, video_dir=out if video else None)
     finally:
         if bar is not None:
             bar.close()
@@ -86,7 +86,7 @@ def _run_one(scenario_arg: str, out: Path, quiet: bool) -> int:
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
-    return _run_one(args.scenario, Path(args.out), args.quiet)
+    return _run_one(args.scenario, Path(args.out), args.quiet, args.video)
 
 
 def _cmd_scenarios(args: argparse.Namespace) -> int:
@@ -146,6 +146,9 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("scenario", help="a scenario file, or the name of a shipped scenario")
     run.add_argument("--out", required=True, help="output folder (created)")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
+    run.add_argument("--video", action="store_true",
+                     help="render an MP4 and a snapshot strip (full-body scenarios; "
+                          "MUJOCO_GL=egl or osmesa)")
     run.set_defaults(func=_cmd_run)
     scen = sub.add_parser("scenarios", help="list the shipped scenarios")
     scen.set_defaults(func=_cmd_scenarios)

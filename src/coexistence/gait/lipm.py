@@ -91,6 +91,10 @@ class LipState:
         """Capture point x_c + x_c'/eta (m), eq. 5.15."""
         return capture_point(self.com, self.com_velocity, model.eta)
 
+    def capture_point_at(self, eta: float) -> FloatArray:
+        """Capture point x_c + x_c'/eta (m), eq. 5.15, for a given eta (1/s)."""
+        return capture_point(self.com, self.com_velocity, eta)
+
 
 def unstable_component(com: ArrayLike, com_velocity: ArrayLike, eta: float) -> FloatArray:
     """x_u = x_c + x_c'/eta (m), eq. 3.3 (first row)."""

@@ -70,6 +70,10 @@ class LocomotionOutput:
         zmp_plan: predicted ZMP positions over the horizon (m), shape (N, 2), may be empty.
         status: solver outcome.
         solve_time: wall time of this cycle (s).
+        planned_state: for generators that plan the CoM motion ahead (the closed-form gait),
+            the LIP state the plan reaches one control period later; the reduced model follows
+            it exactly (it is the LIP solution), the full body tracks it. None for the MPC,
+            whose ZMP velocity the reduced model integrates.
     """
 
     zmp_velocity: FloatArray
@@ -80,6 +84,7 @@ class LocomotionOutput:
     zmp_plan: FloatArray
     status: SolveStatus
     solve_time: float
+    planned_state: LipState | None = None
 
 
 class LocomotionGenerator(Protocol):

@@ -7,17 +7,18 @@ them together with the ZMP margin to the support polygon.
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from coexistence.gait.closed_form import BoundedComTrajectory, ComSamples
-from coexistence.gait.footsteps import FootstepPlan, PhaseKind
+from coexistence.gait.closed_form import BoundedComTrajectory, ComSamples, rest_start_zmp
+from coexistence.gait.footsteps import Footstep, FootstepPlan, GaitPhase, PhaseKind
 from coexistence.gait.lipm import LipState
 from coexistence.gait.locomotion import LocomotionOutput, SolveStatus, VelocityReference
-from coexistence.gait.support import signed_distance, support_polygon
+from coexistence.gait.support import closest_point_on_polygon, signed_distance, support_polygon
 from coexistence.gait.swing import SwingTrajectory
 from coexistence.gait.timing import FootGeometry
 from coexistence.gait.zmp import PiecewiseLinearZmp, zmp_from_plan
@@ -74,6 +75,54 @@ class PlannedGait:
             ]
         )
 
+    def stopped_at(self, t: float, state: LipState, step_width: float) -> PlannedGait:
+        """This gait brought to a stop as soon as possible from time ``t`` (s).
+
+        The step in progress completes; then the trailing foot is placed beside the last one
+        (``step_width`` apart, m) and the ZMP comes to rest between them. The new ZMP starts at
+        ``t`` with its first knot chosen so that the bounded CoM starts from the measured
+        ``state`` with continuous velocity: x_u(t) equals the current capture point (eq. 5.15),
+        by :func:`~coexistence.gait.closed_form.rest_start_zmp`. That knot is projected into the
+        support polygon if it falls outside (a residual velocity jump then remains).
+        """
+        plan = self.plan
+        phase = plan.phase_at(t)
+        last = min(phase.step_index, plan.n_steps)
+        feet = list(plan.footsteps[: last + 1])
+        if last >= 1 and last < plan.n_steps:
+            anchor = feet[-1]
+            side = anchor.side.other
+            offset = step_width * int(side)
+            feet.append(
+                Footstep(
+                    anchor.x - math.sin(anchor.yaw) * offset,
+                    anchor.y + math.cos(anchor.yaw) * offset,
+                    anchor.yaw,
+                    side,
+                )
+            )
+        truncated = FootstepPlan(
+            plan.initial_swing,
+            tuple(feet),
+            plan.timing,
+            plan.start_time,
+            plan.initial_double_support,
+        )
+        full = zmp_from_plan(truncated)
+        later = full.times > t + 1e-9
+        times = np.concatenate([[t], full.times[later]])
+        points = np.vstack([full.evaluate(t), full.points[later]])
+        zmp, z0 = rest_start_zmp(
+            PiecewiseLinearZmp(times, points), self.com.eta, state.capture_point_at(self.com.eta)
+        )
+        polygon = support_polygon(phase, self.foot)
+        if signed_distance(z0, polygon) < 0.0:
+            points = zmp.points.copy()
+            points[0] = closest_point_on_polygon(z0, polygon)
+            zmp = PiecewiseLinearZmp(zmp.times, points)
+        com = BoundedComTrajectory(zmp, self.com.eta, state.com)
+        return PlannedGait(truncated, zmp, com, self.foot, self.swing_height)
+
     def swing_at(self, t: float) -> SwingTrajectory | None:
         """The swing in progress at ``t`` (s), None in double support."""
         phase = self.plan.phase_at(t)
@@ -119,4 +168,28 @@ class PlannedGaitGenerator:
             zmp_plan=preview.zmp,
             status=SolveStatus.OK,
             solve_time=time.perf_counter() - started,
+            planned_state=LipState(preview.com[0], preview.com_velocity[0], preview.zmp[0]),
+        )
+
+
+class StandingGenerator:
+    """Standing still in double support on ``feet`` with the CoM at rest at ``com`` (m, (2,)):
+    the locomotion output of an idle robot."""
+
+    def __init__(self, feet: tuple[Footstep, Footstep], com: ArrayLike) -> None:
+        self.feet = feet
+        self.state = LipState.at_rest(com)
+        self._phase = GaitPhase(PhaseKind.DOUBLE_SUPPORT, 0, feet, None, None, 0.0, math.inf)
+
+    def step(self, t: float, state: LipState, reference: VelocityReference) -> LocomotionOutput:
+        return LocomotionOutput(
+            zmp_velocity=np.zeros(2),
+            phase=self._phase,
+            swing=None,
+            next_footsteps=(),
+            com_plan=np.zeros((0, 2)),
+            zmp_plan=np.zeros((0, 2)),
+            status=SolveStatus.OK,
+            solve_time=0.0,
+            planned_state=self.state,
         )

@@ -24,6 +24,10 @@ class SupervisorConfig:
         scale_floor: velocity/force scale factor at ``d_uo = d_stop``, in [0, 1).
         separation: ``None`` for the fixed ``d_stop`` of the thesis (default); otherwise the
             stop distance is ``max(d_stop, S_p)`` with S_p of ISO/TS 15066 every tick.
+        release_hysteresis: margin added to every distance *release* condition, m (E1
+            ``d_uo > d_stop + h``, evasion ``d_uo > d_evasion + h``, tracking, footstep
+            adaptation, scaling); 0 reproduces the thesis. A few centimetres stop noisy
+            distance measurements from toggling a behavior at its threshold.
     """
 
     thresholds: Thresholds = field(default_factory=Thresholds)
@@ -33,6 +37,7 @@ class SupervisorConfig:
     standstill_speed: float = 0.05
     scale_floor: float = 0.0
     separation: SeparationParameters | None = None
+    release_hysteresis: float = 0.0
 
     def __post_init__(self) -> None:
         if not isinstance(self.thresholds, Thresholds):
@@ -47,6 +52,7 @@ class SupervisorConfig:
         require_non_negative("standstill_timeout", self.standstill_timeout)
         require_positive("standstill_speed", self.standstill_speed)
         require_non_negative("scale_floor", self.scale_floor)
+        require_non_negative("release_hysteresis (m)", self.release_hysteresis)
         if self.scale_floor >= 1.0:
             raise ParameterError(f"scale_floor must be in [0, 1), got {self.scale_floor!r}")
         if self.limits.d_uo_max <= self.thresholds.d_track:

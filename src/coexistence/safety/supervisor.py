@@ -278,6 +278,7 @@ class SafetySupervisor:
         self._r_high = th.r_fall_high
         self._b_low = th.l_battery_low
         self._floor = cfg.scale_floor
+        self._hysteresis = cfg.release_hysteresis
         self._standstill_timeout = cfg.standstill_timeout
         self._standstill_speed = cfg.standstill_speed
         self._separation = cfg.separation
@@ -471,7 +472,7 @@ class SafetySupervisor:
         if self._tracking:
             if state is not _IDLE:
                 self._end(Behavior.VISUAL_TRACKING, Cause.STATE_LEFT)
-            elif d > self._d_track:
+            elif d > self._d_track + self._hysteresis:
                 self._end(Behavior.VISUAL_TRACKING, Cause.TRACK_AREA_LEFT)
         elif state is _IDLE and self._d_evasion < d < self._d_track:
             self._start(Behavior.VISUAL_TRACKING, Cause.TRACK_AREA_ENTERED)
@@ -480,14 +481,14 @@ class SafetySupervisor:
                 self._end(Behavior.FOOTSTEP_ADAPTATION, Cause.STATE_LEFT)
             elif x.footsteps_adapted:
                 self._end(Behavior.FOOTSTEP_ADAPTATION, Cause.FOOTSTEPS_ADAPTED)
-            elif d > self._d_footstep:
+            elif d > self._d_footstep + self._hysteresis:
                 self._end(Behavior.FOOTSTEP_ADAPTATION, Cause.FOOTSTEP_AREA_LEFT)
         elif state is _LOCO and d < self._d_footstep and not x.footsteps_adapted:
             self._start(Behavior.FOOTSTEP_ADAPTATION, Cause.FOOTSTEP_AREA_ENTERED)
         if self._scaling:
             if state is not _MANIP and state is not _LOCO:
                 self._end(Behavior.VELOCITY_FORCE_SCALING, Cause.STATE_LEFT)
-            elif d > self._d_scale:
+            elif d > self._d_scale + self._hysteresis:
                 self._end(Behavior.VELOCITY_FORCE_SCALING, Cause.SCALE_AREA_LEFT)
         elif (state is _MANIP or state is _LOCO) and d < self._d_scale:
             self._start(Behavior.VELOCITY_FORCE_SCALING, Cause.SCALE_AREA_ENTERED)
@@ -536,7 +537,7 @@ class SafetySupervisor:
         state = self._state
         holding = self._holding
         if holding is Behavior.EVASION:
-            if d > self._d_evasion:
+            if d > self._d_evasion + self._hysteresis:
                 self._release_holding(Cause.EVASION_AREA_LEFT)
             return
         if holding is Behavior.ADD_CONTACT:
@@ -657,9 +658,9 @@ class SafetySupervisor:
         pressed: bool,
     ) -> None:
         latched = stop.events
-        e1_clear = _E1 not in latched or d > d_stop
+        e1_clear = _E1 not in latched or d > d_stop + self._hysteresis
         needs_operator = not (latched <= _AUTO_RELEASED) or (
-            _EVASION_INFEASIBLE in latched and not d > self._d_evasion
+            _EVASION_INFEASIBLE in latched and not d > self._d_evasion + self._hysteresis
         )
         if not needs_operator:
             if not e1_clear:

@@ -7,6 +7,7 @@ from pathlib import Path
 
 from coexistence.sim.runner import RunResult
 from coexistence.viz.gait_plots import plot_com_zmp_time, plot_top_view
+from coexistence.viz.timeline_plot import plot_timeline
 
 
 def write_outputs(result: RunResult, out: str | Path) -> list[Path]:
@@ -22,4 +23,8 @@ def write_outputs(result: RunResult, out: str | Path) -> list[Path]:
     plot_top_view(result.recording, result.robot.foot, top, title=f"{name}: top view")
     timeplot = folder / "com_zmp.png"
     plot_com_zmp_time(result.recording, timeplot, title=f"{name}: CoM and ZMP")
-    return [metrics, trajectory, top, timeplot]
+    written = [metrics, trajectory, top, timeplot]
+    if result.timeline is not None:
+        written.append(plot_timeline(result.timeline, folder / "timeline.png"))
+    written.extend(result.videos)
+    return written

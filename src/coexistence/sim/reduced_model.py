@@ -92,3 +92,33 @@ def touched_down_footsteps(ticks: Sequence[ClosedLoopTick]) -> FloatArray:
     return np.array(
         [(t, f.x, f.y, f.yaw, float(f.side)) for f, t in seen.items()], dtype=float
     ).reshape(-1, 5)
+
+
+class ReducedModelRobot:
+    """The reduced model as the robot of the framework loop (mutable state).
+
+    :meth:`apply` advances one control period: a planned output (``planned_state`` set) is
+    followed exactly, the closed form being the LIP solution; otherwise the ZMP velocity is
+    integrated with the exact LIP motion under the pushes (:func:`step_lip`).
+    """
+
+    def __init__(
+        self, model: LipModel, mass: float, state: LipState, pushes: Sequence[Push] = ()
+    ) -> None:
+        self.model = model
+        self.mass = mass
+        self.state = state
+        self.pushes = tuple(pushes)
+
+    def measure(self) -> LipState:
+        """The measured LIP state (exact on the reduced model)."""
+        return self.state
+
+    def apply(self, output: LocomotionOutput, t: float, dt: float) -> None:
+        """Advance from ``t`` by ``dt`` (s) with the locomotion output."""
+        if output.planned_state is not None:
+            self.state = output.planned_state
+        else:
+            self.state = step_lip(
+                self.state, self.model, output.zmp_velocity, t, dt, self.pushes, self.mass
+            )

@@ -13,6 +13,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Protocol
 
 import numpy as np
@@ -20,7 +21,9 @@ import numpy as np
 from coexistence.gait.footsteps import Side, plan_along_poses, straight_walk_poses
 from coexistence.gait.planned_gait import PlannedGait
 from coexistence.gait.timing import GaitTiming
+from coexistence.errors import ScenarioError
 from coexistence.robots import RobotConstants
+from coexistence.safety import Timeline
 from coexistence.sim.metrics import GaitMetrics, gait_metrics
 from coexistence.sim.recording import Recording
 from coexistence.sim.scenario import Scenario, ZmpPlanSection, robot_of
@@ -45,6 +48,8 @@ class RunResult:
     gait: GaitMetrics
     wall_time: float
     sections: tuple[MetricsSection, ...] = ()
+    timeline: Timeline | None = None
+    videos: tuple[Path, ...] = ()
 
     def metrics_json(self) -> dict[str, object]:
         """The content of ``metrics.json``."""
@@ -53,7 +58,9 @@ class RunResult:
             "scenario": section.name,
             "robot": section.robot,
             "model": section.model,
-            "generator": self.scenario.gait.generator,
+            "generator": "framework"
+            if self.scenario.is_framework
+            else self.scenario.gait.generator,
             "duration_s": section.duration,
             "control_period_s": section.control_period,
             **self.gait.to_json(),
@@ -90,10 +97,40 @@ def build_planned_gait(section: ZmpPlanSection, robot: RobotConstants) -> Planne
     )
 
 
-def run_scenario(scenario: Scenario, *, progress: ProgressCallback | None = None) -> RunResult:
-    """Run ``scenario`` on the reduced model; ``progress`` is told how far it is."""
+def run_scenario(
+    scenario: Scenario,
+    *,
+    progress: ProgressCallback | None = None,
+    video_dir: Path | None = None,
+) -> RunResult:
+    """Run ``scenario`` on its model; ``progress`` is told how far it is. ``video_dir``
+    (full-body scenarios only) receives the rendered MP4 and snapshot strip."""
     robot = robot_of(scenario)
     started = time.perf_counter()
+    if scenario.scenario.model == "fullbody":
+        from coexistence.sim.fullbody_run import run_fullbody
+
+        recording, body_metrics, videos = run_fullbody(scenario, robot, progress, video_dir)
+        metrics = gait_metrics(recording, com_zmp_bound=robot.step.step_width)
+        return RunResult(scenario, robot, recording, metrics, time.perf_counter() - started,
+                         (body_metrics,), videos=tuple(videos))
+    if video_dir is not None:
+        raise ScenarioError(scenario.source, "scenario.model",
+                            "--video renders the MuJoCo full body: set model = \"fullbody\"")
+    if scenario.is_framework:
+        from coexistence.sim.framework_run import run_framework
+
+        run = run_framework(scenario, robot, progress)
+        metrics = gait_metrics(run.recording, com_zmp_bound=robot.step.step_width)
+        return RunResult(
+            scenario,
+            robot,
+            run.recording,
+            metrics,
+            time.perf_counter() - started,
+            (run.metrics,),
+            run.timeline,
+        )
     if scenario.gait.generator == "ismpc":
         from coexistence.sim.mpc_run import run_ismpc
 

@@ -7,7 +7,7 @@ Schema (every key is checked; unknown keys are errors)::
     description = "..."          # one line, shown by `coexistence scenarios`
     robot = "nao"                # "nao" (NAO-class) or "jvrc1" (HRP-4-class)
     duration = 14.0              # simulated time (s), > 0
-    model = "lipm"               # "lipm": reduced model
+    model = "lipm"               # "lipm": reduced model; "fullbody": MuJoCo full body
     control_period = 0.01        # s, > 0
 
     [gait]
@@ -54,9 +54,12 @@ from typing import Any, Literal
 from coexistence.errors import ParameterError, ScenarioError, UnknownChoiceError
 from coexistence.robots import RobotConstants, get_robot, robot_names
 from coexistence.safety.script import SupervisorScript
+from coexistence.safety.thresholds import Thresholds
 from coexistence.sim.commands import CommandSchedule, VelocityCommand
 from coexistence.sim.disturbances import Push
+from coexistence.sim.perception import PerceptionSection
 from coexistence.sim.schema import NOT_IN_FILE, from_table
+from coexistence.sim.world_spec import HumanSpec, ObstacleSpec
 
 #: Folder of the scenarios shipped with the project.
 SCENARIO_DIR = Path(__file__).resolve().parents[3] / "scenarios"
@@ -70,7 +73,7 @@ class ScenarioSection:
     robot: str
     duration: float
     description: str = ""
-    model: Literal["lipm"] = "lipm"
+    model: Literal["lipm", "fullbody"] = "lipm"
     control_period: float = 0.01
 
     def __post_init__(self) -> None:
@@ -136,18 +139,106 @@ class ZmpPlanSection:
 
 
 @dataclass(frozen=True)
+class SupervisorSection:
+    """``[supervisor]``: the safety supervisor's thresholds (thesis sec. 4.4; m, and
+    dimensionless for r_fall and l_battery) and the release hysteresis (m, see
+    :class:`~coexistence.safety.SupervisorConfig`). Its presence runs the whole framework
+    loop."""
+
+    d_stop: float = 0.5
+    d_evasion: float = 1.5
+    d_footstep: float = 1.5
+    d_track: float = 3.0
+    d_scale: float | None = None
+    r_fall_low: float = 0.3
+    r_fall_high: float = 0.7
+    l_battery_low: float = 0.15
+    release_hysteresis: float = 0.05
+
+    def __post_init__(self) -> None:
+        self.thresholds()
+        if self.release_hysteresis < 0.0:
+            raise ParameterError(
+                f"release_hysteresis must be >= 0 m, got {self.release_hysteresis}"
+            )
+
+    def thresholds(self) -> Thresholds:
+        return Thresholds(
+            d_stop=self.d_stop,
+            d_evasion=self.d_evasion,
+            d_footstep=self.d_footstep,
+            d_track=self.d_track,
+            d_scale=self.d_scale,
+            r_fall_low=self.r_fall_low,
+            r_fall_high=self.r_fall_high,
+            l_battery_low=self.l_battery_low,
+        )
+
+
+@dataclass(frozen=True)
+class EvasionSection:
+    """``[evasion]``: the evasion behavior (thesis sec. 5.1.1; defaults: NAO values of ch. 7.1).
+
+    ``speed`` |v_bar| (m/s), ``k`` (rad/s), ``step_size`` Delta (m), ``single_support`` /
+    ``double_support`` (s), ``straight_distance`` walked after the arc (m),
+    ``initial_double_support`` (s), ``map_clearance`` kept by the soles from mapped obstacles
+    (m).
+    """
+
+    strategy: Literal["move_aside", "move_back"] = "move_aside"
+    path: Literal["planning"] = "planning"
+    speed: float = 0.04
+    k: float = 0.2
+    step_size: float = 0.08
+    single_support: float = 0.425
+    double_support: float = 0.122
+    straight_distance: float = 0.4
+    initial_double_support: float = 0.3
+    map_clearance: float = 0.02
+
+
+@dataclass(frozen=True)
+class EventSpec:
+    """``[[events]]``: scripted inputs from ``time`` (s) on: battery level (fraction), an
+    unexpected contact on a kinematic chain ("none" ends it), the operator's release (one
+    tick, with the state the operator resets the robot to), the task."""
+
+    time: float
+    note: str = ""
+    l_battery: float | None = None
+    contact: (
+        Literal["head", "torso", "left_arm", "right_arm", "left_leg", "right_leg", "none"] | None
+    ) = None
+    release: Literal["idle", "manipulation", "locomotion"] | None = None
+    task: Literal["none", "manipulation", "walking_goal", "reference_velocity"] | None = None
+
+
+@dataclass(frozen=True)
 class Scenario:
     """A whole scenario file. ``source`` is the file it was read from."""
 
     scenario: ScenarioSection
-    gait: GaitSection
+    gait: GaitSection = field(default_factory=lambda: GaitSection("ismpc"))
     zmp_plan: ZmpPlanSection | None = None
     ismpc: IsMpcSection | None = None
     commands: tuple[VelocityCommand, ...] = ()
     pushes: tuple[Push, ...] = ()
+    supervisor: SupervisorSection | None = None
+    evasion: EvasionSection | None = None
+    perception: PerceptionSection | None = None
+    humans: tuple[HumanSpec, ...] = ()
+    obstacles: tuple[ObstacleSpec, ...] = ()
+    events: tuple[EventSpec, ...] = ()
     source: str = field(default="<memory>", metadata=NOT_IN_FILE)
 
+    @property
+    def is_framework(self) -> bool:
+        """Whether the whole framework runs (a ``[supervisor]`` table is present)."""
+        return self.supervisor is not None
+
     def __post_init__(self) -> None:
+        if self.is_framework:
+            return
         if self.gait.generator == "zmp_plan" and self.zmp_plan is None:
             raise ScenarioError(
                 self.source, "zmp_plan", "missing table; required when gait.generator = 'zmp_plan'"

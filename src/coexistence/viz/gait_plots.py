@@ -40,6 +40,21 @@ def plot_top_view(
     draw_footprints(ax, recording.footsteps, foot)
     ax.plot(recording.zmp[:, 0], recording.zmp[:, 1], color=ZMP_COLOR, lw=1.0, label="ZMP")
     ax.plot(recording.com[:, 0], recording.com[:, 1], color=COM_COLOR, lw=1.5, label="CoM")
+    humans = recording.extra.get("humans")
+    if humans is not None:
+        for i in range(humans.shape[1]):
+            walked = humans[:, i]
+            ax.plot(
+                walked[:, 0],
+                walked[:, 1],
+                color="tab:orange",
+                lw=1.0,
+                ls="--",
+                label="people" if i == 0 else None,
+            )
+            seen = np.flatnonzero(np.isfinite(walked[:, 0]))
+            if seen.size:
+                ax.plot(*walked[seen[-1]], marker="o", color="tab:orange")
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")

@@ -1,0 +1,260 @@
+"""Framework scenarios on the reduced model: the whole loop of Fig. 4.5 against people.
+
+Builds, from a scenario with a ``[supervisor]`` table, the supervisor, the scene (people moving
+by their motion models, obstacles), the perception, the scripted operator events and the
+evasion behavior, runs :class:`~coexistence.framework.loop.FrameworkLoop` on the reduced model
+and collects the recording and the metrics (:class:`FrameworkMetrics`):
+
+- per person ``min_separation_m``: the smallest clearance between the robot's footprint disc
+  (``perception.robot_radius`` around the CoM) and the person's disc, true positions;
+  ``collision``: the discs ever overlapped;
+- ``response_time_ms`` (median, max): detection (the tick the supervisor requests evasion) to
+  the first planned command (the whole maneuver planned: direction, unicycle, footsteps, ZMP,
+  bounded CoM), wall time;
+- ``evasions``, ``infeasible_evasions``, the timeline of states and behaviors and the event log.
+"""
+
+from __future__ import annotations
+
+import bisect
+import math
+from collections.abc import Callable
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from coexistence.behaviors.evasion import EvasionParameters, EvasionStrategy
+from coexistence.behaviors.evasion.feasibility import MapClearance
+from coexistence.framework.loop import EvasionSettings, FrameworkLoop, LoopTick, OperatorInputs
+from coexistence.gait.footsteps import Footstep, GaitPhase, PhaseKind, Side
+from coexistence.gait.lipm import LipState
+from coexistence.gait.support import signed_distance, support_polygon
+from coexistence.gait.timing import GaitTiming
+from coexistence.robots import RobotConstants
+from coexistence.safety import (
+    KinematicChain,
+    RobotState,
+    SafetySupervisor,
+    SupervisorConfig,
+    TaskKind,
+    Timeline,
+    TimelineSample,
+)
+from coexistence.sim.perception import PerceptionSection, ScenePerception
+from coexistence.sim.recording import Recording
+from coexistence.sim.reduced_model import ReducedModelRobot
+from coexistence.sim.scenario import EvasionSection, EventSpec, Scenario
+from coexistence.sim.world_spec import Crowd
+
+
+@dataclass(frozen=True)
+class FrameworkMetrics:
+    """Framework metrics (see the module docstring)."""
+
+    min_separation_m: dict[str, float]
+    collision: bool
+    evasions: int
+    infeasible_evasions: int
+    response_time_median_ms: float | None
+    response_time_max_ms: float | None
+    final_state: str
+    states_visited: list[str]
+    transitions: list[dict[str, object]]
+
+    def to_json(self) -> dict[str, object]:
+        return asdict(self)
+
+
+@dataclass(frozen=True)
+class FrameworkRun:
+    """A framework run: the recording, its metrics and the supervisor timeline."""
+
+    recording: Recording
+    metrics: FrameworkMetrics
+    timeline: Timeline
+
+
+def evasion_parameters(section: EvasionSection, robot: RobotConstants) -> EvasionParameters:
+    """The evasion parameters of a ``[evasion]`` table on ``robot``."""
+    return EvasionParameters(
+        speed=section.speed,
+        k=section.k,
+        step_size=section.step_size,
+        timing=GaitTiming(section.single_support, section.double_support),
+        step_width=robot.step.step_width,
+        foot=robot.foot,
+        lip=robot.lip,
+        straight_distance=section.straight_distance,
+        initial_double_support=section.initial_double_support,
+    )
+
+
+class ScriptedOperator:
+    """The ``[[events]]`` as a function of time: levels hold from each event on, a release
+    lasts one tick (the first tick at or after its time)."""
+
+    def __init__(self, events: tuple[EventSpec, ...], control_period: float) -> None:
+        self._events = sorted(events, key=lambda e: e.time)
+        self._times = [e.time for e in self._events]
+        self._dt = control_period
+
+    def __call__(self, t: float) -> OperatorInputs:
+        battery, chain, task = 1.0, None, TaskKind.NONE
+        release = None
+        for event in self._events[: bisect.bisect_right(self._times, t + 1e-9)]:
+            if event.l_battery is not None:
+                battery = event.l_battery
+            if event.contact is not None:
+                chain = None if event.contact == "none" else KinematicChain(event.contact)
+            if event.task is not None:
+                task = TaskKind(event.task)
+            if event.release is not None and t - self._dt < event.time <= t + 1e-9:
+                release = RobotState(event.release)
+        return OperatorInputs(
+            l_battery=battery,
+            f_uc=chain is not None,
+            contact_chain=chain,
+            operator_release=release,
+            task=task,
+        )
+
+
+def run_framework(
+    scenario: Scenario, robot: RobotConstants, progress: Callable[[float], None] | None
+) -> FrameworkRun:
+    """Run a framework scenario on the reduced model."""
+    assert scenario.supervisor is not None
+    section = scenario.scenario
+    dt = section.control_period
+    thresholds = scenario.supervisor.thresholds()
+    supervisor = SafetySupervisor(
+        SupervisorConfig(
+            thresholds=thresholds, release_hysteresis=scenario.supervisor.release_hysteresis
+        )
+    )
+    crowd = Crowd(scenario.humans)
+    perception_section = scenario.perception or PerceptionSection()
+    perception = ScenePerception(perception_section, crowd, scenario.obstacles)
+    evasion = scenario.evasion or EvasionSection()
+    params = evasion_parameters(evasion, robot)
+    half = 0.5 * robot.step.step_width
+    feet = (Footstep(0.0, half, 0.0, Side.LEFT), Footstep(0.0, -half, 0.0, Side.RIGHT))
+    reduced = ReducedModelRobot(
+        robot.lip, robot.mass, LipState.at_rest([0.0, 0.0]), scenario.pushes
+    )
+    mapped = tuple(o.build_shape() for o in scenario.obstacles if o.mapped)
+    loop = FrameworkLoop(
+        supervisor=supervisor,
+        robot=reduced,
+        perception=perception,
+        operator=ScriptedOperator(scenario.events, dt),
+        evasion=EvasionSettings(
+            EvasionStrategy.parse(evasion.strategy),
+            params,
+            mapped,
+            MapClearance(sole=evasion.map_clearance),
+        ),
+        feet=feet,
+        step_width=robot.step.step_width,
+        control_period=dt,
+    )
+    n = round(section.duration / dt) + 1
+    ticks: list[LoopTick] = []
+    humans = np.full((n, len(scenario.humans), 2), math.nan)
+    for k in range(n):
+        t = k * dt
+        tick = loop.tick(t)
+        ticks.append(tick)
+        humans[k] = crowd.positions(t)
+        crowd.step(t, dt, tick.state.com)
+        if progress is not None and k % 100 == 0:
+            progress(k / n)
+    return _collect(ticks, humans, scenario, robot, loop, perception_section)
+
+
+def _collect(
+    ticks: list[LoopTick],
+    humans: np.ndarray,
+    scenario: Scenario,
+    robot: RobotConstants,
+    loop: FrameworkLoop,
+    perception: PerceptionSection,
+) -> FrameworkRun:
+    n = len(ticks)
+    t = np.array([k.t for k in ticks])
+    com = np.array([k.state.com for k in ticks])
+    margin = np.array(
+        [
+            signed_distance(k.state.zmp, support_polygon(_phase(k.support), robot.foot))
+            for k in ticks
+        ]
+    )
+    seen: dict[Footstep, float] = {}
+    for k in ticks:
+        for foot in k.support:
+            seen.setdefault(foot, k.t)
+    footsteps = np.array([(tt, f.x, f.y, f.yaw, float(f.side)) for f, tt in seen.items()])
+    states = [k.supervisor.state for k in ticks]
+    recording = Recording(
+        t=t,
+        com=np.hstack([com, np.full((n, 1), robot.lip.com_height)]),
+        com_vel=np.hstack([np.array([k.state.com_velocity for k in ticks]), np.zeros((n, 1))]),
+        zmp=np.array([k.state.zmp for k in ticks]),
+        zmp_margin=margin,
+        footsteps=footsteps.reshape(-1, 5),
+        extra={
+            "humans": humans,  # (n, h, 2) m, NaN while absent
+            "d_uo": np.array([k.d_uo for k in ticks]),  # (n,) m
+            "state": np.array([list(RobotState).index(s) for s in states], dtype=float),
+        },
+    )
+    radii = np.array([h.radius for h in scenario.humans])
+    separations: dict[str, float] = {}
+    for i, human in enumerate(scenario.humans):
+        d = np.linalg.norm(humans[:, i] - com, axis=1) - radii[i] - perception.robot_radius
+        separations[human.name] = float(np.nanmin(d)) if np.isfinite(d).any() else math.inf
+    response = np.array(loop.stats.response_times) * 1e3
+    transitions: list[dict[str, object]] = [
+        {
+            "time": e.time,
+            "from": e.from_state.value,
+            "to": e.to_state.value,
+            "behavior": e.behavior.value if e.behavior else None,
+            "cause": str(e.cause.value),
+        }
+        for e in loop.supervisor.event_log
+        if e.from_state is not e.to_state
+    ]
+    metrics = FrameworkMetrics(
+        min_separation_m=separations,
+        collision=any(v < 0.0 for v in separations.values()),
+        evasions=loop.stats.maneuvers - loop.stats.infeasible,
+        infeasible_evasions=loop.stats.infeasible,
+        response_time_median_ms=float(np.median(response)) if response.size else None,
+        response_time_max_ms=float(np.max(response)) if response.size else None,
+        final_state=states[-1].value,
+        states_visited=sorted({s.value for s in states}),
+        transitions=transitions,
+    )
+    timeline = Timeline(
+        name=scenario.scenario.name,
+        thresholds=loop.supervisor.config.thresholds,
+        samples=tuple(
+            TimelineSample(
+                k.t,
+                k.supervisor.state,
+                k.supervisor.behaviors,
+                k.d_uo,
+                k.supervisor.d_stop,
+                k.supervisor.scale_factor,
+            )
+            for k in ticks
+        ),
+        events=loop.supervisor.event_log,
+    )
+    return FrameworkRun(recording, metrics, timeline)
+
+
+def _phase(support: tuple[Footstep, ...]) -> GaitPhase:
+    kind = PhaseKind.SINGLE_SUPPORT if len(support) == 1 else PhaseKind.DOUBLE_SUPPORT
+    return GaitPhase(kind, 0, support, None, None, 0.0, math.inf)
