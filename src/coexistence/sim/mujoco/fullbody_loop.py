@@ -35,6 +35,19 @@ default); the ZMP state is the predicted (planned) one, the standard IS-MPC prac
 simulation. Persistent errors (a push, drift) reach the MPC within a few tenths of a second and
 move its footsteps; the touch-down transients do not.
 
+Footstep drift (frame of the plan). The IK runs open loop on its own configuration, so its soles
+are exactly on the planned footsteps, but every real touch-down lands a little off (servo lag,
+sag): on JVRC-1 the real soles fall about 1.3 mm per step behind the plan, cumulatively (3 cm
+after 25 s). The rest of the real robot moves with its soles (the CoM-offset estimate grew with
+the drift), so the CoM was kept on the plan while the real feet were 3 cm behind the planned
+ones: the real ZMP sat that far towards the toes of the real soles, the IS-MPC (blind to it)
+fell back from 23 s and the robot fell at 24.8 s. :class:`FootDrift` estimates the drift d of
+the real support soles from their planned footsteps (low-pass, ``drift_time_constant``), and
+the loop works in the frame of the plan: the measured CoM, ZMP and capture point are shifted by
+-d before the observer, the CoM-offset estimate and the capture-point feedback, so the IS-MPC
+plans the CoM relative to where the feet really are (the planned footsteps, moved with them).
+The IS-MPC's footsteps themselves are unchanged (its API takes no measured footsteps).
+
 Capture-point feedback (DCM tracking, fast). ``dcm_gain`` k adds
 ``c_ref = c_plan + k (xi_plan - xi_m) / eta`` with xi = c + c'/eta to the CoM target, which
 moves the CoM against a capture-point error within the period (a push forward moves the target
@@ -44,9 +57,10 @@ feedback of an open-loop generator (the planned gait).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import mujoco
 import numpy as np
@@ -66,6 +80,8 @@ from coexistence.sim.mujoco.simulation import FullBodySimulation
 from coexistence.sim.mujoco.state import RobotState
 
 FloatArray = NDArray[np.float64]
+_ZERO2 = np.zeros(2)
+_ZERO2.setflags(write=False)
 
 
 @dataclass(frozen=True)
@@ -89,6 +105,8 @@ class LoopSettings:
         observer_com_gain, observer_velocity_gain, observer_zmp_gain: per-period gains L
             (0..1) of the :class:`LipObserver` on the measured CoM, CoM velocity and ZMP (1 =
             feed the measurement as it is, 0 = the generator's own prediction).
+        drift_time_constant: time constant (s) of the :class:`FootDrift` estimate; ``None``
+            turns the footstep-drift compensation off (the measured state is fed as it is).
     """
 
     com_height: float
@@ -102,6 +120,7 @@ class LoopSettings:
     observer_com_gain: float = 0.05
     observer_velocity_gain: float = 0.05
     observer_zmp_gain: float = 0.0
+    drift_time_constant: float | None = 0.3
 
     def __post_init__(self) -> None:
         require_positive("com_height (m)", self.com_height)
@@ -110,6 +129,8 @@ class LoopSettings:
         require_positive("gaze_distance (m)", self.gaze_distance)
         require_non_negative("touchdown_depth (m)", self.touchdown_depth)
         require_positive("impulse_duration (s)", self.impulse_duration)
+        if self.drift_time_constant is not None:
+            require_positive("drift_time_constant (s)", self.drift_time_constant)
         for name in ("observer_com_gain", "observer_velocity_gain", "observer_zmp_gain"):
             value = getattr(self, name)
             if not 0.0 <= value <= 1.0:
@@ -130,6 +151,8 @@ class FullBodyTick:
         command: the joint command held over the period.
         robot: the robot state at the *end* of the period (``robot.fell`` is latched).
         com_offset: the CoM-offset estimate e_hat subtracted from the CoM target (m), (3,).
+        foot_drift: the footstep-drift estimate d (m, world xy), (2,): the measured state fed
+            to the generator was shifted by -d (:class:`FootDrift`).
     """
 
     t: float
@@ -141,11 +164,18 @@ class FullBodyTick:
     command: JointCommand
     robot: RobotState
     com_offset: FloatArray
+    foot_drift: FloatArray = field(default_factory=lambda: np.zeros(2))
 
     @property
     def fell(self) -> bool:
         """The robot had fallen by the end of this period."""
         return self.robot.fell
+
+    @property
+    def com_target(self) -> FloatArray:
+        """Where the measured CoM should be at the end of the period (m, world), (3,): the IK
+        target plus the CoM-offset estimate, moved by the footstep drift."""
+        return self.body_reference.com + self.com_offset + np.array([*self.foot_drift, 0.0])
 
 
 def foot_pose(step: Footstep, z: float = 0.0) -> FootPose:
@@ -190,6 +220,55 @@ class LipObserver:
             p.zmp + lz * (measured.zmp - p.zmp),
         )
         return self.estimate
+
+
+class FootDrift:
+    """Low-pass estimate of the drift (m, world xy) of the real support soles from their
+    planned footsteps (module docstring, "Footstep drift").
+
+    Each period the sample is the mean, over the plan's support feet that are measured in
+    contact, of (measured sole position - footstep position); it is filtered to first order
+    with ``time_constant`` (s). Without such a foot the estimate is held.
+
+    Args:
+        simulation: gives the measured sole sites (its data after the last physics step).
+        time_constant: filter time constant (s).
+    """
+
+    def __init__(self, simulation: FullBodySimulation, *, time_constant: float) -> None:
+        require_positive("time_constant (s)", time_constant)
+        robot = simulation.scene.robot
+        self._data = simulation.data
+        self._sites = {
+            Side.LEFT: simulation.model.site(robot.left_foot.sole_site).id,
+            Side.RIGHT: simulation.model.site(robot.right_foot.sole_site).id,
+        }
+        self._tau = time_constant
+        self.value = np.zeros(2)
+
+    def update(self, state: RobotState, output: LocomotionOutput, dt: float) -> FloatArray:
+        """Fold in the support feet of ``output`` measured in contact in ``state``; returns
+        the estimate (2,) (m)."""
+        samples = []
+        for foot in output.phase.support:
+            down = state.feet.left if foot.side is Side.LEFT else state.feet.right
+            if down:
+                samples.append(self._data.site_xpos[self._sites[foot.side], :2] - foot.position)
+        if samples:
+            sample = np.mean(samples, axis=0)
+            self.value = self.value + (1.0 - math.exp(-dt / self._tau)) * (sample - self.value)
+        return self.value
+
+
+def shifted(state: RobotState, drift: FloatArray) -> RobotState:
+    """``state`` with its CoM and ZMP moved by ``-drift`` (2,) (m): the state in the frame of
+    the planned footsteps."""
+    if not np.any(drift):
+        return state
+    com = state.com.copy()
+    com[:2] -= drift
+    zmp = None if state.zmp is None else state.zmp - drift
+    return dataclasses.replace(state, com=com, zmp=zmp)
 
 
 class TaskMapper:
@@ -397,14 +476,18 @@ def run_fullbody_closed_loop(
     n = round(duration / control_period)
     state = simulation.state()
     observer = LipObserver(settings, com_height=settings.com_height, dt=control_period)
+    tau = settings.drift_time_constant
+    drift = None if tau is None else FootDrift(simulation, time_constant=tau)
     zmp_velocity: FloatArray | None = None
+    d = _ZERO2
     for _ in range(n):
         t = state.time
-        lip = observer.update(state.lip_state(), zmp_velocity)
+        planned = shifted(state, d)  # the measured state in the frame of the plan
+        lip = observer.update(planned.lip_state(), zmp_velocity)
         ref = reference(t, lip)
         out = generator.step(t, lip, ref)
-        mapper.update_offset(state.com, q, control_period)
-        body = mapper.reference(t, control_period, state, out)
+        mapper.update_offset(planned.com, q, control_period)
+        body = mapper.reference(t, control_period, planned, out)
         command = controller.step(q, body, control_period)
         q = command.q
         zmp_velocity = np.asarray(out.zmp_velocity, dtype=float)
@@ -414,6 +497,8 @@ def run_fullbody_closed_loop(
             targets = targets + sag_offsets(sag, command.q, out, state)
         simulation.step(targets)
         after = simulation.state()
+        if drift is not None:
+            d = drift.update(after, out, control_period).copy()
         tick = FullBodyTick(
             t=t,
             lip_state=lip,
@@ -424,6 +509,7 @@ def run_fullbody_closed_loop(
             command=command,
             robot=after,
             com_offset=mapper.offset.copy(),
+            foot_drift=d,
         )
         ticks.append(tick)
         if on_tick is not None:
