@@ -13,7 +13,12 @@ Tolerances.
   sub-millimetre penetration of the contact points and the one period (10 ms) the contact flags
   lag a landing.
 - Tracking: the CoM follows the plan within 2% of the CoM height (as tests/sim_mujoco/
-  test_tracking.py, servo sag) plus the CoM-offset estimate; the support feet stay within 1 cm.
+  test_tracking.py, servo sag) plus the CoM-offset estimate and the footstep drift
+  (``FullBodyTick.com_target``); the support feet stay within 1 cm.
+
+Regression: ``test_ismpc_maneuvers[straight-jvrc1]`` pins the JVRC-1 30 s walk that fell at
+24.8 s (IS-MPC fallbacks from 23 s) before the footstep-drift compensation of the loop
+(real soles 3 cm behind the planned footsteps after 25 s; docs/fullbody.md).
 """
 
 from __future__ import annotations
@@ -99,7 +104,7 @@ def test_nao_ik_tracking_of_com_and_support_feet(nao_walk):
     sim, _, ticks = nao_walk
     robot = sim.scene.robot
     bound = COM_FRACTION * robot.standing_com_height
-    com_error = max(np.linalg.norm(t.robot.com - (t.body_reference.com + t.com_offset))
+    com_error = max(np.linalg.norm(t.robot.com - t.com_target)
                     for t in ticks)  # fmt: skip
     assert com_error < bound
     # support feet: where the walk ends, the measured soles are where the plan put them
@@ -185,7 +190,7 @@ def test_ismpc_advances_at_about_the_reference_speed(ismpc_walk):
 def test_ismpc_ik_tracking_error_bounded(ismpc_walk):
     name, sim, ticks, _ = ismpc_walk
     bound = COM_FRACTION * sim.scene.robot.standing_com_height
-    com_error = max(np.linalg.norm(t.robot.com - (t.body_reference.com + t.com_offset))
+    com_error = max(np.linalg.norm(t.robot.com - t.com_target)
                     for t in ticks)  # fmt: skip
     assert com_error < 2.5 * bound, name
 
@@ -217,8 +222,6 @@ MANEUVERS = {
 @pytest.mark.parametrize("maneuver", sorted(MANEUVERS))
 @pytest.mark.parametrize("name", ["nao", "jvrc1"])
 def test_ismpc_maneuvers(name, maneuver):
-    if (name, maneuver) == ("jvrc1", "straight"):
-        pytest.xfail("JVRC-1 falls after ~25 s of the 30 s walk (IS-MPC fallbacks from 23 s)")
     reference, duration = MANEUVERS[maneuver]
     sim, ticks = ismpc_run(name, reference, duration)
     assert_walked(sim, ticks, duration)
