@@ -2,7 +2,11 @@
 no rendering, one core) for each robot and generator: the planned gait walking 0.02 m steps
 and the IS-MPC asked for 0.1 m/s (:func:`fullbody_generator`: NAO set replanned every period,
 HRP-4 set every 5th). ``generator_share`` is the fraction of the wall time spent in the
-generator. A run that falls is timed up to the fall (reported)."""
+generator. A run that falls is timed up to the fall (reported).
+
+``cpu_real_time_factor`` divides by the process CPU time instead of the wall time: on a machine
+shared with other jobs (the wall time then includes waiting for a core) it is the figure that
+estimates the one-core real-time factor; on an idle machine the two agree."""
 
 from __future__ import annotations
 
@@ -39,15 +43,18 @@ def bench(name: str, generator: str, duration: float) -> dict[str, float]:
         vx = 0.1
     t0 = sim.time
     start = time.perf_counter()
+    cpu_start = time.process_time()
     ticks = run_fullbody_closed_loop(
         gen, simulation=sim, controller=controller,
         reference=lambda t, s: VelocityReference(vx=vx), duration=duration,
     )  # fmt: skip
     wall = time.perf_counter() - start
+    cpu = time.process_time() - cpu_start
     simulated = ticks[-1].robot.time - t0
     n = len(ticks)
     return {
         "real_time_factor": simulated / wall,
+        "cpu_real_time_factor": simulated / cpu,
         "simulated_s": simulated,
         "generator_ms": 1e3 * sum(t.output.solve_time for t in ticks) / n,
         "generator_share": sum(t.output.solve_time for t in ticks) / wall,
@@ -74,7 +81,8 @@ def main() -> None:
     for name, by_gen in results.items():
         for gen, r in by_gen.items():
             print(
-                f"{name:6s} {gen:8s} {r['real_time_factor']:5.1f}x real time over "
+                f"{name:6s} {gen:8s} {r['real_time_factor']:5.1f}x real time "
+                f"({r['cpu_real_time_factor']:.1f}x on CPU time) over "
                 f"{r['simulated_s']:.2f} s  (generator {r['generator_ms']:.2f} ms per tick = "
                 f"{100 * r['generator_share']:.0f}% of the time, IK "
                 f"{r['ik_ms']:.2f} ms, tick {r['tick_ms']:.2f} ms, fell: {bool(r['fell'])})"

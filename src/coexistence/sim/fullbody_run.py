@@ -157,7 +157,9 @@ class FullBodyMetrics:
         mpc_cycles, mpc_fallbacks, mpc_failures: IS-MPC solves and their outcomes;
             mpc_solve_median_ms, mpc_solve_p99_ms: their wall time.
         real_time_factor: simulated / wall time of the closed loop (without rendering);
-            render_time_s: wall time spent rendering (0 without video).
+            cpu_real_time_factor: simulated / process CPU time of the loop (the one-core
+            figure on a shared machine); render_time_s: wall time spent rendering (0 without
+            video).
         min_distance_m: smallest perceived distance to each person and obstacle (m), by name.
         min_true_distance_m: the same without noise and latency.
         min_d_uo_m: smallest perceived d_uo (None without unexpected objects).
@@ -187,6 +189,7 @@ class FullBodyMetrics:
     mpc_solve_median_ms: float
     mpc_solve_p99_ms: float
     real_time_factor: float
+    cpu_real_time_factor: float
     render_time_s: float
     min_distance_m: dict[str, float]
     min_true_distance_m: dict[str, float]
@@ -356,7 +359,7 @@ def run_fullbody(
         max_distance=perception_section.sensing_range, seed=perception_section.seed,
     )  # fmt: skip
     recorder = VideoRecorder(scene.model, fps=VIDEO_FPS) if video_dir is not None else None
-    render_time = 0.0
+    render_time = render_cpu = 0.0
     if recorder is not None:
         recorder.capture(sim.data, force=True)
 
@@ -364,7 +367,7 @@ def run_fullbody(
     report_every = max(1, round(0.5 / dt))
 
     def on_tick(tick: FullBodyTick) -> None:
-        nonlocal render_time
+        nonlocal render_time, render_cpu
         t_next = tick.robot.time - t0
         state = tick.robot
         zmp = state.zmp if state.zmp is not None else state.com[:2]
@@ -375,19 +378,22 @@ def run_fullbody(
         sample = perception.update(sim.data)
         rows.append((tick, sample, margin, positions))
         if recorder is not None:
-            started = time.perf_counter()
+            started, cpu_before = time.perf_counter(), time.process_time()
             recorder.capture(sim.data)
             render_time += time.perf_counter() - started
+            render_cpu += time.process_time() - cpu_before
         if progress is not None and len(rows) % report_every == 0:
             progress(min(1.0, t_next / section.duration))
 
     started = time.perf_counter()
+    cpu_started = time.process_time()
     ticks = run_fullbody_closed_loop(
         generator, simulation=sim, controller=controller,
         reference=lambda t, s: schedule.at(t - t0), duration=section.duration,
         control_period=dt, pushes=pushes, on_tick=on_tick,
     )  # fmt: skip
     wall = time.perf_counter() - started - render_time
+    cpu = time.process_time() - cpu_started - render_cpu
     del ticks
     if progress is not None:
         progress(1.0)
@@ -409,7 +415,7 @@ def run_fullbody(
         counted,
         estop,
         stop_time,
-        wall,
+        (wall, cpu),
         render_time,
         perception.names,
         bool(unexpected),
@@ -489,13 +495,14 @@ def _metrics(
     counted: _Counted,
     estop: EmergencyStop | None,
     stop_time: float | None,
-    wall: float,
+    loop_time: tuple[float, float],
     render_time: float,
     objects: tuple[str, ...],
     has_unexpected: bool,
 ) -> FullBodyMetrics:
     ticks = [r[0] for r in rows]
     samples = [r[1] for r in rows]
+    wall, cpu = loop_time
     last = ticks[-1]
     fell = last.fell
     error = np.linalg.norm(recording.com - recording.extra["com_planned"], axis=1)
@@ -536,6 +543,7 @@ def _metrics(
         mpc_solve_median_ms=float(np.median(solve_ms)),
         mpc_solve_p99_ms=float(np.percentile(solve_ms, 99)),
         real_time_factor=float(recording.t[-1]) / wall if wall > 0 else math.inf,
+        cpu_real_time_factor=float(recording.t[-1]) / cpu if cpu > 0 else math.inf,
         render_time_s=render_time,
         min_distance_m={n: float(distances[:, i].min()) for i, n in enumerate(objects)},
         min_true_distance_m={n: float(true[:, i].min()) for i, n in enumerate(objects)},
