@@ -47,7 +47,7 @@ from coexistence.errors import (
     require_positive,
 )
 from coexistence.gait.footsteps import Footstep, GaitPhase, PhaseKind
-from coexistence.gait.ismpc import IsMpc, MpcParameters, OrientationCost
+from coexistence.gait.ismpc import IsMpc, MpcParameters, OrientationCost, SolverChoice
 from coexistence.gait.ismpc.problem import FootstepHalfPlane
 from coexistence.gait.ismpc.stance import (
     HeldSwingTrajectory,
@@ -441,6 +441,8 @@ class EmergencyStopScenario:
         mass: robot mass (kg), for pushes.
         pushes: optional pushes.
         stop: tolerances of the stop.
+        solver: the IS-MPC solver path (the fast path sets up its workspaces over the first
+            two gait periods: for short runs the dense reference can be quicker).
     """
 
     parameters: MpcParameters = field(default_factory=MpcParameters.hrp4)
@@ -451,6 +453,7 @@ class EmergencyStopScenario:
     mass: float = 39.0
     pushes: tuple[Push, ...] = ()
     stop: EmergencyStopParameters = field(default_factory=EmergencyStopParameters)
+    solver: SolverChoice = SolverChoice.FAST
 
     def __post_init__(self) -> None:
         require_positive("duration (s)", self.duration)
@@ -487,7 +490,7 @@ def simulate_emergency_stop(scenario: EmergencyStopScenario) -> EmergencyStopRun
     """Walk at ``speed`` from ``gait_start``, request the stop at ``trigger_time``, run until
     ``gait_start + duration`` (the loop ends early once stopped and 0.5 s have passed)."""
     p = scenario.parameters
-    mpc = IsMpc.standing(p, start_time=scenario.gait_start)
+    mpc = IsMpc.standing(p, start_time=scenario.gait_start, solver=scenario.solver)
     controller = EmergencyStop(mpc, scenario.stop)
     controller.request_stop(scenario.trigger_time)
     state = LipState.at_rest([0.0, 0.0])

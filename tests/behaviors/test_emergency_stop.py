@@ -1,0 +1,128 @@
+"""Emergency stop (sec. 5.3, 7.3): the three thesis cases and a stop at any phase of the gait."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from coexistence.behaviors.emergency_stop import (
+    EmergencyStop,
+    EmergencyStopParameters,
+    EmergencyStopRun,
+    EmergencyStopScenario,
+    StopMode,
+    estop_double_support,
+    estop_fast,
+    estop_single_support,
+    simulate_emergency_stop,
+)
+from coexistence.errors import LifecycleError, ParameterError
+from coexistence.gait.footsteps import PhaseKind
+from coexistence.gait.ismpc import IsMpc, MpcParameters
+from coexistence.gait.ismpc.stance import HeldSwingTrajectory
+from coexistence.gait.locomotion import SolveStatus
+from coexistence.gait.support import signed_distance, support_polygon
+from coexistence.safety.requests import StopRequest
+from coexistence.safety.states import StopAction
+
+TOL = 1e-6
+
+
+def _check_balanced_after_trigger(run: EmergencyStopRun) -> None:
+    p = run.scenario.parameters
+    for tick in run.ticks:
+        if tick.t >= run.scenario.trigger_time:
+            assert tick.output.status is not SolveStatus.FAILED
+            polygon = support_polygon(tick.output.phase, p.foot)
+            assert signed_distance(tick.state.zmp, polygon) >= -TOL
+    final = run.ticks[-1].state
+    assert np.linalg.norm(final.com_velocity) <= run.scenario.stop.velocity_tolerance
+    assert np.linalg.norm(final.com - final.zmp) <= run.scenario.stop.position_tolerance
+
+
+def _new_footsteps_after(run: EmergencyStopRun, t: float) -> int:
+    return int(np.count_nonzero(run.footsteps[:, 0] > t + 1e-9))
+
+
+def test_stop_in_double_support_takes_no_step() -> None:
+    run = simulate_emergency_stop(estop_double_support())
+    r = run.report
+    assert r is not None
+    assert r.trigger_phase is PhaseKind.DOUBLE_SUPPORT and r.capture_point_inside
+    assert r.steps_taken == 0 and not r.swing_held
+    assert r.hold_time == pytest.approx(5.0)
+    assert r.reached_static_balance and r.zmp_margin > 0.0 and r.capture_point_margin > 0.0
+    assert _new_footsteps_after(run, 5.0) == 0
+    assert r.time_to_stop < 2.0
+    _check_balanced_after_trigger(run)
+
+
+def test_stop_in_single_support_holds_the_swing_foot_then_puts_it_back() -> None:
+    run = simulate_emergency_stop(estop_single_support())
+    r = run.report
+    assert r is not None
+    assert r.trigger_phase is PhaseKind.SINGLE_SUPPORT and r.capture_point_inside
+    assert r.steps_taken == 0 and r.swing_held and r.held_phase is PhaseKind.SINGLE_SUPPORT
+    assert r.hold_time == pytest.approx(7.0)
+    assert r.static_time < r.end_time  # static on one foot first, then the foot comes down
+    assert _new_footsteps_after(run, 7.0) == 0
+    # the swing foot is in the air while held, and lands where it lifted off
+    held = [k for k in run.ticks if isinstance(k.output.swing, HeldSwingTrajectory)]
+    swing = held[0].output.swing
+    assert isinstance(swing, HeldSwingTrajectory)
+    assert swing.held_position[2] > 0.0
+    static = [k for k in held if k.t <= r.static_time]
+    for k in static:
+        assert isinstance(k.output.swing, HeldSwingTrajectory)
+        np.testing.assert_allclose(k.output.swing.evaluate(k.t)[0], swing.held_position)
+    last = held[-1].output.swing
+    assert isinstance(last, HeldSwingTrajectory)
+    landed, _ = last.evaluate(last.landing_time)
+    np.testing.assert_allclose(landed, [swing.lift_off.x, swing.lift_off.y, 0.0], atol=1e-12)
+    assert swing.lift_off in r.final_support
+    assert r.reached_static_balance
+    _check_balanced_after_trigger(run)
+
+
+def test_fast_walk_takes_exactly_one_more_step() -> None:
+    run = simulate_emergency_stop(estop_fast())
+    r = run.report
+    assert r is not None
+    assert not r.capture_point_inside
+    assert r.steps_taken == 1
+    assert _new_footsteps_after(run, 5.0) == 1
+    assert r.held_phase is PhaseKind.DOUBLE_SUPPORT and r.reached_static_balance
+    _check_balanced_after_trigger(run)
+
+
+NAO = MpcParameters.nao()
+_PERIOD = 2 * NAO.step_duration  # a gait period: a left and a right step
+
+
+@pytest.mark.parametrize("k", range(50))
+def test_stop_at_any_phase_reaches_static_balance(k: int) -> None:
+    """Property over the gait phase: 50 triggers evenly spread over one gait period."""
+    trigger = 1.5 + k * _PERIOD / 50
+    scenario = EmergencyStopScenario(
+        parameters=NAO, speed=0.1, trigger_time=trigger, duration=trigger + 3.0, mass=5.3
+    )
+    run = simulate_emergency_stop(scenario)
+    r = run.report
+    assert r is not None, f"no static balance after a stop at t = {trigger:.3f} s"
+    assert r.reached_static_balance and r.zmp_margin >= 0.0
+    assert r.steps_taken <= 2
+    _check_balanced_after_trigger(run)
+
+
+def test_supervisor_request_and_lifecycle() -> None:
+    stop = EmergencyStop(IsMpc.standing(NAO))
+    assert stop.mode is StopMode.WALKING and stop.report is None
+    with pytest.raises(LifecycleError, match="A4"):
+        stop.handle(StopRequest(StopAction.A3, frozenset()), 1.0)
+    stop.handle(StopRequest(StopAction.A4, frozenset()), 1.0)
+    stop.request_stop(2.0)  # repeated requests keep the first
+    assert stop.requested_time == 1.0
+    with pytest.raises(ParameterError):
+        EmergencyStopParameters(velocity_tolerance=0.0)
+    with pytest.raises(ParameterError):
+        EmergencyStopScenario(trigger_time=1.0, gait_start=2.0)
