@@ -47,41 +47,19 @@ def _progress_bar(quiet: bool, description: str) -> tuple[Any, Any]:
 
 
 def _run_one(scenario_arg: str, out: Path, quiet: bool, video: bool = False) -> int:
-    from coexistence.safety import SupervisorScript
-    from coexistence.sim.outputs import write_outputs
-    from coexistence.sim.runner import run_scenario
-    from coexistence.sim.scenario import load_scenario_file, resolve_scenario_path
-    from coexistence.sim.script_run import run_supervisor_script
+    from coexistence.sim.run_file import run_scenario_file
+    from coexistence.sim.scenario import resolve_scenario_path
 
-    scenario = load_scenario_file(resolve_scenario_path(scenario_arg))
-    if isinstance(scenario, SupervisorScript):
-        metrics, written = run_supervisor_script(scenario, out)
-        print(
-            f"{metrics['scenario']} (supervisor script): {metrics['ticks']} ticks in "
-            f"{metrics['wall_time_s']:.2f} s, {len(metrics['transitions'])} distinct "  # type: ignore[arg-type]
-            f"transitions, final state {metrics['final_state']}"
-        )
-        print(f"  wrote {', '.join(str(f) for f in written)}")
-        return 0
-    update, bar = _progress_bar(quiet, scenario.scenario.name)
+    path = resolve_scenario_path(scenario_arg)
+    update, bar = _progress_bar(quiet, path.stem)
     try:
-        result = run_scenario(scenario, progress=update, video_dir=out if video else None)
+        summary = run_scenario_file(path, out, progress=update, video=video)
     finally:
         if bar is not None:
             bar.close()
-    files = write_outputs(result, out)
-    m = result.metrics_json()
-    print(
-        f"{m['scenario']} ({m['robot']}, {m['model']}, {m['generator']}): "
-        f"{m['duration_s']:.1f} s simulated in {m['wall_time_s']:.2f} s"
-    )
-    print(
-        f"  ZMP in support polygon: {not m['zmp_left_support_polygon']} "
-        f"(min margin {1000 * float(m['min_zmp_margin_m']):.2f} mm), "  # type: ignore[arg-type]
-        f"CoM bounded: {m['com_bounded']}, final at rest: {m['final_at_rest']}, "
-        f"{m['n_footsteps']} footsteps"
-    )
-    print(f"  wrote {', '.join(str(f) for f in files)}")
+    for line in summary.lines:
+        print(line)
+    print(f"  wrote {', '.join(str(f) for f in summary.files)}")
     return 0
 
 
@@ -146,9 +124,11 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("scenario", help="a scenario file, or the name of a shipped scenario")
     run.add_argument("--out", required=True, help="output folder (created)")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
-    run.add_argument("--video", action="store_true",
-                     help="render an MP4 and a snapshot strip (full-body scenarios; "
-                          "MUJOCO_GL=egl or osmesa)")
+    run.add_argument(
+        "--video",
+        action="store_true",
+        help="render an MP4 and a snapshot strip (full-body scenarios; MUJOCO_GL=egl or osmesa)",
+    )
     run.set_defaults(func=_cmd_run)
     scen = sub.add_parser("scenarios", help="list the shipped scenarios")
     scen.set_defaults(func=_cmd_scenarios)

@@ -12,6 +12,8 @@ MPC_SCENARIOS = [
     p.stem
     for p in shipped_scenarios()
     if isinstance(s := load_scenario_file(p), Scenario)
+    and s.scenario.model == "lipm"
+    and not s.is_framework
     and s.gait.generator == "ismpc"
     and s.ismpc is not None
     and s.ismpc.formulation != "standard"

@@ -20,7 +20,15 @@ from coexistence.sim.scenario import (
 LIPM_SCENARIOS = [
     p
     for p in shipped_scenarios()
-    if isinstance(s := load_scenario_file(p), Scenario) and s.scenario.model == "lipm"
+    if isinstance(s := load_scenario_file(p), Scenario)
+    and s.scenario.model == "lipm"
+    and s.pursuit_evasion is None
+]
+OTHER_SCENARIOS = [
+    p
+    for p in shipped_scenarios()
+    if not isinstance(s := load_scenario_file(p), Scenario)
+    or (s.pursuit_evasion is not None and s.pursuit_evasion.model == "unicycle")
 ]
 
 
@@ -105,3 +113,14 @@ def test_supervisor_script_runs_from_the_cli_and_writes_its_timeline(tmp_path: P
     states = set(timeline["state"])
     assert states == {"idle", "manipulation", "locomotion", "falling", "stopping"}
     assert (tmp_path / "timeline.png").read_bytes()[:4] == b"\x89PNG"
+
+
+@pytest.mark.parametrize("path", OTHER_SCENARIOS, ids=[p.stem for p in OTHER_SCENARIOS])
+def test_every_shipped_script_and_unicycle_scenario_runs(path: Path, tmp_path: Path) -> None:
+    from coexistence.sim.run_file import run_scenario_file
+
+    summary = run_scenario_file(path, tmp_path)
+    assert (tmp_path / "metrics.json").exists() and summary.lines
+    assert json.loads((tmp_path / "metrics.json").read_text()) == json.loads(
+        json.dumps(summary.metrics)
+    )

@@ -140,6 +140,7 @@ class LoopStats:
     maneuvers: int = 0
     infeasible: int = 0
     response_times: list[float] = field(default_factory=list)
+    executed: list[EvasionManeuver] = field(default_factory=list)
 
 
 class FrameworkLoop:
@@ -261,6 +262,7 @@ class FrameworkLoop:
             maneuver.plan, maneuver.zmp, maneuver.com, self.evasion.params.foot, swing_height=0.02
         )
         self._maneuver_record = maneuver
+        self.stats.executed.append(maneuver)
         self._maneuver = _Maneuver(
             gait, PlannedGaitGenerator(gait), planning_time=maneuver.planning_time
         )

@@ -23,7 +23,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from coexistence.behaviors.evasion import EvasionParameters, EvasionStrategy
+from coexistence.behaviors.evasion import EvasionManeuver, EvasionParameters, EvasionStrategy
 from coexistence.behaviors.evasion.feasibility import MapClearance
 from coexistence.framework.loop import EvasionSettings, FrameworkLoop, LoopTick, OperatorInputs
 from coexistence.gait.footsteps import Footstep, GaitPhase, PhaseKind, Side
@@ -72,6 +72,7 @@ class FrameworkRun:
     recording: Recording
     metrics: FrameworkMetrics
     timeline: Timeline
+    maneuvers: tuple[EvasionManeuver, ...]
 
 
 def evasion_parameters(section: EvasionSection, robot: RobotConstants) -> EvasionParameters:
@@ -252,7 +253,7 @@ def _collect(
         ),
         events=loop.supervisor.event_log,
     )
-    return FrameworkRun(recording, metrics, timeline)
+    return FrameworkRun(recording, metrics, timeline, tuple(loop.stats.executed))
 
 
 def _phase(support: tuple[Footstep, ...]) -> GaitPhase:

@@ -5,7 +5,14 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from coexistence.behaviors.evasion import (
+    EvasionManeuver,
+    EvasionStrategy,
+    EvasionUnicycle,
+    choose_evasion,
+)
 from coexistence.sim.runner import RunResult
+from coexistence.viz.evasion_plots import plot_evasion_footsteps, plot_unicycle_paths
 from coexistence.viz.gait_plots import plot_com_zmp_time, plot_top_view
 from coexistence.viz.timeline_plot import plot_timeline
 
@@ -26,5 +33,28 @@ def write_outputs(result: RunResult, out: str | Path) -> list[Path]:
     written = [metrics, trajectory, top, timeplot]
     if result.timeline is not None:
         written.append(plot_timeline(result.timeline, folder / "timeline.png"))
+    if result.maneuvers:
+        written.extend(_evasion_plots(result.maneuvers[0], folder))
     written.extend(result.videos)
     return written
+
+
+def _evasion_plots(maneuver: EvasionManeuver, folder: Path) -> list[Path]:
+    """Fig. 5.3 (the unicycle paths of both strategies for the first detection's n_obs, robot
+    frame) and Fig. 5.4 (the first maneuver's footsteps with CoM and ZMP)."""
+    estimate, params = maneuver.estimate, maneuver.params
+    unicycles = [
+        EvasionUnicycle(params.v_bar, params.k, choose_evasion(s, estimate, params).theta_eva)
+        for s in EvasionStrategy
+    ]
+    duration = max(u.t_s for u in unicycles) + params.straight_distance / params.speed
+    paths = folder / "evasion_unicycle.png"
+    plot_unicycle_paths(
+        unicycles,
+        [s.value for s in EvasionStrategy],
+        duration=duration,
+        n_obs=tuple(estimate.n_obs.tolist()),
+    ).savefig(paths, dpi=120)
+    steps = folder / "evasion_footsteps.png"
+    plot_evasion_footsteps(maneuver).savefig(steps, dpi=120)
+    return [paths, steps]

@@ -18,10 +18,11 @@ from typing import Protocol
 
 import numpy as np
 
+from coexistence.behaviors.evasion import EvasionManeuver
+from coexistence.errors import ScenarioError
 from coexistence.gait.footsteps import Side, plan_along_poses, straight_walk_poses
 from coexistence.gait.planned_gait import PlannedGait
 from coexistence.gait.timing import GaitTiming
-from coexistence.errors import ScenarioError
 from coexistence.robots import RobotConstants
 from coexistence.safety import Timeline
 from coexistence.sim.metrics import GaitMetrics, gait_metrics
@@ -50,6 +51,7 @@ class RunResult:
     sections: tuple[MetricsSection, ...] = ()
     timeline: Timeline | None = None
     videos: tuple[Path, ...] = ()
+    maneuvers: tuple[EvasionManeuver, ...] = ()
 
     def metrics_json(self) -> dict[str, object]:
         """The content of ``metrics.json``."""
@@ -112,11 +114,21 @@ def run_scenario(
 
         recording, body_metrics, videos = run_fullbody(scenario, robot, progress, video_dir)
         metrics = gait_metrics(recording, com_zmp_bound=robot.step.step_width)
-        return RunResult(scenario, robot, recording, metrics, time.perf_counter() - started,
-                         (body_metrics,), videos=tuple(videos))
+        return RunResult(
+            scenario,
+            robot,
+            recording,
+            metrics,
+            time.perf_counter() - started,
+            (body_metrics,),
+            videos=tuple(videos),
+        )
     if video_dir is not None:
-        raise ScenarioError(scenario.source, "scenario.model",
-                            "--video renders the MuJoCo full body: set model = \"fullbody\"")
+        raise ScenarioError(
+            scenario.source,
+            "scenario.model",
+            '--video renders the MuJoCo full body: set model = "fullbody"',
+        )
     if scenario.is_framework:
         from coexistence.sim.framework_run import run_framework
 
@@ -130,6 +142,7 @@ def run_scenario(
             time.perf_counter() - started,
             (run.metrics,),
             run.timeline,
+            maneuvers=run.maneuvers,
         )
     if scenario.gait.generator == "ismpc":
         from coexistence.sim.mpc_run import run_ismpc

@@ -214,6 +214,28 @@ class EventSpec:
 
 
 @dataclass(frozen=True)
+class PursuitEvasionSection:
+    """``[pursuit_evasion]``: two agents in pure feedback (thesis sec. 5.1.2): the pursuer
+    aligns with the line of sight to the evader (eq. 5.12), the evader with a direction
+    orthogonal to it, moving away. ``model = "unicycle"`` (Fig. 5.5) or ``"humanoid"`` (two
+    reduced-model humanoids with the IS-MPC in the loop, Fig. 7.5). Poses are
+    [x (m), y (m), theta (rad)]; ``speed`` |v_bar| (m/s) and ``k`` (rad/s) for both agents;
+    ``tail`` is the final part (s) over which the limit cycle is measured."""
+
+    model: Literal["unicycle", "humanoid"]
+    pursuer: tuple[float, ...]
+    evader: tuple[float, ...]
+    speed: float = 0.1
+    k: float = 0.2
+    tail: float = 40.0
+
+    def __post_init__(self) -> None:
+        for name, pose in (("pursuer", self.pursuer), ("evader", self.evader)):
+            if len(pose) != 3:
+                raise ParameterError(f"{name} must be [x, y, theta], got {list(pose)}")
+
+
+@dataclass(frozen=True)
 class Scenario:
     """A whole scenario file. ``source`` is the file it was read from."""
 
@@ -229,6 +251,7 @@ class Scenario:
     humans: tuple[HumanSpec, ...] = ()
     obstacles: tuple[ObstacleSpec, ...] = ()
     events: tuple[EventSpec, ...] = ()
+    pursuit_evasion: PursuitEvasionSection | None = None
     source: str = field(default="<memory>", metadata=NOT_IN_FILE)
 
     @property
@@ -237,7 +260,7 @@ class Scenario:
         return self.supervisor is not None
 
     def __post_init__(self) -> None:
-        if self.is_framework:
+        if self.is_framework or self.pursuit_evasion is not None:
             return
         if self.gait.generator == "zmp_plan" and self.zmp_plan is None:
             raise ScenarioError(

@@ -1,0 +1,74 @@
+"""Run any shipped kind of scenario file and write its outputs: the one entry point of
+``coexistence run`` and ``coexistence demo``.
+
+Kinds: supervisor input scripts (``[script]``), unicycle pursuit-evasion
+(``[pursuit_evasion] model = "unicycle"``), and robot scenarios (reduced model or full body,
+planned gait, IS-MPC or the whole framework).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+from coexistence.safety import SupervisorScript
+from coexistence.sim.scenario import load_scenario_file
+
+
+@dataclass(frozen=True)
+class RunSummary:
+    """What a run wrote: ``metrics`` (the content of metrics.json), the files, and a short
+    human-readable summary (one string per line)."""
+
+    metrics: dict[str, object]
+    files: tuple[Path, ...]
+    lines: tuple[str, ...]
+
+
+def run_scenario_file(
+    path: str | Path,
+    out: str | Path,
+    *,
+    progress: Callable[[float], None] | None = None,
+    video: bool = False,
+) -> RunSummary:
+    """Load the scenario file at ``path``, run it and write its outputs into ``out``."""
+    out = Path(out)
+    scenario = load_scenario_file(path)
+    if isinstance(scenario, SupervisorScript):
+        from coexistence.sim.script_run import run_supervisor_script
+
+        metrics, written = run_supervisor_script(scenario, out)
+        line = (
+            f"{metrics['scenario']} (supervisor script): {metrics['ticks']} ticks in "
+            f"{float(metrics['wall_time_s']):.2f} s, "  # type: ignore[arg-type]
+            f"{len(metrics['transitions'])} distinct transitions, "  # type: ignore[arg-type]
+            f"final state {metrics['final_state']}"
+        )
+        return RunSummary(metrics, tuple(written), (line,))
+    if scenario.pursuit_evasion is not None and scenario.pursuit_evasion.model == "unicycle":
+        from coexistence.sim.pursuit_run import run_pursuit_evasion
+
+        metrics, written = run_pursuit_evasion(scenario, out)
+        line = (
+            f"{metrics['scenario']} (pursuit-evasion, unicycles): relative orientation "
+            f"{metrics['final_relative_orientation_rad']:.3f} rad, "
+            f"radius {metrics['final_radius_m']:.3f} m"
+        )
+        return RunSummary(metrics, tuple(written), (line,))
+    from coexistence.sim.outputs import write_outputs
+    from coexistence.sim.runner import run_scenario
+
+    result = run_scenario(scenario, progress=progress, video_dir=out if video else None)
+    files = write_outputs(result, out)
+    m = result.metrics_json()
+    lines = (
+        f"{m['scenario']} ({m['robot']}, {m['model']}, {m['generator']}): "
+        f"{m['duration_s']:.1f} s simulated in {m['wall_time_s']:.2f} s",
+        f"  ZMP in support polygon: {not m['zmp_left_support_polygon']} "
+        f"(min margin {1000 * float(m['min_zmp_margin_m']):.2f} mm), "  # type: ignore[arg-type]
+        f"CoM bounded: {m['com_bounded']}, final at rest: {m['final_at_rest']}, "
+        f"{m['n_footsteps']} footsteps",
+    )
+    return RunSummary(m, tuple(files), lines)
