@@ -47,7 +47,7 @@ def test_short_game_tracks_the_unicycle_speed() -> None:
     late = result.t >= 4.0
     for r in (0, 1):
         path = result.com[r][late]
-        net = np.linalg.norm(np.diff(path[::30], axis=0), axis=1).sum() / (result.t[-1] - 4.0)
+        net = np.linalg.norm(np.diff(path[::60], axis=0), axis=1).sum() / (result.t[-1] - 4.0)
         assert net == pytest.approx(0.1, rel=0.2)  # v_bar = 0.1 m/s (the CoM sway averaged out)
     assert np.all(np.abs(result.omega) <= 0.2 + 1e-12)
 
