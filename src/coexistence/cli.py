@@ -60,6 +60,9 @@ def _run_one(scenario_arg: str, out: Path, quiet: bool, video: bool = False) -> 
     for line in summary.lines:
         print(line)
     print(f"  wrote {', '.join(str(f) for f in summary.files)}")
+    if not summary.passed:
+        print(f"coexistence: {path.stem}: an expectation failed (see above)", file=sys.stderr)
+        return 1
     return 0
 
 

@@ -17,20 +17,24 @@ from coexistence.viz.gait_plots import plot_com_zmp_time, plot_top_view
 from coexistence.viz.timeline_plot import plot_timeline
 
 
-def write_outputs(result: RunResult, out: str | Path) -> list[Path]:
-    """Write everything about ``result`` into folder ``out`` (created); returns the files."""
+def write_outputs(
+    result: RunResult, out: str | Path, metrics: dict[str, object] | None = None
+) -> list[Path]:
+    """Write everything about ``result`` into folder ``out`` (created); returns the files.
+    ``metrics`` replaces ``result.metrics_json()`` (e.g. with the expectation verdicts)."""
     folder = Path(out)
     folder.mkdir(parents=True, exist_ok=True)
     name = result.scenario.scenario.name
-    metrics = folder / "metrics.json"
-    metrics.write_text(json.dumps(result.metrics_json(), indent=2) + "\n", encoding="utf-8")
+    metrics_path = folder / "metrics.json"
+    content = result.metrics_json() if metrics is None else metrics
+    metrics_path.write_text(json.dumps(content, indent=2) + "\n", encoding="utf-8")
     trajectory = folder / "trajectory.npz"
     result.recording.save(trajectory)
     top = folder / "top_view.png"
     plot_top_view(result.recording, result.robot.foot, top, title=f"{name}: top view")
     timeplot = folder / "com_zmp.png"
     plot_com_zmp_time(result.recording, timeplot, title=f"{name}: CoM and ZMP")
-    written = [metrics, trajectory, top, timeplot]
+    written = [metrics_path, trajectory, top, timeplot]
     if result.timeline is not None:
         written.append(plot_timeline(result.timeline, folder / "timeline.png"))
     if result.maneuvers:

@@ -13,17 +13,20 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from coexistence.safety import SupervisorScript
+from coexistence.sim.expectations import check_expectations
 from coexistence.sim.scenario import load_scenario_file
 
 
 @dataclass(frozen=True)
 class RunSummary:
     """What a run wrote: ``metrics`` (the content of metrics.json), the files, and a short
-    human-readable summary (one string per line)."""
+    human-readable summary (one string per line); ``passed`` is False when an expectation of
+    the scenario file failed."""
 
     metrics: dict[str, object]
     files: tuple[Path, ...]
     lines: tuple[str, ...]
+    passed: bool = True
 
 
 def run_scenario_file(
@@ -61,8 +64,11 @@ def run_scenario_file(
     from coexistence.sim.runner import run_scenario
 
     result = run_scenario(scenario, progress=progress, video_dir=out if video else None)
-    files = write_outputs(result, out)
     m = result.metrics_json()
+    verdicts = check_expectations(scenario.expect, m, result.timeline)
+    m["expectations"] = [v.to_json() for v in verdicts]
+    m["expectations_passed"] = all(v.passed for v in verdicts)
+    files = write_outputs(result, out, metrics=m)
     lines = (
         f"{m['scenario']} ({m['robot']}, {m['model']}, {m['generator']}): "
         f"{m['duration_s']:.1f} s simulated in {m['wall_time_s']:.2f} s",
@@ -70,5 +76,9 @@ def run_scenario_file(
         f"(min margin {1000 * float(m['min_zmp_margin_m']):.2f} mm), "  # type: ignore[arg-type]
         f"CoM bounded: {m['com_bounded']}, final at rest: {m['final_at_rest']}, "
         f"{m['n_footsteps']} footsteps",
+        *(
+            f"  expectation {'PASS' if v.passed else 'FAIL'}: {v.expectation} ({v.detail})"
+            for v in verdicts
+        ),
     )
-    return RunSummary(m, tuple(files), lines)
+    return RunSummary(m, tuple(files), lines, all(v.passed for v in verdicts))

@@ -57,6 +57,7 @@ from coexistence.safety.script import SupervisorScript
 from coexistence.safety.thresholds import Thresholds
 from coexistence.sim.commands import CommandSchedule, VelocityCommand
 from coexistence.sim.disturbances import Push
+from coexistence.sim.expectations import Expectation
 from coexistence.sim.perception import PerceptionSection
 from coexistence.sim.schema import NOT_IN_FILE, from_table
 from coexistence.sim.world_spec import HumanSpec, ObstacleSpec
@@ -252,6 +253,7 @@ class Scenario:
     obstacles: tuple[ObstacleSpec, ...] = ()
     events: tuple[EventSpec, ...] = ()
     pursuit_evasion: PursuitEvasionSection | None = None
+    expect: tuple[Expectation, ...] = ()
     source: str = field(default="<memory>", metadata=NOT_IN_FILE)
 
     @property
