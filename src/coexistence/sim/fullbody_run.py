@@ -358,10 +358,18 @@ def run_fullbody(
         latency=perception_section.latency, noise_std=perception_section.noise_std,
         max_distance=perception_section.sensing_range, seed=perception_section.seed,
     )  # fmt: skip
-    recorder = VideoRecorder(scene.model, fps=VIDEO_FPS) if video_dir is not None else None
+    recorder = snapshots = None
+    if video_dir is not None:
+        recorder = VideoRecorder(scene.model, fps=VIDEO_FPS)
+        # the strip: SNAPSHOTS frames evenly spaced over the run, from the wider camera
+        snapshots = VideoRecorder(
+            scene.model, camera="overview", width=480, height=400,
+            fps=(SNAPSHOTS - 1) / section.duration,
+        )  # fmt: skip
     render_time = render_cpu = 0.0
-    if recorder is not None:
-        recorder.capture(sim.data, force=True)
+    for r in (recorder, snapshots):
+        if r is not None:
+            r.capture(sim.data, force=True)
 
     rows: list[tuple[FullBodyTick, PerceptionSample, float, FloatArray]] = []
     report_every = max(1, round(0.5 / dt))
@@ -380,6 +388,8 @@ def run_fullbody(
         if recorder is not None:
             started, cpu_before = time.perf_counter(), time.process_time()
             recorder.capture(sim.data)
+            if snapshots is not None:
+                snapshots.capture(sim.data)
             render_time += time.perf_counter() - started
             render_cpu += time.process_time() - cpu_before
         if progress is not None and len(rows) % report_every == 0:
@@ -399,12 +409,16 @@ def run_fullbody(
         progress(1.0)
 
     videos: list[Path] = []
-    if recorder is not None and video_dir is not None:
+    if recorder is not None and snapshots is not None and video_dir is not None:
         started = time.perf_counter()
         recorder.capture(sim.data, force=True)
+        if len(snapshots.frames) < SNAPSHOTS:
+            snapshots.capture(sim.data, force=True)
         videos.append(recorder.save_mp4(Path(video_dir) / "video.mp4"))
-        videos.append(recorder.save_strip(Path(video_dir) / "snapshots.png", count=SNAPSHOTS))
+        strip = Path(video_dir) / "snapshots.png"
+        videos.append(snapshots.save_strip(strip, count=SNAPSHOTS, labels=True, time_offset=t0))
         recorder.close()
+        snapshots.close()
         render_time += time.perf_counter() - started
 
     recording = _recording(rows, t0, perception.names, bool(names))

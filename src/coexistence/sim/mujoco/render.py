@@ -111,12 +111,20 @@ class VideoRecorder:
                 writer.append_data(frame)  # type: ignore[attr-defined]
         return path
 
-    def save_strip(self, path: Path, *, count: int = 6) -> Path:
-        """Write ``count`` evenly spaced frames side by side as one PNG; returns ``path``."""
+    def save_strip(
+        self, path: Path, *, count: int = 6, labels: bool = False, time_offset: float = 0.0
+    ) -> Path:
+        """Write ``count`` evenly spaced frames side by side as one PNG; returns ``path``.
+        ``labels`` writes each frame's time (simulated time minus ``time_offset``, s) in its
+        corner."""
         if not self._frames:
             raise ParameterError("no frames captured")
         idx = np.linspace(0, len(self._frames) - 1, min(count, len(self._frames))).round()
-        strip = np.concatenate([self._frames[int(i)] for i in idx], axis=1)
+        frames = [self._frames[int(i)] for i in idx]
+        if labels:
+            times = [self._times[int(i)] - time_offset for i in idx]
+            frames = [_label(f, f"t = {t:.1f} s") for f, t in zip(frames, times, strict=True)]
+        strip = np.concatenate(frames, axis=1)
         path.parent.mkdir(parents=True, exist_ok=True)
         imageio.imwrite(path, strip)
         return path
@@ -124,3 +132,16 @@ class VideoRecorder:
     def close(self) -> None:
         """Free the GL context."""
         self._renderer.close()
+
+
+def _label(frame: NDArray[np.uint8], text: str) -> NDArray[np.uint8]:
+    """``frame`` with ``text`` on a white box in its top-left corner (Pillow's default font)."""
+    from PIL import Image, ImageDraw, ImageFont
+
+    image = Image.fromarray(frame)
+    draw = ImageDraw.Draw(image)
+    font = ImageFont.load_default(size=max(12, frame.shape[0] // 20))
+    box = draw.textbbox((8, 6), text, font=font)
+    draw.rectangle((box[0] - 4, box[1] - 3, box[2] + 4, box[3] + 3), fill=(255, 255, 255))
+    draw.text((8, 6), text, fill=(20, 20, 20), font=font)
+    return np.asarray(image)

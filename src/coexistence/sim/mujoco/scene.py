@@ -232,6 +232,12 @@ def build_scene(robot: FullBodyConstants, spec: SceneSpec | None = None) -> Full
     offset = np.array([0.7 * distance, -0.8 * distance, 0.3 * distance])
     tracking.pos = offset
     tracking.quat = look_at_quat(-offset)
+    # A wider, higher view for snapshot strips (thesis figures): the robot and the people and
+    # obstacles within a few metres of it.
+    overview = root.add_camera(name="overview", mode=mujoco.mjtCamLight.mjCAMLIGHT_TRACKCOM)
+    far = np.array([-1.0 * distance, -2.6 * distance, 2.6 * distance])
+    overview.pos = far
+    overview.quat = look_at_quat(-far + np.array([0.7 * distance, 0.0, 0.0]))
     model = s.compile()
 
     geom_body = model.geom_bodyid
