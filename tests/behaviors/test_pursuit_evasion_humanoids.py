@@ -30,7 +30,6 @@ def _no_failure(result: HumanoidPursuitEvasionResult) -> None:
     assert np.all(np.isfinite(result.com))
 
 
-@pytest.mark.slow
 def test_humanoids_converge_to_the_limit_cycle() -> None:
     """Fig. 7.5: relative orientation pi/2, both on circles of radius v/k = 0.5 m."""
     result = pe_free(70.0).run()
