@@ -93,7 +93,7 @@ def test_recording_has_the_documented_arrays_and_shapes(person_run):
         "feet_contact": (n, 2),
         "reference": (n, 3),
         "mpc_status": (n,),
-        "foot_drift": (n, 2),
+        "foot_drift": (n, 3),
         "humans": (n, h, 2),
         "d_uo": (n,),
         "d_uo_rate": (n,),

@@ -131,7 +131,8 @@ EXTRA_ARRAYS = {
     "feet_contact": "(n, 2) 0/1, left and right foot measured in contact",
     "reference": "(n, 3) the velocity command: vx, vy (m/s, robot frame), omega (rad/s)",
     "mpc_status": "(n,) 0 ok, 1 fallback, 2 failed (JVRC-1: of the last replan)",
-    "foot_drift": "(n, 2) m, footstep-drift estimate (real support soles - plan)",
+    "foot_drift": "(n, 3) footstep-drift estimate: the planar motion (x m, y m, yaw rad) taking "
+    "the planned footsteps to the real soles",
     "humans": "(n, h, 2) m, people's positions (NaN when absent); only with [[humans]]",
     "d_uo": "(n,) m, perceived distance to the closest unexpected object",
     "d_uo_rate": "(n,) m/s, its rate",
@@ -151,7 +152,8 @@ class FullBodyMetrics:
             :data:`ZMP_EXCURSION_TOLERANCE`.
         com_tracking_rms_m, com_tracking_max_m: |measured CoM - CoM target| (the IK target
             plus the CoM-offset estimate and the footstep drift).
-        mean_speed_m_s: mean CoM velocity (vx, vy), robot frame (torso heading);
+        mean_speed_m_s: mean measured CoM velocity (vx, vy), robot frame (the torso heading
+            in the world);
             mean_reference_m_s: the mean command; mean_turn_rate_rad_s and its reference.
         distance_walked_m: path length of the CoM ground projection.
         mpc_cycles, mpc_fallbacks, mpc_failures: IS-MPC solves and their outcomes;
@@ -168,7 +170,7 @@ class FullBodyMetrics:
         stop_requested_s: time of the final zero command that triggered the emergency stop
             (None: no stop); stop_mode: the stop's final mode; time_to_stop_s: from the
             trigger to static balance on both feet (None if not reached).
-        drift_m: final footstep-drift estimate (x, y) (m).
+        drift: final footstep-drift estimate (x m, y m, yaw rad).
     """
 
     fell: bool
@@ -199,7 +201,7 @@ class FullBodyMetrics:
     stop_requested_s: float | None
     stop_mode: str | None
     time_to_stop_s: float | None
-    drift_m: tuple[float, float]
+    drift: tuple[float, float, float]
 
     def to_json(self) -> dict[str, object]:
         return asdict(self)
@@ -481,7 +483,7 @@ def _recording(
             [(k.reference.vx, k.reference.vy, k.reference.omega) for k in ticks]
         ).reshape(-1, 3),
         "mpc_status": np.array([status[k.output.status] for k in ticks]),
-        "foot_drift": np.array([k.foot_drift for k in ticks]).reshape(-1, 2),
+        "foot_drift": np.array([k.foot_drift for k in ticks]).reshape(-1, 3),
         "d_uo": np.array([s.d_uo for s in samples]),
         "d_uo_rate": np.array([s.d_uo_rate for s in samples]),
         "object_distance": np.array([s.distances for s in samples]).reshape(
@@ -520,7 +522,8 @@ def _metrics(
     last = ticks[-1]
     fell = last.fell
     error = np.linalg.norm(recording.com - recording.extra["com_planned"], axis=1)
-    heading = np.array([k.body_reference.torso_yaw or 0.0 for k in ticks])
+    # world heading: the plan's (torso target) turned by the footstep-drift yaw
+    heading = np.array([(k.body_reference.torso_yaw or 0.0) + k.foot_drift[2] for k in ticks])
     v = recording.com_vel[:, :2]
     c, s = np.cos(heading), np.sin(heading)
     local = np.column_stack([c * v[:, 0] + s * v[:, 1], -s * v[:, 0] + c * v[:, 1]])
@@ -567,5 +570,5 @@ def _metrics(
         stop_requested_s=stop_time,
         stop_mode=estop.mode.value if estop is not None else None,
         time_to_stop_s=report.time_to_stop if report is not None else None,
-        drift_m=(float(last.foot_drift[0]), float(last.foot_drift[1])),
+        drift=(float(last.foot_drift[0]), float(last.foot_drift[1]), float(last.foot_drift[2])),
     )

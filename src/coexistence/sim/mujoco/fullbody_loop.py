@@ -46,7 +46,14 @@ the real support soles from their planned footsteps (low-pass, ``drift_time_cons
 the loop works in the frame of the plan: the measured CoM, ZMP and capture point are shifted by
 -d before the observer, the CoM-offset estimate and the capture-point feedback, so the IS-MPC
 plans the CoM relative to where the feet really are (the planned footsteps, moved with them).
-The IS-MPC's footsteps themselves are unchanged (its API takes no measured footsteps).
+The IS-MPC's footsteps themselves are unchanged (its API takes no measured footsteps). The
+real soles also turn a little at every step (JVRC-1: +0.06 rad, NAO: -0.05 rad after 30 s of a
+straight walk), so the drift is a planar rigid motion (x, y, yaw), and the state is mapped by its
+inverse (velocity rotated). Since the robot then walks straight in the frame of the plan but
+along a curve in the world (JVRC-1: 0.5 m sideways over 2.6 m), a heading hold corrects the
+command: omega_gen = omega + k_psi wrap(psi_goal - psi_measured), psi_goal the integral of the
+commanded omega from the initial heading, psi_measured the plan's support-foot heading plus the
+drift yaw (``heading_gain`` k_psi = 0.5 1/s).
 
 Capture-point feedback (DCM tracking, fast). ``dcm_gain`` k adds
 ``c_ref = c_plan + k (xi_plan - xi_m) / eta`` with xi = c + c'/eta to the CoM target, which
@@ -80,8 +87,8 @@ from coexistence.sim.mujoco.simulation import FullBodySimulation
 from coexistence.sim.mujoco.state import RobotState
 
 FloatArray = NDArray[np.float64]
-_ZERO2 = np.zeros(2)
-_ZERO2.setflags(write=False)
+_ZERO3 = np.zeros(3)
+_ZERO3.setflags(write=False)
 
 
 @dataclass(frozen=True)
@@ -107,6 +114,9 @@ class LoopSettings:
             feed the measurement as it is, 0 = the generator's own prediction).
         drift_time_constant: time constant (s) of the :class:`FootDrift` estimate; ``None``
             turns the footstep-drift compensation off (the measured state is fed as it is).
+        heading_gain: k_psi (1/s) of the heading hold (module docstring): the turning rate
+            asked of the generator is omega + k_psi (psi_goal - psi_measured); 0 = off (also
+            off without the drift estimate).
     """
 
     com_height: float
@@ -121,6 +131,7 @@ class LoopSettings:
     observer_velocity_gain: float = 0.05
     observer_zmp_gain: float = 0.0
     drift_time_constant: float | None = 0.3
+    heading_gain: float = 0.5
 
     def __post_init__(self) -> None:
         require_positive("com_height (m)", self.com_height)
@@ -131,6 +142,7 @@ class LoopSettings:
         require_positive("impulse_duration (s)", self.impulse_duration)
         if self.drift_time_constant is not None:
             require_positive("drift_time_constant (s)", self.drift_time_constant)
+        require_non_negative("heading_gain (1/s)", self.heading_gain)
         for name in ("observer_com_gain", "observer_velocity_gain", "observer_zmp_gain"):
             value = getattr(self, name)
             if not 0.0 <= value <= 1.0:
@@ -151,8 +163,8 @@ class FullBodyTick:
         command: the joint command held over the period.
         robot: the robot state at the *end* of the period (``robot.fell`` is latched).
         com_offset: the CoM-offset estimate e_hat subtracted from the CoM target (m), (3,).
-        foot_drift: the footstep-drift estimate d (m, world xy), (2,): the measured state fed
-            to the generator was shifted by -d (:class:`FootDrift`).
+        foot_drift: the footstep-drift estimate (x, y, yaw) (m, m, rad), (3,): the measured
+            state fed to the generator was mapped by its inverse (:class:`FootDrift`).
     """
 
     t: float
@@ -164,7 +176,7 @@ class FullBodyTick:
     command: JointCommand
     robot: RobotState
     com_offset: FloatArray
-    foot_drift: FloatArray = field(default_factory=lambda: np.zeros(2))
+    foot_drift: FloatArray = field(default_factory=lambda: np.zeros(3))
 
     @property
     def fell(self) -> bool:
@@ -174,8 +186,9 @@ class FullBodyTick:
     @property
     def com_target(self) -> FloatArray:
         """Where the measured CoM should be at the end of the period (m, world), (3,): the IK
-        target plus the CoM-offset estimate, moved by the footstep drift."""
-        return self.body_reference.com + self.com_offset + np.array([*self.foot_drift, 0.0])
+        target plus the CoM-offset estimate (plan frame), mapped by the footstep drift."""
+        plan = self.body_reference.com + self.com_offset
+        return np.array([*to_world(self.foot_drift, plan[:2]), plan[2]])
 
 
 def foot_pose(step: Footstep, z: float = 0.0) -> FootPose:
@@ -222,13 +235,30 @@ class LipObserver:
         return self.estimate
 
 
-class FootDrift:
-    """Low-pass estimate of the drift (m, world xy) of the real support soles from their
-    planned footsteps (module docstring, "Footstep drift").
+def _rotation(yaw: float) -> FloatArray:
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([[c, -s], [s, c]])
 
-    Each period the sample is the mean, over the plan's support feet that are measured in
-    contact, of (measured sole position - footstep position); it is filtered to first order
-    with ``time_constant`` (s). Without such a foot the estimate is held.
+
+def _heading(feet: Sequence[Footstep]) -> float:
+    """Mean yaw (rad) of ``feet``."""
+    return math.atan2(sum(math.sin(f.yaw) for f in feet), sum(math.cos(f.yaw) for f in feet))
+
+
+def _wrap(angle: float) -> float:
+    return (angle + math.pi) % (2.0 * math.pi) - math.pi
+
+
+class FootDrift:
+    """Low-pass estimate of the drift of the real support soles from their planned footsteps
+    (module docstring, "Footstep drift"): the planar rigid motion (x, y, yaw) (m, m, rad)
+    taking the plan to the world, world = R(yaw) plan + (x, y).
+
+    Each period the sample is taken over the plan's support feet that are measured in
+    contact: yaw = mean(measured sole yaw - footstep yaw), (x, y) = mean(measured sole
+    position - R(yaw) footstep position); both are filtered to first order with
+    ``time_constant`` (s) (consistent to first order in the small yaw). Without such a foot
+    the estimate is held.
 
     Args:
         simulation: gives the measured sole sites (its data after the last physics step).
@@ -244,31 +274,62 @@ class FootDrift:
             Side.RIGHT: simulation.model.site(robot.right_foot.sole_site).id,
         }
         self._tau = time_constant
-        self.value = np.zeros(2)
+        self.value = np.zeros(3)
+        """(x, y, yaw) (m, m, rad), shape (3,)."""
 
     def update(self, state: RobotState, output: LocomotionOutput, dt: float) -> FloatArray:
         """Fold in the support feet of ``output`` measured in contact in ``state``; returns
-        the estimate (2,) (m)."""
-        samples = []
-        for foot in output.phase.support:
-            down = state.feet.left if foot.side is Side.LEFT else state.feet.right
-            if down:
-                samples.append(self._data.site_xpos[self._sites[foot.side], :2] - foot.position)
-        if samples:
-            sample = np.mean(samples, axis=0)
-            self.value = self.value + (1.0 - math.exp(-dt / self._tau)) * (sample - self.value)
+        the estimate (3,)."""
+        feet = [
+            f
+            for f in output.phase.support
+            if (state.feet.left if f.side is Side.LEFT else state.feet.right)
+        ]
+        if not feet:
+            return self.value
+        yaws, positions = [], []
+        for f in feet:
+            site = self._sites[f.side]
+            rot = self._data.site_xmat[site].reshape(3, 3)
+            yaws.append(_wrap(math.atan2(rot[1, 0], rot[0, 0]) - f.yaw))
+            positions.append((f, self._data.site_xpos[site, :2].copy()))
+        yaw = float(np.mean(yaws))
+        r = _rotation(yaw)
+        xy = np.mean([p - r @ f.position for f, p in positions], axis=0)
+        sample = np.array([xy[0], xy[1], yaw])
+        self.value = self.value + (1.0 - math.exp(-dt / self._tau)) * (sample - self.value)
         return self.value
 
 
+def _standing_feet(simulation: FullBodySimulation) -> list[Footstep]:
+    """The sole sites where the robot stands, as footsteps (m, rad, world)."""
+    robot = simulation.scene.robot
+    out = []
+    for frames, side in ((robot.left_foot, Side.LEFT), (robot.right_foot, Side.RIGHT)):
+        site = simulation.data.site(frames.sole_site)
+        rot = site.xmat.reshape(3, 3)
+        yaw = math.atan2(rot[1, 0], rot[0, 0])
+        out.append(Footstep(float(site.xpos[0]), float(site.xpos[1]), yaw, side))
+    return out
+
+
+def to_world(drift: FloatArray, xy: FloatArray) -> FloatArray:
+    """Plan-frame point (2,) (m) in the world under ``drift`` (x, y, yaw)."""
+    return _rotation(float(drift[2])) @ xy + drift[:2]
+
+
 def shifted(state: RobotState, drift: FloatArray) -> RobotState:
-    """``state`` with its CoM and ZMP moved by ``-drift`` (2,) (m): the state in the frame of
-    the planned footsteps."""
+    """``state`` in the frame of the planned footsteps: CoM, CoM velocity and ZMP mapped by
+    the inverse of ``drift`` (x, y, yaw) (m, m, rad), shape (3,)."""
     if not np.any(drift):
         return state
+    back = _rotation(-float(drift[2]))
     com = state.com.copy()
-    com[:2] -= drift
-    zmp = None if state.zmp is None else state.zmp - drift
-    return dataclasses.replace(state, com=com, zmp=zmp)
+    com[:2] = back @ (state.com[:2] - drift[:2])
+    velocity = state.com_velocity.copy()
+    velocity[:2] = back @ state.com_velocity[:2]
+    zmp = None if state.zmp is None else back @ (state.zmp - drift[:2])
+    return dataclasses.replace(state, com=com, com_velocity=velocity, zmp=zmp)
 
 
 class TaskMapper:
@@ -479,13 +540,22 @@ def run_fullbody_closed_loop(
     tau = settings.drift_time_constant
     drift = None if tau is None else FootDrift(simulation, time_constant=tau)
     zmp_velocity: FloatArray | None = None
-    d = _ZERO2
+    d = _ZERO3
+    heading_goal: float | None = None  # the commanded world heading (rad)
+    last_heading = 0.0  # the plan's heading of the last output (rad)
     for _ in range(n):
         t = state.time
         planned = shifted(state, d)  # the measured state in the frame of the plan
         lip = observer.update(planned.lip_state(), zmp_velocity)
         ref = reference(t, lip)
+        if drift is not None and settings.heading_gain > 0.0:
+            if heading_goal is None:
+                heading_goal = last_heading = _heading(_standing_feet(simulation))
+            error = _wrap(heading_goal - (last_heading + float(d[2])))
+            heading_goal += ref.omega * control_period
+            ref = dataclasses.replace(ref, omega=ref.omega + settings.heading_gain * error)
         out = generator.step(t, lip, ref)
+        last_heading = _heading(out.phase.support)
         mapper.update_offset(planned.com, q, control_period)
         body = mapper.reference(t, control_period, planned, out)
         command = controller.step(q, body, control_period)
