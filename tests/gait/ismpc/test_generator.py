@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from coexistence.gait.ismpc import IsMpc, MpcParameters, SolverChoice, TailKind
-from coexistence.gait.lipm import LipState
+from coexistence.gait.lipm import LipState, propagate
 from coexistence.gait.locomotion import SolveStatus, VelocityReference
 from tests.gait.ismpc.walking import constant, walk
 
@@ -54,6 +54,61 @@ def test_velocity_steps_sideways_and_backwards():
     assert com[k[6.0], 0] - com[k[4.0], 0] == pytest.approx(-0.16, abs=0.04)
     final = rec.final_state
     assert final is not None and np.linalg.norm(final.com_velocity) < 0.1
+
+
+def _mean_velocity(rec, t0: float = 2.0) -> np.ndarray:
+    """Mean CoM velocity (m/s, world) from ``t0`` to the end of the walk."""
+    com, times = np.array(rec.com), np.array(rec.times)
+    k = int(np.searchsorted(times, t0))
+    return (com[-1] - com[k]) / (times[-1] - times[k])
+
+
+@pytest.mark.parametrize(
+    ("vx", "vy"), [(0.0, 0.05), (0.0, -0.05), (0.05, 0.05), (0.05, -0.05), (-0.08, 0.0)]
+)
+def test_bug_sideways_reference_stepped_in_place_at_minimum_width(vx: float, vy: float):
+    """Regression: with v_y = 0.05 m/s the robot stepped in place, every footstep at the
+    minimum width ell - y_f^max (eq. 3.12 alone prefers it, docs/ismpc.md "Sideways
+    walking"); the footstep-displacement term (``footstep_weight``) makes it track. The walk
+    checks the ZMP in the support polygon and the footstep feasibility at every sample."""
+    rec = walk(NAO, constant(vx=vx, vy=vy), 8.0)
+    v = _mean_velocity(rec)
+    assert v[0] == pytest.approx(vx, abs=0.2 * max(abs(vx), abs(vy)))
+    assert v[1] == pytest.approx(vy, abs=0.2 * max(abs(vx), abs(vy)))
+    if vy > 0:  # the first left step goes outwards, not inwards to the minimum width
+        assert rec.footsteps[2].y - rec.footsteps[1].y > NAO.lateral_distance
+
+
+def test_turning_on_the_spot_stays_on_the_spot():
+    rec = walk(NAO, constant(omega=0.3), 8.0)
+    yaws = np.unwrap([f.yaw for f in rec.footsteps[2:]])
+    rate = (yaws[-1] - yaws[0]) / (NAO.step_duration * (len(yaws) - 1))
+    assert rate == pytest.approx(0.3, rel=1e-6)
+    assert np.linalg.norm(_mean_velocity(rec)) < 0.01
+
+
+def test_thesis_cost_alone_prefers_stepping_in_place_to_slow_sideways_walking():
+    """The finding behind the bug (docs/ismpc.md): with k_y = 10 and no footstep term, eq.
+    3.12 steps in place at minimum width for v_y = 0.05 m/s, and over the closed loop its
+    realised cost is lower than that of the drifting walk the footstep term produces."""
+    thesis = NAO.replace(footstep_weight=0.0)
+    ref = VelocityReference(0.0, 0.05, 0.0)
+
+    def realised_cost(params: MpcParameters) -> tuple[float, float]:
+        gen = IsMpc.standing(params)
+        state, cost = LipState.at_rest([0.0, 0.0]), 0.0
+        for k in range(800):
+            out = gen.step(k * params.delta, state, ref)
+            state = propagate(state, params.lip, out.zmp_velocity, params.delta)
+            if k >= 200:  # eq. 3.12 stage cost over 2-8 s
+                zd, e = out.zmp_velocity, state.com_velocity - (ref.vx, ref.vy)
+                cost += float(zd @ zd + params.k_x * e[0] ** 2 + params.k_y * e[1] ** 2)
+        return cost, float(state.com[1])
+
+    in_place, y_in_place = realised_cost(thesis)
+    drifting, y_drifting = realised_cost(NAO)
+    assert abs(y_in_place) < 0.02 and y_drifting > 0.3
+    assert in_place < 0.8 * drifting
 
 
 @pytest.mark.parametrize("tail", list(TailKind))

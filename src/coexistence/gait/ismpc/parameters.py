@@ -19,7 +19,7 @@ from dataclasses import dataclass
 from enum import Enum
 from typing import Any
 
-from coexistence.errors import ParameterError, require_positive
+from coexistence.errors import ParameterError, require_non_negative, require_positive
 from coexistence.gait.lipm import LipModel
 from coexistence.gait.timing import FootGeometry, GaitTiming
 
@@ -73,6 +73,12 @@ class MpcParameters:
         footstep_regularization: epsilon (1/s^2) of the regularising footstep cost
             epsilon * |R_(j-1)^T (f_j - f_(j-1)) - d_j^nom|^2 that makes the Hessian positive
             definite (footsteps do not appear in eq. 3.12; see docs/ismpc.md).
+        footstep_weight: k_f (unitless, like k_x, k_y), weight of the footstep-displacement
+            tracking term k_f * |(R_(j-1)^T (f_j - f_(j-1)) - d_j^nom) / T_s|^2 added to eq.
+            3.12, d_j^nom = (v_x T_s, +-ell + v_y T_s). Without it eq. 3.12 prefers stepping
+            in place at minimum width to any lateral reference below ~0.1 m/s (docs/ismpc.md,
+            "Sideways walking"); 0 gives the thesis cost alone. Same term as the
+            regularisation: the footsteps are weighted by :attr:`footstep_cost_weight`.
         orientation_weight: weight of eq. 3.11 in the single-stage cost (s^2/rad^2 * m^2/s^2).
         swing_height: apex of the swing foot (m).
         initial_double_support: duration of the opening double support (s), a multiple of
@@ -98,6 +104,7 @@ class MpcParameters:
     tail: TailKind = TailKind.PERIODIC
     formulation: Formulation = Formulation.TWO_STAGE
     footstep_regularization: float = 1e-2
+    footstep_weight: float = 3000.0
     orientation_weight: float = 1e-2
     swing_height: float = 0.02
     initial_double_support: float = 0.3
@@ -120,6 +127,7 @@ class MpcParameters:
             "initial_double_support",
         ):
             require_positive(f"MpcParameters.{name}", getattr(self, name))
+        require_non_negative("MpcParameters.footstep_weight", self.footstep_weight)
         if not isinstance(self.tail, TailKind):
             raise ParameterError(f"tail must be a TailKind ({list(TailKind)}), got {self.tail!r}")
         if not isinstance(self.formulation, Formulation):
@@ -184,6 +192,12 @@ class MpcParameters:
     def step_duration(self) -> float:
         """T_s (s)."""
         return self.timing.step_duration
+
+    @property
+    def footstep_cost_weight(self) -> float:
+        """Weight (1/s^2) of |R_(j-1)^T (f_j - f_(j-1)) - d_j^nom|^2 in the position stage:
+        ``footstep_regularization + footstep_weight / T_s^2``."""
+        return self.footstep_regularization + self.footstep_weight / self.timing.step_duration**2
 
     @property
     def eta(self) -> float:

@@ -93,7 +93,7 @@ def cost_hessian(
     eye = np.eye(layout.n_samples)
     h[layout.zmp_velocity_x, layout.zmp_velocity_x] = 2.0 * (eye + params.k_x * vu.T @ vu)
     h[layout.zmp_velocity_y, layout.zmp_velocity_y] = 2.0 * (eye + params.k_y * vu.T @ vu)
-    reg = 2.0 * params.footstep_regularization * d.T @ d
+    reg = 2.0 * params.footstep_cost_weight * d.T @ d
     h[layout.footstep_x, layout.footstep_x] = reg
     h[layout.footstep_y, layout.footstep_y] = reg
     if layout.with_yaw:
@@ -112,7 +112,7 @@ def cost_linear(
     q[layout.zmp_velocity_x] = 2.0 * params.k_x * vu.T @ (vs @ inp.state[0] - v[:, 0])
     q[layout.zmp_velocity_y] = 2.0 * params.k_y * vu.T @ (vs @ inp.state[1] - v[:, 1])
     e = regularisation_target(inp)
-    eps = params.footstep_regularization
+    eps = params.footstep_cost_weight
     q[layout.footstep_x] = -2.0 * eps * d.T @ e[:, 0]
     q[layout.footstep_y] = -2.0 * eps * d.T @ e[:, 1]
     if layout.with_yaw:

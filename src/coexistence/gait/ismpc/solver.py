@@ -298,9 +298,7 @@ class FastSolver:
             zq[0] += self._qx_ref @ v[:, 0]
             zq[1] += self._qy_ref @ v[:, 1]
         e = regularisation_target(inp)
-        q[2 * n : 2 * n + 2 * m] = ((-2.0 * params.footstep_regularization) * (d.T @ e)).T.reshape(
-            -1
-        )
+        q[2 * n : 2 * n + 2 * m] = ((-2.0 * params.footstep_cost_weight) * (d.T @ e)).T.reshape(-1)
         if layout.with_yaw:
             n_fixed = len(inp.structure.fixed)
             prev = inp.structure.previous
