@@ -53,7 +53,8 @@ inverse (velocity rotated). Since the robot then walks straight in the frame of 
 along a curve in the world (JVRC-1: 0.5 m sideways over 2.6 m), a heading hold corrects the
 command: omega_gen = omega + k_psi wrap(psi_goal - psi_measured), psi_goal the integral of the
 commanded omega from the initial heading, psi_measured the plan's support-foot heading plus the
-drift yaw (``heading_gain`` k_psi = 0.5 1/s).
+drift yaw (``heading_gain`` k_psi = 0.5 1/s), acting with a hysteresis band
+(``heading_deadband``, 0.02 rad) so that the footstep yaws stay constant between corrections.
 
 Capture-point feedback (DCM tracking, fast). ``dcm_gain`` k adds
 ``c_ref = c_plan + k (xi_plan - xi_m) / eta`` with xi = c + c'/eta to the CoM target, which
@@ -117,6 +118,10 @@ class LoopSettings:
         heading_gain: k_psi (1/s) of the heading hold (module docstring): the turning rate
             asked of the generator is omega + k_psi (psi_goal - psi_measured); 0 = off (also
             off without the drift estimate).
+        heading_deadband: the hold acts once the heading error exceeds this (rad) and until it
+            is below a quarter of it: in between the generator's footstep yaws stay constant,
+            which keeps the IS-MPC on its cached workspaces (a correction every tick would
+            change every yaw of the horizon and triple NAO's MPC time).
     """
 
     com_height: float
@@ -132,6 +137,7 @@ class LoopSettings:
     observer_zmp_gain: float = 0.0
     drift_time_constant: float | None = 0.3
     heading_gain: float = 0.5
+    heading_deadband: float = 0.02
 
     def __post_init__(self) -> None:
         require_positive("com_height (m)", self.com_height)
@@ -143,6 +149,7 @@ class LoopSettings:
         if self.drift_time_constant is not None:
             require_positive("drift_time_constant (s)", self.drift_time_constant)
         require_non_negative("heading_gain (1/s)", self.heading_gain)
+        require_non_negative("heading_deadband (rad)", self.heading_deadband)
         for name in ("observer_com_gain", "observer_velocity_gain", "observer_zmp_gain"):
             value = getattr(self, name)
             if not 0.0 <= value <= 1.0:
@@ -543,6 +550,7 @@ def run_fullbody_closed_loop(
     d = _ZERO3
     heading_goal: float | None = None  # the commanded world heading (rad)
     last_heading = 0.0  # the plan's heading of the last output (rad)
+    correcting = False  # the heading hold is acting (hysteresis, LoopSettings.heading_deadband)
     for _ in range(n):
         t = state.time
         planned = shifted(state, d)  # the measured state in the frame of the plan
@@ -553,7 +561,10 @@ def run_fullbody_closed_loop(
                 heading_goal = last_heading = _heading(_standing_feet(simulation))
             error = _wrap(heading_goal - (last_heading + float(d[2])))
             heading_goal += ref.omega * control_period
-            ref = dataclasses.replace(ref, omega=ref.omega + settings.heading_gain * error)
+            band = settings.heading_deadband
+            correcting = abs(error) > band or (correcting and abs(error) > 0.25 * band)
+            if correcting:
+                ref = dataclasses.replace(ref, omega=ref.omega + settings.heading_gain * error)
         out = generator.step(t, lip, ref)
         last_heading = _heading(out.phase.support)
         mapper.update_offset(planned.com, q, control_period)
