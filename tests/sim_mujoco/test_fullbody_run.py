@@ -35,6 +35,7 @@ from coexistence.sim.scenario import SCENARIO_DIR, Scenario, load_scenario
 
 FULLBODY = sorted(SCENARIO_DIR.glob("fullbody_*.toml"))
 SMOKE_DURATION = {"nao": 1.5, "jvrc1": 1.5}
+PERSON = "fullbody_person_nao"
 
 
 def cut(scenario: Scenario, duration: float) -> Scenario:
@@ -57,10 +58,13 @@ def test_the_shipped_fullbody_scenarios_are_there():
 
 
 @pytest.mark.parametrize("path", FULLBODY, ids=lambda p: p.stem)
-def test_every_fullbody_scenario_runs_briefly_without_nan(path):
-    scenario = load_scenario(path)
-    short = cut(scenario, SMOKE_DURATION[scenario.scenario.robot])
-    result = run_scenario(short)
+def test_every_fullbody_scenario_runs_briefly_without_nan(path, request):
+    if path.stem == PERSON:  # shared with the recording tests below
+        short, result = request.getfixturevalue("person_run")
+    else:
+        scenario = load_scenario(path)
+        short = cut(scenario, SMOKE_DURATION[scenario.scenario.robot])
+        result = run_scenario(short)
     rec = result.recording
     for name in ("com", "com_vel", "zmp", "zmp_margin"):
         assert np.all(np.isfinite(getattr(rec, name))), name
@@ -74,7 +78,7 @@ def test_every_fullbody_scenario_runs_briefly_without_nan(path):
 
 @pytest.fixture(scope="module")
 def person_run():
-    scenario = cut(load_scenario(SCENARIO_DIR / "fullbody_person_nao.toml"), 1.0)
+    scenario = cut(load_scenario(SCENARIO_DIR / f"{PERSON}.toml"), SMOKE_DURATION["nao"])
     return scenario, run_scenario(scenario)
 
 
@@ -114,8 +118,8 @@ def test_perception_distances_are_geometric(person_run):
     rec = result.recording
     m = result.sections[0]
     assert isinstance(m, FullBodyMetrics)
-    # the walker (radius 0.25) waits at (1.4, 2.5); the robot (about 0.2 m wide) walked 0.1 m
-    # from the origin: about 2.4-2.6 m between the capsule and the nearest robot geom
+    # the walker (radius 0.25) waits at (1.4, 2.5); the robot (about 0.2 m wide) walked about
+    # 0.1 m from the origin: 2.4-2.6 m between the capsule and the nearest robot geom
     assert m.min_true_distance_m["walker"] == pytest.approx(math.hypot(1.4, 2.5) - 0.25, abs=0.25)
     # d_uo counts the people and the unmapped crate, not the mapped pillar
     d = rec.extra["object_distance"]
