@@ -46,14 +46,16 @@ def _progress_bar(quiet: bool, description: str) -> tuple[Any, Any]:
     return update, bar
 
 
-def _run_one(scenario_arg: str, out: Path, quiet: bool, video: bool = False) -> int:
+def _run_one(
+    scenario_arg: str, out: Path, quiet: bool, video: bool = False, duration: float | None = None
+) -> int:
     from coexistence.sim.run_file import run_scenario_file
     from coexistence.sim.scenario import resolve_scenario_path
 
     path = resolve_scenario_path(scenario_arg)
     update, bar = _progress_bar(quiet, path.stem)
     try:
-        summary = run_scenario_file(path, out, progress=update, video=video)
+        summary = run_scenario_file(path, out, progress=update, video=video, duration=duration)
     finally:
         if bar is not None:
             bar.close()
@@ -67,7 +69,7 @@ def _run_one(scenario_arg: str, out: Path, quiet: bool, video: bool = False) -> 
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
-    return _run_one(args.scenario, Path(args.out), args.quiet, args.video)
+    return _run_one(args.scenario, Path(args.out), args.quiet, args.video, args.duration)
 
 
 def _cmd_scenarios(args: argparse.Namespace) -> int:
@@ -131,6 +133,9 @@ def build_parser() -> argparse.ArgumentParser:
         "--video",
         action="store_true",
         help="render an MP4 and a snapshot strip (full-body scenarios; MUJOCO_GL=egl or osmesa)",
+    )
+    run.add_argument(
+        "--duration", type=float, default=None, help="simulated time (s) instead of the scenario's"
     )
     run.set_defaults(func=_cmd_run)
     scen = sub.add_parser("scenarios", help="list the shipped scenarios")

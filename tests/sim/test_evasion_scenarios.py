@@ -1,6 +1,5 @@
 """The shipped evasion scenarios (issue 4), run through the whole framework loop."""
 
-import functools
 import json
 import math
 from pathlib import Path
@@ -10,15 +9,11 @@ import pytest
 
 from coexistence.safety import RobotState
 from coexistence.sim.run_file import run_scenario_file
-from coexistence.sim.runner import RunResult, run_scenario
-from coexistence.sim.scenario import Scenario, load_scenario, resolve_scenario_path
+from coexistence.sim.scenario import resolve_scenario_path
 
+from .shipped import run_shipped
 
-@functools.cache
-def run(name: str) -> RunResult:
-    scenario = load_scenario(resolve_scenario_path(name))
-    assert isinstance(scenario, Scenario)
-    return run_scenario(scenario)
+run = run_shipped
 
 
 @pytest.mark.parametrize("name", ["evasion_move_aside", "evasion_move_back"])

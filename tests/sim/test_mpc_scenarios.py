@@ -1,12 +1,11 @@
 """The shipped IS-MPC scenarios (issue 3): invariants at every sample, and what each shows."""
 
-import functools
-
 import numpy as np
 import pytest
 
-from coexistence.sim.runner import RunResult, run_scenario
 from coexistence.sim.scenario import Scenario, load_scenario_file, shipped_scenarios
+
+from .shipped import run_shipped
 
 MPC_SCENARIOS = [
     p.stem
@@ -17,16 +16,12 @@ MPC_SCENARIOS = [
     and s.gait.generator == "ismpc"
     and s.ismpc is not None
     and s.ismpc.formulation != "standard"
+    and s.emergency_stop is None  # a stop uses the whole sole, not the walking ZMP box
 ]
 TOL = 1e-6
 
 
-@functools.cache
-def run(name: str) -> RunResult:
-    path = next(p for p in shipped_scenarios() if p.stem == name)
-    scenario = load_scenario_file(path)
-    assert isinstance(scenario, Scenario)
-    return run_scenario(scenario)
+run = run_shipped
 
 
 @pytest.mark.parametrize("name", MPC_SCENARIOS)

@@ -17,6 +17,8 @@ from coexistence.sim.scenario import (
     shipped_scenarios,
 )
 
+from .shipped import run_shipped
+
 LIPM_SCENARIOS = [
     p
     for p in shipped_scenarios()
@@ -34,7 +36,7 @@ OTHER_SCENARIOS = [
 
 @pytest.mark.parametrize("path", LIPM_SCENARIOS, ids=[p.stem for p in LIPM_SCENARIOS])
 def test_every_shipped_reduced_model_scenario_runs_without_nan(path: Path) -> None:
-    result = run_scenario(load_scenario(path))
+    result = run_shipped(path.stem)
     rec = result.recording
     for array in (rec.t, rec.com, rec.com_vel, rec.zmp, rec.zmp_margin, rec.footsteps):
         assert np.all(np.isfinite(array))
@@ -119,7 +121,7 @@ def test_supervisor_script_runs_from_the_cli_and_writes_its_timeline(tmp_path: P
 def test_every_shipped_script_and_unicycle_scenario_runs(path: Path, tmp_path: Path) -> None:
     from coexistence.sim.run_file import run_scenario_file
 
-    summary = run_scenario_file(path, tmp_path)
+    summary = run_scenario_file(path, tmp_path, duration=6.0)  # a smoke test
     assert (tmp_path / "metrics.json").exists() and summary.lines
     assert json.loads((tmp_path / "metrics.json").read_text()) == json.loads(
         json.dumps(summary.metrics)

@@ -17,10 +17,12 @@ from __future__ import annotations
 import itertools
 import math
 from collections.abc import Callable
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 
+from coexistence.behaviors.emergency_stop import EmergencyStop, EmergencyStopParameters
+from coexistence.behaviors.push_recovery import RecoveryCriteria, assess_recovery
 from coexistence.gait.ismpc import Formulation, IsMpc, MpcParameters, TailKind
 from coexistence.gait.ismpc.checks import (
     feasibility_violation,
@@ -28,7 +30,7 @@ from coexistence.gait.ismpc.checks import (
     zmp_box_violation,
 )
 from coexistence.gait.lipm import LipState
-from coexistence.gait.locomotion import SolveStatus
+from coexistence.gait.locomotion import SolveStatus, VelocityReference
 from coexistence.gait.support import signed_distance, support_polygon
 from coexistence.robots import RobotConstants
 from coexistence.sim.commands import CommandSchedule
@@ -57,6 +59,8 @@ class MpcMetrics:
     solver_failures: int
     mpc_iteration_median_us: float
     mpc_iteration_p99_us: float
+    push_recovered: bool | None = None
+    stop: dict[str, object] | None = None
 
     def to_json(self) -> dict[str, object]:
         return asdict(self)
@@ -90,37 +94,87 @@ def run_ismpc(
     assert section is not None
     params = mpc_parameters(section, robot)
     duration = scenario.scenario.duration
-    mpc = IsMpc.standing(params)
+    mpc = IsMpc.standing(params, start_time=section.start_time)
+    stop = scenario.emergency_stop
+    generator: IsMpc | EmergencyStop = mpc
+    if stop is not None:
+        generator = EmergencyStop(
+            mpc,
+            EmergencyStopParameters(
+                velocity_tolerance=stop.velocity_tolerance,
+                position_tolerance=stop.position_tolerance,
+                sole_margin=stop.sole_margin,
+            ),
+        )
+        generator.request_stop(stop.time)
     schedule = CommandSchedule(scenario.commands)
+    zero = VelocityReference()
     diverged_at: float | None = None
+
+    def reference(t: float, state: LipState) -> VelocityReference:
+        if stop is not None and t >= stop.time - 1e-9:
+            return zero  # thesis sec. 5.3: the references are set to zero
+        return schedule.at(t)
 
     def watch(tick: ClosedLoopTick) -> bool:
         nonlocal diverged_at
         centre = np.mean([f.position for f in tick.output.phase.support], axis=0)
-        if progress is not None and round(tick.t / params.delta) % 50 == 0:
-            progress(tick.t / duration)
+        elapsed = tick.t - section.start_time
+        if progress is not None and round(elapsed / params.delta) % 50 == 0:
+            progress(elapsed / duration)
         if float(np.linalg.norm(tick.state.com - centre)) > section.divergence_distance:
             diverged_at = tick.t
             return True
         return False
 
     ticks = run_closed_loop(
-        mpc,
+        generator,
         model=params.lip,
         mass=robot.mass,
         initial_state=LipState.at_rest([0.0, 0.0]),
-        reference=lambda t, s: schedule.at(t),
+        reference=reference,
         duration=duration,
         control_period=params.delta,
         pushes=scenario.pushes,
         on_tick=watch,
+        start_time=section.start_time,
     )
     recording = _recording(ticks, robot)
-    return (
-        recording,
-        _metrics(ticks, params, section, mpc, diverged_at),
-        (section.divergence_distance),
-    )
+    metrics = _metrics(ticks, params, section, mpc, diverged_at)
+    if scenario.pushes and diverged_at is None:
+        push_time = max(p.time for p in scenario.pushes)
+        criteria = RecoveryCriteria()
+        if ticks[-1].t >= push_time + criteria.settle_time:
+            verdict = assess_recovery(
+                ticks, push_time=push_time, parameters=params, criteria=criteria
+            )
+            metrics = replace(metrics, push_recovered=verdict.recovered)
+    elif scenario.pushes:
+        metrics = replace(metrics, push_recovered=False)
+    if isinstance(generator, EmergencyStop):
+        metrics = replace(metrics, stop=_stop_metrics(generator))
+    return recording, metrics, section.divergence_distance
+
+
+def _stop_metrics(stop: EmergencyStop) -> dict[str, object]:
+    """The emergency-stop outcome (thesis sec. 5.3): time and steps to stop, the capture-point
+    margin at the end, static balance."""
+    report = stop.report
+    if report is None:
+        return {"reached_static_balance": False, "mode": stop.mode.value}
+    return {
+        "trigger_time_s": report.trigger_time,
+        "trigger_phase": report.trigger_phase.value,
+        "capture_point_inside_at_trigger": report.capture_point_inside,
+        "steps_to_stop": report.steps_taken,
+        "stopped_in_single_support": report.swing_held,
+        "time_to_stop_s": report.time_to_stop,
+        "static_time_s": report.static_time,
+        "end_time_s": report.end_time,
+        "capture_point_margin_m": report.capture_point_margin,
+        "zmp_margin_m": report.zmp_margin,
+        "reached_static_balance": report.reached_static_balance,
+    }
 
 
 def _recording(ticks: list[ClosedLoopTick], robot: RobotConstants) -> Recording:

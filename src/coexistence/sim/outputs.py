@@ -31,7 +31,10 @@ def write_outputs(
     trajectory = folder / "trajectory.npz"
     result.recording.save(trajectory)
     top = folder / "top_view.png"
-    plot_top_view(result.recording, result.robot.foot, top, title=f"{name}: top view")
+    obstacles = tuple(o.build_shape() for o in result.scenario.obstacles)
+    plot_top_view(
+        result.recording, result.robot.foot, top, title=f"{name}: top view", obstacles=obstacles
+    )
     timeplot = folder / "com_zmp.png"
     plot_com_zmp_time(result.recording, timeplot, title=f"{name}: CoM and ZMP")
     written = [metrics_path, trajectory, top, timeplot]

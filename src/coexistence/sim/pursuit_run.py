@@ -1,8 +1,13 @@
-"""Pursuit-evasion scenarios (thesis sec. 5.1.2, Fig. 5.5 with unicycles).
+"""Pursuit-evasion scenarios (thesis sec. 5.1.2 and 7.2: Fig. 5.5 with unicycles, Fig. 7.5 and
+7.7-7.10 with two reduced-model humanoids driven by the IS-MPC with footstep adaptation).
 
 Writes ``metrics.json`` (the limit cycle: relative orientation of the agents, radius of the
-circles, separation, measured over the scenario's ``tail``), ``trajectory.npz`` (``t`` (n,) s,
-``pursuer`` and ``evader`` (n, 3): x (m), y (m), theta (rad)) and ``pursuit_evasion.png``.
+circles, separation, measured over the scenario's ``tail``; for humanoids also the minimum
+clearance between any footstep's sole and any obstacle and the smallest margin to the
+forbidden half-planes of eq. 5.14), ``trajectory.npz`` (``t`` (n,) s, ``pursuer`` and
+``evader`` (n, 3): x (m), y (m), theta (rad); for humanoids also ``com`` and ``zmp``
+(2, n, 2) m, ``pursuer_footsteps`` / ``evader_footsteps`` (k, 4): x, y, yaw, side) and
+``pursuit_evasion.png``.
 """
 
 from __future__ import annotations
@@ -19,8 +24,13 @@ from coexistence.behaviors.pursuit_evasion import (
     measure_limit_cycle,
     simulate_pursuit_evasion,
 )
+from coexistence.behaviors.pursuit_evasion_humanoids import (
+    HumanoidPursuitEvasionParameters,
+    simulate_humanoid_pursuit_evasion,
+)
 from coexistence.sim.scenario import Scenario
 from coexistence.viz.evasion_plots import plot_pursuit_evasion
+from coexistence.viz.gait_plots import draw_obstacles
 
 
 def run_pursuit_evasion(
@@ -35,9 +45,31 @@ def run_pursuit_evasion(
     params = PursuitEvasionParameters.identical(
         section.speed, section.k, control_period=scenario.scenario.control_period
     )
-    result = simulate_pursuit_evasion(
-        section.pursuer, section.evader, params, duration=scenario.scenario.duration
-    )
+    arrays: dict[str, np.ndarray] = {}
+    extra: dict[str, object] = {}
+    obstacles = tuple(o.build_shape() for o in scenario.obstacles)
+    if section.model == "humanoid":
+        humanoids = simulate_humanoid_pursuit_evasion(
+            section.pursuer,
+            section.evader,
+            HumanoidPursuitEvasionParameters(game=params, obstacles=obstacles),
+            duration=scenario.scenario.duration,
+        )
+        result = humanoids.as_unicycle_result()
+        arrays = {
+            "com": humanoids.com,
+            "zmp": humanoids.zmp,
+            "pursuer_footsteps": humanoids.footsteps[0],
+            "evader_footsteps": humanoids.footsteps[1],
+        }
+        extra = {
+            "min_footstep_clearance_m": humanoids.clearance() if obstacles else None,
+            "min_half_plane_margin_m": humanoids.min_half_plane_margin if obstacles else None,
+        }
+    else:
+        result = simulate_pursuit_evasion(
+            section.pursuer, section.evader, params, duration=scenario.scenario.duration
+        )
     cycle = measure_limit_cycle(result, tail=section.tail)
     metrics: dict[str, object] = {
         "scenario": scenario.scenario.name,
@@ -51,12 +83,19 @@ def run_pursuit_evasion(
         "turning_radius_m": section.speed / section.k,
         "final_separation_m": cycle.separation,
         "min_separation_m": float(np.min(result.separation)),
+        **extra,
         "wall_time_s": time.perf_counter() - started,
     }
     metrics_path = folder / "metrics.json"
     metrics_path.write_text(json.dumps(metrics, indent=2) + "\n", encoding="utf-8")
     trajectory = folder / "trajectory.npz"
-    np.savez_compressed(trajectory, t=result.t, pursuer=result.pursuer, evader=result.evader)
+    np.savez_compressed(
+        trajectory, t=result.t, pursuer=result.pursuer, evader=result.evader, **arrays
+    )  # type: ignore[arg-type]
     plot = folder / "pursuit_evasion.png"
-    plot_pursuit_evasion(result).savefig(plot, dpi=120)
+    figure = plot_pursuit_evasion(result)
+    draw_obstacles(figure.axes[0], obstacles)
+    if section.model == "humanoid":
+        figure.axes[0].set_title("Pursuit-evasion with humanoids (CoM paths)")
+    figure.savefig(plot, dpi=120)
     return metrics, [metrics_path, trajectory, plot]

@@ -61,17 +61,19 @@ def run_closed_loop(
     control_period: float,
     pushes: Sequence[Push] = (),
     on_tick: Callable[[ClosedLoopTick], bool | None] | None = None,
+    start_time: float = 0.0,
 ) -> list[ClosedLoopTick]:
     """Run ``generator`` on the reduced model for ``duration`` (s); returns every tick.
 
     ``reference(t, state)`` gives the velocity command (scripted, or from a behavior);
-    ``on_tick`` sees every tick and ends the run early by returning True.
+    ``on_tick`` sees every tick and ends the run early by returning True. The clock runs
+    from ``start_time`` (s) to ``start_time + duration``.
     """
     n = round(duration / control_period) + 1
     state = initial_state
     ticks: list[ClosedLoopTick] = []
     for k in range(n):
-        t = k * control_period
+        t = start_time + k * control_period
         ref = reference(t, state)
         out = generator.step(t, state, ref)
         tick = ClosedLoopTick(t, state, ref, out)

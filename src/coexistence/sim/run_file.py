@@ -14,7 +14,7 @@ from pathlib import Path
 
 from coexistence.safety import SupervisorScript
 from coexistence.sim.expectations import check_expectations
-from coexistence.sim.scenario import load_scenario_file
+from coexistence.sim.scenario import load_scenario_file, with_duration
 
 
 @dataclass(frozen=True)
@@ -35,10 +35,15 @@ def run_scenario_file(
     *,
     progress: Callable[[float], None] | None = None,
     video: bool = False,
+    duration: float | None = None,
 ) -> RunSummary:
-    """Load the scenario file at ``path``, run it and write its outputs into ``out``."""
+    """Load the scenario file at ``path``, run it and write its outputs into ``out``.
+
+    ``duration`` (s) replaces the file's duration (a quick look at a long scenario)."""
     out = Path(out)
     scenario = load_scenario_file(path)
+    if duration is not None:
+        scenario = with_duration(scenario, duration)
     if isinstance(scenario, SupervisorScript):
         from coexistence.sim.script_run import run_supervisor_script
 
@@ -50,12 +55,12 @@ def run_scenario_file(
             f"final state {metrics['final_state']}"
         )
         return RunSummary(metrics, tuple(written), (line,))
-    if scenario.pursuit_evasion is not None and scenario.pursuit_evasion.model == "unicycle":
+    if scenario.pursuit_evasion is not None:
         from coexistence.sim.pursuit_run import run_pursuit_evasion
 
         metrics, written = run_pursuit_evasion(scenario, out)
         line = (
-            f"{metrics['scenario']} (pursuit-evasion, unicycles): relative orientation "
+            f"{metrics['scenario']} (pursuit-evasion): relative orientation "
             f"{metrics['final_relative_orientation_rad']:.3f} rad, "
             f"radius {metrics['final_radius_m']:.3f} m"
         )

@@ -46,6 +46,7 @@ Schema (every key is checked; unknown keys are errors)::
 
 from __future__ import annotations
 
+import dataclasses
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -102,7 +103,10 @@ class IsMpcSection:
     ``parameter_set`` defaults to the robot's ("nao" for nao, "hrp4" for jvrc1). Every other
     key, when present, overrides the set's value (SI units): ``horizon`` T_h (s), ``k_x``,
     ``k_y`` (velocity weights of eq. 3.12), ``single_support``/``double_support`` (s),
-    ``initial_double_support`` (s), ``theta_max`` (rad).
+    ``initial_double_support`` (s), ``theta_max`` (rad). ``start_time`` (s) is when the gait
+    clock (and the run) starts, the robot at rest at the origin facing +x: it sets the gait
+    phase at a given time. ``divergence_distance`` (m) ends the run once the CoM is that far
+    from the support feet.
     """
 
     parameter_set: Literal["nao", "hrp4"] | None = None
@@ -116,6 +120,7 @@ class IsMpcSection:
     initial_double_support: float | None = None
     theta_max: float | None = None
     divergence_distance: float = 0.25
+    start_time: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -137,6 +142,20 @@ class ZmpPlanSection:
             raise ParameterError(f"steps must be >= 1, got {self.steps}")
         if self.start_time < 0.0:
             raise ParameterError(f"start_time must be >= 0 s, got {self.start_time}")
+
+
+@dataclass(frozen=True)
+class EmergencyStopSection:
+    """``[emergency_stop]``: an emergency stop of the IS-MPC walk (thesis sec. 5.3) requested
+    at ``time`` (s): the references go to zero, the capture point (eq. 5.15) is monitored and
+    the robot stops at once if it lies in the support polygon shrunk by ``sole_margin`` (m),
+    else steps until it does. Static balance: CoM speed below ``velocity_tolerance`` (m/s) and
+    CoM within ``position_tolerance`` (m) of the ZMP."""
+
+    time: float
+    velocity_tolerance: float = 1e-3
+    position_tolerance: float = 1e-3
+    sole_margin: float = 0.005
 
 
 @dataclass(frozen=True)
@@ -244,6 +263,7 @@ class Scenario:
     gait: GaitSection = field(default_factory=lambda: GaitSection("ismpc"))
     zmp_plan: ZmpPlanSection | None = None
     ismpc: IsMpcSection | None = None
+    emergency_stop: EmergencyStopSection | None = None
     commands: tuple[VelocityCommand, ...] = ()
     pushes: tuple[Push, ...] = ()
     supervisor: SupervisorSection | None = None
@@ -325,3 +345,23 @@ def resolve_scenario_path(name_or_path: str) -> Path:
 def robot_of(scenario: Scenario) -> RobotConstants:
     """The robot constants the scenario names."""
     return get_robot(scenario.scenario.robot)
+
+
+def with_duration(
+    scenario: Scenario | SupervisorScript, duration: float
+) -> Scenario | SupervisorScript:
+    """The scenario with its simulated duration replaced by ``duration`` (s, > 0); a
+    pursuit-evasion's limit-cycle ``tail`` is clipped to half of it."""
+    if not duration > 0.0:
+        raise ParameterError(f"duration must be > 0 s, got {duration}")
+    if isinstance(scenario, SupervisorScript):
+        return dataclasses.replace(scenario, duration=duration)
+    section = dataclasses.replace(
+        scenario.scenario,
+        duration=duration,
+        control_period=min(scenario.scenario.control_period, duration),
+    )
+    pursuit = scenario.pursuit_evasion
+    if pursuit is not None:
+        pursuit = dataclasses.replace(pursuit, tail=min(pursuit.tail, 0.5 * duration))
+    return dataclasses.replace(scenario, scenario=section, pursuit_evasion=pursuit)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 
 import matplotlib
@@ -9,12 +10,14 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.patches import Circle
 from matplotlib.patches import Polygon as PolygonPatch
 
 from coexistence.gait.footsteps import Footstep, Side
 from coexistence.gait.support import foot_rectangle
 from coexistence.gait.timing import FootGeometry
 from coexistence.sim.recording import Recording
+from coexistence.world.shapes import Disc, Polygon, Segment, Shape
 
 COM_COLOR = "tab:blue"
 ZMP_COLOR = "tab:red"
@@ -32,11 +35,34 @@ def draw_footprints(ax: plt.Axes, footsteps: np.ndarray, foot: FootGeometry) -> 
         )
 
 
+def draw_obstacles(ax: plt.Axes, shapes: Sequence[Shape]) -> None:
+    """Draw planar obstacles (discs, thick segments, polygons) in grey."""
+    for shape in shapes:
+        if isinstance(shape, Disc):
+            ax.add_patch(Circle(tuple(shape.center), shape.radius, color="0.6", alpha=0.7))
+        elif isinstance(shape, Segment):
+            ax.plot(
+                [shape.a[0], shape.b[0]],
+                [shape.a[1], shape.b[1]],
+                color="0.6",
+                lw=max(2.0, 200.0 * shape.radius),
+                solid_capstyle="round",
+            )
+        elif isinstance(shape, Polygon):
+            ax.add_patch(PolygonPatch(shape.vertices, closed=True, color="0.6", alpha=0.7))
+
+
 def plot_top_view(
-    recording: Recording, foot: FootGeometry, path: str | Path, *, title: str = ""
+    recording: Recording,
+    foot: FootGeometry,
+    path: str | Path,
+    *,
+    title: str = "",
+    obstacles: Sequence[Shape] = (),
 ) -> None:
-    """Top view: footprints, CoM and ZMP paths (m)."""
+    """Top view: footprints, CoM and ZMP paths, people's paths and obstacles (m)."""
     fig, ax = plt.subplots(figsize=(8, 4.5))
+    draw_obstacles(ax, obstacles)
     draw_footprints(ax, recording.footsteps, foot)
     ax.plot(recording.zmp[:, 0], recording.zmp[:, 1], color=ZMP_COLOR, lw=1.0, label="ZMP")
     ax.plot(recording.com[:, 0], recording.com[:, 1], color=COM_COLOR, lw=1.5, label="CoM")
