@@ -89,9 +89,8 @@ def run_pursuit_evasion(
     metrics_path = folder / "metrics.json"
     metrics_path.write_text(json.dumps(metrics, indent=2) + "\n", encoding="utf-8")
     trajectory = folder / "trajectory.npz"
-    np.savez_compressed(
-        trajectory, t=result.t, pursuer=result.pursuer, evader=result.evader, **arrays
-    )  # type: ignore[arg-type]
+    arrays.update(t=result.t, pursuer=result.pursuer, evader=result.evader)
+    np.savez_compressed(trajectory, **arrays)  # type: ignore[arg-type]
     plot = folder / "pursuit_evasion.png"
     figure = plot_pursuit_evasion(result)
     draw_obstacles(figure.axes[0], obstacles)
