@@ -78,15 +78,7 @@ from coexistence.robots import RobotConstants
 from coexistence.robots.fullbody import get_fullbody
 from coexistence.sim.commands import CommandSchedule, VelocityCommand
 from coexistence.sim.mpc_run import mpc_parameters
-from coexistence.sim.mujoco import (
-    BoxSpec,
-    CylinderSpec,
-    FullBodySimulation,
-    PersonSpec,
-    SceneSpec,
-    build_scene,
-    wall,
-)
+from coexistence.sim.mujoco import FullBodySimulation, SceneSpec, build_scene
 from coexistence.sim.mujoco.fullbody_loop import FullBodyTick, run_fullbody_closed_loop, settle
 from coexistence.sim.mujoco.gaits import (
     NAO_SWING_HEIGHT,
@@ -95,10 +87,11 @@ from coexistence.sim.mujoco.gaits import (
     fullbody_ismpc,
 )
 from coexistence.sim.mujoco.perception import PerceptionSample, ScenePerception
+from coexistence.sim.mujoco.world_scene import place_people, world_scene_spec
 from coexistence.sim.perception import PerceptionSection
 from coexistence.sim.recording import Recording
 from coexistence.sim.scenario import IsMpcSection, Scenario
-from coexistence.sim.world_spec import Crowd, ObstacleSpec
+from coexistence.sim.world_spec import Crowd
 
 FloatArray = NDArray[np.float64]
 _log = logging.getLogger(__name__)
@@ -110,9 +103,6 @@ ZMP_EXCURSION_TOLERANCE = 0.005
 """Bound (m) on the measured ZMP outside the measured support polygon for
 ``zmp_within_tolerance`` (3% of NAO's sole; the justification is in tests/sim_mujoco/test_walk.py:
 sub-millimetre contact penetration, one period of contact-flag lag at a landing)."""
-
-PARKED = (1.0e3, 1.0e3)
-"""Where a person who is not present waits (m, world): out of every distance and view."""
 
 STOP_PARAMETERS = EmergencyStopParameters(velocity_tolerance=0.01, position_tolerance=0.005)
 """Emergency-stop tolerances on the full body: static balance at |c'| <= 1 cm/s and
@@ -220,40 +210,9 @@ def fullbody_parameters(section: IsMpcSection, robot: RobotConstants) -> MpcPara
 
 
 def scene_spec(scenario: Scenario) -> SceneSpec:
-    """The MuJoCo scene of the scenario's people and obstacles (module docstring)."""
-    people = [
-        PersonSpec(h.name, (float(h.start[0]), float(h.start[1])), h.radius,
-                   max(h.height, 2.0 * h.radius + 1e-3))
-        for h in scenario.humans
-    ]  # fmt: skip
-    cylinders: list[CylinderSpec] = []
-    boxes: list[BoxSpec] = []
-    for o in scenario.obstacles:
-        if o.shape == "disc":
-            cylinders.append(CylinderSpec(o.name, (o.center[0], o.center[1]), o.radius, o.height))
-        elif o.shape == "segment":
-            boxes.append(
-                wall(o.name, (o.a[0], o.a[1]), (o.b[0], o.b[1]),
-                     thickness=max(2.0 * o.radius, 0.01), height=o.height)
-            )  # fmt: skip
-        else:
-            boxes.append(_polygon_box(o))
-    return SceneSpec(people=people, cylinders=cylinders, boxes=boxes)
-
-
-def _polygon_box(o: ObstacleSpec) -> BoxSpec:
-    """The box spanned by a polygon's vertices along its longest edge (exact for rectangles)."""
-    v = np.array(o.vertices, dtype=float)
-    edges = np.roll(v, -1, axis=0) - v
-    e = edges[int(np.argmax(np.linalg.norm(edges, axis=1)))]
-    yaw = math.atan2(e[1], e[0])
-    c, s = math.cos(yaw), math.sin(yaw)
-    local = v @ np.array([[c, -s], [s, c]])  # rows: vertices in the box frame
-    lo, hi = local.min(axis=0), local.max(axis=0)
-    mid = 0.5 * (lo + hi)
-    centre = (c * mid[0] - s * mid[1], s * mid[0] + c * mid[1])
-    size = (max(hi[0] - lo[0], 1e-3), max(hi[1] - lo[1], 1e-3), o.height)
-    return BoxSpec(o.name, (float(centre[0]), float(centre[1])), size, yaw)
+    """The MuJoCo scene of the scenario's people and obstacles (module docstring;
+    :func:`~coexistence.sim.mujoco.world_scene.world_scene_spec`)."""
+    return world_scene_spec(scenario.humans, scenario.obstacles)
 
 
 def final_stop_time(commands: tuple[VelocityCommand, ...]) -> float | None:
@@ -324,14 +283,7 @@ def run_fullbody(
     controller = KinematicController(body, scene.model)
     crowd = Crowd(scenario.humans)
     names = [h.name for h in scenario.humans]
-
-    def place_people(t: float) -> FloatArray:
-        positions = crowd.positions(t)
-        for name, p in zip(names, positions, strict=True):
-            sim.set_person_position(name, np.array(PARKED if np.isnan(p[0]) else p))
-        return positions
-
-    place_people(0.0)
+    place_people(sim, crowd, 0.0)
     settle(sim, controller, duration=SETTLE_TIME)
     t0 = sim.time
     dt = body.control_period
@@ -384,7 +336,7 @@ def run_fullbody(
         margin = _support_polygon_margin(sim, zmp, state.feet.left, state.feet.right,
                                          robot.foot)  # fmt: skip
         crowd.step(t_next - dt, dt, state.com[:2])
-        positions = place_people(t_next)
+        positions = place_people(sim, crowd, t_next)
         sample = perception.update(sim.data)
         rows.append((tick, sample, margin, positions))
         if recorder is not None:

@@ -226,18 +226,49 @@ class LipObserver:
             settings.observer_zmp_gain,
         )
         self.estimate: LipState | None = None
+        self._plan: LipState | None = None
 
-    def update(self, measured: LipState, zmp_velocity: FloatArray | None) -> LipState:
-        """The state (m, m/s, world) to feed the generator now."""
-        if self.estimate is None or zmp_velocity is None:
+    def update(
+        self,
+        measured: LipState,
+        zmp_velocity: FloatArray | None,
+        *,
+        planned: LipState | None = None,
+    ) -> LipState:
+        """The state (m, m/s, world) to feed the generator now.
+
+        ``planned``: for a generator that plans the CoM ahead (its last output's
+        ``planned_state``, the plan for now), the prediction is the plan plus the last estimated
+        deviation from it, and the ZMP state is the plan's: the open-loop LIP prediction of an
+        error would diverge (eta > the correction rate), while the full body tracks the plan.
+        """
+        if self.estimate is None or (zmp_velocity is None and planned is None):
             self.estimate = measured
+            self._plan = planned
             return measured
-        p = propagate(self.estimate, self._model, zmp_velocity, self._dt)
+        if planned is not None:
+            before = self._plan
+            if before is None:  # switching to a plan: keep the current deviation from it
+                before = planned
+                deviation = (self.estimate.com - planned.com, 0.0 * planned.com_velocity)
+            else:
+                deviation = (
+                    self.estimate.com - before.com,
+                    self.estimate.com_velocity - before.com_velocity,
+                )
+            p = LipState(
+                planned.com + deviation[0], planned.com_velocity + deviation[1], planned.zmp
+            )
+        else:
+            assert zmp_velocity is not None
+            p = propagate(self.estimate, self._model, zmp_velocity, self._dt)
+        self._plan = planned
         lc, lv, lz = self._gains
+        zmp = p.zmp + lz * (measured.zmp - p.zmp) if planned is None else p.zmp
         self.estimate = LipState(
             p.com + lc * (measured.com - p.com),
             p.com_velocity + lv * (measured.com_velocity - p.com_velocity),
-            p.zmp + lz * (measured.zmp - p.zmp),
+            np.array(zmp, dtype=float),
         )
         return self.estimate
 
@@ -381,16 +412,34 @@ class TaskMapper:
         self.offset += (1.0 - math.exp(-dt / tau)) * (error - self.offset)
 
     def reference(
-        self, t: float, dt: float, state: RobotState, output: LocomotionOutput
+        self,
+        t: float,
+        dt: float,
+        state: RobotState,
+        output: LocomotionOutput,
+        *,
+        head_target: FloatArray | None = None,
     ) -> WholeBodyReference:
-        """The IK reference for the end of the period ``[t, t + dt]``."""
+        """The IK reference for the end of the period ``[t, t + dt]``.
+
+        The CoM target is ``output.planned_state`` (a planned gait or standing: the plan's CoM
+        one period later, its velocity for the capture-point feedback) or else
+        ``com_plan[0]`` (the MPC; velocity from ``com_plan[1]``); without either, the measured
+        CoM is held. ``head_target`` (3,) (m, world) overrides the default gaze
+        (``gaze_distance`` ahead at gaze height).
+        """
         s = self.settings
-        if len(output.com_plan):
+        plan_velocity: FloatArray | None = None
+        if output.planned_state is not None:
+            com_xy = np.array(output.planned_state.com, dtype=float)
+            plan_velocity = np.asarray(output.planned_state.com_velocity, dtype=float)
+        elif len(output.com_plan):
             com_xy = np.array(output.com_plan[0], dtype=float)
+            if len(output.com_plan) >= 2:
+                plan_velocity = (output.com_plan[1] - output.com_plan[0]) / dt
         else:  # no plan (generator FAILED): hold the measured CoM
             com_xy = state.com[:2].copy()
-        if s.dcm_gain > 0.0 and len(output.com_plan) >= 2:
-            plan_velocity = (output.com_plan[1] - output.com_plan[0]) / dt
+        if s.dcm_gain > 0.0 and plan_velocity is not None:
             xi_plan = com_xy + plan_velocity / self.eta
             xi_measured = state.com[:2] + state.com_velocity[:2] / self.eta
             com_xy = com_xy + s.dcm_gain * (xi_plan - xi_measured) / self.eta
@@ -402,9 +451,10 @@ class TaskMapper:
                 math.cos(feet[0].yaw) + math.cos(feet[1].yaw),
             )
         )
-        gaze_height = float(self._data.site_xpos[self._gaze][2])
-        ahead = s.gaze_distance * np.array([math.cos(heading), math.sin(heading), 0.0])
-        head_target = np.array([com[0], com[1], gaze_height]) + ahead
+        if head_target is None:
+            gaze_height = float(self._data.site_xpos[self._gaze][2])
+            ahead = s.gaze_distance * np.array([math.cos(heading), math.sin(heading), 0.0])
+            head_target = np.array([com[0], com[1], gaze_height]) + ahead
         return WholeBodyReference(
             com=com,
             com_velocity=np.zeros(3),
@@ -508,6 +558,105 @@ def _apply_pushes(
         simulation.push(force, duration, start=p.time)
 
 
+class FullBodyExecutor:
+    """The full-body side of the closed loop (module docstring, steps 1 and 3-5), shared by
+    :func:`run_fullbody_closed_loop` and the framework's robot: it observes the LIP state a
+    generator plans from and executes one :class:`LocomotionOutput` for one control period
+    (task mapping with the CoM-offset estimate and capture-point feedback, IK, servo and sag
+    feed-forward, physics, footstep-drift update). Mutable.
+
+    Each period: :meth:`observe` once (the state at the start of the period, plan frame),
+    then :meth:`execute` once.
+
+    Args:
+        simulation: the simulation, at the start of the first period.
+        controller: the IK; its robot's control period is one :meth:`execute`.
+        settings: default :func:`default_settings` of the robot.
+    """
+
+    def __init__(
+        self,
+        simulation: FullBodySimulation,
+        controller: KinematicController,
+        settings: LoopSettings | None = None,
+    ) -> None:
+        self.simulation = simulation
+        self.controller = controller
+        self.settings = settings or default_settings(controller.robot)
+        self.dt = controller.robot.control_period
+        s = self.settings
+        self.mapper = TaskMapper(controller, s, eta=math.sqrt(GRAVITY / s.com_height))
+        self._servo = ServoFeedForward(simulation.model, velocity=s.velocity_feedforward)
+        self._sag = (
+            SagFeedForward(simulation.model, controller.robot) if s.sag_feedforward else None
+        )
+        self.observer = LipObserver(s, com_height=s.com_height, dt=self.dt)
+        tau = s.drift_time_constant
+        self._drift = None if tau is None else FootDrift(simulation, time_constant=tau)
+        self.q = simulation.data.qpos.copy()
+        """The IK's configuration (nq,): the last command (the kinematic loop's state)."""
+        self.state = simulation.state()
+        """The measured state at the start of the period (end of the last one)."""
+        self.drift = _ZERO3
+        """The footstep-drift estimate (x m, y m, yaw rad), shape (3,) (zero without it)."""
+        self.targets: FloatArray = simulation.data.ctrl.copy()
+        """The last actuator set points (nu,) (rad)."""
+        self._planned = shifted(self.state, self.drift)
+        self._zmp_velocity: FloatArray | None = None
+        self._plan: LipState | None = None
+
+    @property
+    def has_drift(self) -> bool:
+        """The footstep-drift compensation is on (``settings.drift_time_constant``)."""
+        return self._drift is not None
+
+    def observe(self) -> LipState:
+        """The observed LIP state (m, m/s; frame of the plan) at the start of the period
+        (:class:`LipObserver` of the measured state mapped by the inverse drift)."""
+        self._planned = shifted(self.state, self.drift)
+        return self.observer.update(
+            self._planned.lip_state(), self._zmp_velocity, planned=self._plan
+        )
+
+    def execute(
+        self,
+        t: float,
+        output: LocomotionOutput,
+        *,
+        pushes: Sequence[Push] = (),
+        head_target: FloatArray | None = None,
+    ) -> tuple[WholeBodyReference, JointCommand, RobotState]:
+        """Execute ``output`` over ``[t, t + dt]`` (``t`` on the generator's clock, s; the
+        pushes on the simulator's); ``head_target`` (3,) (m, frame of the plan) overrides the
+        gaze. Returns the IK reference, the command and the state at the end of the period."""
+        dt = self.dt
+        sim = self.simulation
+        self.mapper.update_offset(self._planned.com, self.q, dt)
+        body = self.mapper.reference(t, dt, self._planned, output, head_target=head_target)
+        command = self.controller.step(self.q, body, dt)
+        self.q = command.q
+        self._zmp_velocity = np.asarray(output.zmp_velocity, dtype=float)
+        self._plan = output.planned_state
+        _apply_pushes(sim, pushes, sim.time, dt, self.settings)
+        targets = self._servo.targets(command)
+        if self._sag is not None:
+            targets = targets + sag_offsets(self._sag, command.q, output, self.state)
+        sim.step(targets)
+        self.targets = targets
+        after = sim.state()
+        if self._drift is not None:
+            self.drift = self._drift.update(after, output, dt).copy()
+        self.state = after
+        return body, command, after
+
+    def hold(self) -> RobotState:
+        """One period of physics holding the last set points (a fallen robot); returns the
+        state at its end."""
+        self.simulation.step(self.targets)
+        self.state = self.simulation.state()
+        return self.state
+
+
 def run_fullbody_closed_loop(
     generator: LocomotionGenerator,
     *,
@@ -534,32 +683,22 @@ def run_fullbody_closed_loop(
             f"control_period {control_period} s must equal the robot's "
             f"{controller.robot.control_period} s (one FullBodySimulation.step)"
         )
-    settings = settings or default_settings(controller.robot)
-    eta = math.sqrt(GRAVITY / settings.com_height)
-    mapper = TaskMapper(controller, settings, eta=eta)
-    servo = ServoFeedForward(simulation.model, velocity=settings.velocity_feedforward)
-    sag = SagFeedForward(simulation.model, controller.robot) if settings.sag_feedforward else None
-    q = simulation.data.qpos.copy()
+    body_loop = FullBodyExecutor(simulation, controller, settings)
+    settings = body_loop.settings
     ticks: list[FullBodyTick] = []
     n = round(duration / control_period)
-    state = simulation.state()
-    observer = LipObserver(settings, com_height=settings.com_height, dt=control_period)
-    tau = settings.drift_time_constant
-    drift = None if tau is None else FootDrift(simulation, time_constant=tau)
-    zmp_velocity: FloatArray | None = None
-    d = _ZERO3
     heading_goal: float | None = None  # the commanded world heading (rad)
     last_heading = 0.0  # the plan's heading of the last output (rad)
     correcting = False  # the heading hold is acting (hysteresis, LoopSettings.heading_deadband)
     for _ in range(n):
+        state = body_loop.state
         t = state.time
-        planned = shifted(state, d)  # the measured state in the frame of the plan
-        lip = observer.update(planned.lip_state(), zmp_velocity)
+        lip = body_loop.observe()
         ref = reference(t, lip)
-        if drift is not None and settings.heading_gain > 0.0:
+        if body_loop.has_drift and settings.heading_gain > 0.0:
             if heading_goal is None:
                 heading_goal = last_heading = _heading(_standing_feet(simulation))
-            error = _wrap(heading_goal - (last_heading + float(d[2])))
+            error = _wrap(heading_goal - (last_heading + float(body_loop.drift[2])))
             heading_goal += ref.omega * control_period
             band = settings.heading_deadband
             correcting = abs(error) > band or (correcting and abs(error) > 0.25 * band)
@@ -567,19 +706,7 @@ def run_fullbody_closed_loop(
                 ref = dataclasses.replace(ref, omega=ref.omega + settings.heading_gain * error)
         out = generator.step(t, lip, ref)
         last_heading = _heading(out.phase.support)
-        mapper.update_offset(planned.com, q, control_period)
-        body = mapper.reference(t, control_period, planned, out)
-        command = controller.step(q, body, control_period)
-        q = command.q
-        zmp_velocity = np.asarray(out.zmp_velocity, dtype=float)
-        _apply_pushes(simulation, pushes, t, control_period, settings)
-        targets = servo.targets(command)
-        if sag is not None:
-            targets = targets + sag_offsets(sag, command.q, out, state)
-        simulation.step(targets)
-        after = simulation.state()
-        if drift is not None:
-            d = drift.update(after, out, control_period).copy()
+        body, command, after = body_loop.execute(t, out, pushes=pushes)
         tick = FullBodyTick(
             t=t,
             lip_state=lip,
@@ -589,15 +716,14 @@ def run_fullbody_closed_loop(
             body_reference=body,
             command=command,
             robot=after,
-            com_offset=mapper.offset.copy(),
-            foot_drift=d,
+            com_offset=body_loop.mapper.offset.copy(),
+            foot_drift=body_loop.drift,
         )
         ticks.append(tick)
         if on_tick is not None:
             on_tick(tick)
         if after.fell:
             break
-        state = after
     return ticks
 
 
