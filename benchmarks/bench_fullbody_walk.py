@@ -6,7 +6,8 @@ generator. A run that falls is timed up to the fall (reported).
 
 ``cpu_real_time_factor`` divides by the process CPU time instead of the wall time: on a machine
 shared with other jobs (the wall time then includes waiting for a core) it is the figure that
-estimates the one-core real-time factor; on an idle machine the two agree."""
+estimates the one-core real-time factor; on an idle machine the two agree. The loop runs with
+single-threaded BLAS (:mod:`coexistence.sim.mujoco.threads`), as ``coexistence run`` does."""
 
 from __future__ import annotations
 
@@ -21,6 +22,7 @@ from coexistence.robots.fullbody import fullbody_names, get_fullbody
 from coexistence.sim.mujoco import FullBodySimulation, SceneSpec, build_scene
 from coexistence.sim.mujoco.fullbody_loop import run_fullbody_closed_loop, settle
 from coexistence.sim.mujoco.gaits import fullbody_generator, planned_walk
+from coexistence.sim.mujoco.threads import single_threaded_blas
 
 GENERATORS = ("planned", "ismpc")
 
@@ -44,10 +46,11 @@ def bench(name: str, generator: str, duration: float) -> dict[str, float]:
     t0 = sim.time
     start = time.perf_counter()
     cpu_start = time.process_time()
-    ticks = run_fullbody_closed_loop(
-        gen, simulation=sim, controller=controller,
-        reference=lambda t, s: VelocityReference(vx=vx), duration=duration,
-    )  # fmt: skip
+    with single_threaded_blas():  # as coexistence run (sim/mujoco/threads.py)
+        ticks = run_fullbody_closed_loop(
+            gen, simulation=sim, controller=controller,
+            reference=lambda t, s: VelocityReference(vx=vx), duration=duration,
+        )  # fmt: skip
     wall = time.perf_counter() - start
     cpu = time.process_time() - cpu_start
     simulated = ticks[-1].robot.time - t0

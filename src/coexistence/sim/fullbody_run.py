@@ -87,6 +87,7 @@ from coexistence.sim.mujoco.gaits import (
     fullbody_ismpc,
 )
 from coexistence.sim.mujoco.perception import PerceptionSample, ScenePerception
+from coexistence.sim.mujoco.threads import single_threaded_blas
 from coexistence.sim.mujoco.world_scene import place_people, world_scene_spec
 from coexistence.sim.perception import PerceptionSection
 from coexistence.sim.recording import Recording
@@ -351,11 +352,12 @@ def run_fullbody(
 
     started = time.perf_counter()
     cpu_started = time.process_time()
-    ticks = run_fullbody_closed_loop(
-        generator, simulation=sim, controller=controller,
-        reference=lambda t, s: schedule.at(t - t0), duration=section.duration,
-        control_period=dt, pushes=pushes, on_tick=on_tick,
-    )  # fmt: skip
+    with single_threaded_blas():  # small matrices: BLAS threads only spin (threads.py)
+        ticks = run_fullbody_closed_loop(
+            generator, simulation=sim, controller=controller,
+            reference=lambda t, s: schedule.at(t - t0), duration=section.duration,
+            control_period=dt, pushes=pushes, on_tick=on_tick,
+        )  # fmt: skip
     wall = time.perf_counter() - started - render_time
     cpu = time.process_time() - cpu_started - render_cpu
     del ticks
