@@ -38,6 +38,7 @@ def test_hrp4_set():
         ({"theta_max": 2.0}, "theta_max"),
         ({"tail": "periodic"}, "TailKind"),
         ({"timing": GaitTiming(0.205, 0.1)}, "single_support"),
+        ({"footstep_weight": -1.0}, "footstep_weight"),
     ],
 )
 def test_bad_parameters_raise_clear_errors(changes, message):

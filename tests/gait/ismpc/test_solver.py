@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 from coexistence.gait.ismpc import Formulation, IsMpc, MpcParameters, SolverChoice, TailKind
 from coexistence.gait.ismpc.qp import assemble_qp
 from coexistence.gait.ismpc.reference_solver import solve_dense
-from coexistence.gait.lipm import LipState
+from coexistence.gait.lipm import LipState, propagate
 from coexistence.gait.locomotion import VelocityReference
 from tests.gait.ismpc.walking import constant, walk
 
@@ -61,3 +61,26 @@ def test_reference_generator_solves_a_first_cycle():
     gen = IsMpc.standing(MpcParameters.nao(), solver=SolverChoice.REFERENCE)
     out = gen.step(0.0, LipState.at_rest([0.0, 0.0]), VelocityReference(0.1))
     assert out.status.name == "OK"
+
+
+def test_affine_active_set_path_serves_the_steady_walk_exactly():
+    """After the first gait periods most cycles are one matrix-vector product on the cached
+    active set (solver._AffineSolution); each such solution is the dense optimum."""
+    params = MpcParameters.nao(tail=TailKind.ANTICIPATIVE)
+    ref = VelocityReference(0.1, 0.03, 0.1)
+    gen = IsMpc.standing(params)
+    state = LipState.at_rest([0.0, 0.0])
+    affine = 0
+    for k in range(360):
+        hits = gen._fast.cached_solves
+        out = gen.step(k * params.delta, state, ref)
+        state = propagate(state, params.lip, out.zmp_velocity, params.delta)
+        sol = gen.last_solution
+        if k >= 300:  # the last 0.6 s: every cycle against the dense reference
+            affine += gen._fast.cached_solves - hits
+            assert sol is not None and sol.sample == k
+            qp = assemble_qp(params, gen.prediction, sol.stage_input, gen._row)
+            x_ref = solve_dense(qp)
+            assert x_ref is not None
+            np.testing.assert_allclose(sol.x, x_ref, atol=1e-6)
+    assert affine >= 30

@@ -374,6 +374,7 @@ class IsMpc:
             tail=tail,
             half_planes=planes,
             stance_half_width=self._stance_half_width,
+            planar_velocity=np.array([reference.vx, reference.vy], dtype=float),
         )
         return inp, frame, self.clock.offset_key(n)
 

@@ -68,6 +68,10 @@ class StageInput:
         half_planes: extra footstep constraints (eq. 5.14) in the planning frame.
         stance_half_width: half the lateral distance between the two initial feet (m): the
             ZMP box of the initial stance is widened by it (:mod:`.footstep_timing`).
+        planar_velocity: (v_x, v_y) (m/s, robot frame) that ``velocity_reference`` and
+            ``nominal_steps`` were built from with ``omega`` (as :meth:`IsMpc.stage_input`
+            does), shape (2,); None if they were given directly. The fast path uses it for its
+            affine solution map; the dense QP never reads it.
     """
 
     structure: HorizonStructure
@@ -81,3 +85,4 @@ class StageInput:
     tail: FloatArray = field(default_factory=lambda: np.zeros(2))
     half_planes: tuple[FootstepHalfPlane, ...] = ()
     stance_half_width: float = 0.0
+    planar_velocity: FloatArray | None = None

@@ -13,6 +13,13 @@ Structure exploited (thesis sec. 3.3, see docs/ismpc.md):
   form, :class:`_ActiveSetKkt`); a new cycle first tries that active set: a few matrix-vector
   products and an optimality check (primal feasibility of every row, signs of the
   multipliers). If the check passes the result is the exact optimum; otherwise DAQP solves.
+- For a fixed workspace, omega and active set the optimum is affine in the cycle's data theta
+  = (state, fixed footsteps, v_x, v_y, tail) (:meth:`FastSolver._theta`): q and the bounds
+  are affine in theta (their maps are probed once per workspace and omega, exactly, from the
+  same bound/linear-term code), hence so are the KKT solution, the slacks of every row and the
+  multipliers. :class:`_AffineSolution` stacks all three into one matrix: a cycle on a cached
+  active set is one matrix-vector product and one comparison (no bounds or q assembled).
+  Single-stage inputs and inputs with extra half-planes use the explicit check instead.
 - So one DAQP workspace (:class:`daqp.Model`) is kept per phase offset, set up once with its
   Hessian factorised and its constraint matrix transformed; every cycle only the linear term
   and the bounds are updated. DAQP is a dual active-set method (exact); the workspace keeps
@@ -24,7 +31,7 @@ Structure exploited (thesis sec. 3.3, see docs/ismpc.md):
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -85,6 +92,39 @@ class _ActiveSetKkt:
     ag: FloatArray  # A G, (m, |W|)
 
 
+@dataclass(frozen=True)
+class _DataMap:
+    """The cycle's QP data as affine functions of theta (:meth:`FastSolver._theta`), for one
+    workspace and one omega: ``q = Q theta + q0``, ``lower = BL theta + l0``, ``upper = BU theta
+    + u0``; ``hq = H^-1 Q``, ``ahq = A H^-1 Q`` (and their constant parts)."""
+
+    omega: float
+    q: FloatArray  # (n, p)
+    q0: FloatArray
+    bl: FloatArray  # (m, p)
+    l0: FloatArray
+    bu: FloatArray
+    u0: FloatArray
+    hq: FloatArray  # (n, p)
+    hq0: FloatArray
+    ahq: FloatArray  # (m, p)
+    ahq0: FloatArray
+
+
+@dataclass(frozen=True)
+class _AffineSolution:
+    """For one active set and one :class:`_DataMap`: ``v = S theta + s0`` stacks the solution x
+    (first n rows), the slacks ``upper - A x`` and ``A x - lower`` and the signed multipliers
+    (scaled by the primal/dual tolerance ratio); the active set is optimal iff every row after
+    the first n is >= -tolerance. One matrix-vector product per cycle."""
+
+    kkt: _ActiveSetKkt
+    data: _DataMap
+    s: FloatArray  # (n + 2m + |W|, p)
+    s0: FloatArray
+    n: int
+
+
 @dataclass
 class _Workspace:
     """Cached data of one phase offset (mutable: the solver's workspace, not a value)."""
@@ -102,6 +142,8 @@ class _Workspace:
     cos: FloatArray = field(repr=False, default_factory=lambda: np.zeros(0))
     sin: FloatArray = field(repr=False, default_factory=lambda: np.zeros(0))
     kkt: _ActiveSetKkt | None = None
+    data_map: _DataMap | None = None
+    affine: _AffineSolution | None = None
 
 
 @dataclass(frozen=True)
@@ -140,6 +182,7 @@ class FastSolver:
         self._qx_ref = -2.0 * params.k_x * vu.T  # (N, N)
         self._qy_ref = -2.0 * params.k_y * vu.T
         self._zero_theta = np.zeros(n)
+        self._times = np.arange(1, n + 1, dtype=float) * params.delta
         self._same_k = params.k_x == params.k_y
         self._zmp_half = (
             single_stage.reduced_zmp_half_sides(params)
@@ -188,6 +231,8 @@ class FastSolver:
             space.key = key
             space.a = a
             space.kkt = None
+            space.data_map = None
+            space.affine = None
             space.cos, space.sin = np.cos(theta), np.sin(theta)
             return space
         d, _ = difference_operator(inp, len(inp.structure.fixed))
@@ -216,11 +261,132 @@ class FastSolver:
     def solve(self, offset: int, inp: StageInput) -> tuple[SolveResult, DecisionLayout]:
         """Solve the position stage of ``inp``; ``offset`` is the phase-offset cache key
         (:meth:`GaitClock.offset_key`)."""
-        params = self._params
         # left and right steps mirror each other's active sets (and, in the single stage, the
         # translated regions depend on the sides): one workspace per side of the next footstep
         offset = 2 * offset + (1 if inp.free_sides[0] > 0 else 0)
         space = self._workspace(offset, inp)
+        layout = space.layout
+        theta = self._theta(inp)
+        if theta is not None and space.kkt is not None:  # 0. affine map of the cached active set
+            affine = space.affine
+            if affine is None or affine.data.omega != inp.omega or affine.kkt is not space.kkt:
+                affine = self._affine(space, inp)
+            v = affine.s @ theta
+            v += affine.s0
+            if v[affine.n :].min() >= -_PRIMAL_TOL:
+                self.cached_solves += 1
+                return SolveResult(v[: affine.n], 1, 0), layout
+        q, lower, upper = self._data(space, inp)
+        kkt = space.kkt
+        if kkt is not None and theta is None:  # 1. the cached active set, checked (exact)
+            h = space.hinv @ q
+            ah = space.a @ h
+            b_w = np.where(kkt.upper_side, upper[kkt.rows], lower[kkt.rows])
+            lam = -(kkt.k @ (b_w + ah[kkt.rows]))
+            ax = -ah - kkt.ag @ lam
+            if (
+                (ax <= upper + _PRIMAL_TOL).all()
+                and (ax >= lower - _PRIMAL_TOL).all()
+                and (lam * kkt.sign >= -_DUAL_TOL).all()
+            ):
+                self.cached_solves += 1
+                return SolveResult(-h - kkt.g @ lam, 1, 0), layout
+        # 2. DAQP from its warm active set; its final active set is cached for next time
+        model = space.model
+        model.update(f=q, bupper=upper, blower=lower)  # type: ignore[attr-defined]
+        x, _, exitflag, info = model.solve()  # type: ignore[attr-defined]
+        self.daqp_solves += 1
+        iterations = int(info["iterations"])
+        if exitflag < 1:
+            return SolveResult(None, int(exitflag), iterations), layout
+        space.kkt = _factorise(space, np.asarray(info["lam"]))
+        return SolveResult(np.asarray(x), int(exitflag), iterations), layout
+
+    def _theta(self, inp: StageInput) -> FloatArray | None:
+        """The cycle's data that the QP depends on affinely, for a fixed workspace and omega:
+        ``(state (6), fixed footsteps (2F), v_x, v_y, tail (2))``; None when the input has
+        extra constraints, is single-stage, or does not say which (v_x, v_y) built it."""
+        if self._single or inp.half_planes or inp.planar_velocity is None:
+            return None
+        return np.concatenate(
+            (inp.state.ravel(), inp.fixed_positions.ravel(), inp.planar_velocity, inp.tail)
+        )
+
+    def _probe(self, inp: StageInput, theta: FloatArray) -> StageInput:
+        """``inp`` with the data of ``theta`` (the generator's construction of the velocity
+        reference and the nominal steps, see :meth:`IsMpc.stage_input`)."""
+        params = self._params
+        n_fixed = len(inp.structure.fixed)
+        vx, vy = theta[6 + 2 * n_fixed], theta[7 + 2 * n_fixed]
+        ang = inp.omega * self._times
+        ca, sa = np.cos(ang), np.sin(ang)
+        vref = np.stack([vx * ca - vy * sa, vx * sa + vy * ca], axis=1)
+        nominal = np.empty((inp.structure.n_free, 2))
+        nominal[:, 0] = vx * params.step_duration
+        nominal[:, 1] = inp.free_sides * params.lateral_distance + vy * params.step_duration
+        return replace(
+            inp,
+            state=theta[:6].reshape(2, 3),
+            fixed_positions=theta[6 : 6 + 2 * n_fixed].reshape(n_fixed, 2),
+            velocity_reference=vref,
+            nominal_steps=nominal,
+            tail=theta[8 + 2 * n_fixed :],
+            planar_velocity=theta[6 + 2 * n_fixed : 8 + 2 * n_fixed],
+        )
+
+    def _affine(self, space: _Workspace, inp: StageInput) -> _AffineSolution:
+        """Build (or reuse) the data map of ``space`` for ``inp.omega`` and the affine
+        solution of its cached active set (see :class:`_AffineSolution`)."""
+        data = space.data_map
+        if data is None or data.omega != inp.omega:
+            p = 10 + 2 * len(inp.structure.fixed)
+            basis = np.zeros(p)
+            q0, l0, u0 = (v.copy() for v in self._data(space, self._probe(inp, basis)))
+            cols = []
+            for k in range(p):
+                basis[k] = 1.0
+                q, lo, up = self._data(space, self._probe(inp, basis))
+                cols.append((q - q0, lo - l0, up - u0))
+                basis[k] = 0.0
+            qm = np.stack([c[0] for c in cols], axis=1)
+            hq = space.hinv @ qm
+            hq0 = space.hinv @ q0
+            data = _DataMap(
+                inp.omega,
+                qm,
+                q0,
+                np.stack([c[1] for c in cols], axis=1),
+                l0,
+                np.stack([c[2] for c in cols], axis=1),
+                u0,
+                hq,
+                hq0,
+                space.a @ hq,
+                space.a @ hq0,
+            )
+            space.data_map = data
+        kkt = space.kkt
+        assert kkt is not None
+        rows = kkt.rows
+        e = np.where(kkt.upper_side[:, None], data.bu[rows], data.bl[rows])
+        e0 = np.where(kkt.upper_side, data.u0[rows], data.l0[rows])
+        lam = -kkt.k @ (e + data.ahq[rows])
+        lam0 = -kkt.k @ (e0 + data.ahq0[rows])
+        x, x0 = -data.hq - kkt.g @ lam, -data.hq0 - kkt.g @ lam0
+        ax, ax0 = -data.ahq - kkt.ag @ lam, -data.ahq0 - kkt.ag @ lam0
+        scale = _PRIMAL_TOL / _DUAL_TOL
+        sign = kkt.sign[:, None]
+        s = np.vstack([x, data.bu - ax, ax - data.bl, scale * sign * lam])
+        s0 = np.concatenate([x0, data.u0 - ax0, ax0 - data.l0, scale * kkt.sign * lam0])
+        affine = _AffineSolution(kkt, data, np.ascontiguousarray(s), s0, len(x0))
+        space.affine = affine
+        return affine
+
+    def _data(
+        self, space: _Workspace, inp: StageInput
+    ) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """q and the bounds of ``inp`` in the workspace (its bound arrays are overwritten)."""
+        params = self._params
         layout = space.layout
         n = layout.n_samples
         lower, upper = space.lower, space.upper
@@ -258,31 +424,7 @@ class FastSolver:
         for plane in inp.half_planes:
             lower[r] = float(plane.normal @ plane.point)
             r += 1
-        q = self._linear(layout, inp, space.d)
-        kkt = space.kkt
-        if kkt is not None:  # 1. the cached active set, checked for optimality (exact)
-            h = space.hinv @ q
-            ah = space.a @ h
-            b_w = np.where(kkt.upper_side, upper[kkt.rows], lower[kkt.rows])
-            lam = -(kkt.k @ (b_w + ah[kkt.rows]))
-            ax = -ah - kkt.ag @ lam
-            if (
-                (ax <= upper + _PRIMAL_TOL).all()
-                and (ax >= lower - _PRIMAL_TOL).all()
-                and (lam * kkt.sign >= -_DUAL_TOL).all()
-            ):
-                self.cached_solves += 1
-                return SolveResult(-h - kkt.g @ lam, 1, 0), layout
-        # 2. DAQP from its warm active set; its final active set is cached for next time
-        model = space.model
-        model.update(f=q, bupper=upper, blower=lower)  # type: ignore[attr-defined]
-        x, _, exitflag, info = model.solve()  # type: ignore[attr-defined]
-        self.daqp_solves += 1
-        iterations = int(info["iterations"])
-        if exitflag < 1:
-            return SolveResult(None, int(exitflag), iterations), layout
-        space.kkt = _factorise(space, np.asarray(info["lam"]))
-        return SolveResult(np.asarray(x), int(exitflag), iterations), layout
+        return self._linear(layout, inp, space.d), lower, upper
 
     def _linear(self, layout: DecisionLayout, inp: StageInput, d: FloatArray) -> FloatArray:
         params = self._params
