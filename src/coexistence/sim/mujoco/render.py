@@ -123,7 +123,7 @@ class VideoRecorder:
         frames = [self._frames[int(i)] for i in idx]
         if labels:
             times = [self._times[int(i)] - time_offset for i in idx]
-            frames = [_label(f, f"t = {t:.1f} s") for f, t in zip(frames, times, strict=True)]
+            frames = [label(f, f"t = {t:.1f} s") for f, t in zip(frames, times, strict=True)]
         strip = np.concatenate(frames, axis=1)
         path.parent.mkdir(parents=True, exist_ok=True)
         imageio.imwrite(path, strip)
@@ -134,14 +134,19 @@ class VideoRecorder:
         self._renderer.close()
 
 
-def _label(frame: NDArray[np.uint8], text: str) -> NDArray[np.uint8]:
-    """``frame`` with ``text`` on a white box in its top-left corner (Pillow's default font)."""
+def label(frame: NDArray[np.uint8], text: str, *, corner: str = "top") -> NDArray[np.uint8]:
+    """``frame`` with ``text`` (may hold newlines) on a white box in its top-left or
+    bottom-left ``corner`` (Pillow's default font)."""
     from PIL import Image, ImageDraw, ImageFont
 
+    if corner not in ("top", "bottom"):
+        raise ParameterError(f"corner must be 'top' or 'bottom', got {corner!r}")
     image = Image.fromarray(frame)
     draw = ImageDraw.Draw(image)
     font = ImageFont.load_default(size=max(12, frame.shape[0] // 20))
-    box = draw.textbbox((8, 6), text, font=font)
+    box = draw.multiline_textbbox((0, 0), text, font=font)
+    y = 6 if corner == "top" else frame.shape[0] - (box[3] - box[1]) - 10 - box[1]
+    box = draw.multiline_textbbox((8, y), text, font=font)
     draw.rectangle((box[0] - 4, box[1] - 3, box[2] + 4, box[3] + 3), fill=(255, 255, 255))
-    draw.text((8, 6), text, fill=(20, 20, 20), font=font)
+    draw.multiline_text((8, y), text, fill=(20, 20, 20), font=font)
     return np.asarray(image)
