@@ -6,11 +6,20 @@ Every control period :meth:`FrameworkLoop.tick`
    person;
 2. builds the :class:`~coexistence.safety.SafetyInputs` (perception, scripted battery/contact/
    operator events, the task, the evasion feasibility f_evasion) and ticks the supervisor;
-3. turns the supervisor's requests into locomotion: an evasion request while standing plans a
-   maneuver (planning-based path: closed-form gait, sec. 5.1.1) checked against the map (an
-   infeasible one sets f_evasion = FALSE for the next tick: the supervisor then stops); a stop
-   request (or the release of the evasion) brings a running maneuver to a stop after the step
-   in progress (:meth:`PlannedGait.stopped_at`);
+3. turns the supervisor's requests into locomotion (:class:`Locomotion` modes):
+
+   - standing (idle, manipulation, stopped): :class:`StandingGenerator` on the current feet;
+   - an evasion request while standing plans a maneuver (planning-based path: closed-form gait,
+     sec. 5.1.1) checked against the map; an infeasible one sets f_evasion = FALSE for the next
+     tick (the supervisor then stops); a stop request or the release of the evasion brings the
+     maneuver to a stop after the step in progress (:meth:`PlannedGait.stopped_at`);
+   - a walking task (goal or reference velocity) in locomotion runs the IS-MPC inside an
+     :class:`~coexistence.behaviors.emergency_stop.EmergencyStop`: references from the
+     goal-reaching law (:mod:`.goal`) or the task, multiplied by the supervisor's
+     velocity-scaling factor (sec. 6.3); footstep adaptation (eq. 5.13/5.14) against the
+     unexpected objects of the FootstepAdaptationRequest; a stop request (A4), leaving
+     locomotion or reaching the goal stops with the capture point (sec. 5.3), and the robot
+     stands on the final feet once static;
 4. steps the locomotion generator and applies its output to the robot (:class:`Robot`).
 
 Fallback order of a tick: safe fall -> the locomotion generators are left as they are and the
@@ -28,6 +37,11 @@ from typing import Protocol
 import numpy as np
 from numpy.typing import NDArray
 
+from coexistence.behaviors.emergency_stop import (
+    EmergencyStop,
+    EmergencyStopParameters,
+    StopReport,
+)
 from coexistence.behaviors.evasion import (
     EvasionManeuver,
     EvasionParameters,
@@ -36,15 +50,23 @@ from coexistence.behaviors.evasion import (
     plan_evasion,
 )
 from coexistence.behaviors.evasion.feasibility import MapClearance
+from coexistence.behaviors.footstep_adaptation import (
+    FootstepAdaptation,
+    FootstepAdaptationParameters,
+)
 from coexistence.errors import CoexistenceError
+from coexistence.framework.goal import GoalReachingParameters, goal_reached, goal_reference
 from coexistence.framework.tracking import ClosestObjectTracker
-from coexistence.gait.footsteps import Footstep
+from coexistence.gait.footsteps import Footstep, Side
+from coexistence.gait.ismpc import IsMpc, MpcParameters, OrientationCost
+from coexistence.gait.ismpc.problem import FootstepHalfPlane
 from coexistence.gait.lipm import LipState
-from coexistence.gait.locomotion import LocomotionGenerator, LocomotionOutput, VelocityReference
+from coexistence.gait.locomotion import LocomotionOutput, VelocityReference
 from coexistence.gait.planned_gait import PlannedGait, PlannedGaitGenerator, StandingGenerator
 from coexistence.safety import (
     Behavior,
     EvasionRequest,
+    FootstepAdaptationRequest,
     KinematicChain,
     RobotState,
     SafetyInputs,
@@ -55,7 +77,7 @@ from coexistence.safety import (
     UnexpectedObject,
 )
 from coexistence.world.motion import Track
-from coexistence.world.shapes import Shape
+from coexistence.world.shapes import Disc, Shape
 
 FloatArray = NDArray[np.float64]
 _log = logging.getLogger(__name__)
@@ -92,13 +114,15 @@ class Perception(Protocol):
 @dataclass(frozen=True)
 class OperatorInputs:
     """Scripted inputs at one instant: battery, unexpected contact, the operator's release,
-    the task (thesis sec. 4.3 assumptions)."""
+    the task (thesis sec. 4.3 assumptions) with its goal (m, world) or reference velocity."""
 
     l_battery: float = 1.0
     f_uc: bool = False
     contact_chain: KinematicChain | None = None
     operator_release: RobotState | None = None
     task: TaskKind = TaskKind.NONE
+    goal: tuple[float, float] | None = None
+    velocity: VelocityReference | None = None
 
 
 @dataclass(frozen=True)
@@ -113,6 +137,18 @@ class EvasionSettings:
 
 
 @dataclass(frozen=True)
+class WalkingSettings:
+    """How walking tasks run: the IS-MPC set, the goal-reaching law, footstep adaptation
+    (None: off) and the emergency stop's tolerances."""
+
+    mpc: MpcParameters
+    goal: GoalReachingParameters = field(default_factory=GoalReachingParameters)
+    adaptation: FootstepAdaptationParameters | None = None
+    stop: EmergencyStopParameters = field(default_factory=EmergencyStopParameters)
+    obstacle_radius: float = 0.02
+
+
+@dataclass(frozen=True)
 class LoopTick:
     """What happened in one control period (the recording of the framework)."""
 
@@ -123,6 +159,8 @@ class LoopTick:
     d_uo: float
     f_evasion: bool
     maneuver_started: bool
+    reference: VelocityReference
+    task: TaskKind
 
 
 @dataclass
@@ -135,12 +173,16 @@ class _Maneuver:
 
 @dataclass
 class LoopStats:
-    """Counters of a run: maneuvers planned, infeasible ones, response times (s)."""
+    """Counters of a run: maneuvers planned, infeasible ones, response times (s), walks
+    started, emergency-stop reports, goals reached."""
 
     maneuvers: int = 0
     infeasible: int = 0
     response_times: list[float] = field(default_factory=list)
     executed: list[EvasionManeuver] = field(default_factory=list)
+    walks: int = 0
+    stops: list[StopReport] = field(default_factory=list)
+    goals_reached: list[float] = field(default_factory=list)
 
 
 class FrameworkLoop:
@@ -157,6 +199,7 @@ class FrameworkLoop:
         feet: tuple[Footstep, Footstep],
         step_width: float,
         control_period: float,
+        walking: WalkingSettings | None = None,
     ) -> None:
         self.supervisor = supervisor
         self.robot = robot
@@ -172,6 +215,15 @@ class FrameworkLoop:
         self._maneuver_record: EvasionManeuver | None = None
         self._f_evasion = True
         self._zero = VelocityReference()
+        self.walking = walking
+        self._walk: EmergencyStop | None = None
+        self._adaptation = (
+            FootstepAdaptation(walking.adaptation)
+            if walking is not None and walking.adaptation is not None
+            else None
+        )
+        self._done_goal: tuple[float, float] | None = None
+        self._last_walk_output: LocomotionOutput | None = None
 
     @property
     def feet(self) -> tuple[Footstep, Footstep]:
@@ -183,6 +235,9 @@ class FrameworkLoop:
         seen = self.perception.observe(t, state.com)
         self.tracker.update(t, seen.closest, seen.closest_position)
         op = self.operator(t)
+        task = op.task
+        if task is TaskKind.WALKING_GOAL and op.goal is not None and op.goal == self._done_goal:
+            task = TaskKind.NONE  # the goal was reached: no task until a new one
         inputs = SafetyInputs(
             timestamp=t,
             d_uo=seen.d_uo,
@@ -190,7 +245,7 @@ class FrameworkLoop:
             l_battery=op.l_battery,
             f_uc=op.f_uc,
             contact_chain=op.contact_chain,
-            task=op.task,
+            task=task,
             operator_release=op.operator_release,
             f_evasion=self._f_evasion,
             objects=seen.objects,
@@ -198,13 +253,108 @@ class FrameworkLoop:
         )
         out = self.supervisor.tick(inputs)
         started = self._behaviors(t, state, out)
-        generator: LocomotionGenerator = (
-            self._maneuver.generator if self._maneuver is not None else self._standing
-        )
-        output = generator.step(t, state, self._zero)
+        reference = self._zero
+        if self._maneuver is not None:
+            output = self._maneuver.generator.step(t, state, self._zero)
+        elif self._walk is not None:
+            output, reference = self._walk_step(t, state, out, op, task)
+        else:
+            if self._wants_walking(out, task, op):
+                self._start_walking(t)
+                output, reference = self._walk_step(t, state, out, op, task)
+            else:
+                output = self._standing.step(t, state, self._zero)
         self.robot.apply(output, t, self.dt)
         self._finish_maneuver(t)
-        return LoopTick(t, state, output.phase.support, out, seen.d_uo, self._f_evasion, started)
+        self._finish_walk()
+        return LoopTick(
+            t,
+            state,
+            output.phase.support,
+            out,
+            seen.d_uo,
+            self._f_evasion,
+            started,
+            reference,
+            task,
+        )
+
+    # ------------------------------------------------------------------ walking
+    def _wants_walking(self, out: SupervisorOutput, task: TaskKind, op: OperatorInputs) -> bool:
+        return (
+            self.walking is not None
+            and out.state is RobotState.LOCOMOTION
+            and Behavior.EVASION not in out.behaviors
+            and (
+                (task is TaskKind.WALKING_GOAL and op.goal is not None)
+                or (task is TaskKind.REFERENCE_VELOCITY and op.velocity is not None)
+            )
+        )
+
+    def _start_walking(self, t: float) -> None:
+        assert self.walking is not None
+        left, right = self.feet
+        mpc = IsMpc(self.walking.mpc, initial_swing=left, initial_support=right, start_time=t)
+        self._walk = EmergencyStop(mpc, self.walking.stop)
+        self.stats.walks += 1
+
+    def _walk_step(
+        self, t: float, state: LipState, out: SupervisorOutput, op: OperatorInputs, task: TaskKind
+    ) -> tuple[LocomotionOutput, VelocityReference]:
+        """One IS-MPC cycle of the walking task; requests the stop when it must end."""
+        assert self._walk is not None and self.walking is not None
+        walk = self._walk
+        heading = float(np.mean([f.yaw for f in self._walking_support()]))
+        reference = self._zero
+        must_stop = (
+            out.request(StopRequest) is not None
+            or out.state is not RobotState.LOCOMOTION
+            or not self._wants_walking(out, task, op)
+        )
+        if not must_stop and task is TaskKind.WALKING_GOAL and op.goal is not None:
+            if goal_reached(state.com, op.goal, self.walking.goal):
+                self._done_goal = op.goal
+                self.stats.goals_reached.append(t)
+                must_stop = True
+            else:
+                reference = goal_reference(state.com, heading, op.goal, self.walking.goal)
+        elif not must_stop and op.velocity is not None:
+            reference = op.velocity
+        if must_stop:
+            walk.request_stop(t)
+            reference = self._zero
+        reference = reference.scaled(out.scale_factor)
+        costs: tuple[OrientationCost, ...] = ()
+        planes: tuple[FootstepHalfPlane, ...] = ()
+        request = out.request(FootstepAdaptationRequest)
+        if self._adaptation is not None and request is not None and request.obstacles:
+            shapes = [
+                Disc(np.array(o.position[:2]), self.walking.obstacle_radius)
+                for o in request.obstacles
+            ]
+            hooks = self._adaptation.hooks_for(walk.mpc, t, state.com, heading, shapes)
+            costs, planes = hooks.orientation_costs, hooks.half_planes
+        output = walk.step(t, state, reference, orientation_costs=costs, half_planes=planes)
+        self._last_walk_output = output
+        return output, reference
+
+    def _walking_support(self) -> tuple[Footstep, ...]:
+        """The support feet of the last walking cycle (the standing feet before the first)."""
+        last = self._last_walk_output
+        return last.phase.support if last is not None else self.feet
+
+    def _finish_walk(self) -> None:
+        """Once the emergency stop reports static balance, stand on its final feet."""
+        if self._walk is None or self._walk.report is None:
+            return
+        report = self._walk.report
+        self.stats.stops.append(report)
+        feet = report.final_support
+        left = next(f for f in feet if f.side is Side.LEFT)
+        right = next(f for f in feet if f.side is Side.RIGHT)
+        self._standing = StandingGenerator((left, right), self.robot.measure().com)
+        self._walk = None
+        self._last_walk_output = None
 
     # ------------------------------------------------------------------ behaviors
     def _behaviors(self, t: float, state: LipState, out: SupervisorOutput) -> bool:
@@ -225,7 +375,7 @@ class FrameworkLoop:
                 self._f_evasion = report.f_evasion
             return False
         request = out.request(EvasionRequest)
-        if request is None:
+        if request is None or self._walk is not None:
             self._f_evasion = True
             return False
         track = self.tracker.track

@@ -28,6 +28,9 @@ class SupervisorConfig:
             ``d_uo > d_stop + h``, evasion ``d_uo > d_evasion + h``, tracking, footstep
             adaptation, scaling); 0 reproduces the thesis. A few centimetres stop noisy
             distance measurements from toggling a behavior at its threshold.
+        approach_rate: evasion needs ``d_uo_rate < -approach_rate``, m/s (>= 0; 0 is the
+            thesis's ``d_uo_rate < 0``); a small positive value keeps measurement noise on a
+            standing object from triggering evasion.
     """
 
     thresholds: Thresholds = field(default_factory=Thresholds)
@@ -38,6 +41,7 @@ class SupervisorConfig:
     scale_floor: float = 0.0
     separation: SeparationParameters | None = None
     release_hysteresis: float = 0.0
+    approach_rate: float = 0.0
 
     def __post_init__(self) -> None:
         if not isinstance(self.thresholds, Thresholds):
@@ -53,6 +57,7 @@ class SupervisorConfig:
         require_positive("standstill_speed", self.standstill_speed)
         require_non_negative("scale_floor", self.scale_floor)
         require_non_negative("release_hysteresis (m)", self.release_hysteresis)
+        require_non_negative("approach_rate (m/s)", self.approach_rate)
         if self.scale_floor >= 1.0:
             raise ParameterError(f"scale_floor must be in [0, 1), got {self.scale_floor!r}")
         if self.limits.d_uo_max <= self.thresholds.d_track:

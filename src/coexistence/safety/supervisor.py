@@ -279,6 +279,7 @@ class SafetySupervisor:
         self._b_low = th.l_battery_low
         self._floor = cfg.scale_floor
         self._hysteresis = cfg.release_hysteresis
+        self._approach_rate = cfg.approach_rate
         self._standstill_timeout = cfg.standstill_timeout
         self._standstill_speed = cfg.standstill_speed
         self._separation = cfg.separation
@@ -554,7 +555,7 @@ class SafetySupervisor:
             return
         if state is _IDLE and d_stop < d < self._d_evasion:
             rate = self._monitor.d_uo_rate
-            if rate is not None and rate < 0.0:
+            if rate is not None and rate < -self._approach_rate:
                 self._start_holding(Behavior.EVASION, _LOCO, _IDLE, Cause.APPROACHING)
                 return
         nominal = _NOMINAL.get(x.task, state)

@@ -23,7 +23,7 @@ Each table is one expectation; ``kind`` says what is checked::
     state = "stopping"
 
     [[expect]]
-    kind = "metric"            # a number of metrics.json within [min, max]
+    kind = "metric"            # a number of metrics.json within [min, max] (true = 1)
     key = "min_zmp_margin_m"
     min = 0.0
 
@@ -157,7 +157,9 @@ def _check(
     if e.kind == "metric":
         assert e.key is not None
         value = metrics.get(e.key)
-        if not isinstance(value, int | float) or isinstance(value, bool):
+        if isinstance(value, bool):
+            value = float(value)  # true = 1, false = 0
+        if not isinstance(value, int | float):
             return ExpectationResult(name, False, f"metric {e.key!r} is {value!r}")
         ok = (e.min is None or value >= e.min) and (e.max is None or value <= e.max)
         return ExpectationResult(name, ok, f"{e.key} = {value:.6g}")

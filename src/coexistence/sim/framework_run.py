@@ -25,9 +25,21 @@ import numpy as np
 
 from coexistence.behaviors.evasion import EvasionManeuver, EvasionParameters, EvasionStrategy
 from coexistence.behaviors.evasion.feasibility import MapClearance
-from coexistence.framework.loop import EvasionSettings, FrameworkLoop, LoopTick, OperatorInputs
+from coexistence.behaviors.footstep_adaptation import (
+    FootstepAdaptationParameters,
+    sole_clearance,
+)
+from coexistence.framework.goal import GoalReachingParameters
+from coexistence.framework.loop import (
+    EvasionSettings,
+    FrameworkLoop,
+    LoopTick,
+    OperatorInputs,
+    WalkingSettings,
+)
 from coexistence.gait.footsteps import Footstep, GaitPhase, PhaseKind, Side
 from coexistence.gait.lipm import LipState
+from coexistence.gait.locomotion import VelocityReference
 from coexistence.gait.support import signed_distance, support_polygon
 from coexistence.gait.timing import GaitTiming
 from coexistence.robots import RobotConstants
@@ -40,10 +52,18 @@ from coexistence.safety import (
     Timeline,
     TimelineSample,
 )
+from coexistence.sim.mpc_run import mpc_parameters
 from coexistence.sim.perception import PerceptionSection, ScenePerception
 from coexistence.sim.recording import Recording
 from coexistence.sim.reduced_model import ReducedModelRobot
-from coexistence.sim.scenario import EvasionSection, EventSpec, Scenario
+from coexistence.sim.scenario import (
+    EvasionSection,
+    EventSpec,
+    FootstepAdaptationSection,
+    GoalSection,
+    IsMpcSection,
+    Scenario,
+)
 from coexistence.sim.world_spec import Crowd
 
 
@@ -60,6 +80,11 @@ class FrameworkMetrics:
     final_state: str
     states_visited: list[str]
     transitions: list[dict[str, object]]
+    walks: int
+    min_scale_factor: float
+    goals_reached_s: list[float]
+    stops: list[dict[str, object]]
+    min_footstep_clearance_m: float | None
 
     def to_json(self) -> dict[str, object]:
         return asdict(self)
@@ -90,6 +115,30 @@ def evasion_parameters(section: EvasionSection, robot: RobotConstants) -> Evasio
     )
 
 
+def walking_settings(scenario: Scenario, robot: RobotConstants) -> WalkingSettings:
+    """The IS-MPC set (robot's, with the ``[ismpc]`` overrides), the goal-reaching law and the
+    footstep adaptation of a framework scenario."""
+    params = mpc_parameters(scenario.ismpc or IsMpcSection(), robot)
+    adaptation_section = scenario.footstep_adaptation or FootstepAdaptationSection()
+    adaptation = None
+    if adaptation_section.enabled:
+        adaptation = FootstepAdaptationParameters.for_mpc(
+            params,
+            k_obs=adaptation_section.k_obs,
+            safety_distance=adaptation_section.safety_distance,
+            activation_distance=adaptation_section.activation_distance,
+        )
+    g = scenario.goal_reaching or GoalSection()
+    goal = GoalReachingParameters(
+        v_max=g.v_max,
+        k_omega=g.k_omega,
+        omega_max=g.omega_max,
+        slow_distance=g.slow_distance,
+        tolerance=g.tolerance,
+    )
+    return WalkingSettings(mpc=params, goal=goal, adaptation=adaptation)
+
+
 class ScriptedOperator:
     """The ``[[events]]`` as a function of time: levels hold from each event on, a release
     lasts one tick (the first tick at or after its time)."""
@@ -101,6 +150,8 @@ class ScriptedOperator:
 
     def __call__(self, t: float) -> OperatorInputs:
         battery, chain, task = 1.0, None, TaskKind.NONE
+        goal: tuple[float, float] | None = None
+        velocity: VelocityReference | None = None
         release = None
         for event in self._events[: bisect.bisect_right(self._times, t + 1e-9)]:
             if event.l_battery is not None:
@@ -109,6 +160,8 @@ class ScriptedOperator:
                 chain = None if event.contact == "none" else KinematicChain(event.contact)
             if event.task is not None:
                 task = TaskKind(event.task)
+                goal = (event.goal[0], event.goal[1]) if event.goal is not None else None
+                velocity = VelocityReference(*event.velocity) if event.velocity else None
             if event.release is not None and t - self._dt < event.time <= t + 1e-9:
                 release = RobotState(event.release)
         return OperatorInputs(
@@ -117,6 +170,8 @@ class ScriptedOperator:
             contact_chain=chain,
             operator_release=release,
             task=task,
+            goal=goal,
+            velocity=velocity,
         )
 
 
@@ -130,7 +185,11 @@ def run_framework(
     thresholds = scenario.supervisor.thresholds()
     supervisor = SafetySupervisor(
         SupervisorConfig(
-            thresholds=thresholds, release_hysteresis=scenario.supervisor.release_hysteresis
+            thresholds=thresholds,
+            release_hysteresis=scenario.supervisor.release_hysteresis,
+            scale_floor=scenario.supervisor.scale_floor,
+            rate_window=scenario.supervisor.rate_window,
+            approach_rate=scenario.supervisor.approach_rate,
         )
     )
     crowd = Crowd(scenario.humans)
@@ -158,6 +217,7 @@ def run_framework(
         feet=feet,
         step_width=robot.step.step_width,
         control_period=dt,
+        walking=walking_settings(scenario, robot),
     )
     n = round(section.duration / dt) + 1
     ticks: list[LoopTick] = []
@@ -206,9 +266,14 @@ def _collect(
         extra={
             "humans": humans,  # (n, h, 2) m, NaN while absent
             "d_uo": np.array([k.d_uo for k in ticks]),  # (n,) m
+            "scale_factor": np.array([k.supervisor.scale_factor for k in ticks]),  # (n,)
+            "reference": np.array(
+                [(k.reference.vx, k.reference.vy, k.reference.omega) for k in ticks]
+            ),  # (n, 3) m/s, m/s, rad/s (robot frame)
             "state": np.array([list(RobotState).index(s) for s in states], dtype=float),
         },
     )
+    shapes = [o.build_shape() for o in scenario.obstacles]
     radii = np.array([h.radius for h in scenario.humans])
     separations: dict[str, float] = {}
     for i, human in enumerate(scenario.humans):
@@ -236,6 +301,24 @@ def _collect(
         final_state=states[-1].value,
         states_visited=sorted({s.value for s in states}),
         transitions=transitions,
+        walks=loop.stats.walks,
+        min_scale_factor=float(min(k.supervisor.scale_factor for k in ticks)),
+        goals_reached_s=loop.stats.goals_reached,
+        stops=[
+            {
+                "trigger_time_s": r.trigger_time,
+                "steps_to_stop": r.steps_taken,
+                "time_to_stop_s": r.time_to_stop,
+                "capture_point_margin_m": r.capture_point_margin,
+                "reached_static_balance": r.reached_static_balance,
+            }
+            for r in loop.stats.stops
+        ],
+        min_footstep_clearance_m=(
+            float(sole_clearance(footsteps[:, 1:4], robot.foot, shapes))
+            if shapes and len(footsteps)
+            else None
+        ),
     )
     timeline = Timeline(
         name=scenario.scenario.name,

@@ -161,9 +161,11 @@ class EmergencyStopSection:
 @dataclass(frozen=True)
 class SupervisorSection:
     """``[supervisor]``: the safety supervisor's thresholds (thesis sec. 4.4; m, and
-    dimensionless for r_fall and l_battery) and the release hysteresis (m, see
-    :class:`~coexistence.safety.SupervisorConfig`). Its presence runs the whole framework
-    loop."""
+    dimensionless for r_fall and l_battery), the release hysteresis (m), the velocity-scaling
+    floor, the window of the d_uo rate estimate (s) and the approach rate that evasion needs
+    (m/s) (see :class:`~coexistence.safety.SupervisorConfig`; with 1 cm perception noise at
+    30 Hz the defaults keep noise from triggering evasion). Its presence runs the whole
+    framework loop."""
 
     d_stop: float = 0.5
     d_evasion: float = 1.5
@@ -174,6 +176,9 @@ class SupervisorSection:
     r_fall_high: float = 0.7
     l_battery_low: float = 0.15
     release_hysteresis: float = 0.05
+    scale_floor: float = 0.0
+    rate_window: float = 0.5
+    approach_rate: float = 0.05
 
     def __post_init__(self) -> None:
         self.thresholds()
@@ -218,10 +223,34 @@ class EvasionSection:
 
 
 @dataclass(frozen=True)
+class FootstepAdaptationSection:
+    """``[footstep_adaptation]``: the obstacle terms of the IS-MPC (thesis sec. 5.2): k_obs of
+    eq. 5.13, the safety distance lambda (m) of eq. 5.14 and the range (m) within which an
+    obstacle counts; ``enabled = false`` turns the behavior's action off."""
+
+    enabled: bool = True
+    k_obs: float = 0.05
+    safety_distance: float = 0.05
+    activation_distance: float = 1.0
+
+
+@dataclass(frozen=True)
+class GoalSection:
+    """``[goal_reaching]``: the goal-reaching law (:mod:`coexistence.framework.goal`)."""
+
+    v_max: float = 0.1
+    k_omega: float = 0.6
+    omega_max: float = 0.3
+    slow_distance: float = 0.3
+    tolerance: float = 0.08
+
+
+@dataclass(frozen=True)
 class EventSpec:
     """``[[events]]``: scripted inputs from ``time`` (s) on: battery level (fraction), an
     unexpected contact on a kinematic chain ("none" ends it), the operator's release (one
-    tick, with the state the operator resets the robot to), the task."""
+    tick, with the state the operator resets the robot to), the task with its ``goal`` [x, y]
+    (m, world) or its reference ``velocity`` [vx, vy, omega] (m/s, m/s, rad/s, robot frame)."""
 
     time: float
     note: str = ""
@@ -231,6 +260,20 @@ class EventSpec:
     ) = None
     release: Literal["idle", "manipulation", "locomotion"] | None = None
     task: Literal["none", "manipulation", "walking_goal", "reference_velocity"] | None = None
+    goal: tuple[float, ...] | None = None
+    velocity: tuple[float, ...] | None = None
+
+    def __post_init__(self) -> None:
+        if self.goal is not None and len(self.goal) != 2:
+            raise ParameterError(f"goal must be [x, y] (m), got {list(self.goal)}")
+        if self.velocity is not None and len(self.velocity) != 3:
+            raise ParameterError(
+                f"velocity must be [vx, vy, omega] (m/s, m/s, rad/s), got {list(self.velocity)}"
+            )
+        if self.task == "walking_goal" and self.goal is None:
+            raise ParameterError("task 'walking_goal' needs goal = [x, y]")
+        if self.task == "reference_velocity" and self.velocity is None:
+            raise ParameterError("task 'reference_velocity' needs velocity = [vx, vy, omega]")
 
 
 @dataclass(frozen=True)
@@ -268,6 +311,8 @@ class Scenario:
     pushes: tuple[Push, ...] = ()
     supervisor: SupervisorSection | None = None
     evasion: EvasionSection | None = None
+    footstep_adaptation: FootstepAdaptationSection | None = None
+    goal_reaching: GoalSection | None = None
     perception: PerceptionSection | None = None
     humans: tuple[HumanSpec, ...] = ()
     obstacles: tuple[ObstacleSpec, ...] = ()
