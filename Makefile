@@ -4,8 +4,10 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 OUT ?= results/demo
+# Small matrices: multi-threaded BLAS only adds contention on this 2-core machine.
+export OPENBLAS_NUM_THREADS ?= 1
 
-.PHONY: install system-deps demo test test-slow lint typecheck bench clean
+.PHONY: install system-deps demo demo-lipm test test-slow lint typecheck bench clean
 
 system-deps:
 	@bash scripts/install_system_deps.sh
@@ -20,6 +22,9 @@ install: system-deps $(STAMP)
 
 demo: install
 	MUJOCO_GL=$${MUJOCO_GL:-egl} $(VENV)/bin/coexistence demo --out $(OUT)
+
+demo-lipm: install
+	$(VENV)/bin/coexistence demo --model lipm --out $(OUT)-lipm
 
 test: install
 	MUJOCO_GL=$${MUJOCO_GL:-egl} $(PY) -m pytest

@@ -20,8 +20,8 @@ from typing import Any
 from coexistence.errors import CoexistenceError, UnknownChoiceError
 
 BENCHMARK_DIR = Path(__file__).resolve().parents[2] / "benchmarks"
-#: Scenarios run by ``coexistence demo``, in order.
-DEMO_SCENARIOS = ("zmp_walk",)
+#: The scenario ``coexistence demo`` runs for each model.
+DEMO_SCENARIOS = {"fullbody": "framework_demo", "lipm": "framework_demo_lipm"}
 
 
 def _progress_bar(quiet: bool, description: str) -> tuple[Any, Any]:
@@ -90,11 +90,11 @@ def _cmd_scenarios(args: argparse.Namespace) -> int:
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
-    out = Path(args.out)
-    for name in DEMO_SCENARIOS:
-        _run_one(name, out / name, args.quiet)
-    print(f"demo results in {out}/")
-    return 0
+    """The framework demo of thesis ch. 7.4 (Fig. 7.15): full body by default."""
+    name = DEMO_SCENARIOS[args.model]
+    code = _run_one(name, Path(args.out), args.quiet, video=args.model == "fullbody")
+    print(f"demo results in {args.out}/")
+    return code
 
 
 def _benchmark_names() -> list[str]:
@@ -143,6 +143,8 @@ def build_parser() -> argparse.ArgumentParser:
     demo = sub.add_parser("demo", help="run the main demo")
     demo.add_argument("--out", default="results/demo", help="output folder (created)")
     demo.add_argument("--quiet", action="store_true", help="no progress bar")
+    demo.add_argument("--model", choices=sorted(DEMO_SCENARIOS), default="fullbody",
+                      help="full body in MuJoCo (default, with video) or the reduced model")
     demo.set_defaults(func=_cmd_demo)
     bench = sub.add_parser("bench", help="run a benchmark from benchmarks/")
     bench.add_argument("name", help="benchmark name, e.g. closed_form")
