@@ -200,7 +200,6 @@ def build_scene(robot: FullBodyConstants, spec: SceneSpec | None = None) -> Full
     floor_mat = s.add_material(name="floor", texrepeat=[1.0, 1.0], texuniform=True)
     floor_mat.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "grid"
     world = s.worldbody
-    world.add_light(pos=[0, 0, 4], dir=[0, 0, -1], diffuse=[0.6, 0.6, 0.6], castshadow=True)
     world.add_geom(
         name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE,
         size=[spec.floor_size, spec.floor_size, 0.1], material="floor",
@@ -227,6 +226,11 @@ def build_scene(robot: FullBodyConstants, spec: SceneSpec | None = None) -> Full
             rgba=[0.55, 0.5, 0.45, 1.0], contype=WORLD_CONTYPE, conaffinity=WORLD_CONAFFINITY,
         )  # fmt: skip
     root = s.body(robot.root_body)
+    # the key light follows the robot (a fixed one left a robot walking away in the dark)
+    root.add_light(
+        name="key", mode=mujoco.mjtCamLight.mjCAMLIGHT_TRACKCOM, pos=[0, 0, 4], dir=[0, 0, -1],
+        diffuse=[0.6, 0.6, 0.6], castshadow=True,
+    )  # fmt: skip
     tracking = root.add_camera(name="tracking", mode=mujoco.mjtCamLight.mjCAMLIGHT_TRACKCOM)
     distance = 4.0 * robot.standing_com_height
     offset = np.array([0.7 * distance, -0.8 * distance, 0.3 * distance])
@@ -235,7 +239,7 @@ def build_scene(robot: FullBodyConstants, spec: SceneSpec | None = None) -> Full
     # A wider, higher view for snapshot strips (thesis figures): the robot and the people and
     # obstacles within a few metres of it.
     overview = root.add_camera(name="overview", mode=mujoco.mjtCamLight.mjCAMLIGHT_TRACKCOM)
-    far = np.array([-1.0 * distance, -2.6 * distance, 2.6 * distance])
+    far = np.array([-0.8 * distance, -2.1 * distance, 2.1 * distance])
     overview.pos = far
     overview.quat = look_at_quat(-far + np.array([0.7 * distance, 0.0, 0.0]))
     model = s.compile()
