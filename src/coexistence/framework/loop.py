@@ -30,6 +30,7 @@ else execute the behaviors' requests.
 from __future__ import annotations
 
 import logging
+import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Protocol
@@ -67,6 +68,7 @@ from coexistence.safety import (
     Behavior,
     EvasionRequest,
     FootstepAdaptationRequest,
+    HeadTarget,
     KinematicChain,
     RobotState,
     SafetyInputs,
@@ -82,13 +84,40 @@ from coexistence.world.shapes import Disc, Shape
 FloatArray = NDArray[np.float64]
 _log = logging.getLogger(__name__)
 
+#: Head scan while idle: amplitude (rad) and period (s).
+SCAN_AMPLITUDE = math.pi / 4
+SCAN_PERIOD = 8.0
+
+
+class ContactSensing(Protocol):
+    """An unexpected-contact reading: ``f_uc`` and the kinematic chain touched."""
+
+    @property
+    def f_uc(self) -> bool: ...
+
+    @property
+    def chain(self) -> KinematicChain | None: ...
+
 
 class Robot(Protocol):
-    """The robot the loop commands: the reduced model or the full body."""
+    """The robot the loop commands: the reduced model or the full body.
+
+    ``measure`` is the LIP state the generators plan from (the plan's frame), ``world_com`` the
+    CoM ground position (m, world) perception measures people against, ``contact`` the
+    robot's own unexpected-contact sensing (None without contact sensors), and
+    ``set_head_target`` the gaze target of the head task generator (m, world; None: ahead).
+    """
 
     def measure(self) -> LipState: ...
 
     def apply(self, output: LocomotionOutput, t: float, dt: float) -> None: ...
+
+    @property
+    def world_com(self) -> FloatArray: ...
+
+    def contact(self) -> ContactSensing | None: ...
+
+    def set_head_target(self, point: FloatArray | None) -> None: ...
 
 
 class Observation(Protocol):
@@ -232,9 +261,13 @@ class FrameworkLoop:
     def tick(self, t: float) -> LoopTick:
         """One control period at time ``t`` (s)."""
         state = self.robot.measure()
-        seen = self.perception.observe(t, state.com)
+        seen = self.perception.observe(t, self.robot.world_com[:2])
         self.tracker.update(t, seen.closest, seen.closest_position)
         op = self.operator(t)
+        f_uc, chain = op.f_uc, op.contact_chain
+        sensed = self.robot.contact()
+        if sensed is not None and sensed.f_uc:
+            f_uc, chain = True, sensed.chain
         task = op.task
         if task is TaskKind.WALKING_GOAL and op.goal is not None and op.goal == self._done_goal:
             task = TaskKind.NONE  # the goal was reached: no task until a new one
@@ -243,8 +276,8 @@ class FrameworkLoop:
             d_uo=seen.d_uo,
             r_fall=0.0,
             l_battery=op.l_battery,
-            f_uc=op.f_uc,
-            contact_chain=op.contact_chain,
+            f_uc=f_uc,
+            contact_chain=chain,
             task=task,
             operator_release=op.operator_release,
             f_evasion=self._f_evasion,
@@ -252,6 +285,7 @@ class FrameworkLoop:
             robot_speed=float(np.linalg.norm(state.com_velocity)),
         )
         out = self.supervisor.tick(inputs)
+        self.robot.set_head_target(self._head_target(t, out))
         started = self._behaviors(t, state, out)
         reference = self._zero
         if self._maneuver is not None:
@@ -278,6 +312,24 @@ class FrameworkLoop:
             reference,
             task,
         )
+
+    # ------------------------------------------------------------------ head
+    def _head_target(self, t: float, out: SupervisorOutput) -> FloatArray | None:
+        """The head task generator (sec. 4.5.1): the tracked object when visual tracking
+        asks for it; when idle with nothing to track, a scan ("be on the lookout") sweeping
+        +-SCAN_AMPLITUDE rad every SCAN_PERIOD s at 2 m; otherwise ahead (None)."""
+        request = out.request(HeadTarget)
+        if request is not None and request.position is not None:
+            return np.array(request.position, dtype=float)
+        if out.state is RobotState.IDLE and not out.behaviors:
+            left, right = self.feet
+            heading = 0.5 * (left.yaw + right.yaw)
+            angle = heading + SCAN_AMPLITUDE * math.sin(2.0 * math.pi * t / SCAN_PERIOD)
+            centre = self.robot.world_com[:2]
+            return np.array(
+                [centre[0] + 2.0 * math.cos(angle), centre[1] + 2.0 * math.sin(angle), 0.5]
+            )
+        return None
 
     # ------------------------------------------------------------------ walking
     def _wants_walking(self, out: SupervisorOutput, task: TaskKind, op: OperatorInputs) -> bool:

@@ -17,9 +17,11 @@ and collects the recording and the metrics (:class:`FrameworkMetrics`):
 from __future__ import annotations
 
 import bisect
+import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import asdict, dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -35,9 +37,11 @@ from coexistence.framework.loop import (
     FrameworkLoop,
     LoopTick,
     OperatorInputs,
+    Robot,
     WalkingSettings,
 )
 from coexistence.gait.footsteps import Footstep, GaitPhase, PhaseKind, Side
+from coexistence.gait.ismpc import MpcParameters
 from coexistence.gait.lipm import LipState
 from coexistence.gait.locomotion import VelocityReference
 from coexistence.gait.support import signed_distance, support_polygon
@@ -53,6 +57,7 @@ from coexistence.safety import (
     TimelineSample,
 )
 from coexistence.sim.mpc_run import mpc_parameters
+from coexistence.sim.mujoco.threads import single_threaded_blas
 from coexistence.sim.perception import PerceptionSection, ScenePerception
 from coexistence.sim.recording import Recording
 from coexistence.sim.reduced_model import ReducedModelRobot
@@ -98,6 +103,7 @@ class FrameworkRun:
     metrics: FrameworkMetrics
     timeline: Timeline
     maneuvers: tuple[EvasionManeuver, ...]
+    videos: tuple[Path, ...] = ()
 
 
 def evasion_parameters(section: EvasionSection, robot: RobotConstants) -> EvasionParameters:
@@ -176,9 +182,13 @@ class ScriptedOperator:
 
 
 def run_framework(
-    scenario: Scenario, robot: RobotConstants, progress: Callable[[float], None] | None
+    scenario: Scenario,
+    robot: RobotConstants,
+    progress: Callable[[float], None] | None,
+    video_dir: Path | None = None,
 ) -> FrameworkRun:
-    """Run a framework scenario on the reduced model."""
+    """Run a framework scenario on the reduced model or, with ``model = "fullbody"``, on the
+    MuJoCo full body (the same loop; ``video_dir`` receives the full body's video)."""
     assert scenario.supervisor is not None
     section = scenario.scenario
     dt = section.control_period
@@ -197,15 +207,36 @@ def run_framework(
     perception = ScenePerception(perception_section, crowd, scenario.obstacles)
     evasion = scenario.evasion or EvasionSection()
     params = evasion_parameters(evasion, robot)
-    half = 0.5 * robot.step.step_width
-    feet = (Footstep(0.0, half, 0.0, Side.LEFT), Footstep(0.0, -half, 0.0, Side.RIGHT))
-    reduced = ReducedModelRobot(
-        robot.lip, robot.mass, LipState.at_rest([0.0, 0.0]), scenario.pushes
-    )
+    walking = walking_settings(scenario, robot)
+    video = None
+    full = None
+    body: Robot
+    if section.model == "fullbody":
+        from coexistence.sim.fullbody_run import STOP_PARAMETERS
+        from coexistence.sim.mujoco.framework_robot import build_framework_robot
+        from coexistence.sim.mujoco.gaits import fullbody_mpc_parameters
+
+        full = build_framework_robot(scenario, robot, crowd=crowd)
+        body, feet = full, full.standing_feet()
+        walking = dataclasses.replace(
+            walking,
+            mpc=_with_overrides(fullbody_mpc_parameters(robot.name), scenario),
+            stop=STOP_PARAMETERS,
+        )
+        if video_dir is not None:
+            from coexistence.sim.mujoco.framework_video import FrameworkVideo
+
+            video = FrameworkVideo(full)
+    else:
+        half = 0.5 * robot.step.step_width
+        feet = (Footstep(0.0, half, 0.0, Side.LEFT), Footstep(0.0, -half, 0.0, Side.RIGHT))
+        body = ReducedModelRobot(
+            robot.lip, robot.mass, LipState.at_rest([0.0, 0.0]), scenario.pushes
+        )
     mapped = tuple(o.build_shape() for o in scenario.obstacles if o.mapped)
     loop = FrameworkLoop(
         supervisor=supervisor,
-        robot=reduced,
+        robot=body,
         perception=perception,
         operator=ScriptedOperator(scenario.events, dt),
         evasion=EvasionSettings(
@@ -217,20 +248,43 @@ def run_framework(
         feet=feet,
         step_width=robot.step.step_width,
         control_period=dt,
-        walking=walking_settings(scenario, robot),
+        walking=walking,
     )
+    areas = (thresholds.d_stop, thresholds.d_evasion, thresholds.d_footstep, thresholds.d_track)
     n = round(section.duration / dt) + 1
     ticks: list[LoopTick] = []
     humans = np.full((n, len(scenario.humans), 2), math.nan)
-    for k in range(n):
-        t = k * dt
-        tick = loop.tick(t)
-        ticks.append(tick)
-        humans[k] = crowd.positions(t)
-        crowd.step(t, dt, tick.state.com)
-        if progress is not None and k % 100 == 0:
-            progress(k / n)
-    return _collect(ticks, humans, scenario, robot, loop, perception_section)
+    with single_threaded_blas():
+        for k in range(n):
+            t = k * dt
+            tick = loop.tick(t)
+            ticks.append(tick)
+            humans[k] = crowd.positions(t)
+            crowd.step(t, dt, body.world_com[:2])
+            if video is not None and full is not None:
+                behaviors = ", ".join(sorted(b.value for b in tick.supervisor.behaviors))
+                video.capture(full, t, f"{tick.supervisor.state.value}: {behaviors or '-'}", areas)
+            if progress is not None and k % 100 == 0:
+                progress(k / n)
+            if full is not None and full.fell:
+                break  # the safe-fall controller owns a fallen robot (issue 9)
+    run = _collect(ticks, humans[: len(ticks)], scenario, robot, loop, perception_section)
+    if video is not None and video_dir is not None:
+        run = dataclasses.replace(run, videos=tuple(video.save(Path(video_dir))))
+    return run
+
+
+def _with_overrides(params: MpcParameters, scenario: Scenario) -> MpcParameters:
+    """``params`` with the ``[ismpc]`` table's horizon/weights, if any."""
+    section = scenario.ismpc
+    if section is None:
+        return params
+    changes = {
+        k: getattr(section, k)
+        for k in ("horizon", "k_x", "k_y", "theta_max")
+        if getattr(section, k) is not None
+    }
+    return params.replace(**changes) if changes else params
 
 
 def _collect(

@@ -116,6 +116,18 @@ class ReducedModelRobot:
         """The measured LIP state (exact on the reduced model)."""
         return self.state
 
+    @property
+    def world_com(self) -> FloatArray:
+        """CoM ground position (m, world), shape (2,)."""
+        return self.state.com
+
+    def contact(self) -> None:
+        """The reduced model has no contact sensing (contacts are scripted events)."""
+        return None
+
+    def set_head_target(self, point: FloatArray | None) -> None:
+        """The reduced model has no head."""
+
     def apply(self, output: LocomotionOutput, t: float, dt: float) -> None:
         """Advance from ``t`` by ``dt`` (s) with the locomotion output."""
         if output.planned_state is not None:

@@ -109,6 +109,28 @@ def run_scenario(
     (full-body scenarios only) receives the rendered MP4 and snapshot strip."""
     robot = robot_of(scenario)
     started = time.perf_counter()
+    if video_dir is not None and scenario.scenario.model != "fullbody":
+        raise ScenarioError(
+            scenario.source,
+            "scenario.model",
+            '--video renders the MuJoCo full body: set model = "fullbody"',
+        )
+    if scenario.is_framework:
+        from coexistence.sim.framework_run import run_framework
+
+        run = run_framework(scenario, robot, progress, video_dir)
+        metrics = gait_metrics(run.recording, com_zmp_bound=robot.step.step_width)
+        return RunResult(
+            scenario,
+            robot,
+            run.recording,
+            metrics,
+            time.perf_counter() - started,
+            (run.metrics,),
+            run.timeline,
+            videos=run.videos,
+            maneuvers=run.maneuvers,
+        )
     if scenario.scenario.model == "fullbody":
         from coexistence.sim.fullbody_run import run_fullbody
 
@@ -122,27 +144,6 @@ def run_scenario(
             time.perf_counter() - started,
             (body_metrics,),
             videos=tuple(videos),
-        )
-    if video_dir is not None:
-        raise ScenarioError(
-            scenario.source,
-            "scenario.model",
-            '--video renders the MuJoCo full body: set model = "fullbody"',
-        )
-    if scenario.is_framework:
-        from coexistence.sim.framework_run import run_framework
-
-        run = run_framework(scenario, robot, progress)
-        metrics = gait_metrics(run.recording, com_zmp_bound=robot.step.step_width)
-        return RunResult(
-            scenario,
-            robot,
-            run.recording,
-            metrics,
-            time.perf_counter() - started,
-            (run.metrics,),
-            run.timeline,
-            maneuvers=run.maneuvers,
         )
     if scenario.gait.generator == "ismpc":
         from coexistence.sim.mpc_run import run_ismpc

@@ -34,4 +34,42 @@ def solve_dense(qp: DenseQp, *, solver: str = "daqp") -> FloatArray | None:
     x = solve_qp(qp.hessian, qp.linear, g, h, a_eq, b_eq, solver=solver)
     if x is None or not np.all(np.isfinite(x)):
         return None
-    return np.asarray(x, dtype=float)
+    return polish(qp, np.asarray(x, dtype=float))
+
+
+def polish(qp: DenseQp, x: FloatArray, *, active_tolerance: float = 1e-6) -> FloatArray:
+    """Refine an approximate solution on its active set (equality-constrained KKT solve).
+
+    A generic solver stops at tolerances of about 1e-6 on the constraints, which on an
+    ill-conditioned problem moves x by much more. With the rows active at ``x`` (within
+    ``active_tolerance``) held as equalities, the KKT system
+    [[H, A_a^T], [A_a, 0]] [x; lambda] = [-q; b_a] gives the exact minimiser for that active
+    set; it is accepted if it stays feasible and its multipliers have the right signs, else the
+    unpolished ``x`` is returned.
+    """
+    a = qp.matrix
+    ax = a @ x
+    at_upper = np.isfinite(qp.upper) & (ax >= qp.upper - active_tolerance)
+    at_lower = np.isfinite(qp.lower) & (ax <= qp.lower + active_tolerance) & ~at_upper
+    active = at_upper | at_lower
+    bound = np.where(at_upper, qp.upper, qp.lower)[active]
+    a_act = a[active]
+    n, m = x.size, int(active.sum())
+    kkt = np.zeros((n + m, n + m))
+    kkt[:n, :n] = qp.hessian
+    kkt[:n, n:] = a_act.T
+    kkt[n:, :n] = a_act
+    rhs = np.concatenate([-qp.linear, bound])
+    try:
+        sol = np.linalg.lstsq(kkt, rhs, rcond=None)[0]
+    except np.linalg.LinAlgError:
+        return x
+    refined, lam = sol[:n], sol[n:]
+    ar = a @ refined
+    feasible = np.all(ar <= qp.upper + 1e-9) and np.all(ar >= qp.lower - 1e-9)
+    # Stationarity H x + q + A_a^T lam = 0: an upper bound pushes with lam >= 0, a lower
+    # bound with lam <= 0 (equality rows are free).
+    eq = qp.equality[active]
+    upper = at_upper[active]
+    signs_ok = np.all(lam[upper & ~eq] >= -1e-9) and np.all(lam[~upper & ~eq] <= 1e-9)
+    return refined if feasible and signs_ok else x
