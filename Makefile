@@ -27,10 +27,10 @@ demo-lipm: install
 	$(VENV)/bin/coexistence demo --model lipm --out $(OUT)-lipm
 
 test: install
-	MUJOCO_GL=$${MUJOCO_GL:-egl} $(PY) -m pytest
+	MUJOCO_GL=$${MUJOCO_GL:-egl} $(PY) -m pytest -q
 
 test-slow: install
-	MUJOCO_GL=$${MUJOCO_GL:-egl} $(PY) -m pytest -m slow
+	MUJOCO_GL=$${MUJOCO_GL:-egl} $(PY) -m pytest -q -m slow
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check src tests benchmarks
