@@ -71,6 +71,8 @@ from coexistence.sim.scenario import (
 )
 from coexistence.sim.world_spec import Crowd
 
+FloatPair = tuple[float, float]
+
 
 @dataclass(frozen=True)
 class FrameworkMetrics:
@@ -90,6 +92,8 @@ class FrameworkMetrics:
     goals_reached_s: list[float]
     stops: list[dict[str, object]]
     min_footstep_clearance_m: float | None
+    fell: bool
+    fall_time_s: float | None
 
     def to_json(self) -> dict[str, object]:
         return asdict(self)
@@ -181,6 +185,27 @@ class ScriptedOperator:
         )
 
 
+class PlanFrameGoals:
+    """The operator's goals (m, world) in the full body's frame of the plan (what the loop's
+    measured state is in): each goal is mapped by the inverse footstep drift the first time it
+    is seen and then held (the loop recognises a reached goal by equality)."""
+
+    def __init__(
+        self, operator: Callable[[float], OperatorInputs], to_plan: Callable[[FloatPair], FloatPair]
+    ) -> None:
+        self._operator = operator
+        self._to_plan = to_plan
+        self._mapped: dict[FloatPair, FloatPair] = {}
+
+    def __call__(self, t: float) -> OperatorInputs:
+        op = self._operator(t)
+        if op.goal is None:
+            return op
+        if op.goal not in self._mapped:
+            self._mapped[op.goal] = self._to_plan(op.goal)
+        return dataclasses.replace(op, goal=self._mapped[op.goal])
+
+
 def run_framework(
     scenario: Scenario,
     robot: RobotConstants,
@@ -211,6 +236,7 @@ def run_framework(
     video = None
     full = None
     body: Robot
+    operator: Callable[[float], OperatorInputs] = ScriptedOperator(scenario.events, dt)
     if section.model == "fullbody":
         from coexistence.sim.fullbody_run import STOP_PARAMETERS
         from coexistence.sim.mujoco.framework_robot import build_framework_robot
@@ -223,6 +249,7 @@ def run_framework(
             mpc=_with_overrides(fullbody_mpc_parameters(robot.name), scenario),
             stop=STOP_PARAMETERS,
         )
+        operator = PlanFrameGoals(operator, full.to_plan)
         if video_dir is not None:
             from coexistence.sim.mujoco.framework_video import FrameworkVideo
 
@@ -238,7 +265,7 @@ def run_framework(
         supervisor=supervisor,
         robot=body,
         perception=perception,
-        operator=ScriptedOperator(scenario.events, dt),
+        operator=operator,
         evasion=EvasionSettings(
             EvasionStrategy.parse(evasion.strategy),
             params,
@@ -268,7 +295,10 @@ def run_framework(
                 progress(k / n)
             if full is not None and full.fell:
                 break  # the safe-fall controller owns a fallen robot (issue 9)
-    run = _collect(ticks, humans[: len(ticks)], scenario, robot, loop, perception_section)
+    fall_time = ticks[-1].t if full is not None and full.fell else None
+    run = _collect(
+        ticks, humans[: len(ticks)], scenario, robot, loop, perception_section, fall_time
+    )
     if video is not None and video_dir is not None:
         run = dataclasses.replace(run, videos=tuple(video.save(Path(video_dir))))
     return run
@@ -294,6 +324,7 @@ def _collect(
     robot: RobotConstants,
     loop: FrameworkLoop,
     perception: PerceptionSection,
+    fall_time: float | None = None,
 ) -> FrameworkRun:
     n = len(ticks)
     t = np.array([k.t for k in ticks])
@@ -373,6 +404,8 @@ def _collect(
             if shapes and len(footsteps)
             else None
         ),
+        fell=fall_time is not None,
+        fall_time_s=fall_time,
     )
     timeline = Timeline(
         name=scenario.scenario.name,

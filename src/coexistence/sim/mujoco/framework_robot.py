@@ -14,6 +14,13 @@ full-body closed loop's :class:`~coexistence.sim.mujoco.fullbody_loop.FullBodyEx
   the feet heading, head at :meth:`FullBodyRobot.set_head_target` (or looking ahead), the
   gravity-sag and servo-velocity feed-forward.
 
+Gaze. The head's target point (frame of the plan; looking ahead: ``gaze_distance`` ahead of
+the CoM at the feet heading) is low-pass filtered (:data:`GAZE_TIME_CONSTANT`): the head target
+jumps whenever the behaviors change (the idle scan ends, tracking starts or stops), and a step of
+the head's set point jerks the whole body (NAO: the CoM velocity by 0.1 m/s in one period when a
+walk started with the head turning from the scan to ahead, beyond what the IS-MPC's initial
+stance allows: QP infeasible, the robot fell).
+
 Frames and clocks. The generators work in the *frame of the plan* (the footsteps they chain),
 which the real soles leave by the footstep drift (``FullBodyExecutor.drift``): :meth:`measure`
 returns the observed LIP state in that frame (what the generators must plan from),
@@ -67,6 +74,9 @@ _log = logging.getLogger(__name__)
 
 SETTLE_TIME = 0.5
 """Standing time (s) before loop time 0 (the keyframe's contact transient dies out)."""
+
+GAZE_TIME_CONSTANT = 0.3
+"""Time constant (s) of the gaze point's first-order filter (module docstring, "Gaze")."""
 
 
 @dataclass(frozen=True)
@@ -140,6 +150,8 @@ class FullBodyRobot:
         self._chains = _chains(simulation.model, controller.robot)
         self._body_ids = {simulation.model.body(i).name: i for i in range(simulation.model.nbody)}
         self._head_target: FloatArray | None = None
+        self._gaze: FloatArray | None = None
+        self._gaze_site = simulation.model.site(controller.robot.gaze_site).id
         self._observed = self.executor.observe()
         self._fall_logged = False
         self.last_reference: WholeBodyReference | None = None
@@ -172,14 +184,34 @@ class FullBodyRobot:
                 self._fall_logged = True
             self.executor.hold()
         else:
-            head = None
-            if self._head_target is not None:
-                head = self._head_target.copy()
-                head[:2] = _to_plan(self.executor.drift, head[:2])
+            head = self._filtered_gaze(output)
             body, _, _ = self.executor.execute(t, output, pushes=self.pushes, head_target=head)
             self.last_reference = body
             self.last_output = output
         self._observed = self.executor.observe()
+
+    def _filtered_gaze(self, output: LocomotionOutput) -> FloatArray:
+        """The gaze point (3,) (m, frame of the plan) for this period: the head target or the
+        point ahead, through the first-order filter of :data:`GAZE_TIME_CONSTANT`."""
+        if self._head_target is not None:
+            goal = self._head_target.copy()
+            goal[:2] = _to_plan(self.executor.drift, goal[:2])
+        else:
+            feet = output.phase.support
+            heading = math.atan2(sum(math.sin(f.yaw) for f in feet),
+                                 sum(math.cos(f.yaw) for f in feet))  # fmt: skip
+            ahead = self.executor.settings.gaze_distance
+            com = self._observed.com
+            goal = np.array([
+                com[0] + ahead * math.cos(heading),
+                com[1] + ahead * math.sin(heading),
+                float(self.simulation.data.site_xpos[self._gaze_site, 2]),
+            ])  # fmt: skip
+        if self._gaze is None:
+            self._gaze = goal
+        else:
+            self._gaze += (1.0 - math.exp(-self.dt / GAZE_TIME_CONSTANT)) * (goal - self._gaze)
+        return self._gaze.copy()
 
     # ----------------------------------------------------------------- the loop's extras
     def set_head_target(self, point: ArrayLike | None) -> None:
@@ -220,6 +252,11 @@ class FullBodyRobot:
     def to_world(self, xy: ArrayLike) -> FloatArray:
         """A point (2,) (m) of the frame of the plan in the world."""
         return to_world(self.executor.drift, np.asarray(xy, dtype=float))
+
+    def to_plan(self, xy: tuple[float, float]) -> tuple[float, float]:
+        """A world point (x, y) (m) in the frame of the plan (under the drift now)."""
+        p = _to_plan(self.executor.drift, np.asarray(xy, dtype=float))
+        return float(p[0]), float(p[1])
 
     @property
     def fell(self) -> bool:

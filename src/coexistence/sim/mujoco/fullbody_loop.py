@@ -640,7 +640,9 @@ class FullBodyExecutor:
         _apply_pushes(sim, pushes, sim.time, dt, self.settings)
         targets = self._servo.targets(command)
         if self._sag is not None:
-            targets = targets + sag_offsets(self._sag, command.q, output, self.state)
+            # the feet and the planned ZMP are in the frame of the plan: so is the CoM (a
+            # standing output has no ZMP plan and falls back on it)
+            targets = targets + sag_offsets(self._sag, command.q, output, self._planned)
         sim.step(targets)
         self.targets = targets
         after = sim.state()
