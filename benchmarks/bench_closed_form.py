@@ -8,18 +8,14 @@ one vectorised call (reported per sample).
 from __future__ import annotations
 
 import argparse
-import json
-import sys
-from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
 from coexistence.gait.closed_form import BoundedComTrajectory
 from coexistence.gait.footsteps import Side, plan_along_poses, straight_walk_poses
 from coexistence.gait.zmp import zmp_from_plan
 from coexistence.robots.nao import NAO
-from timing import time_calls
+from timing import print_results, time_calls  # benchmarks/ is on sys.path
 
 
 def run_benchmark(repeat: int = 300) -> dict[str, float]:
@@ -57,12 +53,7 @@ def main() -> None:
     parser.add_argument("--json", action="store_true", help="print a JSON object")
     parser.add_argument("--repeat", type=int, default=300)
     args = parser.parse_args()
-    results = run_benchmark(args.repeat)
-    if args.json:
-        print(json.dumps(results, indent=2))
-    else:
-        for key, value in results.items():
-            print(f"{key:55s} {value:10.2f}")
+    print_results(run_benchmark(args.repeat), as_json=args.json)
 
 
 if __name__ == "__main__":

@@ -12,9 +12,6 @@ of the whole maneuver at 100 Hz.
 from __future__ import annotations
 
 import argparse
-import json
-import time
-from collections.abc import Callable
 
 import numpy as np
 
@@ -25,18 +22,7 @@ from coexistence.behaviors.evasion import (
     plan_evasion,
 )
 from coexistence.world.motion import StraightLineMotion, observe
-
-
-def _time(fn: Callable[[], object], repeat: int, warmup: int = 10) -> np.ndarray:
-    """Wall times (s) of ``repeat`` calls after ``warmup`` untimed ones, shape (repeat,)."""
-    for _ in range(warmup):
-        fn()
-    samples = np.empty(repeat)
-    for i in range(repeat):
-        start = time.perf_counter()
-        fn()
-        samples[i] = time.perf_counter() - start
-    return samples
+from timing import print_results, timed_samples  # benchmarks/ is on sys.path
 
 
 def run_benchmark(repeat: int = 500) -> dict[str, float]:
@@ -57,8 +43,10 @@ def run_benchmark(repeat: int = 500) -> dict[str, float]:
 
         maneuver = plan()
         t = np.arange(maneuver.start_time, maneuver.end_time, 0.01)
-        timed = _time(plan, repeat)
-        both = _time(lambda plan=plan, t=t: plan().com_samples(t), max(50, repeat // 5))
+        timed = timed_samples(plan, repeat=repeat, warmup=10)
+        both = timed_samples(
+            lambda plan=plan, t=t: plan().com_samples(t), repeat=max(50, repeat // 5), warmup=10
+        )
         name = strategy.value
         results[f"{name}_plan_median_ms"] = 1e3 * float(np.median(timed))
         results[f"{name}_plan_p99_ms"] = 1e3 * float(np.percentile(timed, 99))
@@ -72,12 +60,7 @@ def main() -> None:
     parser.add_argument("--json", action="store_true", help="print a JSON object")
     parser.add_argument("--repeat", type=int, default=500)
     args = parser.parse_args()
-    results = run_benchmark(args.repeat)
-    if args.json:
-        print(json.dumps(results, indent=2))
-    else:
-        for key, value in results.items():
-            print(f"{key:45s} {value:10.3f}")
+    print_results(run_benchmark(args.repeat), as_json=args.json)
 
 
 if __name__ == "__main__":

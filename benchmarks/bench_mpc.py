@@ -20,7 +20,6 @@ phase offset set up their solver workspaces; that cost is reported as ``setup_to
 from __future__ import annotations
 
 import argparse
-import json
 import time
 
 import numpy as np
@@ -30,6 +29,7 @@ from coexistence.gait.ismpc.qp import assemble_qp
 from coexistence.gait.ismpc.reference_solver import solve_dense
 from coexistence.gait.lipm import LipState, propagate
 from coexistence.gait.locomotion import VelocityReference
+from timing import print_results  # benchmarks/ is on sys.path
 
 SETS = {
     "nao": (MpcParameters.nao, VelocityReference(0.1, 0.0, 0.1)),
@@ -92,12 +92,7 @@ def main() -> None:
     parser.add_argument("--duration", type=float, default=12.0, help="walk duration (s)")
     parser.add_argument("--warmup", type=float, default=4.0, help="excluded start (s)")
     args = parser.parse_args()
-    results = run_benchmark(args.duration, args.warmup)
-    if args.json:
-        print(json.dumps(results, indent=2))
-    else:
-        for key, value in results.items():
-            print(f"{key:50s} {value:10.2f}")
+    print_results(run_benchmark(args.duration, args.warmup), as_json=args.json)
 
 
 if __name__ == "__main__":

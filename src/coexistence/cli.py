@@ -105,6 +105,8 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     path = BENCHMARK_DIR / f"bench_{args.name}.py"
     if not path.exists():
         raise UnknownChoiceError("benchmark", args.name, _benchmark_names())
+    if str(BENCHMARK_DIR) not in sys.path:
+        sys.path.insert(0, str(BENCHMARK_DIR))  # for the shared benchmarks/timing.py
     spec = importlib.util.spec_from_file_location(f"bench_{args.name}", path)
     assert spec is not None and spec.loader is not None
     module = importlib.util.module_from_spec(spec)
