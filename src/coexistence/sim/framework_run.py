@@ -51,7 +51,6 @@ from coexistence.safety import (
     KinematicChain,
     RobotState,
     SafetySupervisor,
-    SupervisorConfig,
     TaskKind,
     Timeline,
     TimelineSample,
@@ -214,19 +213,12 @@ def run_framework(
 ) -> FrameworkRun:
     """Run a framework scenario on the reduced model or, with ``model = "fullbody"``, on the
     MuJoCo full body (the same loop; ``video_dir`` receives the full body's video)."""
-    assert scenario.supervisor is not None
+    assert scenario.is_framework
     section = scenario.scenario
     dt = section.control_period
-    thresholds = scenario.supervisor.thresholds()
-    supervisor = SafetySupervisor(
-        SupervisorConfig(
-            thresholds=thresholds,
-            release_hysteresis=scenario.supervisor.release_hysteresis,
-            scale_floor=scenario.supervisor.scale_floor,
-            rate_window=scenario.supervisor.rate_window,
-            approach_rate=scenario.supervisor.approach_rate,
-        )
-    )
+    config = scenario.supervisor_config()
+    thresholds = config.thresholds
+    supervisor = SafetySupervisor(config)
     crowd = Crowd(scenario.humans)
     perception_section = scenario.perception or PerceptionSection()
     perception = ScenePerception(perception_section, crowd, scenario.obstacles)

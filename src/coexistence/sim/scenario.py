@@ -54,6 +54,7 @@ from typing import Any, Literal
 
 from coexistence.errors import ParameterError, ScenarioError, UnknownChoiceError
 from coexistence.robots import RobotConstants, get_robot, robot_names
+from coexistence.safety.config import SupervisorConfig
 from coexistence.safety.script import SupervisorScript
 from coexistence.safety.thresholds import Thresholds
 from coexistence.sim.commands import CommandSchedule, VelocityCommand
@@ -160,43 +161,29 @@ class EmergencyStopSection:
 
 @dataclass(frozen=True)
 class SupervisorSection:
-    """``[supervisor]``: the safety supervisor's thresholds (thesis sec. 4.4; m, and
-    dimensionless for r_fall and l_battery), the release hysteresis (m), the velocity-scaling
-    floor, the window of the d_uo rate estimate (s) and the approach rate that evasion needs
-    (m/s) (see :class:`~coexistence.safety.SupervisorConfig`; with 1 cm perception noise at
-    30 Hz the defaults keep noise from triggering evasion). Its presence runs the whole
-    framework loop."""
+    """``[supervisor]``: the safety supervisor's extensions beyond the thesis (see
+    :class:`~coexistence.safety.SupervisorConfig`): the release hysteresis (m), the
+    velocity-scaling floor, the window of the d_uo rate estimate (s) and the approach rate that
+    evasion needs (m/s); with 1 cm perception noise at 30 Hz the defaults keep noise from
+    toggling behaviors. The thresholds of sec. 4.4 are the ``[thresholds]`` table
+    (:class:`~coexistence.safety.Thresholds`). Either table runs the whole framework loop."""
 
-    d_stop: float = 0.5
-    d_evasion: float = 1.5
-    d_footstep: float = 1.5
-    d_track: float = 3.0
-    d_scale: float | None = None
-    r_fall_low: float = 0.3
-    r_fall_high: float = 0.7
-    l_battery_low: float = 0.15
     release_hysteresis: float = 0.05
     scale_floor: float = 0.0
     rate_window: float = 0.5
     approach_rate: float = 0.05
 
     def __post_init__(self) -> None:
-        self.thresholds()
-        if self.release_hysteresis < 0.0:
-            raise ParameterError(
-                f"release_hysteresis must be >= 0 m, got {self.release_hysteresis}"
-            )
+        if self.release_hysteresis < 0.0 or self.approach_rate < 0.0:
+            raise ParameterError("release_hysteresis (m) and approach_rate (m/s) must be >= 0")
 
-    def thresholds(self) -> Thresholds:
-        return Thresholds(
-            d_stop=self.d_stop,
-            d_evasion=self.d_evasion,
-            d_footstep=self.d_footstep,
-            d_track=self.d_track,
-            d_scale=self.d_scale,
-            r_fall_low=self.r_fall_low,
-            r_fall_high=self.r_fall_high,
-            l_battery_low=self.l_battery_low,
+    def config(self, thresholds: Thresholds) -> SupervisorConfig:
+        return SupervisorConfig(
+            thresholds=thresholds,
+            release_hysteresis=self.release_hysteresis,
+            scale_floor=self.scale_floor,
+            rate_window=self.rate_window,
+            approach_rate=self.approach_rate,
         )
 
 
@@ -309,6 +296,7 @@ class Scenario:
     emergency_stop: EmergencyStopSection | None = None
     commands: tuple[VelocityCommand, ...] = ()
     pushes: tuple[Push, ...] = ()
+    thresholds: Thresholds | None = None
     supervisor: SupervisorSection | None = None
     evasion: EvasionSection | None = None
     footstep_adaptation: FootstepAdaptationSection | None = None
@@ -323,8 +311,12 @@ class Scenario:
 
     @property
     def is_framework(self) -> bool:
-        """Whether the whole framework runs (a ``[supervisor]`` table is present)."""
-        return self.supervisor is not None
+        """Whether the whole framework runs (a ``[thresholds]`` or ``[supervisor]`` table)."""
+        return self.thresholds is not None or self.supervisor is not None
+
+    def supervisor_config(self) -> SupervisorConfig:
+        """The supervisor configuration of a framework scenario."""
+        return (self.supervisor or SupervisorSection()).config(self.thresholds or Thresholds())
 
     def __post_init__(self) -> None:
         if self.is_framework or self.pursuit_evasion is not None:
