@@ -70,3 +70,21 @@ def test_pursuit_evasion_unicycles_converge_to_the_limit_cycle(tmp_path: Path) -
     m = summary.metrics
     assert abs(float(m["final_relative_orientation_rad"]) - math.pi / 2) < 0.05  # type: ignore[arg-type]
     assert float(m["final_radius_m"]) == pytest.approx(0.5, rel=0.02)  # type: ignore[arg-type]
+
+
+def test_mpc_based_evasion_feeds_the_unicycle_velocities_to_the_ismpc() -> None:
+    """evasion_mpc: the evasion runs through the IS-MPC (a walk, no planned gait) with the
+    unicycle's backward speed as reference, and the robot backs away without collision."""
+    result = run("evasion_mpc")
+    m = result.metrics_json()
+    assert m["walks"] >= 1 and m["evasions"] >= 1 and m["collision"] is False
+    reference = result.recording.extra["reference"]
+    moving = reference[:, 0] != 0.0
+    assert np.any(moving)
+    # v = -|v_bar| and omega = +-k or 0 (eq. 5.4-5.5), both times the supervisor's velocity
+    # scale factor (the person is inside d_scale): their ratio stays k / |v_bar| = 2.
+    v, omega = reference[moving, 0], reference[moving, 2]
+    assert np.all(v < 0.0) and np.all(-v <= 0.1 + 1e-12)
+    turning = omega != 0.0
+    assert np.any(turning)
+    np.testing.assert_allclose(np.abs(omega[turning] / v[turning]), 0.2 / 0.1)

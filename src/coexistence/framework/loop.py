@@ -33,7 +33,7 @@ import logging
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import Literal, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -157,12 +157,15 @@ class OperatorInputs:
 @dataclass(frozen=True)
 class EvasionSettings:
     """How the evasion behavior plans: strategy and parameters, the known map to check the
-    maneuver against (f_evasion)."""
+    maneuver against (f_evasion), and the path (sec. 5.1.1): ``planning`` executes the
+    closed-form gait of the maneuver; ``mpc`` feeds the maneuver's unicycle velocities
+    (v, omega) as references to the IS-MPC (needs walking settings)."""
 
     strategy: EvasionStrategy
     params: EvasionParameters
     map_obstacles: tuple[Shape, ...] = ()
     clearance: MapClearance | None = None
+    path: Literal["planning", "mpc"] = "planning"
 
 
 @dataclass(frozen=True)
@@ -252,6 +255,7 @@ class FrameworkLoop:
             else None
         )
         self._done_goal: tuple[float, float] | None = None
+        self._evading: EvasionManeuver | None = None  # MPC-based evasion in progress
         self._last_walk_output: LocomotionOutput | None = None
 
     @property
@@ -358,12 +362,23 @@ class FrameworkLoop:
         walk = self._walk
         heading = float(np.mean([f.yaw for f in self._walking_support()]))
         reference = self._zero
+        evading = self._evading
         must_stop = (
             out.request(StopRequest) is not None
             or out.state is not RobotState.LOCOMOTION
-            or not self._wants_walking(out, task, op)
+            or (evading is None and not self._wants_walking(out, task, op))
+            or (
+                evading is not None
+                and (
+                    Behavior.EVASION not in out.behaviors
+                    or t >= evading.start_time + evading.unicycle_duration
+                )
+            )
         )
-        if not must_stop and task is TaskKind.WALKING_GOAL and op.goal is not None:
+        if evading is not None:
+            if not must_stop:
+                reference = evading.velocity_reference(t)  # (v, omega) of eq. 5.4-5.5
+        elif not must_stop and task is TaskKind.WALKING_GOAL and op.goal is not None:
             if goal_reached(state.com, op.goal, self.walking.goal):
                 self._done_goal = op.goal
                 self.stats.goals_reached.append(t)
@@ -407,6 +422,7 @@ class FrameworkLoop:
         self._standing = StandingGenerator((left, right), self.robot.measure().com)
         self._walk = None
         self._last_walk_output = None
+        self._evading = None
 
     # ------------------------------------------------------------------ behaviors
     def _behaviors(self, t: float, state: LipState, out: SupervisorOutput) -> bool:
@@ -425,6 +441,15 @@ class FrameworkLoop:
                     t=t,
                 )
                 self._f_evasion = report.f_evasion
+            return False
+        if self._evading is not None and self._maneuver_record is not None:
+            report = check_feasibility(
+                self._maneuver_record,
+                self.evasion.map_obstacles,
+                clearance=self.evasion.clearance,
+                t=t,
+            )
+            self._f_evasion = report.f_evasion
             return False
         request = out.request(EvasionRequest)
         if request is None or self._walk is not None:
@@ -460,11 +485,15 @@ class FrameworkLoop:
             _log.info("evasion infeasible at t = %.2f s: %s", t, report.message)
             self._f_evasion = False
             return False
+        self._maneuver_record = maneuver
+        self.stats.executed.append(maneuver)
+        if self.evasion.path == "mpc" and self.walking is not None:
+            self._evading = maneuver
+            self._start_walking(t)
+            return True
         gait = PlannedGait(
             maneuver.plan, maneuver.zmp, maneuver.com, self.evasion.params.foot, swing_height=0.02
         )
-        self._maneuver_record = maneuver
-        self.stats.executed.append(maneuver)
         self._maneuver = _Maneuver(
             gait, PlannedGaitGenerator(gait), planning_time=maneuver.planning_time
         )

@@ -263,6 +263,7 @@ def run_framework(
             params,
             mapped,
             MapClearance(sole=evasion.map_clearance),
+            evasion.path,
         ),
         feet=feet,
         step_width=robot.step.step_width,

@@ -191,6 +191,9 @@ class SupervisorSection:
 class EvasionSection:
     """``[evasion]``: the evasion behavior (thesis sec. 5.1.1; defaults: NAO values of ch. 7.1).
 
+    ``path = "planning"``: footsteps along the unicycle path, ZMP, bounded CoM (eq. 3.9);
+    ``"mpc"``: the unicycle velocities (v, omega) as references to the IS-MPC.
+
     ``speed`` |v_bar| (m/s), ``k`` (rad/s), ``step_size`` Delta (m), ``single_support`` /
     ``double_support`` (s), ``straight_distance`` walked after the arc (m),
     ``initial_double_support`` (s), ``map_clearance`` kept by the soles from mapped obstacles
@@ -198,7 +201,7 @@ class EvasionSection:
     """
 
     strategy: Literal["move_aside", "move_back"] = "move_aside"
-    path: Literal["planning"] = "planning"
+    path: Literal["planning", "mpc"] = "planning"
     speed: float = 0.04
     k: float = 0.2
     step_size: float = 0.08
