@@ -62,3 +62,13 @@ def test_framework_outputs_include_the_timeline_plot(tmp_path: Path) -> None:
 
     files = write_outputs(run_shipped("evasion_infeasible"), tmp_path)
     assert (tmp_path / "timeline.png") in files
+
+
+@pytest.mark.slow
+def test_full_body_demo_meets_its_expectations() -> None:
+    """The demo of Fig. 7.15 on the MuJoCo full body (about a minute without video)."""
+    result = run_shipped("framework_demo")
+    verdicts = check_expectations(result.scenario.expect, result.metrics_json(), result.timeline)
+    failed = [f"{v.expectation}: {v.detail}" for v in verdicts if not v.passed]
+    assert not failed, failed
+    assert result.metrics_json()["fell"] is False
