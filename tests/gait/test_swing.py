@@ -7,7 +7,7 @@ import pytest
 
 from coexistence.errors import ParameterError
 from coexistence.gait.footsteps import Footstep, Side
-from coexistence.gait.swing import SwingTrajectory, wrap_angle
+from coexistence.gait.swing import SwingTrajectory
 
 START = Footstep(0.0, 0.05, 0.0, Side.LEFT)
 END = Footstep(0.16, 0.07, 0.3, Side.LEFT)
@@ -39,7 +39,8 @@ def test_yaw_takes_the_short_way_round() -> None:
     a = Footstep(0.0, 0.0, math.pi - 0.1, Side.RIGHT)
     b = Footstep(0.1, 0.0, -math.pi + 0.1, Side.RIGHT)
     _, yaw = SwingTrajectory(a, b, 0.0, 1.0, 0.02).evaluate(np.array([0.5]))
-    assert float(wrap_angle(yaw[0])) == pytest.approx(-math.pi, abs=1e-9)
+    # Half way the short way round is pi (the long way would pass through 0).
+    assert math.cos(yaw[0]) == pytest.approx(-1.0, abs=1e-12)
 
 
 def test_rejects_bad_swings() -> None:

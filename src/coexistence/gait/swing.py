@@ -8,7 +8,6 @@ tau = 1/2), with tau = (t - t_lift) / (t_touch - t_lift).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -16,13 +15,9 @@ from numpy.typing import ArrayLike, NDArray
 
 from coexistence.errors import ParameterError, require_finite, require_positive
 from coexistence.gait.footsteps import Footstep
+from coexistence.world.frames import wrap_angle
 
 FloatArray = NDArray[np.float64]
-
-
-def wrap_angle(angle: ArrayLike) -> FloatArray:
-    """Angles wrapped to [-pi, pi) (rad)."""
-    return (np.asarray(angle, dtype=float) + math.pi) % (2.0 * math.pi) - math.pi
 
 
 @dataclass(frozen=True)

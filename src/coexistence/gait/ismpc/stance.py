@@ -35,7 +35,8 @@ from coexistence.gait.ismpc.prediction import Prediction
 from coexistence.gait.ismpc.stability import stability_row
 from coexistence.gait.lipm import LipState
 from coexistence.gait.support import convex_hull
-from coexistence.gait.swing import SwingTrajectory, wrap_angle
+from coexistence.gait.swing import SwingTrajectory
+from coexistence.world.frames import wrap_angle
 
 FloatArray = NDArray[np.float64]
 
