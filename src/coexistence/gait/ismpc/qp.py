@@ -149,6 +149,21 @@ def assemble_qp(
         blocks.append(constraints.stability_matrix(layout, stability_row))
         lower.append(rhs)
         upper.append(rhs)
+    return finish_qp(params, pred, layout, inp, d, blocks, lower, upper)
+
+
+def finish_qp(
+    params: MpcParameters,
+    pred: Prediction,
+    layout: DecisionLayout,
+    inp: StageInput,
+    d: FloatArray,
+    blocks: list[FloatArray],
+    lower: list[FloatArray],
+    upper: list[FloatArray],
+) -> DenseQp:
+    """The dense QP from its constraint row blocks (and bounds), adding the forbidden
+    half-planes of eq. 5.14 and the cost of eq. 3.12 (shared by both formulations)."""
     if inp.half_planes:
         a, lo, up = constraints.half_plane_rows(layout, inp.half_planes)
         blocks.append(a)

@@ -93,12 +93,7 @@ def assemble_single_stage(
     params: MpcParameters, pred: Prediction, inp: StageInput, stability_row: FloatArray
 ) -> DenseQp:
     """The single-stage QP, densely."""
-    from coexistence.gait.ismpc.qp import (
-        DenseQp,
-        cost_hessian,
-        cost_linear,
-        difference_operator,
-    )
+    from coexistence.gait.ismpc.qp import difference_operator, finish_qp
 
     assert params.formulation is Formulation.SINGLE_STAGE
     m = inp.structure.n_free
@@ -113,17 +108,4 @@ def assemble_single_stage(
         kinematic_matrix(params, layout, inp),
         constraints.stability_matrix(layout, stability_row),
     ]
-    lower, upper = [zl, kl, rhs], [zu, ku, rhs]
-    if inp.half_planes:
-        a, lo, up = constraints.half_plane_rows(layout, inp.half_planes)
-        blocks.append(a)
-        lower.append(lo)
-        upper.append(up)
-    return DenseQp(
-        hessian=cost_hessian(params, pred, layout, d),
-        linear=cost_linear(params, pred, layout, inp, d),
-        matrix=np.vstack(blocks),
-        lower=np.concatenate(lower),
-        upper=np.concatenate(upper),
-        layout=layout,
-    )
+    return finish_qp(params, pred, layout, inp, d, blocks, [zl, kl, rhs], [zu, ku, rhs])
