@@ -7,6 +7,8 @@ steps of ``model.opt.timestep`` (1-2 ms); pushes and people positions are applie
 
 from __future__ import annotations
 
+import copy
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 import mujoco
@@ -35,8 +37,12 @@ class FullBodySimulation:
 
     def __init__(self, scene: FullBodyScene) -> None:
         self.scene = scene
-        self.model = scene.model
-        self.data = mujoco.MjData(scene.model)
+        # the simulation's own copy: the actuator gains change at run time (stop action A2, the
+        # safe fall's compliance), the scene's model stays static
+        self.model = copy.deepcopy(scene.model)
+        self.data = mujoco.MjData(self.model)
+        self._kp = self.model.actuator_gainprm[:, 0].copy()
+        self._kv = -self.model.actuator_biasprm[:, 2].copy()
         self._weight = float(
             self.model.body_subtreemass[scene.root_body] * -self.model.opt.gravity[2]
         )
@@ -64,6 +70,7 @@ class FullBodySimulation:
             self.data.mocap_pos[mocap] = [*p.position, 0.0]
         self._push = None
         self._fall_reason = None
+        self.set_stiffness(None, 1.0)
         mujoco.mj_forward(self.model, self.data)
 
     def step(self, command: JointCommand | np.ndarray) -> None:
@@ -95,6 +102,35 @@ class FullBodySimulation:
             xfrc[:3] = push.force
         else:
             xfrc[:3] = 0.0
+
+    def actuators_of(self, joints: Iterable[str]) -> NDArray[np.int64]:
+        """Ids of the actuators driving ``joints`` (MuJoCo joint names), in that order."""
+        by_joint = {int(j): a for a, j in enumerate(self.model.actuator_trnid[:, 0])}
+        out = []
+        for name in joints:
+            joint = self.model.joint(name).id
+            if joint not in by_joint:
+                raise ParameterError(f"joint {name!r} has no actuator")
+            out.append(by_joint[joint])
+        return np.array(out, dtype=np.int64)
+
+    def set_stiffness(self, actuators: Iterable[int] | None, scale: float) -> None:
+        """Scale the position servos' stiffness kp and damping kv of ``actuators`` (ids; None:
+        all) to ``scale`` (0 < scale <= 1) times their nominal values (the model's), from the
+        next physics step on; ``scale = 1`` restores them. Both gains scale together, so the
+        servo's time constant kv / kp (and the velocity feed-forward) is unchanged."""
+        if not 0.0 < scale <= 1.0:
+            raise ParameterError(f"stiffness scale must be in (0, 1], got {scale!r}")
+        ids = np.arange(self.model.nu) if actuators is None else np.asarray(list(actuators))
+        if ids.size and (ids.min() < 0 or ids.max() >= self.model.nu):
+            raise ParameterError(f"actuator ids must be in [0, {self.model.nu}), got {ids}")
+        self.model.actuator_gainprm[ids, 0] = scale * self._kp[ids]
+        self.model.actuator_biasprm[ids, 1] = -scale * self._kp[ids]
+        self.model.actuator_biasprm[ids, 2] = -scale * self._kv[ids]
+
+    def stiffness(self) -> FloatArray:
+        """The current stiffness scale of every actuator (nu,) (1 = nominal)."""
+        return self.model.actuator_gainprm[:, 0] / self._kp
 
     def set_person_position(self, name: str, position: np.ndarray) -> None:
         """Move person ``name`` kinematically to (x, y) (m, world)."""
