@@ -9,15 +9,20 @@ Each control period ``dt`` one quadratic program is solved for the generalized v
 
 with the tasks (costs ``W_i`` in :class:`ControllerWeights`): both sole frames (full pose, flat),
 the CoM (3D, with velocity feed-forward), the torso upright at the reference heading, the head
-gaze, and the arms/rest posture. ``q`` is then integrated over ``dt``; its joint part is the
-set point of the position actuators.
+gaze, the hand positions (when the manipulation task generator gives targets, sec. 4.5.2), and
+the arms/rest posture (a low-cost regularisation of an arm whose hand has a target: the arm
+returns to it when the target is removed). ``q`` is then integrated over ``dt``; its joint part
+is the set point of the position actuators.
 
 Choice of solver: mink + DAQP. The QP is small (nv = 30 for NAO, 38 for JVRC-1; box
 inequalities only), DAQP is a dual active-set solver that warm-starts poorly but needs no
 factorization set-up and solves these problems in about 0.1 ms, far below the 10 ms period
 (measured by ``benchmarks/bench_fullbody.py``). A hierarchical (null-space) scheme would make
 the feet strictly prior; here the foot and CoM weights are 100-1000x the others, which keeps
-their error below 1 mm in practice while the QP stays one solve with hard joint limits.
+their error below 1 mm in practice while the QP stays one solve with hard joint limits. The
+hand tasks (100) move their own arm only (:class:`~coexistence.control.tasks.HandTask`): a
+reachable target is met to a fraction of a millimetre, an unreachable one cannot pull the
+feet or the CoM off.
 """
 
 from __future__ import annotations
@@ -29,12 +34,13 @@ import mink
 import mujoco
 import numpy as np
 
-from coexistence.control.references import JointCommand, WholeBodyReference
+from coexistence.control.references import HandTargets, JointCommand, WholeBodyReference
 from coexistence.control.tasks import (
     ArmsAndRestPostureTask,
     CenterOfMassTask,
     FootTask,
     GazeTask,
+    HandTask,
     JointCouplingTask,
     TorsoUprightTask,
 )
@@ -52,7 +58,12 @@ class ControllerWeights:
         com: CoM task (per axis).
         torso: torso orientation.
         gaze: head look-at (direction error).
-        arms: arm posture; head_rest: head posture when there is no gaze target;
+        hand: hand position, for a :class:`~coexistence.control.references.HandTarget`
+            without its own cost (1/m), moving its arm only; hand_lm_damping: its
+            Levenberg-Marquardt damping (:class:`~coexistence.control.tasks.HandTask`).
+        arms: arm posture; reaching_arm: the posture of an arm whose hand has a position
+            target (a regularisation, well below ``hand``); head_rest: head posture when
+            there is no gaze target;
         rest: every other joint towards the nominal posture.
         damping: Tikhonov damping ``lambda`` of the velocity.
         limit_margin: minimum distance kept from joint limits (rad).
@@ -63,16 +74,22 @@ class ControllerWeights:
     com: float = 1000.0
     torso: float = 10.0
     gaze: float = 5.0
+    hand: float = 100.0
+    hand_lm_damping: float = 1.0
     arms: float = 1.0
+    reaching_arm: float = 0.3
     head_rest: float = 1.0
     rest: float = 0.02
     damping: float = 1e-6
     limit_margin: float = 0.01
 
     def __post_init__(self) -> None:
-        for name in ("foot_position", "foot_orientation", "com"):
+        for name in ("foot_position", "foot_orientation", "com", "hand"):
             require_positive(name, getattr(self, name))
-        for name in ("torso", "gaze", "arms", "head_rest", "rest", "damping", "limit_margin"):
+        for name in (
+            "torso", "gaze", "arms", "reaching_arm", "hand_lm_damping", "head_rest", "rest",
+            "damping", "limit_margin",
+        ):  # fmt: skip
             value = getattr(self, name)
             if not np.isfinite(value) or value < 0.0:
                 raise ParameterError(f"{name} must be a finite number >= 0, got {value!r}")
@@ -125,9 +142,15 @@ class KinematicController:
         self.com = CenterOfMassTask(w.com)
         self.torso = TorsoUprightTask(robot.torso_body, cost=w.torso)
         self.gaze = GazeTask(robot.gaze_site, cost=w.gaze)
+        self.left_hand, self.right_hand = (
+            HandTask(m, site, joints, default_cost=w.hand, lm_damping=w.hand_lm_damping)
+            for site, joints in ((robot.left_hand_site, robot.arm_joints_left),
+                                 (robot.right_hand_site, robot.arm_joints_right))
+        )  # fmt: skip
         self.posture = ArmsAndRestPostureTask(
-            m, robot, self.rest_q, arm_cost=w.arms, head_cost=w.head_rest, rest_cost=w.rest
-        )
+            m, robot, self.rest_q, arm_cost=w.arms, head_cost=w.head_rest, rest_cost=w.rest,
+            reaching_arm_cost=w.reaching_arm,
+        )  # fmt: skip
         self._tasks: list[mink.Task] = [
             self.left_foot.task,
             self.right_foot.task,
@@ -135,7 +158,6 @@ class KinematicController:
             self.torso.task,
             self.posture.task,
         ]
-        self._tasks_with_gaze = [*self._tasks, self.gaze.task]
         self.constraints: list[mink.Task] = (
             [JointCouplingTask(m, robot.coupled_joints)] if robot.coupled_joints else []
         )
@@ -186,10 +208,18 @@ class KinematicController:
         self.com.update(reference, dt)
         self.torso.update(reference)
         gaze = self.gaze.update(reference)
-        self.posture.update(reference, gaze_active=gaze)
+        tasks = list(self._tasks)
+        if gaze:
+            tasks.append(self.gaze.task)
+        hands = reference.hands or HandTargets()
+        reaching = (self.left_hand.update(hands.left), self.right_hand.update(hands.right))
+        for active, hand in zip(reaching, (self.left_hand, self.right_hand), strict=True):
+            if active:
+                tasks.append(hand)
+        self.posture.update(reference, gaze_active=gaze, reaching=reaching)
         v = mink.solve_ik(
             self.configuration,
-            self._tasks_with_gaze if gaze else self._tasks,
+            tasks,
             dt,
             self.solver,
             damping=self.weights.damping,

@@ -46,6 +46,44 @@ class ArmPosture:
 
 
 @dataclass(frozen=True)
+class HandTarget:
+    """Where one hand site should be (manipulation task generator, thesis sec. 4.5.2).
+
+    Attributes:
+        position: hand-site position (m), shape (3,), in the frame of the rest of the
+            :class:`WholeBodyReference` (the world, or the frame of the plan under a footstep
+            drift). Position only: the hand's orientation is left to the arm posture.
+        cost: task cost (1/m); ``None`` uses :attr:`ControllerWeights.hand
+            <coexistence.control.kinematic_controller.ControllerWeights.hand>`. Keep it well
+            below the feet and CoM costs (1000) so that balance keeps priority.
+    """
+
+    position: FloatArray
+    cost: float | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "position", _vector("HandTarget", "position", self.position, 3))
+        if self.cost is not None and not (np.isfinite(self.cost) and self.cost > 0.0):
+            raise ParameterError(f"HandTarget.cost must be a finite number > 0, got {self.cost!r}")
+
+
+@dataclass(frozen=True)
+class HandTargets:
+    """Targets of both hands; ``None`` leaves that hand to the arm posture."""
+
+    left: HandTarget | None = None
+    right: HandTarget | None = None
+
+    def __post_init__(self) -> None:
+        for name in ("left", "right"):
+            value = getattr(self, name)
+            if value is not None and not isinstance(value, HandTarget):
+                raise ParameterError(
+                    f"HandTargets.{name} must be a HandTarget or None, got {type(value).__name__}"
+                )
+
+
+@dataclass(frozen=True)
 class WholeBodyReference:
     """What the task generators ask of the whole body for the end of the next control period.
 
@@ -56,8 +94,11 @@ class WholeBodyReference:
         left_foot, right_foot: sole poses (position (3,) m, yaw rad), flat.
         head_target: point the gaze site's +x axis at this point (m), shape (3,); ``None``
             keeps the head at its nominal posture.
-        arm_posture: arm joint targets; ``None`` keeps the nominal arm posture.
+        arm_posture: arm joint targets; ``None`` keeps the nominal arm posture. With a hand
+            target the posture of that arm is only a regularisation (low cost): the arm
+            returns to it when the target is removed.
         torso_yaw: torso heading (rad); ``None`` uses the mean of the feet yaws.
+        hands: hand-site position targets (:class:`HandTargets`); ``None``: no hand task.
     """
 
     com: FloatArray
@@ -67,6 +108,7 @@ class WholeBodyReference:
     head_target: FloatArray | None = None
     arm_posture: ArmPosture | None = None
     torso_yaw: float | None = None
+    hands: HandTargets | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "com", _vector("WholeBodyReference", "com", self.com, 3))
@@ -85,6 +127,11 @@ class WholeBodyReference:
                 self,
                 "head_target",
                 _vector("WholeBodyReference", "head_target", self.head_target, 3),
+            )
+        if self.hands is not None and not isinstance(self.hands, HandTargets):
+            raise ParameterError(
+                f"WholeBodyReference.hands must be HandTargets or None, got "
+                f"{type(self.hands).__name__}"
             )
 
     @property

@@ -8,6 +8,7 @@ from coexistence.control.tasks.com_task import CenterOfMassTask
 from coexistence.control.tasks.coupling_task import JointCouplingTask
 from coexistence.control.tasks.foot_task import FootTask
 from coexistence.control.tasks.gaze_task import GazeTask
+from coexistence.control.tasks.hand_task import HandTask
 from coexistence.control.tasks.posture_task import ArmsAndRestPostureTask
 from coexistence.control.tasks.torso_task import TorsoUprightTask
 
@@ -16,6 +17,7 @@ __all__ = [
     "CenterOfMassTask",
     "FootTask",
     "GazeTask",
+    "HandTask",
     "JointCouplingTask",
     "TorsoUprightTask",
 ]

@@ -1,6 +1,8 @@
 """Posture task: arms at the manipulation generator's posture (thesis sec. 4.5.2), the head
 at rest when there is no gaze target, and every other joint weakly towards the nominal
-standing posture (resolves the redundancy of the legs and the waist)."""
+standing posture (resolves the redundancy of the legs and the waist). The arm of a hand with a
+position target keeps its posture at a lower cost, as a regularisation of the hand task (the
+arm's redundancy), so that it returns to it once the target is removed."""
 
 from __future__ import annotations
 
@@ -20,6 +22,8 @@ class ArmsAndRestPostureTask:
         model: the robot model; ``rest_q`` (nq,) the nominal configuration.
         arm_cost, head_cost, rest_cost: costs of the arm joints, of the head joints when no gaze
             target is set, and of every other joint.
+        reaching_arm_cost: cost of the joints of an arm whose hand has a position target
+            (default: ``arm_cost``).
     """
 
     def __init__(
@@ -31,6 +35,7 @@ class ArmsAndRestPostureTask:
         arm_cost: float,
         head_cost: float,
         rest_cost: float,
+        reaching_arm_cost: float | None = None,
     ) -> None:
         self.task = mink.PostureTask(model, cost=rest_cost)
         self._rest_q = rest_q.copy()
@@ -51,10 +56,21 @@ class ArmsAndRestPostureTask:
         self._cost_gaze, self._cost_rest = cost.copy(), cost.copy()
         self._cost_gaze[head] = rest_cost
         self._cost_rest[head] = head_cost
+        self._left_dof = dofadr(robot.arm_joints_left)
+        self._right_dof = dofadr(robot.arm_joints_right)
+        self._reaching_cost = arm_cost if reaching_arm_cost is None else reaching_arm_cost
+        self._cost = cost.copy()
         self.task.set_cost(self._cost_rest)
 
-    def update(self, reference: WholeBodyReference, *, gaze_active: bool) -> None:
-        """Set the arm targets from ``reference.arm_posture`` (nominal when ``None``)."""
+    def update(
+        self,
+        reference: WholeBodyReference,
+        *,
+        gaze_active: bool,
+        reaching: tuple[bool, bool] = (False, False),
+    ) -> None:
+        """Set the arm targets from ``reference.arm_posture`` (nominal when ``None``);
+        ``reaching``: (left, right) hand has a position target (lower arm cost)."""
         self._target[:] = self._rest_q
         posture = reference.arm_posture
         if posture is not None:
@@ -68,4 +84,9 @@ class ArmsAndRestPostureTask:
             self._target[self._left_q] = posture.left
             self._target[self._right_q] = posture.right
         self.task.set_target(self._target)
-        self.task.set_cost(self._cost_gaze if gaze_active else self._cost_rest)
+        self._cost[:] = self._cost_gaze if gaze_active else self._cost_rest
+        if reaching[0]:
+            self._cost[self._left_dof] = self._reaching_cost
+        if reaching[1]:
+            self._cost[self._right_dof] = self._reaching_cost
+        self.task.set_cost(self._cost)

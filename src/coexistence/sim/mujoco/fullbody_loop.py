@@ -75,7 +75,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from coexistence.control.kinematic_controller import KinematicController
-from coexistence.control.references import JointCommand, WholeBodyReference
+from coexistence.control.references import HandTargets, JointCommand, WholeBodyReference
 from coexistence.errors import ParameterError, require_non_negative, require_positive
 from coexistence.gait.footsteps import Footstep, Side
 from coexistence.gait.lipm import GRAVITY, LipModel, LipState, propagate
@@ -419,6 +419,7 @@ class TaskMapper:
         output: LocomotionOutput,
         *,
         head_target: FloatArray | None = None,
+        hands: HandTargets | None = None,
     ) -> WholeBodyReference:
         """The IK reference for the end of the period ``[t, t + dt]``.
 
@@ -426,7 +427,8 @@ class TaskMapper:
         one period later, its velocity for the capture-point feedback) or else
         ``com_plan[0]`` (the MPC; velocity from ``com_plan[1]``); without either, the measured
         CoM is held. ``head_target`` (3,) (m, world) overrides the default gaze
-        (``gaze_distance`` ahead at gaze height).
+        (``gaze_distance`` ahead at gaze height); ``hands`` (same frame) are passed on as the
+        hand-position targets of the IK (none by default).
         """
         s = self.settings
         plan_velocity: FloatArray | None = None
@@ -462,6 +464,7 @@ class TaskMapper:
             right_foot=feet[1],
             head_target=head_target,
             torso_yaw=heading,
+            hands=hands,
         )
 
     def _feet(self, t: float, output: LocomotionOutput) -> tuple[FootPose, FootPose]:
@@ -625,14 +628,19 @@ class FullBodyExecutor:
         *,
         pushes: Sequence[Push] = (),
         head_target: FloatArray | None = None,
+        hands: HandTargets | None = None,
     ) -> tuple[WholeBodyReference, JointCommand, RobotState]:
         """Execute ``output`` over ``[t, t + dt]`` (``t`` on the generator's clock, s; the
         pushes on the simulator's); ``head_target`` (3,) (m, frame of the plan) overrides the
-        gaze. Returns the IK reference, the command and the state at the end of the period."""
+        gaze; ``hands`` (frame of the plan) are the hand-position targets (manipulation task
+        generator). Returns the IK reference, the command and the state at the end of the
+        period."""
         dt = self.dt
         sim = self.simulation
         self.mapper.update_offset(self._planned.com, self.q, dt)
-        body = self.mapper.reference(t, dt, self._planned, output, head_target=head_target)
+        body = self.mapper.reference(
+            t, dt, self._planned, output, head_target=head_target, hands=hands
+        )
         command = self.controller.step(self.q, body, dt)
         self.q = command.q
         self._zmp_velocity = np.asarray(output.zmp_velocity, dtype=float)
