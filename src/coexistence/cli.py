@@ -145,8 +145,12 @@ def build_parser() -> argparse.ArgumentParser:
     demo = sub.add_parser("demo", help="run the main demo")
     demo.add_argument("--out", default="results/demo", help="output folder (created)")
     demo.add_argument("--quiet", action="store_true", help="no progress bar")
-    demo.add_argument("--model", choices=sorted(DEMO_SCENARIOS), default="fullbody",
-                      help="full body in MuJoCo (default, with video) or the reduced model")
+    demo.add_argument(
+        "--model",
+        choices=sorted(DEMO_SCENARIOS),
+        default="fullbody",
+        help="full body in MuJoCo (default, with video) or the reduced model",
+    )
     demo.set_defaults(func=_cmd_demo)
     bench = sub.add_parser("bench", help="run a benchmark from benchmarks/")
     bench.add_argument("name", help="benchmark name, e.g. closed_form")

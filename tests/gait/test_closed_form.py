@@ -161,9 +161,13 @@ def test_rejects_bad_inputs() -> None:
 def test_rest_start_moves_the_first_knot_so_the_com_starts_at_rest() -> None:
     from coexistence.gait.closed_form import rest_start_zmp
 
-    plan = plan_along_poses(straight_walk_poses(6, 0.08), first_support=Side.RIGHT,
-                            step_width=0.1, timing=GaitTiming(0.425, 0.122),
-                            initial_double_support=0.3)
+    plan = plan_along_poses(
+        straight_walk_poses(6, 0.08),
+        first_support=Side.RIGHT,
+        step_width=0.1,
+        timing=GaitTiming(0.425, 0.122),
+        initial_double_support=0.3,
+    )
     zmp = zmp_from_plan(plan)
     assert np.max(np.abs(BoundedComTrajectory(zmp, ETA).initial_velocity)) > 0.05
     c0 = zmp.points[0]

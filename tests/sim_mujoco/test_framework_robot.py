@@ -220,6 +220,14 @@ def test_head_target_is_validated_and_kept():
     assert robot.head_target == pytest.approx([2.0, 1.0, 0.5])
     generator = StandingGenerator(robot.standing_feet(), robot.measure().com)
     robot.apply(generator.step(0.0, robot.measure(), VelocityReference()), 0.0, DT)
+    reference = robot.last_reference
+    assert reference is not None and reference.head_target is not None
+    # the head starts looking ahead (2 m at the feet heading), whatever the first target: a
+    # first target far to the side would otherwise jerk the body in one period
+    assert reference.head_target[:2] == pytest.approx([2.0, 0.0], abs=0.02)
+    for k in range(1, 200):  # 2 s: 6.7 time constants of the gaze filter
+        t = k * DT
+        robot.apply(generator.step(t, robot.measure(), VelocityReference()), t, DT)
     assert robot.last_reference is not None and robot.last_reference.head_target is not None
     assert robot.last_reference.head_target[:2] == pytest.approx([2.0, 1.0], abs=0.01)
     with pytest.raises(ParameterError):

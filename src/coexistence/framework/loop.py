@@ -20,15 +20,24 @@ Every control period :meth:`FrameworkLoop.tick`
      unexpected objects of the FootstepAdaptationRequest; a stop request (A4), leaving
      locomotion or reaching the goal stops with the capture point (sec. 5.3), and the robot
      stands on the final feet once static;
-4. steps the locomotion generator and applies its output to the robot (:class:`Robot`).
+4. runs the other task generators (chapter 6): the head (:mod:`.head`: image-based visual
+   tracking, the idle scan), the manipulation task generator (:mod:`.manipulation`: hand
+   motions with velocity/force scaling, add contact) and the realisation of the stop actions
+   A1/A2 and of the safe fall, sent as one :class:`~coexistence.framework.body.BodyCommand`;
+5. steps the locomotion generator and applies its output to the robot (:class:`Robot`).
 
-Fallback order of a tick: safe fall -> the locomotion generators are left as they are and the
-robot is not commanded further (the fall controller owns it); stop -> finish the step and stand;
-else execute the behaviors' requests.
+The risk of fall r_fall is estimated each tick from the robot's balance sample
+(:mod:`coexistence.perception.fall_risk`; 0 for a robot without one, the reduced model).
+
+Fallback order of a tick: safe fall -> the fall plan goes to the robot, whose fall controller
+owns the body (the locomotion output is ignored); stop -> finish the step and stand (A4), hold
+the hand (A3), fold the arms (A1) or make the touched chain compliant (A2); else execute the
+behaviors' requests.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import math
 from collections.abc import Callable
@@ -55,8 +64,12 @@ from coexistence.behaviors.footstep_adaptation import (
     FootstepAdaptation,
     FootstepAdaptationParameters,
 )
+from coexistence.behaviors.safe_fall import FallPlan, SafeFallParameters, plan_fall
 from coexistence.errors import CoexistenceError
+from coexistence.framework.body import ArmSensing, BodyCommand, CameraView, HandSetPoint
 from coexistence.framework.goal import GoalReachingParameters, goal_reached, goal_reference
+from coexistence.framework.head import HeadSettings, HeadStep, HeadTaskGenerator
+from coexistence.framework.manipulation import ContactInputs, ManipulationTaskGenerator
 from coexistence.framework.tracking import ClosestObjectTracker
 from coexistence.gait.footsteps import Footstep, Side
 from coexistence.gait.ismpc import IsMpc, MpcParameters, OrientationCost
@@ -64,6 +77,13 @@ from coexistence.gait.ismpc.problem import FootstepHalfPlane
 from coexistence.gait.lipm import LipState
 from coexistence.gait.locomotion import LocomotionOutput, VelocityReference
 from coexistence.gait.planned_gait import PlannedGait, PlannedGaitGenerator, StandingGenerator
+from coexistence.perception.fall_risk import (
+    BalanceSample,
+    FallRisk,
+    FallRiskFilter,
+    FallRiskParameters,
+    fall_risk,
+)
 from coexistence.safety import (
     Behavior,
     EvasionRequest,
@@ -84,9 +104,8 @@ from coexistence.world.shapes import Disc, Shape
 FloatArray = NDArray[np.float64]
 _log = logging.getLogger(__name__)
 
-#: Head scan while idle: amplitude (rad) and period (s).
-SCAN_AMPLITUDE = math.pi / 4
-SCAN_PERIOD = 8.0
+HAZARD_POINT_RADIUS = 0.05
+"""The safe fall keeps away from the perceived objects' closest points by this much more (m)."""
 
 
 class ContactSensing(Protocol):
@@ -106,6 +125,10 @@ class Robot(Protocol):
     CoM ground position (m, world) perception measures people against, ``contact`` the
     robot's own unexpected-contact sensing (None without contact sensors), and
     ``set_head_target`` the gaze target of the head task generator (m, world; None: ahead).
+    The chapter 6 sensing is optional (None: the robot has none): ``balance`` the sample
+    r_fall is estimated from, ``camera_view(t)`` the head camera's latest image, ``arms`` the
+    arms and hand forces; ``command_body`` takes the non-locomotion commands of the period
+    (:class:`~coexistence.framework.body.BodyCommand`), before ``apply``.
     """
 
     def measure(self) -> LipState: ...
@@ -118,6 +141,14 @@ class Robot(Protocol):
     def contact(self) -> ContactSensing | None: ...
 
     def set_head_target(self, point: FloatArray | None) -> None: ...
+
+    def balance(self) -> BalanceSample | None: ...
+
+    def camera_view(self, t: float) -> CameraView | None: ...
+
+    def arms(self) -> ArmSensing | None: ...
+
+    def command_body(self, command: BodyCommand) -> None: ...
 
 
 class Observation(Protocol):
@@ -181,6 +212,18 @@ class WalkingSettings:
 
 
 @dataclass(frozen=True)
+class BodySettings:
+    """The chapter 6 task generators: head (visual tracking, scan), manipulation (None: no
+    hand tasks), the r_fall estimator and the safe fall (None: no fall plan is sent, the robot
+    keeps executing the locomotion output while falling: the comparison case)."""
+
+    head: HeadSettings = field(default_factory=HeadSettings)
+    manipulation: ManipulationTaskGenerator | None = None
+    fall_risk: FallRiskParameters | None = None
+    safe_fall: SafeFallParameters | None = field(default_factory=SafeFallParameters)
+
+
+@dataclass(frozen=True)
 class LoopTick:
     """What happened in one control period (the recording of the framework)."""
 
@@ -193,6 +236,10 @@ class LoopTick:
     maneuver_started: bool
     reference: VelocityReference
     task: TaskKind
+    r_fall: float = 0.0
+    head: HeadStep | None = None
+    body: BodyCommand = field(default_factory=BodyCommand)
+    contact: ContactInputs | None = None
 
 
 @dataclass
@@ -215,6 +262,8 @@ class LoopStats:
     walks: int = 0
     stops: list[StopReport] = field(default_factory=list)
     goals_reached: list[float] = field(default_factory=list)
+    fall_plan: FallPlan | None = None
+    fall_plan_time: float | None = None
 
 
 class FrameworkLoop:
@@ -232,6 +281,7 @@ class FrameworkLoop:
         step_width: float,
         control_period: float,
         walking: WalkingSettings | None = None,
+        body: BodySettings | None = None,
     ) -> None:
         self.supervisor = supervisor
         self.robot = robot
@@ -257,6 +307,14 @@ class FrameworkLoop:
         self._done_goal: tuple[float, float] | None = None
         self._evading: EvasionManeuver | None = None  # MPC-based evasion in progress
         self._last_walk_output: LocomotionOutput | None = None
+        self.body = body or BodySettings()
+        self.head = HeadTaskGenerator(self.body.head)
+        self.manipulation = self.body.manipulation
+        self._risk: FallRisk | None = None
+        self._risk_filter = (
+            FallRiskFilter(self.body.fall_risk) if self.body.fall_risk is not None else None
+        )
+        self._unsupported_filter = FallRiskFilter(self.body.fall_risk)
 
     @property
     def feet(self) -> tuple[Footstep, Footstep]:
@@ -275,11 +333,21 @@ class FrameworkLoop:
         task = op.task
         if task is TaskKind.WALKING_GOAL and op.goal is not None and op.goal == self._done_goal:
             task = TaskKind.NONE  # the goal was reached: no task until a new one
+        r_fall, r_fall_unsupported = self._fall_risk()
+        arms = self.robot.arms()
+        contact = (
+            self.manipulation.sense(t, arms, r_fall_unsupported, state)
+            if self.manipulation is not None and arms is not None
+            else None
+        )
         inputs = SafetyInputs(
             timestamp=t,
             d_uo=seen.d_uo,
-            r_fall=0.0,
+            r_fall=r_fall,
             l_battery=op.l_battery,
+            f_cs=contact is not None and contact.f_cs,
+            contact_surface=contact.surface if contact is not None else None,
+            contact_established=contact is not None and contact.established,
             f_uc=f_uc,
             contact_chain=chain,
             task=task,
@@ -289,7 +357,13 @@ class FrameworkLoop:
             robot_speed=float(np.linalg.norm(state.com_velocity)),
         )
         out = self.supervisor.tick(inputs)
-        self.robot.set_head_target(self._head_target(t, out))
+        left, right = self.feet
+        # the camera is read (rendered) only while visual tracking asks for the head
+        view = self.robot.camera_view(t) if out.request(HeadTarget) is not None else None
+        head = self.head.step(t, out, view, self.robot.world_com[:2], 0.5 * (left.yaw + right.yaw))
+        self.robot.set_head_target(head.point)
+        body = self._body_command(t, out, task, arms, seen.objects)
+        self.robot.command_body(body)
         started = self._behaviors(t, state, out)
         reference = self._zero
         if self._maneuver is not None:
@@ -315,25 +389,63 @@ class FrameworkLoop:
             started,
             reference,
             task,
+            r_fall,
+            head,
+            body,
+            contact,
         )
 
-    # ------------------------------------------------------------------ head
-    def _head_target(self, t: float, out: SupervisorOutput) -> FloatArray | None:
-        """The head task generator (sec. 4.5.1): the tracked object when visual tracking
-        asks for it; when idle with nothing to track, a scan ("be on the lookout") sweeping
-        +-SCAN_AMPLITUDE rad every SCAN_PERIOD s at 2 m; otherwise ahead (None)."""
-        request = out.request(HeadTarget)
-        if request is not None and request.position is not None:
-            return np.array(request.position, dtype=float)
-        if out.state is RobotState.IDLE and not out.behaviors:
-            left, right = self.feet
-            heading = 0.5 * (left.yaw + right.yaw)
-            angle = heading + SCAN_AMPLITUDE * math.sin(2.0 * math.pi * t / SCAN_PERIOD)
-            centre = self.robot.world_com[:2]
-            return np.array(
-                [centre[0] + 2.0 * math.cos(angle), centre[1] + 2.0 * math.sin(angle), 0.5]
-            )
-        return None
+    # ------------------------------------------------------------------ chapter 6
+    def _fall_risk(self) -> tuple[float, float]:
+        """r_fall now, and r_fall as it would be without the hand contacts in place (the
+        manipulation task generator keeps a contact while the latter is high); 0 without an
+        estimator or a balance sample."""
+        params, smoothing = self.body.fall_risk, self._risk_filter
+        sample = self.robot.balance() if params is not None else None
+        if params is None or smoothing is None or sample is None:
+            self._risk = None
+            return 0.0, 0.0
+        self._risk = fall_risk(sample, params)
+        r_fall = smoothing.update(self._risk, self.dt)
+        if not len(sample.extra_contacts):
+            self._unsupported_filter.reset()
+            return r_fall, r_fall
+        alone = dataclasses.replace(sample, extra_contacts=np.zeros((0, 2)))
+        return r_fall, self._unsupported_filter.update(fall_risk(alone, params), self.dt)
+
+    def _body_command(
+        self,
+        t: float,
+        out: SupervisorOutput,
+        task: TaskKind,
+        arms: ArmSensing | None,
+        objects: tuple[UnexpectedObject, ...],
+    ) -> BodyCommand:
+        """The non-locomotion commands of the period (fallback order of the module docstring)."""
+        if out.state is RobotState.FALLING:
+            params = self.body.safe_fall
+            if params is None or self._risk is None:
+                return BodyCommand()
+            if self.stats.fall_plan is None:
+                hazards = np.array([o.position[:2] for o in objects], dtype=float).reshape(-1, 2)
+                feet = self._walking_support()
+                heading = math.atan2(sum(math.sin(f.yaw) for f in feet),
+                                     sum(math.cos(f.yaw) for f in feet))  # fmt: skip
+                self.stats.fall_plan = plan_fall(
+                    self._risk, hazards, params, radii=HAZARD_POINT_RADIUS, heading=heading
+                )
+                self.stats.fall_plan_time = t
+                _log.warning("t = %.2f s: safe fall, %s", t, self.stats.fall_plan)
+            return BodyCommand(safe_fall=self.stats.fall_plan)
+        hands: tuple[HandSetPoint, ...] = ()
+        if self.manipulation is not None and arms is not None:
+            hands = self.manipulation.step(t, self.dt, out, task, arms)
+        stop = out.request(StopRequest)
+        if stop is None:
+            return BodyCommand(hands=hands)
+        return BodyCommand(
+            hands=hands, stop_action=stop.action, compliant_chain=stop.compliant_chain
+        )
 
     # ------------------------------------------------------------------ walking
     def _wants_walking(self, out: SupervisorOutput, task: TaskKind, op: OperatorInputs) -> bool:

@@ -161,8 +161,9 @@ class BoundedComTrajectory:
         return 0.5 * (smax / self.eta + max(smax / self.eta, start))
 
 
-def rest_start_zmp(zmp: PiecewiseLinearZmp, eta: float, initial_com: ArrayLike) -> tuple[
-        PiecewiseLinearZmp, FloatArray]:
+def rest_start_zmp(
+    zmp: PiecewiseLinearZmp, eta: float, initial_com: ArrayLike
+) -> tuple[PiecewiseLinearZmp, FloatArray]:
     """Move the first ZMP knot so that the bounded CoM starts at rest at ``initial_com``.
 
     Boundedness (eq. 3.8) fixes the initial velocity to eta (x_u(t_0) - x_c(t_0)); it is zero

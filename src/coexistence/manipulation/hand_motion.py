@@ -19,6 +19,8 @@ sec. 6.3, :func:`coexistence.safety.supervisor.scale_factor`: 1 outside d_scale,
    keeps the velocity continuous and no corner is rounded).
 
 s = 0 holds the hand still. The reported velocity is the target's actual displacement / dt.
+A target within ``arrival_tolerance`` of its waypoint has arrived: the stop then changes the
+velocity by at most a dt + arrival_tolerance / dt.
 """
 
 from __future__ import annotations
@@ -178,7 +180,10 @@ class HandMotion:
             v = v * (limit / speed) if speed > 0.0 else v
         move = v * dt
         if distance > 0.0 and float(move @ gap) >= distance * distance:
-            move = gap.copy()  # would reach or pass the waypoint: stop on it
+            # would reach or pass the waypoint: stop on it, unless the landing speed would
+            # exceed a dt (the stop next period would then break the acceleration bound):
+            # then go a dt^2 along the gap, and land next period
+            move = gap.copy() if distance <= bound * dt else gap * (bound * dt / distance)
         self._position = self._position + move
         self._velocity = move / dt
         return HandCommand(self._position.copy(), self._velocity.copy(), self._index)

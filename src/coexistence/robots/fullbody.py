@@ -74,6 +74,9 @@ class FullBodyConstants:
         foot_separation: lateral distance between sole centres in that posture (m).
         fall: fall thresholds.
         control_period: period of the joint commands (s).
+        folded_arms_left, folded_arms_right: the arms folded against the trunk (rad, in the
+            order of the arm joints): the low-impact configuration of stop action A1.
+        hand_contact_offset: height of the hand site above a table the hand touches (m).
     """
 
     name: str
@@ -98,8 +101,20 @@ class FullBodyConstants:
     foot_separation: float
     fall: FallThresholds
     control_period: float = 0.01
+    folded_arms_left: tuple[float, ...] = ()
+    folded_arms_right: tuple[float, ...] = ()
+    hand_contact_offset: float = 0.0
 
     def __post_init__(self) -> None:
+        for side, folded, joints in (
+            ("left", self.folded_arms_left, self.arm_joints_left),
+            ("right", self.folded_arms_right, self.arm_joints_right),
+        ):
+            if folded and len(folded) != len(joints):
+                raise ParameterError(
+                    f"folded_arms_{side} needs one angle per arm joint ({len(joints)}), "
+                    f"got {len(folded)}"
+                )
         require_positive("standing_com_height (m)", self.standing_com_height)
         require_positive("foot_separation (m)", self.foot_separation)
         require_positive("control_period (s)", self.control_period)

@@ -67,4 +67,7 @@ JVRC1_FULLBODY = FullBodyConstants(
     foot_separation=0.19,
     # Pelvis origin is 0.75 m high standing; 0.5 rad = 29 deg of tilt.
     fall=FallThresholds(min_root_height=0.45, max_tilt=0.5),
+    # upper arms down along the trunk, elbows bent 115 deg, forearms across the belly
+    folded_arms_left=(0.1, 0.1, 0.0, -2.0, 0.0, 0.0, 0.0),
+    folded_arms_right=(0.1, -0.1, 0.0, -2.0, 0.0, 0.0, 0.0),
 )  # fmt: skip

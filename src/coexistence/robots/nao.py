@@ -59,4 +59,8 @@ NAO_FULLBODY = FullBodyConstants(
     foot_separation=0.1,
     # Torso origin is 0.31 m high standing, about 0.05 m lying; 0.5 rad = 29 deg of tilt.
     fall=FallThresholds(min_root_height=0.18, max_tilt=0.5),
+    # upper arms down along the trunk, elbows fully bent, forearms across the belly
+    folded_arms_left=(1.45, 0.05, -1.5, -1.5, 0.0),
+    folded_arms_right=(1.45, -0.05, 1.5, 1.5, 0.0),
+    hand_contact_offset=0.015,  # the gripper site is 1.5 cm above the hand's lowest point
 )  # fmt: skip

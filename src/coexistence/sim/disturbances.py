@@ -19,18 +19,26 @@ from coexistence.errors import ParameterError, require_finite
 FloatArray = NDArray[np.float64]
 
 
+def ramp(elapsed: float, rise_time: float) -> float:
+    """The fraction (0..1) of a force reached ``elapsed`` s after its start with a linear rise
+    over ``rise_time`` s (1 at once for ``rise_time = 0``)."""
+    return 1.0 if rise_time <= 0.0 else min(1.0, max(0.0, elapsed / rise_time))
+
+
 @dataclass(frozen=True)
 class Push:
     """``[[pushes]]``: a horizontal push on the CoM, world frame.
 
     Either ``impulse`` (N s, applied at ``time`` as a velocity jump) or ``force`` (N, held for
-    ``duration`` s from ``time``).
+    ``duration`` s from ``time``, reached linearly over the first ``rise_time`` s: someone
+    leaning on the robot rather than a shove).
     """
 
     time: float
     force: tuple[float, ...] = ()
     duration: float = 0.0
     impulse: tuple[float, ...] = ()
+    rise_time: float = 0.0
 
     def __post_init__(self) -> None:
         if self.time < 0.0:
@@ -45,11 +53,17 @@ class Push:
         require_finite("push vector", vector)
         if self.force and self.duration <= 0.0:
             raise ParameterError(f"a force push needs duration > 0 s, got {self.duration}")
+        if not 0.0 <= self.rise_time <= self.duration:
+            raise ParameterError(
+                f"push rise_time must be in [0, duration] = [0, {self.duration}] s, got "
+                f"{self.rise_time}"
+            )
 
     def force_at(self, t: float) -> FloatArray:
-        """Force (N), shape (2,), at time ``t`` (s): nonzero on [time, time + duration)."""
+        """Force (N), shape (2,), at time ``t`` (s): nonzero on [time, time + duration), ramped
+        over ``rise_time``."""
         if self.force and self.time <= t < self.time + self.duration:
-            return np.array(self.force, dtype=float)
+            return ramp(t - self.time, self.rise_time) * np.array(self.force, dtype=float)
         return np.zeros(2)
 
     def velocity_jump(self, t0: float, t1: float, mass: float) -> FloatArray:

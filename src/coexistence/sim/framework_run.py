@@ -31,8 +31,12 @@ from coexistence.behaviors.footstep_adaptation import (
     FootstepAdaptationParameters,
     sole_clearance,
 )
+from coexistence.behaviors.safe_fall import SafeFallParameters
+from coexistence.behaviors.visual_tracking import VisualServoParameters
 from coexistence.framework.goal import GoalReachingParameters
+from coexistence.framework.head import HeadSettings
 from coexistence.framework.loop import (
+    BodySettings,
     EvasionSettings,
     FrameworkLoop,
     LoopTick,
@@ -46,6 +50,7 @@ from coexistence.gait.lipm import LipState
 from coexistence.gait.locomotion import VelocityReference
 from coexistence.gait.support import signed_distance, support_polygon
 from coexistence.gait.timing import GaitTiming
+from coexistence.perception.fall_risk import FallRiskParameters
 from coexistence.robots import RobotConstants
 from coexistence.safety import (
     KinematicChain,
@@ -55,6 +60,7 @@ from coexistence.safety import (
     Timeline,
     TimelineSample,
 )
+from coexistence.sim.manipulation_task import manipulation_generator
 from coexistence.sim.mpc_run import mpc_parameters
 from coexistence.sim.mujoco.threads import single_threaded_blas
 from coexistence.sim.perception import PerceptionSection, ScenePerception
@@ -66,7 +72,9 @@ from coexistence.sim.scenario import (
     FootstepAdaptationSection,
     GoalSection,
     IsMpcSection,
+    SafeFallSection,
     Scenario,
+    VisualTrackingSection,
 )
 from coexistence.sim.world_spec import Crowd
 
@@ -93,9 +101,15 @@ class FrameworkMetrics:
     min_footstep_clearance_m: float | None
     fell: bool
     fall_time_s: float | None
+    max_r_fall: float = 0.0
+    body: dict[str, object] = dataclasses.field(default_factory=dict)
+    """The full body's chapter 6 metrics (:class:`~coexistence.sim.mujoco.body_recorder.
+    BodyRecorder`), flattened into the JSON."""
 
     def to_json(self) -> dict[str, object]:
-        return asdict(self)
+        out = asdict(self)
+        out.update(out.pop("body"))
+        return out
 
 
 @dataclass(frozen=True)
@@ -227,6 +241,7 @@ def run_framework(
     walking = walking_settings(scenario, robot)
     video = None
     full = None
+    recorder = None
     body: Robot
     operator: Callable[[float], OperatorInputs] = ScriptedOperator(scenario.events, dt)
     if section.model == "fullbody":
@@ -242,6 +257,9 @@ def run_framework(
             stop=STOP_PARAMETERS,
         )
         operator = PlanFrameGoals(operator, full.to_plan)
+        from coexistence.sim.mujoco.body_recorder import BodyRecorder
+
+        recorder = BodyRecorder(full, scenario)
         if video_dir is not None:
             from coexistence.sim.mujoco.framework_video import FrameworkVideo
 
@@ -269,11 +287,14 @@ def run_framework(
         step_width=robot.step.step_width,
         control_period=dt,
         walking=walking,
+        body=body_settings(scenario, robot, full is not None),
     )
     areas = (thresholds.d_stop, thresholds.d_evasion, thresholds.d_footstep, thresholds.d_track)
     n = round(section.duration / dt) + 1
     ticks: list[LoopTick] = []
     humans = np.full((n, len(scenario.humans), 2), math.nan)
+    after_fall = (scenario.safe_fall or SafeFallSection()).after_fall
+    fall_time: float | None = None
     with single_threaded_blas():
         for k in range(n):
             t = k * dt
@@ -281,20 +302,54 @@ def run_framework(
             ticks.append(tick)
             humans[k] = crowd.positions(t)
             crowd.step(t, dt, body.world_com[:2])
+            if recorder is not None:
+                recorder.record(tick)
             if video is not None and full is not None:
                 behaviors = ", ".join(sorted(b.value for b in tick.supervisor.behaviors))
                 video.capture(full, t, f"{tick.supervisor.state.value}: {behaviors or '-'}", areas)
             if progress is not None and k % 100 == 0:
                 progress(k / n)
-            if full is not None and full.fell:
-                break  # the safe-fall controller owns a fallen robot (issue 9)
-    fall_time = ticks[-1].t if full is not None and full.fell else None
+            if full is not None and full.fell and fall_time is None:
+                fall_time = t
+            if fall_time is not None and t >= fall_time + after_fall:
+                break  # the body lies on the floor: the impact has been recorded
+    if full is not None:
+        full.close()
     run = _collect(
         ticks, humans[: len(ticks)], scenario, robot, loop, perception_section, fall_time
     )
+    if recorder is not None:
+        metrics = dataclasses.replace(run.metrics, body=recorder.metrics(loop.stats))
+        run = dataclasses.replace(run, metrics=metrics)
+        run.recording.extra.update(recorder.arrays())
     if video is not None and video_dir is not None:
         run = dataclasses.replace(run, videos=tuple(video.save(Path(video_dir))))
     return run
+
+
+def body_settings(scenario: Scenario, robot: RobotConstants, fullbody: bool) -> BodySettings:
+    """The chapter 6 task generators of a framework scenario: the head (``[visual_tracking]``),
+    and on the full body the r_fall estimator, the safe fall (``[safe_fall]``) and the
+    manipulation task generator (``[manipulation]``, ``[add_contact]`` with the obstacles
+    marked ``surface``)."""
+    tracking = scenario.visual_tracking or VisualTrackingSection()
+    head = HeadSettings(
+        servo=VisualServoParameters(gain=tracking.gain, max_rate=tracking.max_rate),
+        gaze_distance=tracking.gaze_distance,
+    )
+    if not fullbody:
+        return BodySettings(head=head, safe_fall=None)
+    fall = scenario.safe_fall or SafeFallSection()
+    return BodySettings(
+        head=head,
+        manipulation=manipulation_generator(scenario, robot),
+        fall_risk=FallRiskParameters.for_robot(robot.name),
+        safe_fall=(
+            dataclasses.replace(SafeFallParameters.for_robot(robot.name), influence=fall.influence)
+            if fall.enabled
+            else None
+        ),
+    )
 
 
 def _with_overrides(params: MpcParameters, scenario: Scenario) -> MpcParameters:
@@ -349,6 +404,7 @@ def _collect(
                 [(k.reference.vx, k.reference.vy, k.reference.omega) for k in ticks]
             ),  # (n, 3) m/s, m/s, rad/s (robot frame)
             "state": np.array([list(RobotState).index(s) for s in states], dtype=float),
+            "r_fall": np.array([k.r_fall for k in ticks]),  # (n,) dimensionless
         },
     )
     shapes = [o.build_shape() for o in scenario.obstacles]
@@ -399,6 +455,7 @@ def _collect(
         ),
         fell=fall_time is not None,
         fall_time_s=fall_time,
+        max_r_fall=float(max(k.r_fall for k in ticks)),
     )
     timeline = Timeline(
         name=scenario.scenario.name,

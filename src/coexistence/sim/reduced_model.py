@@ -128,6 +128,21 @@ class ReducedModelRobot:
     def set_head_target(self, point: FloatArray | None) -> None:
         """The reduced model has no head."""
 
+    def balance(self) -> None:
+        """No r_fall estimate on the reduced model (it cannot fall: its ZMP is commanded)."""
+        return None
+
+    def camera_view(self, t: float) -> None:
+        """The reduced model has no camera."""
+        return None
+
+    def arms(self) -> None:
+        """The reduced model has no arms."""
+        return None
+
+    def command_body(self, command: object) -> None:
+        """The reduced model has no upper body: head, hand and stop/fall postures are ignored."""
+
     def apply(self, output: LocomotionOutput, t: float, dt: float) -> None:
         """Advance from ``t`` by ``dt`` (s) with the locomotion output."""
         if output.planned_state is not None:

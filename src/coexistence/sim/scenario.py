@@ -236,6 +236,104 @@ class GoalSection:
 
 
 @dataclass(frozen=True)
+class VisualTrackingSection:
+    """``[visual_tracking]``: the head camera and its visual-servoing law (thesis sec. 6.2;
+    full body only). ``camera = false`` tracks the perceived positions instead of the image.
+
+    ``width`` x ``height`` (px) rendered every 1 / ``rate`` s (Hz); the closest detection of at
+    least ``min_pixels`` px is servoed with ``gain`` lambda (1/s) and pan/tilt rates limited to
+    ``max_rate`` (rad/s); the gaze point is ``gaze_distance`` (m) along the optical axis.
+    """
+
+    camera: bool = True
+    width: int = 160
+    height: int = 120
+    rate: float = 15.0
+    gain: float = 2.0
+    max_rate: float = 2.0
+    min_pixels: int = 10
+    gaze_distance: float = 2.0
+
+    def __post_init__(self) -> None:
+        if self.width < 16 or self.height < 16:
+            raise ParameterError(f"camera image must be at least 16x16 px, got {self.width}x"
+                                 f"{self.height}")  # fmt: skip
+        if not 1.0 <= self.rate <= 100.0:
+            raise ParameterError(f"camera rate must be in [1, 100] Hz, got {self.rate}")
+
+
+@dataclass(frozen=True)
+class ManipulationSection:
+    """``[manipulation]``: the manipulation task (thesis sec. 6.3; full body only), run while
+    the task is ``manipulation``: ``hand`` goes once through the ``approach`` points, then
+    through ``waypoints`` (m, world (x, y, z)) cyclically, at most ``max_speed`` (m/s) times
+    the supervisor's scale factor; where the path lies on the top of obstacle ``surface`` the
+    hand presses with ``press_force`` (N),
+    never more than ``max_force`` (N) times the scale factor."""
+
+    waypoints: tuple[tuple[float, ...], ...]
+    approach: tuple[tuple[float, ...], ...] = ()
+    hand: Literal["left", "right"] = "right"
+    max_speed: float = 0.05
+    press_force: float = 0.0
+    max_force: float = 5.0
+    surface: str | None = None
+
+    def __post_init__(self) -> None:
+        if len(self.waypoints) < 2 or any(len(w) != 3 for w in self.waypoints):
+            raise ParameterError(
+                f"manipulation.waypoints must be at least two [x, y, z] points, got "
+                f"{[list(w) for w in self.waypoints]}"
+            )
+        if not self.max_speed > 0.0 or self.press_force < 0.0 or not self.max_force > 0.0:
+            raise ParameterError("manipulation: max_speed and max_force must be > 0, "
+                                 "press_force >= 0")  # fmt: skip
+
+
+@dataclass(frozen=True)
+class AddContactSection:
+    """``[add_contact]``: the add-contact behavior (thesis sec. 6.4; full body only): which
+    ``hand`` ("auto": the side the robot leans to), the contact counts as established above
+    ``contact_force`` (N) for ``settle_time`` (s), and is kept ``hold_time`` (s) after r_fall
+    fell below r_fall_low; the hand approaches at most ``approach_speed`` (m/s) with
+    ``approach_acceleration`` (m/s^2) (a fast reach jerks a light robot's trunk). The surfaces
+    are the obstacles with ``surface = true``."""
+
+    hand: Literal["left", "right", "auto"] = "auto"
+    approach_speed: float = 0.15
+    approach_acceleration: float = 0.5
+    contact_force: float = 1.0
+    settle_time: float = 0.1
+    hold_time: float = 2.0
+
+
+@dataclass(frozen=True)
+class StopActionsSection:
+    """``[stop_actions]``: how the full body performs the stop actions of sec. 4.3.1:
+    ``a1_fold_arms`` (A1 folds the arms), ``a2_stiffness`` (A2: the touched chain's servo
+    stiffness, fraction of the nominal, in (0, 1]; 1 = no compliance, the comparison case)."""
+
+    a1_fold_arms: bool = True
+    a2_stiffness: float = 0.05
+
+    def __post_init__(self) -> None:
+        if not 0.0 < self.a2_stiffness <= 1.0:
+            raise ParameterError(f"a2_stiffness must be in (0, 1], got {self.a2_stiffness}")
+
+
+@dataclass(frozen=True)
+class SafeFallSection:
+    """``[safe_fall]``: the safe-fall behavior (thesis sec. 6.1; full body only).
+    ``enabled = false`` keeps commanding the locomotion task while falling (the comparison
+    case); the fall direction may deviate by at most ``influence`` (rad) from the natural one;
+    the run goes on ``after_fall`` (s) after the fall is detected, to measure the impact."""
+
+    enabled: bool = True
+    influence: float = 0.785
+    after_fall: float = 1.5
+
+
+@dataclass(frozen=True)
 class EventSpec:
     """``[[events]]``: scripted inputs from ``time`` (s) on: battery level (fraction), an
     unexpected contact on a kinematic chain ("none" ends it), the operator's release (one
@@ -309,6 +407,11 @@ class Scenario:
     obstacles: tuple[ObstacleSpec, ...] = ()
     events: tuple[EventSpec, ...] = ()
     pursuit_evasion: PursuitEvasionSection | None = None
+    visual_tracking: VisualTrackingSection | None = None
+    manipulation: ManipulationSection | None = None
+    add_contact: AddContactSection | None = None
+    safe_fall: SafeFallSection | None = None
+    stop_actions: StopActionsSection | None = None
     expect: tuple[Expectation, ...] = ()
     source: str = field(default="<memory>", metadata=NOT_IN_FILE)
 

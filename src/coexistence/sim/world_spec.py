@@ -29,6 +29,7 @@
     vertices = [[0, 0], [1, 0], [1, 1]]   # polygon (m)
     height = 1.0               # for the 3-D scene (m)
     mapped = true
+    surface = false            # its top is a known contact surface (a table; add contact)
 """
 
 from __future__ import annotations
@@ -121,9 +122,15 @@ class ObstacleSpec:
     vertices: tuple[tuple[float, ...], ...] = ()
     height: float = 1.0
     mapped: bool = True
+    surface: bool = False
 
     def __post_init__(self) -> None:
         self.build_shape()
+        if self.surface and (self.shape != "polygon" or not self.mapped):
+            raise ParameterError(
+                f"obstacle {self.name!r}: a contact surface must be a mapped polygon (a table "
+                f"top), got shape {self.shape!r}, mapped = {self.mapped}"
+            )
 
     def build_shape(self) -> Shape:
         """The planar shape of this obstacle."""

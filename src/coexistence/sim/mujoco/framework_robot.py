@@ -28,8 +28,19 @@ returns the observed LIP state in that frame (what the generators must plan from
 clock ``t`` starts at 0 at the end of the standing settle (``time_offset`` of simulated time);
 :meth:`apply` checks that it is called once per period, in order.
 
-Fallback order of :meth:`apply`: fallen -> hold the last set points (the robot lies where it
-fell; logged once); else place the people, execute the output.
+Chapter 6 (:class:`~coexistence.framework.body.BodyCommand` of the period, from
+:meth:`command_body`): the hand targets go to the IK's hand tasks; stop action A1 folds the arms
+(``FullBodyConstants.folded_arms_*`` through the arm posture task), A2 scales the stiffness of
+the touched chain's servos to ``a2_stiffness`` while the rest holds its pose (restored when the
+stop ends); the safe-fall plan hands the body to the :class:`FallController`. Sensing: the head
+camera (:class:`~coexistence.sim.mujoco.head_camera.HeadCamera`, rendered at its rate) with
+the unexpected objects as detection candidates, the balance sample of r_fall
+(:func:`~coexistence.sim.mujoco.balance.balance_sample`: the hand contacts in place count as
+extra support) and the arms (shoulders, hands, hand contact forces).
+
+Fallback order of :meth:`apply`: safe fall -> the fall controller's set points (also after the
+fall is detected, until the end of the run); fallen -> hold the last set points (the robot lies
+where it fell; logged once); else place the people, execute the output with the body command.
 """
 
 from __future__ import annotations
@@ -37,7 +48,7 @@ from __future__ import annotations
 import dataclasses
 import logging
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import mujoco
@@ -45,28 +56,40 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from coexistence.control import KinematicController
-from coexistence.control.references import WholeBodyReference
+from coexistence.control.references import (
+    ArmPosture,
+    HandTarget,
+    HandTargets,
+    WholeBodyReference,
+)
 from coexistence.errors import ParameterError, ScenarioError
+from coexistence.framework.body import NO_COMMAND, ArmSensing, BodyCommand, Hand
 from coexistence.gait.footsteps import Footstep
 from coexistence.gait.lipm import LipState
 from coexistence.gait.locomotion import LocomotionOutput
-from coexistence.robots import RobotConstants
+from coexistence.perception.fall_risk import BalanceSample
+from coexistence.robots import RobotConstants, get_robot
 from coexistence.robots.fullbody import FullBodyConstants, get_fullbody
-from coexistence.safety import KinematicChain
+from coexistence.safety import KinematicChain, StopAction
 from coexistence.sim.disturbances import Push
+from coexistence.sim.mujoco.balance import balance_sample, next_touchdown
+from coexistence.sim.mujoco.fall_controller import FallController
 from coexistence.sim.mujoco.fullbody_loop import (
     FullBodyExecutor,
     LoopSettings,
+    default_settings,
     settle,
     to_world,
 )
 from coexistence.sim.mujoco.gaits import standing_feet
+from coexistence.sim.mujoco.hand_contact import hand_contact_force
+from coexistence.sim.mujoco.head_camera import CameraFrame, HeadCamera, ImageDetection
 from coexistence.sim.mujoco.perception import UnexpectedContact
 from coexistence.sim.mujoco.scene import build_scene
 from coexistence.sim.mujoco.simulation import FullBodySimulation
 from coexistence.sim.mujoco.state import FallReason, RobotState
 from coexistence.sim.mujoco.world_scene import place_people, world_scene_spec
-from coexistence.sim.scenario import Scenario
+from coexistence.sim.scenario import Scenario, StopActionsSection, VisualTrackingSection
 from coexistence.sim.world_spec import Crowd
 
 FloatArray = NDArray[np.float64]
@@ -77,6 +100,52 @@ SETTLE_TIME = 0.5
 
 GAZE_TIME_CONSTANT = 0.3
 """Time constant (s) of the gaze point's first-order filter (module docstring, "Gaze")."""
+
+A2_STIFFNESS = 0.05
+"""Stop action A2: the touched chain's servo stiffness, fraction of the nominal."""
+
+CONTACT_DCM_GAIN = 0.25
+"""Capture-point feedback gain with hand tasks: with the default 0.5 a hand pressing on a
+table makes the loop oscillate at the control period (NAO: the force alternates 1.8 / 3.6 N;
+tests/manipulation/test_nao_table.py pins it)."""
+
+REACH_MARGIN = 0.9
+"""The usable reach is this fraction of the straight arm's (the hand cannot get there bent)."""
+
+FOREARM_JOINT = 3
+"""Index in the arm joints of the joint moving the forearm: the hand's contact forces are read
+on that body's subtree (forearm, wrist and hand)."""
+
+HAND_CONTACT_FORCE = 1.0
+"""A hand contact counts as extra support in the balance sample above this force (N)."""
+
+
+@dataclass(frozen=True)
+class CameraSettings:
+    """The head camera: image ``width`` x ``height`` (px) rendered every 1 / ``rate`` s (Hz),
+    detections of at least ``min_pixels`` px."""
+
+    width: int = 160
+    height: int = 120
+    rate: float = 15.0
+    min_pixels: int = 10
+
+
+@dataclass(frozen=True)
+class HeadCameraView:
+    """The head camera's latest image as the head task generator reads it
+    (:class:`~coexistence.framework.body.CameraView`): time (s, loop time), the detections of
+    unexpected objects (closest first), the camera pose (world), the image size and focal
+    length (px) and the frame itself (for the video inset)."""
+
+    time: float
+    detections: tuple[ImageDetection, ...]
+    position: FloatArray
+    rotation: FloatArray
+    width: int
+    height: int
+    focal: float
+    frame: CameraFrame
 
 
 @dataclass(frozen=True)
@@ -128,6 +197,11 @@ class FullBodyRobot:
             steps the crowd, as on the reduced model). None: no people.
         pushes: pushes in loop time (world xy), on the torso's CoM.
         time_offset: simulated time (s) at loop time 0 (default: the simulation's time now).
+        camera: the head camera (None: no camera, no image-based tracking).
+        candidates: the geoms the camera reports (geom id -> name): the unexpected objects.
+        surfaces: geom names of the known contact surfaces (an arm touching one is expected).
+        a2_stiffness: the servo stiffness of a chain made compliant by stop action A2.
+        a1_fold_arms: stop action A1 folds the arms (False: it holds the pose).
     """
 
     def __init__(
@@ -139,7 +213,14 @@ class FullBodyRobot:
         crowd: Crowd | None = None,
         pushes: Sequence[Push] = (),
         time_offset: float | None = None,
+        camera: CameraSettings | None = None,
+        candidates: Mapping[int, str] | None = None,
+        surfaces: frozenset[str] = frozenset(),
+        a2_stiffness: float = A2_STIFFNESS,
+        a1_fold_arms: bool = True,
     ) -> None:
+        if not 0.0 < a2_stiffness <= 1.0:
+            raise ParameterError(f"a2_stiffness must be in (0, 1], got {a2_stiffness!r}")
         self.simulation = simulation
         self.controller = controller
         self.crowd = crowd
@@ -157,6 +238,50 @@ class FullBodyRobot:
         self.last_reference: WholeBodyReference | None = None
         """What the IK was last asked for (frame of the plan)."""
         self.last_output: LocomotionOutput | None = None
+        robot = controller.robot
+        self._foot = get_robot(robot.name).foot
+        self._camera_settings = camera
+        self._camera = (
+            HeadCamera(simulation, robot.head_camera, width=camera.width,
+                       height=camera.height, min_pixels=camera.min_pixels)
+            if camera is not None else None
+        )  # fmt: skip
+        self._candidates = dict(candidates or {})
+        self._surfaces = surfaces
+        self.camera_view_now: HeadCameraView | None = None
+        """The head camera's latest view (None before the first image or without camera)."""
+        self._body = NO_COMMAND
+        self.a2_stiffness = a2_stiffness
+        self._compliant: KinematicChain | None = None
+        self._chain_actuators = {
+            chain: simulation.actuators_of(joints, strict=False)
+            for chain, joints in chain_joints(robot)
+        }
+        folds = a1_fold_arms and robot.folded_arms_left and robot.folded_arms_right
+        self._folded = (
+            ArmPosture(np.array(robot.folded_arms_left), np.array(robot.folded_arms_right))
+            if folds
+            else None
+        )
+        model = simulation.model
+        self._hand_sites = {
+            Hand.LEFT: model.site(robot.left_hand_site).id,
+            Hand.RIGHT: model.site(robot.right_hand_site).id,
+        }
+        self._shoulders = {
+            Hand.LEFT: int(model.jnt_bodyid[model.joint(robot.arm_joints_left[0]).id]),
+            Hand.RIGHT: int(model.jnt_bodyid[model.joint(robot.arm_joints_right[0]).id]),
+        }
+        self.reach = REACH_MARGIN * _arm_reach(model, robot)
+        """The arm's usable reach (m): :data:`REACH_MARGIN` of the shoulder-to-hand-site
+        distance with the arm straight."""
+        self._forearms = {
+            Hand.LEFT: model.body(int(model.jnt_bodyid[model.joint(
+                robot.arm_joints_left[FOREARM_JOINT]).id])).name,
+            Hand.RIGHT: model.body(int(model.jnt_bodyid[model.joint(
+                robot.arm_joints_right[FOREARM_JOINT]).id])).name,
+        }  # fmt: skip
+        self._fall: FallController | None = None
         if crowd is not None:
             place_people(simulation, crowd, self.time)
 
@@ -178,37 +303,148 @@ class FullBodyRobot:
             )
         if self.crowd is not None:
             place_people(self.simulation, self.crowd, t)
-        if self.fell:
+        command = self._body
+        if command.safe_fall is not None:
+            if self._fall is None:
+                self._fall = FallController(self.simulation, self.controller.robot)
+                self._fall.start(command.safe_fall, self.executor.targets)
+            self.executor.hold(self._fall.step())
+        elif self.fell:
             if not self._fall_logged:
                 _log.warning("t = %.2f s: the robot fell (%s); holding", t, self.fall_reason)
                 self._fall_logged = True
             self.executor.hold()
         else:
+            self._set_compliance(command)
             head = self._filtered_gaze(output)
-            body, _, _ = self.executor.execute(t, output, pushes=self.pushes, head_target=head)
+            body, _, _ = self.executor.execute(
+                t, output, pushes=self.pushes, head_target=head, hands=self._hand_targets(),
+                arm_posture=self._folded if command.stop_action is StopAction.A1 else None,
+            )  # fmt: skip
             self.last_reference = body
             self.last_output = output
         self._observed = self.executor.observe()
 
+    # ----------------------------------------------------------------- chapter 6
+    def command_body(self, command: BodyCommand) -> None:
+        """The non-locomotion commands for the next :meth:`apply` (module docstring)."""
+        self._body = command
+
+    def _hand_targets(self) -> HandTargets | None:
+        """The hand commands (world) as IK hand targets in the frame of the plan."""
+        if not self._body.hands:
+            return None
+        drift = self.executor.drift
+        targets: dict[Hand, HandTarget] = {}
+        for hand in self._body.hands:
+            p = hand.position.copy()
+            p[:2] = _to_plan(drift, p[:2])
+            targets[hand.hand] = HandTarget(p)
+        return HandTargets(left=targets.get(Hand.LEFT), right=targets.get(Hand.RIGHT))
+
+    def _set_compliance(self, command: BodyCommand) -> None:
+        """Stop action A2: the touched chain compliant while it lasts, restored after."""
+        chain = command.compliant_chain if command.stop_action is StopAction.A2 else None
+        if chain is self._compliant:
+            return
+        if self._compliant is not None:
+            self.simulation.set_stiffness(self._chain_actuators[self._compliant], 1.0)
+            _log.info("t = %.2f s: %s stiffness restored", self.time, self._compliant.value)
+        if chain is not None:
+            self.simulation.set_stiffness(self._chain_actuators[chain], self.a2_stiffness)
+            _log.warning("t = %.2f s: stop A2, %s compliant (stiffness x %.2f)", self.time,
+                         chain.value, self.a2_stiffness)  # fmt: skip
+        self._compliant = chain
+
+    @property
+    def compliant_chain(self) -> KinematicChain | None:
+        """The chain made compliant by stop action A2 now (None: all stiff)."""
+        return self._compliant
+
+    @property
+    def fall_controller(self) -> FallController | None:
+        """The safe-fall controller once it took over (None before)."""
+        return self._fall
+
+    def camera_view(self, t: float) -> HeadCameraView | None:
+        """The head camera's latest view at loop time ``t`` (s): a new image every
+        1 / rate s, the last one in between; None without a camera."""
+        camera, settings = self._camera, self._camera_settings
+        if camera is None or settings is None:
+            return None
+        last = self.camera_view_now
+        if last is not None and t < last.time + 1.0 / settings.rate - 1e-9:
+            return last
+        frame = camera.render()
+        view = HeadCameraView(
+            time=t,
+            detections=camera.detect(frame, self._candidates),
+            position=frame.position,
+            rotation=frame.rotation,
+            width=frame.intrinsics.width,
+            height=frame.intrinsics.height,
+            focal=frame.intrinsics.focal,
+            frame=frame,
+        )
+        self.camera_view_now = view
+        return view
+
+    def arms(self) -> ArmSensing:
+        """Shoulders and hands now (m, world) and the hands' contact forces (N)."""
+        data = self.simulation.data
+        contacts = {
+            hand: hand_contact_force(self.simulation, body) for hand, body in self._forearms.items()
+        }
+        force = {hand: c.normal_force for hand, c in contacts.items()}
+        return ArmSensing(
+            load={hand: c.force.copy() for hand, c in contacts.items()},
+            shoulder={h: data.xpos[b].copy() for h, b in self._shoulders.items()},
+            hand={h: data.site_xpos[s].copy() for h, s in self._hand_sites.items()},
+            force=force,
+            reach=self.reach,
+            contact_offset=self.controller.robot.hand_contact_offset,
+        )
+
+    def balance(self) -> BalanceSample:
+        """The balance sample of r_fall now (world): measured state, soles in contact, the
+        swing foot's planned touch-down, the hand contacts in place (above
+        :data:`HAND_CONTACT_FORCE`)."""
+        output = self.last_output
+        state = self.executor.state
+        touchdown = (
+            next_touchdown(output, state.feet, self.executor.drift) if output is not None else None
+        )
+        arms = self.arms()
+        extra = [arms.hand[h][:2] for h in Hand if arms.force[h] >= HAND_CONTACT_FORCE]
+        return balance_sample(
+            state, self.simulation.scene, self._foot,
+            next_touchdown=touchdown, extra_contacts=np.array(extra).reshape(-1, 2),
+        )  # fmt: skip
+
+    def close(self) -> None:
+        """Free the head camera's GL context."""
+        if self._camera is not None:
+            self._camera.close()
+
     def _filtered_gaze(self, output: LocomotionOutput) -> FloatArray:
         """The gaze point (3,) (m, frame of the plan) for this period: the head target or the
         point ahead, through the first-order filter of :data:`GAZE_TIME_CONSTANT`."""
+        feet = output.phase.support
+        heading = math.atan2(sum(math.sin(f.yaw) for f in feet),
+                             sum(math.cos(f.yaw) for f in feet))  # fmt: skip
+        distance = self.executor.settings.gaze_distance
+        com = self._observed.com
+        ahead = np.array([
+            com[0] + distance * math.cos(heading),
+            com[1] + distance * math.sin(heading),
+            float(self.simulation.data.site_xpos[self._gaze_site, 2]),
+        ])  # fmt: skip
+        goal = ahead
         if self._head_target is not None:
             goal = self._head_target.copy()
             goal[:2] = _to_plan(self.executor.drift, goal[:2])
-        else:
-            feet = output.phase.support
-            heading = math.atan2(sum(math.sin(f.yaw) for f in feet),
-                                 sum(math.cos(f.yaw) for f in feet))  # fmt: skip
-            ahead = self.executor.settings.gaze_distance
-            com = self._observed.com
-            goal = np.array([
-                com[0] + ahead * math.cos(heading),
-                com[1] + ahead * math.sin(heading),
-                float(self.simulation.data.site_xpos[self._gaze_site, 2]),
-            ])  # fmt: skip
-        if self._gaze is None:
-            self._gaze = goal
+        if self._gaze is None:  # the head starts looking ahead, whatever the first target
+            self._gaze = ahead
         else:
             self._gaze += (1.0 - math.exp(-self.dt / GAZE_TIME_CONSTANT)) * (goal - self._gaze)
         return self._gaze.copy()
@@ -268,8 +504,14 @@ class FullBodyRobot:
         return self.executor.state.fall_reason
 
     def contact(self) -> ContactReading:
-        """The unexpected contacts now (:meth:`FullBodySimulation.unexpected_contacts`)."""
-        contacts = tuple(self.simulation.unexpected_contacts())
+        """The unexpected contacts now (:meth:`FullBodySimulation.unexpected_contacts`), less
+        the expected ones: an arm on a known contact surface (the manipulation task and add
+        contact put the hands there)."""
+        contacts = tuple(
+            c for c in self.simulation.unexpected_contacts()
+            if not (c.other in self._surfaces
+                    and self._chains.get(self._body_ids.get(c.robot_body, 0)) in _ARMS)
+        )  # fmt: skip
         chain = None
         if contacts:
             body = self._body_ids.get(contacts[0].robot_body, 0)
@@ -285,6 +527,30 @@ class FullBodyRobot:
             xy = _to_plan(drift, f.position)
             out.append(Footstep(float(xy[0]), float(xy[1]), f.yaw - float(drift[2]), f.side))
         return out[0], out[1]
+
+
+_ARMS = (KinematicChain.LEFT_ARM, KinematicChain.RIGHT_ARM)
+
+
+def chain_joints(robot: FullBodyConstants) -> tuple[tuple[KinematicChain, tuple[str, ...]], ...]:
+    """The joints of each kinematic chain (the torso's: the waist)."""
+    return (
+        (KinematicChain.LEFT_LEG, robot.leg_joints_left),
+        (KinematicChain.RIGHT_LEG, robot.leg_joints_right),
+        (KinematicChain.LEFT_ARM, robot.arm_joints_left),
+        (KinematicChain.RIGHT_ARM, robot.arm_joints_right),
+        (KinematicChain.HEAD, robot.head_joints),
+        (KinematicChain.TORSO, robot.waist_joints),
+    )
+
+
+def _arm_reach(model: mujoco.MjModel, robot: FullBodyConstants) -> float:
+    """Shoulder-to-hand distance (m) of the left arm straight (all arm joints at 0)."""
+    data = mujoco.MjData(model)
+    mujoco.mj_kinematics(model, data)
+    shoulder = int(model.jnt_bodyid[model.joint(robot.arm_joints_left[0]).id])
+    hand = data.site_xpos[model.site(robot.left_hand_site).id]
+    return float(np.linalg.norm(hand - data.xpos[shoulder]))
 
 
 def _to_plan(drift: FloatArray, xy: FloatArray) -> FloatArray:
@@ -306,7 +572,10 @@ def build_framework_robot(
     ``[[obstacles]]``, :func:`~coexistence.sim.mujoco.world_scene.world_scene_spec`), settled
     standing for ``settle_time`` (s), at loop time 0; the people follow ``crowd`` (default: a
     :class:`Crowd` of the scenario's humans, :attr:`FullBodyRobot.crowd`), the scenario's
-    pushes act in loop time."""
+    pushes act in loop time. A scenario with hand tasks (a ``[manipulation]`` table or a
+    contact surface) runs with the capture-point gain :data:`CONTACT_DCM_GAIN`. The head
+    camera renders as ``[visual_tracking]`` says (default: on) with the people and the unmapped
+    obstacles as the detection candidates."""
     body = get_fullbody(robot.name)
     period = scenario.scenario.control_period
     if abs(period - body.control_period) > 1e-12:
@@ -314,12 +583,28 @@ def build_framework_robot(
             scenario.source, "scenario.control_period",
             f"the full body runs at {body.control_period} s, got {period} s",
         )  # fmt: skip
+    if settings is None and (scenario.manipulation is not None or any(
+            o.surface for o in scenario.obstacles)):  # fmt: skip
+        settings = dataclasses.replace(default_settings(body), dcm_gain=CONTACT_DCM_GAIN)
     scene = build_scene(body, world_scene_spec(scenario.humans, scenario.obstacles))
     simulation = FullBodySimulation(scene)
     controller = KinematicController(body, scene.model)
     crowd = crowd if crowd is not None else Crowd(scenario.humans)
     place_people(simulation, crowd, 0.0)
     settle(simulation, controller, duration=settle_time)
+    tracking = scenario.visual_tracking or VisualTrackingSection()
+    camera = (
+        CameraSettings(tracking.width, tracking.height, tracking.rate, tracking.min_pixels)
+        if tracking.camera else None
+    )  # fmt: skip
+    stops = scenario.stop_actions or StopActionsSection()
+    unexpected = {o.name for o in scenario.obstacles if not o.mapped}
+    candidates = {geom: name for name, geom in scene.person_geoms.items()} | {
+        geom: name for name, geom in scene.obstacle_geoms.items() if name in unexpected
+    }
     return FullBodyRobot(
-        simulation, controller, settings=settings, crowd=crowd, pushes=scenario.pushes
-    )
+        simulation, controller, settings=settings, crowd=crowd, pushes=scenario.pushes,
+        camera=camera, candidates=candidates,
+        surfaces=frozenset(f"obstacle_{o.name}" for o in scenario.obstacles if o.surface),
+        a2_stiffness=stops.a2_stiffness, a1_fold_arms=stops.a1_fold_arms,
+    )  # fmt: skip

@@ -10,7 +10,8 @@ d_evasion / d_footstep orange and yellow, d_track green). Frames are streamed in
 they are rendered (a long run does not hold them in memory); every :data:`SNAPSHOT_PERIOD` one
 is kept, at half size, for the snapshot strip. :meth:`FrameworkVideo.save` writes
 ``video.mp4`` and ``snapshots.png`` (:data:`SNAPSHOTS` frames evenly spaced over the run,
-time-labelled).
+time-labelled). When the robot has a head camera its latest image is drawn as an inset in the
+top-right corner (twice its size), with the box of the tracked (closest) detection in red.
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ from __future__ import annotations
 import math
 import shutil
 import tempfile
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Protocol
 
@@ -57,6 +59,27 @@ class _Robot(Protocol):
     @property
     def world_com(self) -> FloatArray: ...
 
+    @property
+    def camera_view_now(self) -> _View | None: ...
+
+
+class _View(Protocol):
+    @property
+    def frame(self) -> _Frame: ...
+
+    @property
+    def detections(self) -> Sequence[_Detection]: ...
+
+
+class _Frame(Protocol):
+    @property
+    def rgb(self) -> NDArray[np.uint8]: ...
+
+
+class _Detection(Protocol):
+    @property
+    def bbox(self) -> tuple[int, int, int, int]: ...
+
 
 def ring_segments(centre: FloatArray, radius: float, n: int = RING_SEGMENTS) -> FloatArray:
     """End points (n, 2, 3) (m, world) of the ``n`` chords of a floor circle of ``radius`` (m)
@@ -67,6 +90,37 @@ def ring_segments(centre: FloatArray, radius: float, n: int = RING_SEGMENTS) -> 
          np.full(n + 1, 0.002)]
     )  # fmt: skip
     return np.stack([points[:-1], points[1:]], axis=1)
+
+
+def camera_inset(
+    frame: NDArray[np.uint8],
+    image: NDArray[np.uint8],
+    box: tuple[int, int, int, int] | None,
+    *,
+    scale: int = 2,
+    margin: int = 8,
+) -> NDArray[np.uint8]:
+    """``frame`` (H, W, 3) with ``image`` (h, w, 3) enlarged ``scale`` times (nearest pixel) in
+    its top-right corner, a white border, and ``box`` (u0, v0, u1, v1) (px of ``image``) drawn
+    in red; the image is shrunk to fit if needed."""
+    big = np.repeat(np.repeat(np.asarray(image, dtype=np.uint8), scale, axis=0), scale, axis=1)
+    big = big.copy()
+    if box is not None:
+        u0, v0, u1, v1 = (scale * int(b) for b in box)
+        u1, v1 = min(u1, big.shape[1]) - 1, min(v1, big.shape[0]) - 1
+        red = np.array([230, 30, 30], dtype=np.uint8)
+        for w in range(2):
+            big[v0 + w, u0 : u1 + 1] = red
+            big[max(v1 - w, 0), u0 : u1 + 1] = red
+            big[v0 : v1 + 1, u0 + w] = red
+            big[v0 : v1 + 1, max(u1 - w, 0)] = red
+    h = min(big.shape[0], frame.shape[0] - 2 * margin)
+    w = min(big.shape[1], frame.shape[1] - 2 * margin)
+    out = frame.copy()
+    x0 = frame.shape[1] - margin - w
+    out[margin - 2 : margin + h + 2, x0 - 2 : x0 + w + 2] = 255
+    out[margin : margin + h, x0 : x0 + w] = big[:h, :w]
+    return out
 
 
 class FrameworkVideo:
@@ -129,6 +183,10 @@ class FrameworkVideo:
         r.update_scene(robot.simulation.data, camera=self._camera)
         self._draw_rings(r.scene, com[:2], areas)
         frame = label(r.render(), state_text, corner="bottom")
+        view = robot.camera_view_now
+        if view is not None:
+            frame = camera_inset(frame, view.frame.rgb, view.detections[0].bbox
+                                 if view.detections else None)  # fmt: skip
         self._writer.append_data(frame)
         self._frames += 1
         if t + 1e-9 >= self._next_snapshot:

@@ -75,7 +75,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from coexistence.control.kinematic_controller import KinematicController
-from coexistence.control.references import HandTargets, JointCommand, WholeBodyReference
+from coexistence.control.references import (
+    ArmPosture,
+    HandTargets,
+    JointCommand,
+    WholeBodyReference,
+)
 from coexistence.errors import ParameterError, require_non_negative, require_positive
 from coexistence.gait.footsteps import Footstep, Side
 from coexistence.gait.lipm import GRAVITY, LipModel, LipState, propagate
@@ -420,6 +425,7 @@ class TaskMapper:
         *,
         head_target: FloatArray | None = None,
         hands: HandTargets | None = None,
+        arm_posture: ArmPosture | None = None,
     ) -> WholeBodyReference:
         """The IK reference for the end of the period ``[t, t + dt]``.
 
@@ -465,6 +471,7 @@ class TaskMapper:
             head_target=head_target,
             torso_yaw=heading,
             hands=hands,
+            arm_posture=arm_posture,
         )
 
     def _feet(self, t: float, output: LocomotionOutput) -> tuple[FootPose, FootPose]:
@@ -553,12 +560,13 @@ def _apply_pushes(
     for p in pushes:
         if not t <= p.time < t + dt:
             continue
+        rise = 0.0
         if p.force:
-            force, duration = np.array([*p.force, 0.0]), p.duration
+            force, duration, rise = np.array([*p.force, 0.0]), p.duration, p.rise_time
         else:
             duration = settings.impulse_duration
             force = np.array([*p.impulse, 0.0]) / duration
-        simulation.push(force, duration, start=p.time)
+        simulation.push(force, duration, start=p.time, rise_time=rise)
 
 
 class FullBodyExecutor:
@@ -629,6 +637,7 @@ class FullBodyExecutor:
         pushes: Sequence[Push] = (),
         head_target: FloatArray | None = None,
         hands: HandTargets | None = None,
+        arm_posture: ArmPosture | None = None,
     ) -> tuple[WholeBodyReference, JointCommand, RobotState]:
         """Execute ``output`` over ``[t, t + dt]`` (``t`` on the generator's clock, s; the
         pushes on the simulator's); ``head_target`` (3,) (m, frame of the plan) overrides the
@@ -639,7 +648,13 @@ class FullBodyExecutor:
         sim = self.simulation
         self.mapper.update_offset(self._planned.com, self.q, dt)
         body = self.mapper.reference(
-            t, dt, self._planned, output, head_target=head_target, hands=hands
+            t,
+            dt,
+            self._planned,
+            output,
+            head_target=head_target,
+            hands=hands,
+            arm_posture=arm_posture,
         )
         command = self.controller.step(self.q, body, dt)
         self.q = command.q
@@ -659,9 +674,12 @@ class FullBodyExecutor:
         self.state = after
         return body, command, after
 
-    def hold(self) -> RobotState:
-        """One period of physics holding the last set points (a fallen robot); returns the
-        state at its end."""
+    def hold(self, targets: FloatArray | None = None) -> RobotState:
+        """One period of physics holding the last set points (a fallen robot) or ``targets``
+        (nu,) (rad, e.g. the safe fall's, which become the last ones); returns the state at
+        its end."""
+        if targets is not None:
+            self.targets = np.array(targets, dtype=float)
         self.simulation.step(self.targets)
         self.state = self.simulation.state()
         return self.state

@@ -17,6 +17,7 @@ from numpy.typing import NDArray
 
 from coexistence.control.references import JointCommand
 from coexistence.errors import ParameterError, require_finite, require_positive
+from coexistence.sim.disturbances import ramp
 from coexistence.sim.mujoco import perception, state
 from coexistence.sim.mujoco.scene import FullBodyScene
 
@@ -25,11 +26,13 @@ FloatArray = NDArray[np.float64]
 
 @dataclass(frozen=True)
 class Push:
-    """A force (3,) (N, world) applied at the torso's CoM from ``start`` to ``end`` (s)."""
+    """A force (3,) (N, world) applied at the torso's CoM from ``start`` to ``end`` (s),
+    ramped in linearly over ``rise_time`` (s)."""
 
     force: FloatArray
     start: float
     end: float
+    rise_time: float = 0.0
 
 
 class FullBodySimulation:
@@ -84,32 +87,39 @@ class FullBodySimulation:
             contacts = state.robot_floor_contacts(self.scene, self.data)
             self._fall_reason = state.detect_fall(self.scene, self.data, contacts)
 
-    def push(self, force: np.ndarray, duration: float, *, start: float | None = None) -> None:
+    def push(
+        self, force: np.ndarray, duration: float, *, start: float | None = None,
+        rise_time: float = 0.0,
+    ) -> None:  # fmt: skip
         """Apply ``force`` (3,) (N, world) at the torso's CoM for ``duration`` (s) from
-        ``start`` (s, default: now)."""
+        ``start`` (s, default: now), reached linearly over ``rise_time`` (s)."""
         force = np.asarray(force, dtype=float)
         if force.shape != (3,):
             raise ParameterError(f"push force must have shape (3,), got {force.shape}")
         require_finite("push force (N)", force)
         require_positive("push duration (s)", duration)
         t0 = self.time if start is None else start
-        self._push = Push(force, t0, t0 + duration)
+        self._push = Push(force, t0, t0 + duration, rise_time)
 
     def _apply_push(self) -> None:
         xfrc = self.data.xfrc_applied[self.scene.torso_body]
         push = self._push
         if push is not None and push.start <= self.data.time < push.end:
-            xfrc[:3] = push.force
+            xfrc[:3] = ramp(self.data.time - push.start, push.rise_time) * push.force
         else:
             xfrc[:3] = 0.0
 
-    def actuators_of(self, joints: Iterable[str]) -> NDArray[np.int64]:
-        """Ids of the actuators driving ``joints`` (MuJoCo joint names), in that order."""
+    def actuators_of(self, joints: Iterable[str], *, strict: bool = True) -> NDArray[np.int64]:
+        """Ids of the actuators driving ``joints`` (MuJoCo joint names), in that order;
+        ``strict = False`` skips the joints without an actuator (e.g. NAO's coupled
+        RHipYawPitch) instead of raising."""
         by_joint = {int(j): a for a, j in enumerate(self.model.actuator_trnid[:, 0])}
         out = []
         for name in joints:
             joint = self.model.joint(name).id
             if joint not in by_joint:
+                if not strict:
+                    continue
                 raise ParameterError(f"joint {name!r} has no actuator")
             out.append(by_joint[joint])
         return np.array(out, dtype=np.int64)
