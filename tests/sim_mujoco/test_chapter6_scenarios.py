@@ -12,7 +12,7 @@ import pytest
 from coexistence.framework.head import HeadMode
 from coexistence.sim.expectations import check_expectations
 from coexistence.sim.runner import run_scenario
-from coexistence.sim.scenario import StopActionsSection
+from coexistence.sim.scenario import SafeFallSection, StopActionsSection
 from tests.sim.shipped import run_shipped
 
 pytestmark = pytest.mark.slow
@@ -62,3 +62,109 @@ def test_a2_compliance_lowers_the_contact_force_and_keeps_the_robot_up() -> None
     assert compliant["max_person_contact_force_n"] < 0.5 * stiff["max_person_contact_force_n"]
     assert compliant["fell"] is False
     assert stiff["max_r_fall"] > compliant["max_r_fall"]
+
+
+def test_scaling_manipulation_meets_its_expectations() -> None:
+    _meets_expectations("scaling_manipulation")
+
+
+def test_scaling_slows_the_hand_and_lowers_its_force_while_the_person_is_near() -> None:
+    """Measured, not commanded: the hand's mean speed over the periods with s < 1 is below
+    its mean at s = 1, and its force is lowest where the scale factor is lowest (the person
+    closest), against the run's own force at s = 1."""
+    result = run_shipped("scaling_manipulation")
+    m = result.metrics_json()
+    assert m["mean_hand_speed_scaled_mps"] < 0.75 * m["mean_hand_speed_unscaled_mps"]
+    extra, t = result.recording.extra, result.recording.t
+    scale, force = extra["scale_factor"], extra["hand_force"]
+    pressing = t > 6.0
+    low = pressing & (scale < 0.2)
+    full = pressing & (scale >= 1.0)
+    assert low.sum() > 50 and full.sum() > 100
+    assert np.mean(force[low]) < 0.5 * np.mean(force[full])
+    assert np.max(force[low]) <= 0.2 * 4.0 + 0.75  # s * max_force + the documented lag
+
+
+def test_add_contact_table_meets_its_expectations() -> None:
+    _meets_expectations("add_contact_table")
+
+
+def test_the_hand_contact_lowers_r_fall_and_is_withdrawn_after_the_lean() -> None:
+    result = run_shipped("add_contact_table")
+    m = result.metrics_json()
+    assert m["r_fall_with_contact"] < 0.5 * m["r_fall_before_contact"]
+    # the arm is back to its posture (no hand target) at the end, the robot idle, upright
+    t = result.recording.t
+    force = result.recording.extra["hand_force"]
+    assert np.max(force[t > 16.0]) < 0.1
+
+
+def test_safe_fall_push_meets_its_expectations() -> None:
+    _meets_expectations("safe_fall_push")
+
+
+def test_safe_fall_lowers_the_head_impact_and_keeps_clear_of_the_person() -> None:
+    """The same push without the behavior (the standing task keeps commanding until the fall
+    is detected, then the set points are held): the head hits the floor faster and the body
+    lands closer to the bystander."""
+    result = run_shipped("safe_fall_push")
+    with_behavior = result.metrics_json()
+    without = run_scenario(
+        dataclasses.replace(result.scenario, safe_fall=SafeFallSection(enabled=False))
+    ).metrics_json()
+    assert with_behavior["safe_fall_started_s"] is not None
+    assert without["safe_fall_started_s"] is None
+    assert with_behavior["head_impact_speed_mps"] < without["head_impact_speed_mps"]
+    assert (
+        with_behavior["min_person_clearance_after_fall_m"]
+        > without["min_person_clearance_after_fall_m"]
+    )
+    assert with_behavior["fall_time_s"] is not None  # the fall was real, not a false alarm
+    assert with_behavior["safe_fall_started_s"] < with_behavior["fall_time_s"]
+
+
+A1_SCENARIO = """
+[scenario]
+name = "a1_person_too_close"
+robot = "nao"
+duration = 6.0
+model = "fullbody"
+
+[thresholds]
+d_stop = 0.5
+d_evasion = 0.6
+d_footstep = 0.6
+d_track = 2.0
+
+[supervisor]
+approach_rate = 5.0
+
+[visual_tracking]
+camera = false
+
+[perception]
+noise_std = 0.0
+
+[[humans]]
+name = "visitor"
+motion = "waypoints"
+start = [1.5, 0.0]
+waypoints = [[0.7, 0.0]]
+speed = 0.4
+start_time = 0.5
+"""
+
+
+def test_a1_from_idle_folds_the_arms() -> None:
+    """A person inside d_stop while idle (E1): stop action A1, the arms fold (the folded
+    posture of the robot constants is reached within a few hundredths of a radian)."""
+    import tomllib
+
+    from coexistence.sim.scenario import parse_scenario
+
+    scenario = parse_scenario(tomllib.loads(A1_SCENARIO), source="<a1>")
+    result = run_scenario(scenario)
+    m = result.metrics_json()
+    assert "stopping" in m["states_visited"]
+    assert m["a1_fold_error_rad"] is not None and m["a1_fold_error_rad"] < 0.05
+    assert m["fell"] is False

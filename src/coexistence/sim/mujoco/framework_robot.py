@@ -101,6 +101,9 @@ SETTLE_TIME = 0.5
 GAZE_TIME_CONSTANT = 0.3
 """Time constant (s) of the gaze point's first-order filter (module docstring, "Gaze")."""
 
+A1_FOLD_TIME = 1.5
+"""Stop action A1: time (s) over which the arms fold."""
+
 A2_STIFFNESS = 0.05
 """Stop action A2: the touched chain's servo stiffness, fraction of the nominal."""
 
@@ -257,6 +260,12 @@ class FullBodyRobot:
             chain: simulation.actuators_of(joints, strict=False)
             for chain, joints in chain_joints(robot)
         }
+        m, rest = simulation.model, controller.rest_q
+        self._nominal_arms = (
+            np.array([rest[m.jnt_qposadr[m.joint(j).id]] for j in robot.arm_joints_left]),
+            np.array([rest[m.jnt_qposadr[m.joint(j).id]] for j in robot.arm_joints_right]),
+        )
+        self._fold_start: float | None = None
         folds = a1_fold_arms and robot.folded_arms_left and robot.folded_arms_right
         self._folded = (
             ArmPosture(np.array(robot.folded_arms_left), np.array(robot.folded_arms_right))
@@ -319,7 +328,7 @@ class FullBodyRobot:
             head = self._filtered_gaze(output)
             body, _, _ = self.executor.execute(
                 t, output, pushes=self.pushes, head_target=head, hands=self._hand_targets(),
-                arm_posture=self._folded if command.stop_action is StopAction.A1 else None,
+                arm_posture=self._arm_posture(t, command),
             )  # fmt: skip
             self.last_reference = body
             self.last_output = output
@@ -329,6 +338,22 @@ class FullBodyRobot:
     def command_body(self, command: BodyCommand) -> None:
         """The non-locomotion commands for the next :meth:`apply` (module docstring)."""
         self._body = command
+
+    def _arm_posture(self, t: float, command: BodyCommand) -> ArmPosture | None:
+        """Stop action A1: the arms from the nominal posture to the folded one, smoothly over
+        :data:`A1_FOLD_TIME` (a step of the posture target whips the arms and rocks a light
+        robot); None otherwise (the nominal posture)."""
+        if command.stop_action is not StopAction.A1 or self._folded is None:
+            self._fold_start = None
+            return None
+        if self._fold_start is None:
+            self._fold_start = t
+        x = min(1.0, (t - self._fold_start) / A1_FOLD_TIME)
+        w = x * x * (3.0 - 2.0 * x)
+        left, right = self._nominal_arms
+        return ArmPosture(
+            left + w * (self._folded.left - left), right + w * (self._folded.right - right)
+        )
 
     def _hand_targets(self) -> HandTargets | None:
         """The hand commands (world) as IK hand targets in the frame of the plan."""
