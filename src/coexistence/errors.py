@@ -60,6 +60,18 @@ def require_finite(name: str, value: Any) -> None:
         raise ParameterError(f"{name} must be finite, got {value!r}")
 
 
+def finite_vector(name: str, value: Any, size: int) -> np.ndarray:
+    """``value`` as a read-only float array of shape (size,); :class:`ParameterError` naming
+    ``name`` if its shape differs or it is not finite."""
+    array = np.array(value, dtype=float)
+    if array.shape != (size,):
+        raise ParameterError(f"{name} must have shape ({size},), got {array.shape}")
+    if not np.all(np.isfinite(array)):
+        raise ParameterError(f"{name} must be finite, got {array}")
+    array.setflags(write=False)
+    return array
+
+
 def require_positive(name: str, value: float) -> None:
     """Raise :class:`ParameterError` unless ``value`` is a finite number > 0."""
     if not isinstance(value, int | float) or not math.isfinite(value) or value <= 0.0:

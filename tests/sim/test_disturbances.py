@@ -56,3 +56,14 @@ def test_impulse_is_a_velocity_jump_once() -> None:
 def test_bad_pushes_are_rejected(kwargs: dict[str, object], message: str) -> None:
     with pytest.raises(ParameterError, match=message):
         Push(**kwargs)  # type: ignore[arg-type]
+
+
+def test_a_force_push_rises_linearly_over_its_rise_time() -> None:
+    push = Push(time=1.0, force=(10.0, -4.0), duration=3.0, rise_time=1.0)
+    np.testing.assert_allclose(push.force_at(0.99), [0.0, 0.0])
+    np.testing.assert_allclose(push.force_at(1.25), [2.5, -1.0])
+    np.testing.assert_allclose(push.force_at(1.5), [5.0, -2.0])
+    np.testing.assert_allclose(push.force_at(3.9), [10.0, -4.0])
+    np.testing.assert_allclose(push.force_at(4.0), [0.0, 0.0])
+    with pytest.raises(ParameterError, match="rise_time"):
+        Push(time=1.0, force=(1.0, 0.0), duration=1.0, rise_time=2.0)

@@ -89,3 +89,27 @@ def test_resolve_by_name_and_unknown_name_lists_choices() -> None:
     assert resolve_scenario_path("zmp_walk").name == "zmp_walk.toml"
     with pytest.raises(UnknownChoiceError, match="zmp_walk"):
         resolve_scenario_path("no_such_scenario")
+
+
+def test_full_body_sections_on_the_reduced_model_are_refused() -> None:
+    import tomllib
+
+    from coexistence.errors import ScenarioError
+    from coexistence.sim.scenario import parse_scenario
+
+    text = """
+[scenario]
+name = "x"
+robot = "nao"
+duration = 1.0
+[thresholds]
+[manipulation]
+waypoints = [[0.1, 0.0, 0.3], [0.1, 0.1, 0.3]]
+"""
+    with pytest.raises(ScenarioError, match=r"manipulation.*needs the full body"):
+        parse_scenario(tomllib.loads(text), source="<x>")
+    fullbody = text.replace("duration = 1.0", 'duration = 1.0\nmodel = "fullbody"')
+    bad_surface = fullbody + 'surface = "table"\n'
+    with pytest.raises(ScenarioError, match="surface = true"):
+        parse_scenario(tomllib.loads(bad_surface), source="<x>")
+    parse_scenario(tomllib.loads(fullbody), source="<x>")

@@ -12,20 +12,14 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from coexistence.errors import ParameterError
+from coexistence.errors import ParameterError, finite_vector
 from coexistence.gait.swing import FootPose
 
 FloatArray = NDArray[np.float64]
 
 
 def _vector(owner: str, name: str, value: object, size: int) -> FloatArray:
-    array = np.array(value, dtype=float)
-    if array.shape != (size,):
-        raise ParameterError(f"{owner}.{name} must have shape ({size},), got {array.shape}")
-    if not np.all(np.isfinite(array)):
-        raise ParameterError(f"{owner}.{name} must be finite, got {array}")
-    array.setflags(write=False)
-    return array
+    return finite_vector(f"{owner}.{name}", value, size)
 
 
 @dataclass(frozen=True)

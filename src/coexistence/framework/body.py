@@ -28,6 +28,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from coexistence.behaviors.safe_fall import FallPlan
+from coexistence.behaviors.visual_tracking import PinholeIntrinsics
+from coexistence.errors import finite_vector
 from coexistence.safety import KinematicChain, StopAction
 
 FloatArray = NDArray[np.float64]
@@ -72,10 +74,10 @@ class Detection(Protocol):
     def depth(self) -> float: ...
 
 
-class CameraView(Protocol):
+class CameraView(PinholeIntrinsics, Protocol):
     """The head camera's latest image as the head task generator reads it: detections of
     unexpected objects, closest first; the camera pose (world; MuJoCo camera frame: looks along
-    -z, y up) and intrinsics (px) at the time of the image."""
+    -z, y up) and intrinsics (px: width, height, focal) at the time of the image."""
 
     @property
     def time(self) -> float: ...
@@ -89,15 +91,6 @@ class CameraView(Protocol):
     @property
     def rotation(self) -> FloatArray: ...
 
-    @property
-    def width(self) -> int: ...
-
-    @property
-    def height(self) -> int: ...
-
-    @property
-    def focal(self) -> float: ...
-
 
 @dataclass(frozen=True)
 class HandSetPoint:
@@ -107,13 +100,9 @@ class HandSetPoint:
     position: FloatArray
 
     def __post_init__(self) -> None:
-        p = np.array(self.position, dtype=float)
-        if p.shape != (3,) or not np.all(np.isfinite(p)):
-            from coexistence.errors import ParameterError
-
-            raise ParameterError(f"hand target must be a finite (3,) point, got {p!r}")
-        p.setflags(write=False)
-        object.__setattr__(self, "position", p)
+        object.__setattr__(
+            self, "position", finite_vector("HandSetPoint.position", self.position, 3)
+        )
 
 
 @dataclass(frozen=True)

@@ -27,7 +27,11 @@ Every control period :meth:`FrameworkLoop.tick`
 5. steps the locomotion generator and applies its output to the robot (:class:`Robot`).
 
 The risk of fall r_fall is estimated each tick from the robot's balance sample
-(:mod:`coexistence.perception.fall_risk`; 0 for a robot without one, the reduced model).
+(:mod:`coexistence.perception.fall_risk`; 0 for a robot without one, the reduced model). A
+sample that cannot be built or is invalid (a sensor fault: NaN, no data) makes r_fall *missing*
+for the supervisor, which holds its last value until the input timeout and then stops (an
+input fault); a camera image that cannot be read is no image (the head falls back on the
+perceived position). Both are logged once per fault episode; the tick never raises.
 
 Fallback order of a tick: safe fall -> the fall plan goes to the robot, whose fall controller
 owns the body (the locomotion output is ignored); stop -> finish the step and stand (A4), hold
@@ -237,6 +241,7 @@ class LoopTick:
     reference: VelocityReference
     task: TaskKind
     r_fall: float = 0.0
+    """The r_fall estimate given to the supervisor (NaN: missing, a sensor fault)."""
     head: HeadStep | None = None
     body: BodyCommand = field(default_factory=BodyCommand)
     contact: ContactInputs | None = None
@@ -315,6 +320,8 @@ class FrameworkLoop:
             FallRiskFilter(self.body.fall_risk) if self.body.fall_risk is not None else None
         )
         self._unsupported_filter = FallRiskFilter(self.body.fall_risk)
+        self._balance_fault = False
+        self._camera_fault = False
 
     @property
     def feet(self) -> tuple[Footstep, Footstep]:
@@ -359,8 +366,15 @@ class FrameworkLoop:
         out = self.supervisor.tick(inputs)
         left, right = self.feet
         # the camera is read (rendered) only while visual tracking asks for the head
-        view = self.robot.camera_view(t) if out.request(HeadTarget) is not None else None
-        head = self.head.step(t, out, view, self.robot.world_com[:2], 0.5 * (left.yaw + right.yaw))
+        view = self._camera_view(t) if out.request(HeadTarget) is not None else None
+        centre, heading = self.robot.world_com[:2], 0.5 * (left.yaw + right.yaw)
+        try:
+            head = self.head.step(t, out, view, centre, heading)
+        except CoexistenceError as error:  # a bad image (e.g. a non-finite centroid)
+            if not self._camera_fault:
+                _log.warning("t = %.2f s: head camera image rejected: %s", t, error)
+            self._camera_fault = True
+            head = self.head.step(t, out, None, centre, heading)
         self.robot.set_head_target(head.point)
         body = self._body_command(t, out, task, arms, seen.objects)
         self.robot.command_body(body)
@@ -389,29 +403,53 @@ class FrameworkLoop:
             started,
             reference,
             task,
-            r_fall,
+            math.nan if r_fall is None else r_fall,
             head,
             body,
             contact,
         )
 
     # ------------------------------------------------------------------ chapter 6
-    def _fall_risk(self) -> tuple[float, float]:
-        """r_fall now, and r_fall as it would be without the hand contacts in place (the
-        manipulation task generator keeps a contact while the latter is high); 0 without an
-        estimator or a balance sample."""
+    def _fall_risk(self) -> tuple[float | None, float]:
+        """r_fall now (None: missing, a sensor fault), and r_fall as it would be without the
+        hand contacts in place (the manipulation task generator keeps a contact while the
+        latter is high); 0 without an estimator or a balance sample."""
         params, smoothing = self.body.fall_risk, self._risk_filter
-        sample = self.robot.balance() if params is not None else None
-        if params is None or smoothing is None or sample is None:
+        if params is None or smoothing is None:
             self._risk = None
             return 0.0, 0.0
-        self._risk = fall_risk(sample, params)
+        try:
+            sample = self.robot.balance()
+            if sample is None:
+                self._risk = None
+                return 0.0, 0.0
+            risk = fall_risk(sample, params)
+        except CoexistenceError as error:
+            if not self._balance_fault:
+                _log.warning("r_fall not estimated (missing for the supervisor): %s", error)
+            self._balance_fault = True
+            self._risk = None
+            return None, 0.0
+        self._balance_fault = False
+        self._risk = risk
         r_fall = smoothing.update(self._risk, self.dt)
         if not len(sample.extra_contacts):
             self._unsupported_filter.reset()
             return r_fall, r_fall
         alone = dataclasses.replace(sample, extra_contacts=np.zeros((0, 2)))
         return r_fall, self._unsupported_filter.update(fall_risk(alone, params), self.dt)
+
+    def _camera_view(self, t: float) -> CameraView | None:
+        """The head camera's latest view; None (no image) when it cannot be read."""
+        try:
+            view = self.robot.camera_view(t)
+        except CoexistenceError as error:
+            if not self._camera_fault:
+                _log.warning("t = %.2f s: head camera unavailable, no image: %s", t, error)
+            self._camera_fault = True
+            return None
+        self._camera_fault = False
+        return view
 
     def _body_command(
         self,

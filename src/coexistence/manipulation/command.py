@@ -7,18 +7,14 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from coexistence.errors import ParameterError
+from coexistence.errors import finite_vector
 
 FloatArray = NDArray[np.float64]
 
 
 def vector3(owner: str, name: str, value: object) -> FloatArray:
     """``value`` as a read-only finite (3,) float array; :class:`ParameterError` otherwise."""
-    array = np.array(value, dtype=float)
-    if array.shape != (3,) or not np.all(np.isfinite(array)):
-        raise ParameterError(f"{owner}.{name} must be a finite (3,) vector, got {value!r}")
-    array.setflags(write=False)
-    return array
+    return finite_vector(f"{owner}.{name}", value, 3)
 
 
 @dataclass(frozen=True)

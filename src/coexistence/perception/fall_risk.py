@@ -55,7 +55,12 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from coexistence.errors import ParameterError, require_non_negative, require_positive
+from coexistence.errors import (
+    ParameterError,
+    finite_vector,
+    require_non_negative,
+    require_positive,
+)
 from coexistence.gait.lipm import GRAVITY
 from coexistence.gait.support import convex_hull, signed_distance
 
@@ -75,13 +80,7 @@ def _points(owner: str, name: str, value: ArrayLike, *, allow_empty: bool) -> Fl
 
 
 def _vector(owner: str, name: str, value: ArrayLike, size: int) -> FloatArray:
-    array = np.array(value, dtype=float)
-    if array.shape != (size,):
-        raise ParameterError(f"{owner}.{name} must have shape ({size},), got {array.shape}")
-    if not np.all(np.isfinite(array)):
-        raise ParameterError(f"{owner}.{name} must be finite, got {array}")
-    array.setflags(write=False)
-    return array
+    return finite_vector(f"{owner}.{name}", value, size)
 
 
 @dataclass(frozen=True)

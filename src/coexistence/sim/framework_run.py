@@ -455,7 +455,7 @@ def _collect(
         ),
         fell=fall_time is not None,
         fall_time_s=fall_time,
-        max_r_fall=float(max(k.r_fall for k in ticks)),
+        max_r_fall=max((k.r_fall for k in ticks if math.isfinite(k.r_fall)), default=0.0),
     )
     timeline = Timeline(
         name=scenario.scenario.name,

@@ -425,6 +425,23 @@ class Scenario:
         return (self.supervisor or SupervisorSection()).config(self.thresholds or Thresholds())
 
     def __post_init__(self) -> None:
+        if self.scenario.model != "fullbody":
+            for key in ("visual_tracking", "manipulation", "add_contact", "safe_fall",
+                        "stop_actions"):  # fmt: skip
+                if getattr(self, key) is not None:
+                    raise ScenarioError(
+                        self.source, key,
+                        f"needs the full body (scenario.model = 'fullbody'), got model = "
+                        f"{self.scenario.model!r}",
+                    )  # fmt: skip
+        if self.manipulation is not None and self.manipulation.surface is not None:
+            names = [o.name for o in self.obstacles if o.surface]
+            if self.manipulation.surface not in names:
+                raise ScenarioError(
+                    self.source, "manipulation.surface",
+                    f"must name an obstacle with surface = true, one of {names}, got "
+                    f"{self.manipulation.surface!r}",
+                )  # fmt: skip
         if self.is_framework or self.pursuit_evasion is not None:
             return
         if self.gait.generator == "zmp_plan" and self.zmp_plan is None:

@@ -245,8 +245,8 @@ class BodyRecorder:
         before = after = None
         if established.size:
             te = t[established[0]]
-            before = _stat(np.median, r["r_fall"][(t >= te - 1.0) & (t < te)])
-            after = _stat(np.median, r["r_fall"][(t >= te + 0.5) & (t < te + 1.5)])
+            before = _stat(np.nanmedian, r["r_fall"][(t >= te - 1.0) & (t < te)])
+            after = _stat(np.nanmedian, r["r_fall"][(t >= te + 0.5) & (t < te + 1.5)])
         out["r_fall_before_contact"], out["r_fall_with_contact"] = before, after
         self._stop_metrics(out, r["stopping"] > 0)
         self._fall_metrics(out, stats, r)
