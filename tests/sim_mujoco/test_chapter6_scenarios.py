@@ -168,3 +168,16 @@ def test_a1_from_idle_folds_the_arms() -> None:
     assert "stopping" in m["states_visited"]
     assert m["a1_fold_error_rad"] is not None and m["a1_fold_error_rad"] < 0.05
     assert m["fell"] is False
+
+
+def test_tracking_head_on_jvrc1_meets_the_same_expectations() -> None:
+    """JVRC-1's neck turns +-70 deg only: the gaze is kept within it (beyond, the IK twisted
+    the waist and legs and the robot fell), so the person at 90 deg is off-centre at the end."""
+    scenario = run_shipped("tracking_head").scenario
+    jvrc1 = dataclasses.replace(
+        scenario, scenario=dataclasses.replace(scenario.scenario, robot="jvrc1")
+    )
+    result = run_scenario(jvrc1)
+    verdicts = check_expectations(jvrc1.expect, result.metrics_json(), result.timeline)
+    failed = [f"{v.expectation}: {v.detail}" for v in verdicts if not v.passed]
+    assert not failed, failed

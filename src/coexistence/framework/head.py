@@ -10,7 +10,9 @@ gaze point (m, world) for the kinematic controller's gaze task, in this order:
    period into the commanded optical axis (seeded with the camera's axis when tracking
    starts: the command is continuous), and the gaze point is put ``gaze_distance`` along it;
    between images the point is held. Integrating the command, rather than turning the
-   measured axis, keeps the loop gain lambda despite the head's tracking lag;
+   measured axis, keeps the loop gain lambda despite the head's tracking lag; the command
+   restarts from the camera's axis when they are more than :data:`WINDUP_ANGLE` apart (the
+   head stopped at a joint limit);
 2. visual tracking requested, nothing in the image (the object is outside the field of view, or
    the robot has no camera): look at the object's perceived position (mode ``PERCEIVED``),
    which brings it into the image;
@@ -44,6 +46,11 @@ FloatArray = NDArray[np.float64]
 #: Head scan while idle: amplitude (rad) and period (s).
 SCAN_AMPLITUDE = math.pi / 4
 SCAN_PERIOD = 8.0
+
+
+WINDUP_ANGLE = 0.35
+"""Anti-windup: the commanded optical axis restarts from the camera's when they are this far
+apart (rad), e.g. at the neck's yaw limit."""
 
 
 class HeadMode(Enum):
@@ -139,9 +146,12 @@ class HeadTaskGenerator:
         u, v = target.centroid
         error = image_error((u, v), view)
         rotation = np.asarray(view.rotation, dtype=float)
+        measured = -rotation[:, 2]
         if self._axis is None or period <= 0.0:  # the first image: hold the optical axis
-            self._axis = -rotation[:, 2]
+            self._axis = measured
         else:
+            if float(self._axis @ measured) < math.cos(WINDUP_ANGLE):
+                self._axis = measured  # the head could not follow (a joint limit): no windup
             correction = gaze_correction(error, rotation, self.settings.servo)
             self._axis = next_gaze_direction(_looking_along(self._axis), correction, period)
         point = gaze_point(view.position, self._axis, self.settings.gaze_distance)

@@ -108,8 +108,9 @@ from coexistence.world.shapes import Disc, Shape
 FloatArray = NDArray[np.float64]
 _log = logging.getLogger(__name__)
 
-HAZARD_POINT_RADIUS = 0.05
-"""The safe fall keeps away from the perceived objects' closest points by this much more (m)."""
+HAZARD_RADIUS = 0.25
+"""The safe fall takes each perceived object as a disc of this radius (m, a person's footprint)
+just behind its closest point, as seen from the robot."""
 
 
 class ContactSensing(Protocol):
@@ -439,6 +440,18 @@ class FrameworkLoop:
         alone = dataclasses.replace(sample, extra_contacts=np.zeros((0, 2)))
         return r_fall, self._unsupported_filter.update(fall_risk(alone, params), self.dt)
 
+    def _hazards(self, objects: tuple[UnexpectedObject, ...]) -> FloatArray:
+        """Centres (n, 2) (m, world) of the perceived objects' discs of :data:`HAZARD_RADIUS`
+        touching their closest points from behind."""
+        robot = self.robot.world_com[:2]
+        out = []
+        for o in objects:
+            p = np.array(o.position[:2], dtype=float)
+            d = p - robot
+            n = float(np.linalg.norm(d))
+            out.append(p + HAZARD_RADIUS * d / n if n > 1e-9 else p)
+        return np.array(out, dtype=float).reshape(-1, 2)
+
     def _camera_view(self, t: float) -> CameraView | None:
         """The head camera's latest view; None (no image) when it cannot be read."""
         try:
@@ -465,12 +478,12 @@ class FrameworkLoop:
             if params is None or self._risk is None:
                 return BodyCommand()
             if self.stats.fall_plan is None:
-                hazards = np.array([o.position[:2] for o in objects], dtype=float).reshape(-1, 2)
+                hazards = self._hazards(objects)
                 feet = self._walking_support()
                 heading = math.atan2(sum(math.sin(f.yaw) for f in feet),
                                      sum(math.cos(f.yaw) for f in feet))  # fmt: skip
                 self.stats.fall_plan = plan_fall(
-                    self._risk, hazards, params, radii=HAZARD_POINT_RADIUS, heading=heading
+                    self._risk, hazards, params, radii=HAZARD_RADIUS, heading=heading
                 )
                 self.stats.fall_plan_time = t
                 _log.warning("t = %.2f s: safe fall, %s", t, self.stats.fall_plan)

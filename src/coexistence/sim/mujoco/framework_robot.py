@@ -101,6 +101,9 @@ SETTLE_TIME = 0.5
 GAZE_TIME_CONSTANT = 0.3
 """Time constant (s) of the gaze point's first-order filter (module docstring, "Gaze")."""
 
+NECK_MARGIN = 0.1
+"""The gaze stays this far (rad) inside the neck's yaw range."""
+
 A1_FOLD_TIME = 1.5
 """Stop action A1: time (s) over which the arms fold."""
 
@@ -236,6 +239,9 @@ class FullBodyRobot:
         self._head_target: FloatArray | None = None
         self._gaze: FloatArray | None = None
         self._gaze_site = simulation.model.site(controller.robot.gaze_site).id
+        yaw = simulation.model.joint(controller.robot.head_joints[0]).range
+        self._neck_yaw = float(min(abs(yaw[0]), abs(yaw[1])))
+        """The neck's yaw range (rad, +-) about the torso (the first head joint is the yaw)."""
         self._observed = self.executor.observe()
         self._fall_logged = False
         self.last_reference: WholeBodyReference | None = None
@@ -313,8 +319,11 @@ class FullBodyRobot:
         if self.crowd is not None:
             place_people(self.simulation, self.crowd, t)
         command = self._body
-        if command.safe_fall is not None:
+        if command.safe_fall is not None or self._fall is not None:
+            # once it has taken over, the fall controller keeps the body (getting up again
+            # is not part of the behavior)
             if self._fall is None:
+                assert command.safe_fall is not None
                 self._fall = FallController(self.simulation, self.controller.robot)
                 self._fall.start(command.safe_fall, self.executor.targets)
             self.executor.hold(self._fall.step())
@@ -468,11 +477,30 @@ class FullBodyRobot:
         if self._head_target is not None:
             goal = self._head_target.copy()
             goal[:2] = _to_plan(self.executor.drift, goal[:2])
+            goal = self._within_neck_range(goal, heading)
         if self._gaze is None:  # the head starts looking ahead, whatever the first target
             self._gaze = ahead
         else:
             self._gaze += (1.0 - math.exp(-self.dt / GAZE_TIME_CONSTANT)) * (goal - self._gaze)
         return self._gaze.copy()
+
+    def _within_neck_range(self, goal: FloatArray, heading: float) -> FloatArray:
+        """``goal`` (3,) (m, frame of the plan) turned about the head, horizontally, to within
+        the neck's yaw range about ``heading`` (rad) less :data:`NECK_MARGIN`: beyond it the
+        IK would twist the waist and legs to look (JVRC-1, neck +-70 deg, fell looking at a
+        person at 90 deg)."""
+        head = self.simulation.data.site_xpos[self._gaze_site]
+        centre = _to_plan(self.executor.drift, head[:2])
+        d = goal[:2] - centre
+        bearing = math.atan2(d[1], d[0])
+        relative = math.atan2(math.sin(bearing - heading), math.cos(bearing - heading))
+        limit = self._neck_yaw - NECK_MARGIN
+        if abs(relative) <= limit:
+            return goal
+        turned = heading + math.copysign(limit, relative)
+        r = math.hypot(d[0], d[1])
+        return np.array([centre[0] + r * math.cos(turned), centre[1] + r * math.sin(turned),
+                         goal[2]])  # fmt: skip
 
     # ----------------------------------------------------------------- the loop's extras
     def set_head_target(self, point: ArrayLike | None) -> None:
