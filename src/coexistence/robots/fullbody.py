@@ -12,6 +12,7 @@ robot name. Frames are MuJoCo names in the committed MJCF (``robots/assets/<robo
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -37,6 +38,45 @@ class FallThresholds:
         require_positive("min_root_height (m)", self.min_root_height)
         if not 0.0 < self.max_tilt < math.pi:
             raise ParameterError(f"max_tilt must be in (0, pi) rad, got {self.max_tilt!r}")
+
+
+@dataclass(frozen=True)
+class FallPosture:
+    """A robot's protective postures of the safe fall (joint names of its MJCF, rad; used by
+    :mod:`coexistence.sim.mujoco.fall_controller`).
+
+    Attributes:
+        knees, ankles, hip_pitches, hip_rolls: the (left, right) leg joints.
+        crouch_forward, crouch_backward, crouch_sideways: per posture kind (knee, ankle,
+            lean) (rad): knee and ankle pitch of the crouch and the trunk pitch towards the
+            toes, via the hip pitch.
+        lateral_lean: hip roll (rad, both legs, + = trunk to the left) at a sideways fall.
+        knee_asymmetry: extra knee bend (rad) on the side of a sideways fall, as much less on
+            the other side.
+        head_pitch: the neck pitch joint; head_up / chin_tucked: its angle when bracing
+            forward / otherwise.
+        brace, folded: arm joint targets (arms forward to brace; arms folded in front of the
+            chest), left and right.
+
+    Conventions (both robots' MJCF, checked by the tests): the hip, knee and ankle pitch axes
+    are parallel and a positive sum tilts the trunk backwards relative to the soles; a
+    positive roll of both hips tilts it to the left.
+    """
+
+    knees: tuple[str, str]
+    ankles: tuple[str, str]
+    hip_pitches: tuple[str, str]
+    hip_rolls: tuple[str, str]
+    crouch_forward: tuple[float, float, float]
+    crouch_backward: tuple[float, float, float]
+    crouch_sideways: tuple[float, float, float]
+    lateral_lean: float
+    knee_asymmetry: float
+    head_pitch: str
+    head_up: float
+    chin_tucked: float
+    brace: Mapping[str, float]
+    folded: Mapping[str, float]
 
 
 @dataclass(frozen=True)
@@ -77,6 +117,7 @@ class FullBodyConstants:
         folded_arms_left, folded_arms_right: the arms folded against the trunk (rad, in the
             order of the arm joints): the low-impact configuration of stop action A1.
         hand_contact_offset: height of the hand site above a table the hand touches (m).
+        fall_posture: the safe fall's protective postures (None: no safe fall).
     """
 
     name: str
@@ -104,6 +145,7 @@ class FullBodyConstants:
     folded_arms_left: tuple[float, ...] = ()
     folded_arms_right: tuple[float, ...] = ()
     hand_contact_offset: float = 0.0
+    fall_posture: FallPosture | None = None
 
     def __post_init__(self) -> None:
         for side, folded, joints in (

@@ -34,7 +34,38 @@ JVRC1 = RobotConstants(
 # gait-level part). The model is assets/jvrc1/jvrc1.xml, rebuilt by model_build/build_jvrc1.py.
 # ---------------------------------------------------------------------------------------------
 
-from coexistence.robots.fullbody import FallThresholds, FootFrames, FullBodyConstants  # noqa: E402
+from coexistence.robots.fullbody import (  # noqa: E402
+    FallPosture,
+    FallThresholds,
+    FootFrames,
+    FullBodyConstants,
+)
+
+JVRC1_FALL_POSTURE = FallPosture(
+    knees=("L_KNEE", "R_KNEE"),
+    ankles=("L_ANKLE_P", "R_ANKLE_P"),
+    hip_pitches=("L_HIP_P", "R_HIP_P"),
+    hip_rolls=("L_HIP_R", "R_HIP_R"),
+    crouch_forward=(1.6, -1.2, 0.3),  # CoM 0.29 m ahead of the sole centres, z 0.72
+    crouch_backward=(2.0, -0.5, 0.3),  # 0.10 m behind, z 0.63 m
+    crouch_sideways=(1.8, -0.8, 0.5),  # 0.09 m ahead, z 0.67 m
+    lateral_lean=0.3,
+    knee_asymmetry=0.4,
+    head_pitch="NECK_P",
+    head_up=-0.6,
+    chin_tucked=0.6,
+    brace={
+        "L_SHOULDER_P": -1.1, "L_SHOULDER_R": 0.15, "L_ELBOW_P": -0.3,
+        "R_SHOULDER_P": -1.1, "R_SHOULDER_R": -0.15, "R_ELBOW_P": -0.3,
+    },
+    folded={
+        "L_SHOULDER_P": -0.5, "L_SHOULDER_R": 0.0, "L_SHOULDER_Y": -0.8, "L_ELBOW_P": -2.0,
+        "R_SHOULDER_P": -0.5, "R_SHOULDER_R": 0.0, "R_SHOULDER_Y": 0.8, "R_ELBOW_P": -2.0,
+    },
+)  # fmt: skip
+"""JVRC-1 (knee up to 2.62 rad, ankle down to -1.48 rad, hip pitch negative = flexion; standing
+CoM z 0.80 m)."""
+
 
 JVRC1_FULLBODY = FullBodyConstants(
     name="jvrc1",
@@ -66,6 +97,7 @@ JVRC1_FULLBODY = FullBodyConstants(
     standing_com_height=0.80,
     foot_separation=0.19,
     # Pelvis origin is 0.75 m high standing; 0.5 rad = 29 deg of tilt.
+    fall_posture=JVRC1_FALL_POSTURE,
     fall=FallThresholds(min_root_height=0.45, max_tilt=0.5),
     # upper arms down along the trunk, elbows bent 115 deg, forearms across the belly
     folded_arms_left=(0.1, 0.1, 0.0, -2.0, 0.0, 0.0, 0.0),

@@ -30,7 +30,38 @@ NAO = RobotConstants(
 # gait-level part). The model is assets/nao/nao.xml, rebuilt by model_build/build_nao.py.
 # ---------------------------------------------------------------------------------------------
 
-from coexistence.robots.fullbody import FallThresholds, FootFrames, FullBodyConstants  # noqa: E402
+from coexistence.robots.fullbody import (  # noqa: E402
+    FallPosture,
+    FallThresholds,
+    FootFrames,
+    FullBodyConstants,
+)
+
+NAO_FALL_POSTURE = FallPosture(
+    knees=("LKneePitch", "RKneePitch"),
+    ankles=("LAnklePitch", "RAnklePitch"),
+    hip_pitches=("LHipPitch", "RHipPitch"),
+    hip_rolls=("LHipRoll", "RHipRoll"),
+    crouch_forward=(1.5, -1.0, 0.3),  # CoM 6 cm ahead of the sole centres, z 0.24 m
+    crouch_backward=(1.9, -0.4, 0.3),  # 4 cm behind, z 0.22 m (hip at its limit)
+    crouch_sideways=(1.6, -0.8, 0.2),  # 3 cm ahead, z 0.23 m
+    lateral_lean=0.35,
+    knee_asymmetry=0.4,
+    head_pitch="HeadPitch",
+    head_up=-0.3,
+    chin_tucked=0.5,
+    brace={
+        "LShoulderPitch": 0.3, "LShoulderRoll": 0.15, "LElbowRoll": -0.3,
+        "RShoulderPitch": 0.3, "RShoulderRoll": -0.15, "RElbowRoll": 0.3,
+    },
+    folded={
+        "LShoulderPitch": 1.0, "LShoulderRoll": 0.0, "LElbowYaw": -0.5, "LElbowRoll": -1.5,
+        "RShoulderPitch": 1.0, "RShoulderRoll": 0.0, "RElbowYaw": 0.5, "RElbowRoll": 1.5,
+    },
+)  # fmt: skip
+"""NAO (knee up to 2.11 rad, ankle down to -1.19 rad, hip pitch negative = flexion); the CoM
+positions are of the posture standing on flat soles (standing: z 0.26 m)."""
+
 
 NAO_FULLBODY = FullBodyConstants(
     name="nao",
@@ -58,6 +89,7 @@ NAO_FULLBODY = FullBodyConstants(
     standing_com_height=0.26,  # = NAO.lip.com_height; the keyframe is solved for it
     foot_separation=0.1,
     # Torso origin is 0.31 m high standing, about 0.05 m lying; 0.5 rad = 29 deg of tilt.
+    fall_posture=NAO_FALL_POSTURE,
     fall=FallThresholds(min_root_height=0.18, max_tilt=0.5),
     # upper arms down along the trunk, elbows fully bent, forearms across the belly
     folded_arms_left=(1.45, 0.05, -1.5, -1.5, 0.0),

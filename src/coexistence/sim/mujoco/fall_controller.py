@@ -12,7 +12,8 @@ for the next control period. Phases (fallback order of :meth:`~FallController.st
    robot_floor_contacts`), every servo drops to ``impact_stiffness`` (post-impact compliance,
    the motors as soft spring-dampers [44]) and the posture set points are held.
 
-The posture (:class:`FallPosture`, one per robot in :data:`POSTURES`) is a crouch that lowers
+The posture (:class:`~coexistence.robots.fullbody.FallPosture`, ``FullBodyConstants.
+fall_posture`` of each robot) is a crouch that lowers
 the CoM and shifts it towards the chosen direction [52, 53, 54]: per kind a knee bend, an ankle
 flexion and a trunk ``lean`` towards the toes, the hip pitch q_hp = -lean - q_knee - q_ankle (the
 hip, knee and ankle pitch axes are parallel: the trunk's pitch relative to the soles is minus
@@ -29,111 +30,20 @@ cone.
 from __future__ import annotations
 
 import enum
-from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from coexistence.behaviors.safe_fall import FallPlan, PostureKind
-from coexistence.errors import LifecycleError, ParameterError, UnknownChoiceError, require_positive
-from coexistence.robots.fullbody import FullBodyConstants
+from coexistence.errors import LifecycleError, ParameterError, require_positive
+from coexistence.robots.fullbody import FallPosture, FullBodyConstants
 from coexistence.sim.mujoco.simulation import FullBodySimulation
 from coexistence.sim.mujoco.state import robot_floor_contacts
 
 FloatArray = NDArray[np.float64]
 
 
-@dataclass(frozen=True)
-class FallPosture:
-    """A robot's protective postures (joint names of its MJCF, rad).
-
-    Attributes:
-        knees, ankles, hip_pitches, hip_rolls: the (left, right) leg joints.
-        crouch: per posture kind (knee, ankle, lean) (rad): knee and ankle pitch of the crouch
-            and the trunk pitch towards the toes, via the hip pitch.
-        lateral_lean: hip roll (rad, both legs, + = trunk to the left) at a sideways fall.
-        knee_asymmetry: extra knee bend (rad) on the side of a sideways fall, as much less on
-            the other side.
-        head_pitch: the neck pitch joint; head_up / chin_tucked: its angle when bracing
-            forward / otherwise.
-        brace, folded: arm joint targets (arms forward to brace; arms folded in front of the
-            chest), left and right.
-
-    Conventions (both robots' MJCF, checked by the tests): the hip, knee and ankle pitch axes
-    are parallel and a positive sum tilts the trunk backwards relative to the soles; a
-    positive roll of both hips tilts it to the left.
-    """
-
-    knees: tuple[str, str]
-    ankles: tuple[str, str]
-    hip_pitches: tuple[str, str]
-    hip_rolls: tuple[str, str]
-    crouch: Mapping[PostureKind, tuple[float, float, float]]
-    lateral_lean: float
-    knee_asymmetry: float
-    head_pitch: str
-    head_up: float
-    chin_tucked: float
-    brace: Mapping[str, float]
-    folded: Mapping[str, float]
-
-
-NAO_POSTURE = FallPosture(
-    knees=("LKneePitch", "RKneePitch"),
-    ankles=("LAnklePitch", "RAnklePitch"),
-    hip_pitches=("LHipPitch", "RHipPitch"),
-    hip_rolls=("LHipRoll", "RHipRoll"),
-    crouch={
-        PostureKind.FORWARD: (1.5, -1.0, 0.3),  # CoM 6 cm ahead of the sole centres, z 0.24 m
-        PostureKind.BACKWARD: (1.9, -0.4, 0.3),  # 4 cm behind, z 0.22 m (hip at its limit)
-        PostureKind.SIDEWAYS: (1.6, -0.8, 0.2),  # 3 cm ahead, z 0.23 m
-    },
-    lateral_lean=0.35,
-    knee_asymmetry=0.4,
-    head_pitch="HeadPitch",
-    head_up=-0.3,
-    chin_tucked=0.5,
-    brace={
-        "LShoulderPitch": 0.3, "LShoulderRoll": 0.15, "LElbowRoll": -0.3,
-        "RShoulderPitch": 0.3, "RShoulderRoll": -0.15, "RElbowRoll": 0.3,
-    },
-    folded={
-        "LShoulderPitch": 1.0, "LShoulderRoll": 0.0, "LElbowYaw": -0.5, "LElbowRoll": -1.5,
-        "RShoulderPitch": 1.0, "RShoulderRoll": 0.0, "RElbowYaw": 0.5, "RElbowRoll": 1.5,
-    },
-)  # fmt: skip
-"""NAO (knee up to 2.11 rad, ankle down to -1.19 rad, hip pitch negative = flexion); the CoM
-positions are of the posture standing on flat soles (standing: z 0.26 m)."""
-
-JVRC1_POSTURE = FallPosture(
-    knees=("L_KNEE", "R_KNEE"),
-    ankles=("L_ANKLE_P", "R_ANKLE_P"),
-    hip_pitches=("L_HIP_P", "R_HIP_P"),
-    hip_rolls=("L_HIP_R", "R_HIP_R"),
-    crouch={
-        PostureKind.FORWARD: (1.6, -1.2, 0.3),  # CoM 0.29 m ahead of the sole centres, z 0.72
-        PostureKind.BACKWARD: (2.0, -0.5, 0.3),  # 0.10 m behind, z 0.63 m
-        PostureKind.SIDEWAYS: (1.8, -0.8, 0.5),  # 0.09 m ahead, z 0.67 m
-    },
-    lateral_lean=0.3,
-    knee_asymmetry=0.4,
-    head_pitch="NECK_P",
-    head_up=-0.6,
-    chin_tucked=0.6,
-    brace={
-        "L_SHOULDER_P": -1.1, "L_SHOULDER_R": 0.15, "L_ELBOW_P": -0.3,
-        "R_SHOULDER_P": -1.1, "R_SHOULDER_R": -0.15, "R_ELBOW_P": -0.3,
-    },
-    folded={
-        "L_SHOULDER_P": -0.5, "L_SHOULDER_R": 0.0, "L_SHOULDER_Y": -0.8, "L_ELBOW_P": -2.0,
-        "R_SHOULDER_P": -0.5, "R_SHOULDER_R": 0.0, "R_SHOULDER_Y": 0.8, "R_ELBOW_P": -2.0,
-    },
-)  # fmt: skip
-"""JVRC-1 (knee up to 2.62 rad, ankle down to -1.48 rad, hip pitch negative = flexion; standing
-CoM z 0.80 m)."""
-
-POSTURES: dict[str, FallPosture] = {"nao": NAO_POSTURE, "jvrc1": JVRC1_POSTURE}
 """The protective postures per full-body robot."""
 
 
@@ -178,7 +88,7 @@ class FallController:
 
     Args:
         simulation: the simulation whose servos are commanded (and softened).
-        robot: its full-body constants (the posture is :data:`POSTURES` [robot.name]).
+        robot: its full-body constants (the posture is ``robot.fall_posture``).
         settings: timing and compliance.
         posture: overrides the robot's posture table.
     """
@@ -192,9 +102,9 @@ class FallController:
         posture: FallPosture | None = None,
     ) -> None:
         if posture is None:
-            if robot.name not in POSTURES:
-                raise UnknownChoiceError("robot with a fall posture", robot.name, POSTURES)
-            posture = POSTURES[robot.name]
+            if robot.fall_posture is None:
+                raise ParameterError(f"robot {robot.name!r} has no fall posture")
+            posture = robot.fall_posture
         self.simulation = simulation
         self.robot = robot
         self.settings = settings or FallControllerSettings()
@@ -225,7 +135,11 @@ class FallController:
                 f"targets must have shape ({self.simulation.model.nu},), got {goal.shape}"
             )
         values: dict[str, float] = {}
-        q_knee, q_ankle, lean = p.crouch[plan.kind]
+        q_knee, q_ankle, lean = {
+            PostureKind.FORWARD: p.crouch_forward,
+            PostureKind.BACKWARD: p.crouch_backward,
+            PostureKind.SIDEWAYS: p.crouch_sideways,
+        }[plan.kind]
         roll = p.lateral_lean * plan.lateral
         legs = zip(p.knees, p.ankles, p.hip_pitches, p.hip_rolls, (1.0, -1.0), strict=True)
         for knee, ankle, hip, hip_roll, side in legs:
