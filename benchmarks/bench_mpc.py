@@ -24,16 +24,18 @@ import time
 
 import numpy as np
 
-from coexistence.gait.ismpc import IsMpc, MpcParameters
+from coexistence.gait.ismpc import IsMpc
 from coexistence.gait.ismpc.qp import assemble_qp
 from coexistence.gait.ismpc.reference_solver import solve_dense
 from coexistence.gait.lipm import LipState, propagate
 from coexistence.gait.locomotion import VelocityReference
+from coexistence.robots.jvrc1 import HRP4_MPC
+from coexistence.robots.nao import NAO_MPC
 from timing import print_results  # benchmarks/ is on sys.path
 
 SETS = {
-    "nao": (MpcParameters.nao, VelocityReference(0.1, 0.0, 0.1)),
-    "hrp4": (MpcParameters.hrp4, VelocityReference(0.2, 0.0, 0.1)),
+    "nao": (NAO_MPC.replace, VelocityReference(0.1, 0.0, 0.1)),
+    "hrp4": (HRP4_MPC.replace, VelocityReference(0.2, 0.0, 0.1)),
 }
 
 

@@ -20,14 +20,15 @@ import time
 
 from coexistence.behaviors.push_recovery import NAO_MASS, push_recovery_sweep
 from coexistence.gait.footsteps import PhaseKind
-from coexistence.gait.ismpc import MpcParameters
+from coexistence.robots.jvrc1 import HRP4_MPC
+from coexistence.robots.nao import NAO_MPC
 
 #: HRP-4 mass (kg), used with the HRP-4-class set.
 HRP4_MASS = 39.0
 
 SETS = {
-    "nao": (MpcParameters.nao, NAO_MASS, 2.0),
-    "hrp4": (MpcParameters.hrp4, HRP4_MASS, 40.0),
+    "nao": (NAO_MPC.replace, NAO_MASS, 2.0),
+    "hrp4": (HRP4_MPC.replace, HRP4_MASS, 40.0),
 }
 
 

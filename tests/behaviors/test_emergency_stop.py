@@ -18,10 +18,11 @@ from coexistence.behaviors.emergency_stop import (
 )
 from coexistence.errors import LifecycleError, ParameterError
 from coexistence.gait.footsteps import PhaseKind
-from coexistence.gait.ismpc import IsMpc, MpcParameters
+from coexistence.gait.ismpc import IsMpc
 from coexistence.gait.ismpc.stance import HeldSwingTrajectory
 from coexistence.gait.locomotion import SolveStatus
 from coexistence.gait.support import signed_distance, support_polygon
+from coexistence.robots.nao import NAO_MPC
 from coexistence.safety.requests import StopRequest
 from coexistence.safety.states import StopAction
 
@@ -95,7 +96,7 @@ def test_fast_walk_takes_exactly_one_more_step() -> None:
     _check_balanced_after_trigger(run)
 
 
-NAO = MpcParameters.nao()
+NAO = NAO_MPC
 _PERIOD = 2 * NAO.step_duration  # a gait period: a left and a right step
 
 

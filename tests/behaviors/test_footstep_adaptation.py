@@ -19,9 +19,10 @@ from coexistence.behaviors.footstep_adaptation import (
     sole_clearance,
 )
 from coexistence.errors import ParameterError
-from coexistence.gait.ismpc import IsMpc, MpcParameters, SolverChoice
+from coexistence.gait.ismpc import IsMpc, SolverChoice
 from coexistence.gait.lipm import LipState, propagate
 from coexistence.gait.locomotion import SolveStatus, VelocityReference
+from coexistence.robots.nao import NAO_MPC
 from coexistence.world.frames import wrap_angle
 from coexistence.world.shapes import Disc, Polygon, Segment
 
@@ -92,7 +93,7 @@ def test_a_sole_allowed_by_the_half_plane_keeps_lambda(
     shape: Disc | Segment | Polygon, x: float, y: float, yaw: float
 ) -> None:
     """Convex obstacle: any sole whose centre obeys eq. 5.14 is at least lambda away."""
-    mpc = MpcParameters.nao()
+    mpc = NAO_MPC
     params = FootstepAdaptationParameters.for_mpc(mpc, safety_distance=0.05)
     term = obstacle_term(shape, np.zeros(2), 0.0, params)
     if term.margin([x, y]) >= 0.0:
@@ -104,13 +105,11 @@ def test_far_obstacles_are_ignored_and_parameters_validated() -> None:
     assert hooks.terms == () and hooks.half_planes == ()
     with pytest.raises(ParameterError):
         FootstepAdaptationParameters(activation_distance=0.0)
-    assert sole_circumradius(MpcParameters.nao().foot) == pytest.approx(
-        0.5 * math.hypot(0.16, 0.088), rel=0.2
-    )
+    assert sole_circumradius(NAO_MPC.foot) == pytest.approx(0.5 * math.hypot(0.16, 0.088), rel=0.2)
 
 
 def _walk_to(obstacle: Disc | Segment, duration: float) -> tuple[IsMpc, list[float], set]:
-    p = MpcParameters.nao()
+    p = NAO_MPC
     fa = FootstepAdaptation(FootstepAdaptationParameters.for_mpc(p, safety_distance=0.05))
     mpc = IsMpc.standing(p, solver=SolverChoice.REFERENCE)
     state = LipState.at_rest([0.0, 0.0])

@@ -18,8 +18,8 @@ from coexistence.behaviors.pursuit_evasion_humanoids import (
     simulate_humanoid_pursuit_evasion,
 )
 from coexistence.errors import ParameterError
-from coexistence.gait.ismpc import MpcParameters
 from coexistence.gait.locomotion import SolveStatus
+from coexistence.robots.nao import NAO_MPC
 
 LAMBDA = HumanoidPursuitEvasionParameters().adaptation.safety_distance
 
@@ -79,7 +79,7 @@ def test_complex_environment_keeps_the_clearance() -> None:
 
 def test_parameters_are_validated() -> None:
     with pytest.raises(ParameterError, match="control period"):
-        HumanoidPursuitEvasionParameters(mpc=MpcParameters.nao(delta=0.02, horizon=0.6))
+        HumanoidPursuitEvasionParameters(mpc=NAO_MPC.replace(delta=0.02, horizon=0.6))
     with pytest.raises(ParameterError):
         simulate_humanoid_pursuit_evasion(
             (0.0, 0.0), (1.0, 0.0, 0.0), HumanoidPursuitEvasionParameters(), duration=1.0

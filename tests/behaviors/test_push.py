@@ -14,10 +14,10 @@ from coexistence.behaviors.push_recovery import (
 )
 from coexistence.errors import ParameterError
 from coexistence.gait.footsteps import PhaseKind
-from coexistence.gait.ismpc import MpcParameters
+from coexistence.robots.nao import NAO_MPC
 from coexistence.sim.disturbances import Push
 
-NAO = MpcParameters.nao()
+NAO = NAO_MPC
 
 
 def test_stepping_in_place_pushed_from_behind_steps_forward_and_recovers() -> None:

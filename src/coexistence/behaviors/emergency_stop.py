@@ -59,6 +59,7 @@ from coexistence.gait.ismpc.stance import (
 from coexistence.gait.lipm import LipState
 from coexistence.gait.locomotion import LocomotionOutput, SolveStatus, VelocityReference
 from coexistence.gait.support import signed_distance, support_polygon
+from coexistence.robots.jvrc1 import HRP4_MPC
 from coexistence.safety.requests import StopRequest
 from coexistence.safety.states import StopAction
 from coexistence.sim.disturbances import Push
@@ -445,7 +446,7 @@ class EmergencyStopScenario:
             two gait periods: for short runs the dense reference can be quicker).
     """
 
-    parameters: MpcParameters = field(default_factory=MpcParameters.hrp4)
+    parameters: MpcParameters = field(default_factory=HRP4_MPC.replace)
     speed: float = 0.2
     trigger_time: float = 5.0
     gait_start: float = 0.0

@@ -42,6 +42,7 @@ from coexistence.gait.footsteps import Footstep
 from coexistence.gait.ismpc import IsMpc, MpcParameters, SolverChoice
 from coexistence.gait.lipm import LipState, propagate
 from coexistence.gait.locomotion import LocomotionOutput, SolveStatus, VelocityReference
+from coexistence.robots.nao import NAO_MPC
 from coexistence.world.shapes import Disc, Segment, Shape
 
 FloatArray = NDArray[np.float64]
@@ -51,7 +52,7 @@ THESIS_GAME = PursuitEvasionParameters.identical(0.1, 0.2, control_period=0.01)
 
 
 def _nao() -> MpcParameters:
-    return MpcParameters.nao()
+    return NAO_MPC
 
 
 @dataclass(frozen=True)
@@ -73,7 +74,7 @@ class HumanoidPursuitEvasionParameters:
     mpc: MpcParameters = field(default_factory=_nao)
     game: PursuitEvasionParameters = THESIS_GAME
     adaptation: FootstepAdaptationParameters = field(
-        default_factory=lambda: FootstepAdaptationParameters.for_mpc(MpcParameters.nao())
+        default_factory=lambda: FootstepAdaptationParameters.for_mpc(NAO_MPC)
     )
     obstacles: tuple[Shape, ...] = ()
     avoid_other_robot: bool = False

@@ -37,6 +37,7 @@ from coexistence.gait.ismpc import IsMpc, MpcParameters, SolverChoice
 from coexistence.gait.lipm import LipState
 from coexistence.gait.locomotion import SolveStatus, VelocityReference
 from coexistence.gait.support import signed_distance, support_polygon
+from coexistence.robots.nao import NAO_MPC
 from coexistence.sim.disturbances import Push
 from coexistence.sim.reduced_model import ClosedLoopTick, run_closed_loop, touched_down_footsteps
 
@@ -149,7 +150,7 @@ class PushScenario:
         solver: the IS-MPC solver path.
     """
 
-    parameters: MpcParameters = field(default_factory=MpcParameters.nao)
+    parameters: MpcParameters = field(default_factory=NAO_MPC.replace)
     reference: VelocityReference = field(default_factory=VelocityReference)
     push: Push = field(default_factory=lambda: Push(2.2, impulse=(0.4, 0.0)))
     mass: float = NAO_MASS

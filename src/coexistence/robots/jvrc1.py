@@ -12,6 +12,9 @@ tipped the robot over in the full-body loop). The gait is planned at the height 
 
 from __future__ import annotations
 
+import math
+
+from coexistence.gait.ismpc.parameters import MpcParameters
 from coexistence.gait.lipm import LipModel
 from coexistence.gait.timing import FootGeometry, GaitTiming, StepGeometry
 from coexistence.robots.constants import RobotConstants
@@ -27,6 +30,27 @@ JVRC1 = RobotConstants(
     walk_timing=GaitTiming(single_support=0.7, double_support=0.3),
     evasion_timing=GaitTiming(single_support=0.7, double_support=0.3),
 )
+
+HRP4_MPC = MpcParameters(
+    lip=LipModel(com_height=0.72),
+    timing=GaitTiming(single_support=0.7, double_support=0.3),
+    foot=JVRC1.foot,
+    delta=0.01,
+    horizon=1.0,
+    zmp_box_x=0.1,
+    zmp_box_y=0.1,
+    lateral_distance=0.2,
+    feasibility_x=0.25,
+    feasibility_y=0.05,
+    k_x=10.0,
+    k_y=10.0,
+    theta_max=math.pi / 8,
+    swing_height=JVRC1.step.swing_height,
+)
+"""The HRP-4-class IS-MPC set: delta = 10 ms, T_h = 1.0 s (N = 100), CoM height 0.72 m,
+single/double support 0.7/0.3 s, ZMP box 0.1 x 0.1 m ("foot 0.1 m"). Chosen here
+(docs/ismpc.md): sole 0.22 x 0.12 m (JVRC-1), ell = 0.2 m, x_f^max = 0.25 m, y_f^max = 0.05 m,
+k_x = k_y = 10, theta_max = pi/8, swing 0.05 m."""
 
 
 # ---------------------------------------------------------------------------------------------

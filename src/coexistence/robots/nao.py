@@ -8,6 +8,9 @@ NAO's CoM height while walking with bent knees is about 0.26 m; its sole is abou
 
 from __future__ import annotations
 
+import math
+
+from coexistence.gait.ismpc.parameters import MpcParameters
 from coexistence.gait.lipm import LipModel
 from coexistence.gait.timing import FootGeometry, GaitTiming, StepGeometry
 from coexistence.robots.constants import RobotConstants
@@ -23,6 +26,27 @@ NAO = RobotConstants(
     walk_timing=GaitTiming(single_support=0.2, double_support=0.1),
     evasion_timing=GaitTiming(single_support=0.425, double_support=0.122),
 )
+
+NAO_MPC = MpcParameters(
+    lip=NAO.lip,
+    timing=NAO.walk_timing,
+    foot=NAO.foot,
+    delta=0.01,
+    horizon=0.6,
+    zmp_box_x=0.02,
+    zmp_box_y=0.02,
+    lateral_distance=0.125,
+    feasibility_x=0.05,
+    feasibility_y=0.025,
+    k_x=10.0,
+    k_y=10.0,
+    theta_max=math.pi / 16,
+    swing_height=NAO.step.swing_height,
+)
+"""The NAO-class IS-MPC set of thesis ch. 7.2: delta = 10 ms, T_h = 0.6 s, single/double
+support 0.2/0.1 s, ZMP box 0.02 m, ell = 0.125 m, x_f^max = 0.05 m, y_f^max = 0.025 m,
+k_x = k_y = 10, theta_max = pi/16, CoM height 0.26 m, sole 0.16 x 0.088 m
+(``NAO_MPC.replace(horizon=0.9, ...)`` for a variant)."""
 
 
 # ---------------------------------------------------------------------------------------------

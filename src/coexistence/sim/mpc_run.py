@@ -33,6 +33,8 @@ from coexistence.gait.lipm import LipState
 from coexistence.gait.locomotion import SolveStatus, VelocityReference
 from coexistence.gait.support import signed_distance, support_polygon
 from coexistence.robots import RobotConstants
+from coexistence.robots.jvrc1 import HRP4_MPC
+from coexistence.robots.nao import NAO_MPC
 from coexistence.sim.commands import CommandSchedule
 from coexistence.sim.recording import Recording
 from coexistence.sim.reduced_model import ClosedLoopTick, run_closed_loop, touched_down_footsteps
@@ -69,7 +71,7 @@ class MpcMetrics:
 def mpc_parameters(section: IsMpcSection, robot: RobotConstants) -> MpcParameters:
     """The robot's IS-MPC parameter set with the section's overrides."""
     name = section.parameter_set or ("hrp4" if robot.name == "jvrc1" else "nao")
-    base = MpcParameters.hrp4() if name == "hrp4" else MpcParameters.nao()
+    base = HRP4_MPC if name == "hrp4" else NAO_MPC
     changes: dict[str, object] = {
         "formulation": Formulation(section.formulation),
         "tail": TailKind(section.tail),

@@ -10,9 +10,11 @@ import pytest
 from coexistence.gait.ismpc import IsMpc, MpcParameters, SolverChoice, TailKind
 from coexistence.gait.lipm import LipState, propagate
 from coexistence.gait.locomotion import SolveStatus, VelocityReference
+from coexistence.robots.jvrc1 import HRP4_MPC
+from coexistence.robots.nao import NAO_MPC
 from tests.gait.ismpc.walking import constant, walk
 
-NAO = MpcParameters.nao()
+NAO = NAO_MPC
 
 
 def test_straight_walk_tracks_the_velocity():
@@ -117,7 +119,7 @@ def test_every_tail_walks(tail: TailKind):
 
 
 def test_hrp4_set_walks():
-    walk(MpcParameters.hrp4(), constant(vx=0.2), 5.0)
+    walk(HRP4_MPC, constant(vx=0.2), 5.0)
 
 
 def test_push_is_recovered_by_replanning_footsteps():

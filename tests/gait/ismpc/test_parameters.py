@@ -7,12 +7,14 @@ import math
 import pytest
 
 from coexistence.errors import ParameterError
-from coexistence.gait.ismpc import Formulation, MpcParameters, TailKind
+from coexistence.gait.ismpc import Formulation, TailKind
 from coexistence.gait.timing import FootGeometry, GaitTiming
+from coexistence.robots.jvrc1 import HRP4_MPC
+from coexistence.robots.nao import NAO_MPC
 
 
 def test_nao_set_is_the_thesis_set():
-    p = MpcParameters.nao()
+    p = NAO_MPC
     assert (p.delta, p.horizon, p.n_samples) == (0.01, 0.6, 60)
     assert (p.timing.single_support, p.timing.double_support) == (0.2, 0.1)
     assert (p.zmp_box_x, p.zmp_box_y, p.lateral_distance) == (0.02, 0.02, 0.125)
@@ -22,7 +24,7 @@ def test_nao_set_is_the_thesis_set():
 
 
 def test_hrp4_set():
-    p = MpcParameters.hrp4()
+    p = HRP4_MPC
     assert (p.n_samples, p.lip.com_height, p.step_duration) == (100, 0.72, 1.0)
 
 
@@ -43,7 +45,7 @@ def test_hrp4_set():
 )
 def test_bad_parameters_raise_clear_errors(changes, message):
     with pytest.raises(ParameterError, match=message):
-        MpcParameters.nao(**changes)
+        NAO_MPC.replace(**changes)
 
 
 def test_negative_durations_are_refused():

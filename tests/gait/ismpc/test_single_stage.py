@@ -6,11 +6,12 @@ import math
 
 import numpy as np
 
-from coexistence.gait.ismpc import Formulation, MpcParameters
+from coexistence.gait.ismpc import Formulation
 from coexistence.gait.ismpc.single_stage import reduced_zmp_half_sides
+from coexistence.robots.nao import NAO_MPC
 from tests.gait.ismpc.walking import constant, walk
 
-PARAMS = MpcParameters.nao(formulation=Formulation.SINGLE_STAGE)
+PARAMS = NAO_MPC.replace(formulation=Formulation.SINGLE_STAGE)
 
 
 def test_reduced_zmp_box():

@@ -6,11 +6,12 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from coexistence.gait.ismpc import Formulation, IsMpc, MpcParameters, SolverChoice, TailKind
+from coexistence.gait.ismpc import Formulation, IsMpc, SolverChoice, TailKind
 from coexistence.gait.ismpc.qp import assemble_qp
 from coexistence.gait.ismpc.reference_solver import solve_dense
 from coexistence.gait.lipm import LipState, propagate
 from coexistence.gait.locomotion import VelocityReference
+from coexistence.robots.nao import NAO_MPC
 from tests.gait.ismpc.walking import constant, walk
 
 # one walked generator per formulation, reused across examples so the caches are exercised
@@ -20,7 +21,7 @@ _GENERATORS: dict[tuple[Formulation, TailKind], IsMpc] = {}
 def _generator(formulation: Formulation, tail: TailKind) -> IsMpc:
     key = (formulation, tail)
     if key not in _GENERATORS:
-        params = MpcParameters.nao(formulation=formulation, tail=tail)
+        params = NAO_MPC.replace(formulation=formulation, tail=tail)
         _GENERATORS[key] = walk(params, constant(vx=0.1, omega=0.1), 3.0, check=False).generator
     return _GENERATORS[key]
 
@@ -58,7 +59,7 @@ def test_fast_path_matches_dense_reference(formulation, tail, offset, dcom, dvel
 
 
 def test_reference_generator_solves_a_first_cycle():
-    gen = IsMpc.standing(MpcParameters.nao(), solver=SolverChoice.REFERENCE)
+    gen = IsMpc.standing(NAO_MPC, solver=SolverChoice.REFERENCE)
     out = gen.step(0.0, LipState.at_rest([0.0, 0.0]), VelocityReference(0.1))
     assert out.status.name == "OK"
 
@@ -66,7 +67,7 @@ def test_reference_generator_solves_a_first_cycle():
 def test_affine_active_set_path_serves_the_steady_walk_exactly():
     """After the first gait periods most cycles are one matrix-vector product on the cached
     active set (solver._AffineSolution); each such solution is the dense optimum."""
-    params = MpcParameters.nao(tail=TailKind.ANTICIPATIVE)
+    params = NAO_MPC.replace(tail=TailKind.ANTICIPATIVE)
     ref = VelocityReference(0.1, 0.03, 0.1)
     gen = IsMpc.standing(params)
     state = LipState.at_rest([0.0, 0.0])

@@ -9,7 +9,6 @@ import pytest
 
 from coexistence.errors import ParameterError
 from coexistence.gait.footsteps import Footstep, Side
-from coexistence.gait.ismpc import MpcParameters
 from coexistence.gait.ismpc.prediction import prediction_matrices
 from coexistence.gait.ismpc.stance import (
     HeldSwingTrajectory,
@@ -22,8 +21,9 @@ from coexistence.gait.ismpc.stance import (
 from coexistence.gait.lipm import LipState, propagate
 from coexistence.gait.support import signed_distance
 from coexistence.gait.swing import SwingTrajectory
+from coexistence.robots.nao import NAO_MPC
 
-P = MpcParameters.nao()
+P = NAO_MPC
 LEFT = Footstep(0.0, 0.0625, 0.0, Side.LEFT)
 RIGHT = Footstep(0.0, -0.0625, 0.0, Side.RIGHT)
 

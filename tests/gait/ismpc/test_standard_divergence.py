@@ -11,12 +11,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from coexistence.gait.ismpc import Formulation, MpcParameters
+from coexistence.gait.ismpc import Formulation
+from coexistence.robots.nao import NAO_MPC
 from tests.gait.ismpc.walking import constant, walk
 
 
 def _max_distance(formulation: Formulation, horizon: float, duration: float = 4.0) -> float:
-    params = MpcParameters.nao(horizon=horizon, formulation=formulation, k_x=0.1, k_y=0.1)
+    params = NAO_MPC.replace(horizon=horizon, formulation=formulation, k_x=0.1, k_y=0.1)
     rec = walk(params, constant(vx=0.1), duration, check=False)
     return float(np.max(rec.com_to_support))
 

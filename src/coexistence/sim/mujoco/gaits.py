@@ -1,9 +1,9 @@
 """Gait generators set up for a full-body simulation: the IS-MPC and the planned walk, both
 starting from the feet where the simulated robot stands.
 
-The gait-level parameter sets are the thesis's (:meth:`MpcParameters.nao`,
-:meth:`MpcParameters.hrp4`); :func:`fullbody_mpc_parameters` only aligns them with the
-full-body model: the LIP height is the robot's gait-level one (``robots/<robot>.py``).
+The gait-level parameter sets are the thesis's (:data:`~coexistence.robots.nao.NAO_MPC`,
+:data:`~coexistence.robots.jvrc1.HRP4_MPC`); :func:`fullbody_mpc_parameters` only aligns them
+with the full-body model: the LIP height is the robot's gait-level one (``robots/<robot>.py``).
 """
 
 from __future__ import annotations
@@ -21,6 +21,8 @@ from coexistence.gait.locomotion import LocomotionGenerator, LocomotionOutput, V
 from coexistence.gait.planned_gait import PlannedGait, PlannedGaitGenerator
 from coexistence.gait.timing import GaitTiming
 from coexistence.robots import get_robot
+from coexistence.robots.jvrc1 import HRP4_MPC
+from coexistence.robots.nao import NAO_MPC
 from coexistence.sim.mujoco.simulation import FullBodySimulation
 
 NAO_SWING_HEIGHT = 0.03
@@ -55,9 +57,9 @@ def fullbody_mpc_parameters(name: str, **overrides: Any) -> MpcParameters:
         # Swing apex 0.03 m, not the set's 0.02 m: at 0.02 m the toe of the full-body NAO
         # scuffs the floor at mid-swing (servo lag and the swing leg's sag).
         values: dict[str, Any] = {"swing_height": NAO_SWING_HEIGHT, **overrides}
-        return MpcParameters.nao(lip=robot.lip, **values)
+        return NAO_MPC.replace(lip=robot.lip, **values)
     if name == "jvrc1":
-        return MpcParameters.hrp4(lip=robot.lip, **overrides)
+        return HRP4_MPC.replace(lip=robot.lip, **overrides)
     raise UnknownChoiceError("full-body robot", name, ("nao", "jvrc1"))
 
 
