@@ -47,3 +47,16 @@ def test_to_frame_known_value() -> None:
     np.testing.assert_allclose(
         to_frame((1.0, 0.0, math.pi / 2), (1.0, 1.0)), [1.0, 0.0], atol=1e-12
     )
+
+
+def test_mean_angle_is_the_circular_mean() -> None:
+    import math
+
+    import pytest
+
+    from coexistence.world.frames import mean_angle
+
+    assert mean_angle([0.2, 0.4]) == pytest.approx(0.3)
+    # across +-pi the arithmetic mean (0) points the opposite way
+    assert abs(mean_angle([math.pi - 0.1, -math.pi + 0.1])) == pytest.approx(math.pi)
+    assert mean_angle([1.0]) == pytest.approx(1.0)

@@ -14,6 +14,7 @@ from numpy.typing import NDArray
 
 from coexistence.errors import ParameterError, finite_vector
 from coexistence.gait.swing import FootPose
+from coexistence.world.frames import mean_angle
 
 FloatArray = NDArray[np.float64]
 
@@ -133,8 +134,7 @@ class WholeBodyReference:
         """Torso yaw target (rad): ``torso_yaw`` or the circular mean of the feet yaws."""
         if self.torso_yaw is not None:
             return float(self.torso_yaw)
-        yaws = (self.left_foot.yaw, self.right_foot.yaw)
-        return float(np.arctan2(np.sum(np.sin(yaws)), np.sum(np.cos(yaws))))
+        return mean_angle([self.left_foot.yaw, self.right_foot.yaw])
 
 
 @dataclass(frozen=True)

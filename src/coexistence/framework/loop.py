@@ -102,6 +102,7 @@ from coexistence.safety import (
     TaskKind,
     UnexpectedObject,
 )
+from coexistence.world.frames import mean_angle
 from coexistence.world.motion import Track
 from coexistence.world.shapes import Disc, Shape
 
@@ -368,7 +369,7 @@ class FrameworkLoop:
         left, right = self.feet
         # the camera is read (rendered) only while visual tracking asks for the head
         view = self._camera_view(t) if out.request(HeadTarget) is not None else None
-        centre, heading = self.robot.world_com[:2], 0.5 * (left.yaw + right.yaw)
+        centre, heading = self.robot.world_com[:2], mean_angle([left.yaw, right.yaw])
         try:
             head = self.head.step(t, out, view, centre, heading)
         except CoexistenceError as error:  # a bad image (e.g. a non-finite centroid)
@@ -479,9 +480,7 @@ class FrameworkLoop:
                 return BodyCommand()
             if self.stats.fall_plan is None:
                 hazards = self._hazards(objects)
-                feet = self._walking_support()
-                heading = math.atan2(sum(math.sin(f.yaw) for f in feet),
-                                     sum(math.cos(f.yaw) for f in feet))  # fmt: skip
+                heading = mean_angle([f.yaw for f in self._walking_support()])
                 self.stats.fall_plan = plan_fall(
                     self._risk, hazards, params, radii=HAZARD_RADIUS, heading=heading
                 )
@@ -523,7 +522,7 @@ class FrameworkLoop:
         """One IS-MPC cycle of the walking task; requests the stop when it must end."""
         assert self._walk is not None and self.walking is not None
         walk = self._walk
-        heading = float(np.mean([f.yaw for f in self._walking_support()]))
+        heading = mean_angle([f.yaw for f in self._walking_support()])
         reference = self._zero
         evading = self._evading
         must_stop = (
@@ -625,7 +624,7 @@ class FrameworkLoop:
 
     def _plan(self, t: float, state: LipState, track: Track) -> bool:
         left, right = self.feet
-        pose = (*(0.5 * (left.position + right.position)), 0.5 * (left.yaw + right.yaw))
+        pose = (*(0.5 * (left.position + right.position)), mean_angle([left.yaw, right.yaw]))
         try:
             maneuver = plan_evasion(
                 track,

@@ -736,22 +736,22 @@ class SafetySupervisor:
         )
 
     def _start(self, behavior: Behavior, cause: Cause) -> None:
-        if behavior is Behavior.VISUAL_TRACKING:
-            self._tracking = True
-        elif behavior is Behavior.FOOTSTEP_ADAPTATION:
-            self._footstep = True
-        else:
-            self._scaling = True
+        self._set_self_loop(behavior, True)
         self._log_event(EventKind.BEHAVIOR_STARTED, self._state, behavior, cause)
 
     def _end(self, behavior: Behavior, cause: Cause) -> None:
-        if behavior is Behavior.VISUAL_TRACKING:
-            self._tracking = False
-        elif behavior is Behavior.FOOTSTEP_ADAPTATION:
-            self._footstep = False
-        else:
-            self._scaling = False
+        self._set_self_loop(behavior, False)
         self._log_event(EventKind.BEHAVIOR_ENDED, self._state, behavior, cause)
+
+    def _set_self_loop(self, behavior: Behavior, active: bool) -> None:
+        """Turn one of the state-keeping proactive behaviors (tracking, footstep adaptation,
+        scaling) on or off."""
+        if behavior is Behavior.VISUAL_TRACKING:
+            self._tracking = active
+        elif behavior is Behavior.FOOTSTEP_ADAPTATION:
+            self._footstep = active
+        else:
+            self._scaling = active
 
     def _log_event(
         self,

@@ -26,6 +26,13 @@ def wrap_angles(angles: ArrayLike) -> FloatArray:
     return np.where(wrapped == -math.pi, math.pi, wrapped)
 
 
+def mean_angle(angles: ArrayLike) -> float:
+    """Circular mean (rad) of ``angles`` (n,) (rad): atan2(sum sin, sum cos), e.g. the heading
+    of a pair of feet (the arithmetic mean is wrong across +-pi)."""
+    a = np.asarray(angles, dtype=float)
+    return math.atan2(float(np.sum(np.sin(a))), float(np.sum(np.cos(a))))
+
+
 def to_frame(pose: ArrayLike, points: ArrayLike) -> FloatArray:
     """World points (..., 2) expressed in the frame of ``pose`` (3,) (m)."""
     x, y, theta = (float(v) for v in np.asarray(pose, dtype=float))

@@ -91,6 +91,7 @@ from coexistence.sim.mujoco.state import FallReason, RobotState
 from coexistence.sim.mujoco.world_scene import place_people, world_scene_spec
 from coexistence.sim.scenario import Scenario, StopActionsSection, VisualTrackingSection
 from coexistence.sim.world_spec import Crowd
+from coexistence.world.frames import mean_angle, to_frame
 
 FloatArray = NDArray[np.float64]
 _log = logging.getLogger(__name__)
@@ -297,6 +298,7 @@ class FullBodyRobot:
                 robot.arm_joints_right[FOREARM_JOINT]).id])).name,
         }  # fmt: skip
         self._fall: FallController | None = None
+        self._arms: ArmSensing | None = None
         if crowd is not None:
             place_people(simulation, crowd, self.time)
 
@@ -342,6 +344,7 @@ class FullBodyRobot:
             self.last_reference = body
             self.last_output = output
         self._observed = self.executor.observe()
+        self._arms = None  # the next period senses them again
 
     # ----------------------------------------------------------------- chapter 6
     def command_body(self, command: BodyCommand) -> None:
@@ -372,7 +375,7 @@ class FullBodyRobot:
         targets: dict[Hand, HandTarget] = {}
         for hand in self._body.hands:
             p = hand.position.copy()
-            p[:2] = _to_plan(drift, p[:2])
+            p[:2] = to_frame(drift, p[:2])
             targets[hand.hand] = HandTarget(p)
         return HandTargets(left=targets.get(Hand.LEFT), right=targets.get(Hand.RIGHT))
 
@@ -424,7 +427,13 @@ class FullBodyRobot:
         return view
 
     def arms(self) -> ArmSensing:
-        """Shoulders and hands now (m, world) and the hands' contact forces (N)."""
+        """Shoulders and hands now (m, world) and the hands' contact forces (N); sensed once
+        per period (the loop, the balance sample and the recorder all read it)."""
+        if self._arms is None:
+            self._arms = self._sense_arms()
+        return self._arms
+
+    def _sense_arms(self) -> ArmSensing:
         data = self.simulation.data
         contacts = {
             hand: hand_contact_force(self.simulation, body) for hand, body in self._forearms.items()
@@ -464,8 +473,7 @@ class FullBodyRobot:
         """The gaze point (3,) (m, frame of the plan) for this period: the head target or the
         point ahead, through the first-order filter of :data:`GAZE_TIME_CONSTANT`."""
         feet = output.phase.support
-        heading = math.atan2(sum(math.sin(f.yaw) for f in feet),
-                             sum(math.cos(f.yaw) for f in feet))  # fmt: skip
+        heading = mean_angle([f.yaw for f in feet])
         distance = self.executor.settings.gaze_distance
         com = self._observed.com
         ahead = np.array([
@@ -476,7 +484,7 @@ class FullBodyRobot:
         goal = ahead
         if self._head_target is not None:
             goal = self._head_target.copy()
-            goal[:2] = _to_plan(self.executor.drift, goal[:2])
+            goal[:2] = to_frame(self.executor.drift, goal[:2])
             goal = self._within_neck_range(goal, heading)
         if self._gaze is None:  # the head starts looking ahead, whatever the first target
             self._gaze = ahead
@@ -490,7 +498,7 @@ class FullBodyRobot:
         IK would twist the waist and legs to look (JVRC-1, neck +-70 deg, fell looking at a
         person at 90 deg)."""
         head = self.simulation.data.site_xpos[self._gaze_site]
-        centre = _to_plan(self.executor.drift, head[:2])
+        centre = to_frame(self.executor.drift, head[:2])
         d = goal[:2] - centre
         bearing = math.atan2(d[1], d[0])
         relative = math.atan2(math.sin(bearing - heading), math.cos(bearing - heading))
@@ -544,7 +552,7 @@ class FullBodyRobot:
 
     def to_plan(self, xy: tuple[float, float]) -> tuple[float, float]:
         """A world point (x, y) (m) in the frame of the plan (under the drift now)."""
-        p = _to_plan(self.executor.drift, np.asarray(xy, dtype=float))
+        p = to_frame(self.executor.drift, np.asarray(xy, dtype=float))
         return float(p[0]), float(p[1])
 
     @property
@@ -577,7 +585,7 @@ class FullBodyRobot:
         drift = self.executor.drift
         out = []
         for f in standing_feet(self.simulation):
-            xy = _to_plan(drift, f.position)
+            xy = to_frame(drift, f.position)
             out.append(Footstep(float(xy[0]), float(xy[1]), f.yaw - float(drift[2]), f.side))
         return out[0], out[1]
 
@@ -604,13 +612,6 @@ def _arm_reach(model: mujoco.MjModel, robot: FullBodyConstants) -> float:
     shoulder = int(model.jnt_bodyid[model.joint(robot.arm_joints_left[0]).id])
     hand = data.site_xpos[model.site(robot.left_hand_site).id]
     return float(np.linalg.norm(hand - data.xpos[shoulder]))
-
-
-def _to_plan(drift: FloatArray, xy: FloatArray) -> FloatArray:
-    """World point (2,) (m) in the frame of the plan under ``drift`` (x, y, yaw)."""
-    c, s = math.cos(float(drift[2])), math.sin(float(drift[2]))
-    d = np.asarray(xy, dtype=float) - drift[:2]
-    return np.array([c * d[0] + s * d[1], -s * d[0] + c * d[1]])
 
 
 def build_framework_robot(

@@ -91,6 +91,7 @@ from coexistence.sim.disturbances import Push
 from coexistence.sim.mujoco.sag import SagFeedForward
 from coexistence.sim.mujoco.simulation import FullBodySimulation
 from coexistence.sim.mujoco.state import RobotState
+from coexistence.world.frames import mean_angle
 
 FloatArray = NDArray[np.float64]
 _ZERO3 = np.zeros(3)
@@ -283,11 +284,6 @@ def _rotation(yaw: float) -> FloatArray:
     return np.array([[c, -s], [s, c]])
 
 
-def _heading(feet: Sequence[Footstep]) -> float:
-    """Mean yaw (rad) of ``feet``."""
-    return math.atan2(sum(math.sin(f.yaw) for f in feet), sum(math.cos(f.yaw) for f in feet))
-
-
 def _wrap(angle: float) -> float:
     return (angle + math.pi) % (2.0 * math.pi) - math.pi
 
@@ -453,12 +449,7 @@ class TaskMapper:
             com_xy = com_xy + s.dcm_gain * (xi_plan - xi_measured) / self.eta
         com = np.array([com_xy[0], com_xy[1], s.com_height]) - self.offset
         feet = self._feet(t + dt, output)
-        heading = float(
-            np.arctan2(
-                math.sin(feet[0].yaw) + math.sin(feet[1].yaw),
-                math.cos(feet[0].yaw) + math.cos(feet[1].yaw),
-            )
-        )
+        heading = mean_angle([feet[0].yaw, feet[1].yaw])
         if head_target is None:
             gaze_height = float(self._data.site_xpos[self._gaze][2])
             ahead = s.gaze_distance * np.array([math.cos(heading), math.sin(heading), 0.0])
@@ -725,7 +716,9 @@ def run_fullbody_closed_loop(
         ref = reference(t, lip)
         if body_loop.has_drift and settings.heading_gain > 0.0:
             if heading_goal is None:
-                heading_goal = last_heading = _heading(_standing_feet(simulation))
+                heading_goal = last_heading = mean_angle(
+                    [f.yaw for f in _standing_feet(simulation)]
+                )
             error = _wrap(heading_goal - (last_heading + float(body_loop.drift[2])))
             heading_goal += ref.omega * control_period
             band = settings.heading_deadband
@@ -733,7 +726,7 @@ def run_fullbody_closed_loop(
             if correcting:
                 ref = dataclasses.replace(ref, omega=ref.omega + settings.heading_gain * error)
         out = generator.step(t, lip, ref)
-        last_heading = _heading(out.phase.support)
+        last_heading = mean_angle([f.yaw for f in out.phase.support])
         body, command, after = body_loop.execute(t, out, pushes=pushes)
         tick = FullBodyTick(
             t=t,

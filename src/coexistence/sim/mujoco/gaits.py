@@ -24,6 +24,7 @@ from coexistence.robots import get_robot
 from coexistence.robots.jvrc1 import HRP4_MPC
 from coexistence.robots.nao import NAO_MPC
 from coexistence.sim.mujoco.simulation import FullBodySimulation
+from coexistence.world.frames import mean_angle
 
 NAO_SWING_HEIGHT = 0.03
 """Swing apex (m) of the full-body NAO's IS-MPC (see :func:`fullbody_mpc_parameters`)."""
@@ -97,7 +98,7 @@ def planned_walk(
     robot = get_robot(simulation.scene.robot.name)
     left, right = standing_feet(simulation)
     mid = 0.5 * (left.position + right.position)
-    yaw = 0.5 * (left.yaw + right.yaw)
+    yaw = mean_angle([left.yaw, right.yaw])
     width = float(np.linalg.norm(left.position - right.position))
     poses = straight_walk_poses(
         steps, step_length, turn_per_step=turn_per_step, lateral_step=lateral_step,
