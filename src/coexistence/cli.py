@@ -17,9 +17,11 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from coexistence.data import data_dir
 from coexistence.errors import CoexistenceError, UnknownChoiceError
 
-BENCHMARK_DIR = Path(__file__).resolve().parents[2] / "benchmarks"
+#: The benchmark scripts shipped with the package (top-level ``benchmarks`` in a checkout).
+BENCHMARK_DIR = data_dir("benchmarks")
 #: The scenario ``coexistence demo`` runs for each model.
 DEMO_SCENARIOS = {"fullbody": "framework_demo", "lipm": "framework_demo_lipm"}
 

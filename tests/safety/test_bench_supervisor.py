@@ -4,9 +4,10 @@ import importlib.util
 import json
 import subprocess
 import sys
-from pathlib import Path
 
-BENCH = Path(__file__).resolve().parents[2] / "benchmarks" / "bench_supervisor.py"
+from coexistence.data import data_dir
+
+BENCH = data_dir("benchmarks") / "bench_supervisor.py"
 
 
 def test_run_benchmark_returns_the_statistics() -> None:

@@ -5,7 +5,6 @@ from __future__ import annotations
 import json
 import math
 import tomllib
-from pathlib import Path
 
 import pytest
 
@@ -21,8 +20,9 @@ from coexistence.safety import (
     TaskKind,
     run_script,
 )
+from coexistence.sim.scenario import SCENARIO_DIR
 
-SCENARIO = Path(__file__).resolve().parents[2] / "scenarios" / "supervisor_script.toml"
+SCENARIO = SCENARIO_DIR / "supervisor_script.toml"
 
 MINIMAL = {"script": {"name": "s", "dt": 0.01, "duration": 1.0}}
 

@@ -8,6 +8,7 @@ from coexistence.cli import main
 from coexistence.errors import ParameterError
 from coexistence.safety import Behavior, RobotState, Thresholds, Timeline, TimelineSample
 from coexistence.sim.expectations import Expectation, check_expectations
+from coexistence.sim.scenario import SCENARIO_DIR
 
 
 def timeline() -> Timeline:
@@ -62,7 +63,7 @@ def test_bad_expectations_are_rejected() -> None:
 
 
 def test_cli_exits_non_zero_when_an_expectation_fails(tmp_path: Path) -> None:
-    text = (Path(__file__).parents[2] / "scenarios" / "zmp_walk.toml").read_text()
+    text = (SCENARIO_DIR / "zmp_walk.toml").read_text()
     bad = tmp_path / "bad.toml"
     bad.write_text(text + '\n[[expect]]\nkind = "metric"\nkey = "n_footsteps"\nmax = 3\n')
     assert main(["run", str(bad), "--out", str(tmp_path / "o"), "--quiet"]) == 1

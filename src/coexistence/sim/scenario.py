@@ -52,6 +52,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
 
+from coexistence.data import data_dir
 from coexistence.errors import ParameterError, ScenarioError, UnknownChoiceError
 from coexistence.robots import RobotConstants, get_robot, robot_names
 from coexistence.safety.config import SupervisorConfig
@@ -64,8 +65,8 @@ from coexistence.sim.perception import PerceptionSection
 from coexistence.sim.schema import NOT_IN_FILE, from_table
 from coexistence.sim.world_spec import HumanSpec, ObstacleSpec
 
-#: Folder of the scenarios shipped with the project.
-SCENARIO_DIR = Path(__file__).resolve().parents[3] / "scenarios"
+#: Folder of the scenarios shipped with the package (``coexistence/data/scenarios``).
+SCENARIO_DIR = data_dir("scenarios")
 
 
 @dataclass(frozen=True)
@@ -487,7 +488,7 @@ def load_scenario_file(path: str | Path) -> Scenario | SupervisorScript:
 
 
 def shipped_scenarios() -> list[Path]:
-    """The scenario files shipped in ``scenarios/``, sorted by name."""
+    """The scenario files shipped with the package, sorted by name."""
     return sorted(SCENARIO_DIR.glob("*.toml"))
 
 

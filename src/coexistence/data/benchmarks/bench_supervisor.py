@@ -12,11 +12,11 @@ import json
 import statistics
 import time
 import tomllib
-from pathlib import Path
 
 from coexistence.safety import SafetyInputs, SafetySupervisor, SupervisorScript
+from coexistence.sim.scenario import SCENARIO_DIR
 
-SCRIPT = Path(__file__).resolve().parents[1] / "scenarios" / "supervisor_script.toml"
+SCRIPT = SCENARIO_DIR / "supervisor_script.toml"
 
 
 def load_stream() -> tuple[SupervisorScript, list[SafetyInputs]]:
