@@ -1,0 +1,124 @@
+"""The ``export`` and ``view`` subcommands, and ``run --export``.
+
+- ``coexistence export RUN_DIR --format mcap|rosbag2|rerun [--out PATH]``: default
+  ``RUN_DIR/run.mcap``, ``RUN_DIR/rosbag2/`` (a bag is a directory), ``RUN_DIR/run.rrd``;
+- ``coexistence view DIR [--serve [--port N] [--timeout S]]``: ``DIR/replay.html`` for a run
+  directory; for a campaign directory (``episodes.jsonl``) a replay page per kept episode and
+  ``DIR/index.html``; ``--serve`` serves DIR on 127.0.0.1 until Ctrl-C.
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from coexistence.errors import UnknownChoiceError
+
+#: format -> default output name inside the run directory.
+DEFAULT_OUTPUT = {"mcap": "run.mcap", "rosbag2": "rosbag2", "rerun": "run.rrd"}
+FORMATS = tuple(DEFAULT_OUTPUT)
+
+
+def _writer(fmt: str) -> Callable[[Any, Path], Path]:
+    if fmt == "mcap":
+        from coexistence.export.mcap_writer import write_mcap
+
+        return write_mcap
+    if fmt == "rosbag2":
+        from coexistence.export.rosbag2_writer import write_rosbag2
+
+        return write_rosbag2
+    if fmt == "rerun":
+        from coexistence.export.rerun_writer import write_rerun
+
+        return write_rerun
+    raise UnknownChoiceError("export format", fmt, FORMATS)
+
+
+def export_run(run_dir: str | Path, fmt: str, out: str | Path | None = None) -> Path:
+    """Export the run in ``run_dir`` to format ``fmt`` (one of :data:`FORMATS`)."""
+    from coexistence.export.run_data import load_run
+
+    writer = _writer(fmt)
+    target = Path(out) if out is not None else Path(run_dir) / DEFAULT_OUTPUT[fmt]
+    return writer(load_run(run_dir), target)
+
+
+def view(folder: str | Path) -> Path:
+    """Write the replay page of a run directory, or the pages and index of a campaign;
+    returns the page to open."""
+    from coexistence.export.campaign_index import is_campaign, write_campaign_pages
+
+    if is_campaign(folder):
+        index, _ = write_campaign_pages(folder)
+        return index
+    from coexistence.export.replay_page import write_replay_page
+    from coexistence.export.run_data import load_run
+
+    return write_replay_page(load_run(folder))
+
+
+def _cmd_export(args: argparse.Namespace) -> int:
+    path = export_run(args.run_dir, args.format, args.out)
+    print(f"wrote {path}")
+    return 0
+
+
+def _cmd_view(args: argparse.Namespace) -> int:
+    page = view(args.dir)
+    print(f"wrote {page}")
+    if args.serve:
+        from coexistence.export.serve import make_server, serve
+
+        server = make_server(args.dir, args.port)
+        host, port = server.server_address[:2]
+        print(f"serving {args.dir} on http://{host}:{port}/{page.name} (Ctrl-C stops)", flush=True)
+        serve(server, args.timeout)
+    return 0
+
+
+def add_parsers(sub: Any) -> None:
+    """Add ``export`` and ``view`` to the subcommands ``sub`` of the ``coexistence`` parser."""
+    export = sub.add_parser(
+        "export",
+        help="export a run to MCAP (Foxglove), a ROS 2 bag or a Rerun recording",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    export.add_argument("run_dir", help="a run directory (coexistence run --out DIR)")
+    export.add_argument("--format", required=True, choices=FORMATS, help="the file format")
+    export.add_argument("--out", default=None, help="output path (default: inside RUN_DIR)")
+    export.set_defaults(func=_cmd_export)
+    page = sub.add_parser(
+        "view",
+        help="write the replay page of a run (or the index of a campaign)",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    page.add_argument("dir", help="a run directory, or a campaign directory")
+    page.add_argument("--serve", action="store_true", help="serve DIR on 127.0.0.1 afterwards")
+    page.add_argument("--port", type=int, default=8000, help="port for --serve (0: any free)")
+    page.add_argument(
+        "--timeout", type=float, default=None, help="stop serving after this many seconds"
+    )
+    page.set_defaults(func=_cmd_view)
+
+
+def add_run_option(run: argparse.ArgumentParser) -> None:
+    """Add ``--export FORMAT`` (repeatable) to the ``run`` subcommand."""
+    run.add_argument(
+        "--export",
+        action="append",
+        choices=FORMATS,
+        default=None,
+        help="also export the run to this format (repeatable): files inside --out",
+    )
+
+
+def after_run(args: argparse.Namespace, code: int) -> int:
+    """Export the finished run of ``args`` to each ``--export`` format; returns ``code``."""
+    for fmt in args.export or ():
+        print(f"  wrote {export_run(args.out, fmt)}")
+    return code
