@@ -19,6 +19,7 @@ from typing import Any
 
 from coexistence.data import data_dir
 from coexistence.errors import CoexistenceError, UnknownChoiceError
+from coexistence.export import commands as export_commands
 
 #: The benchmark scripts shipped with the package (top-level ``benchmarks`` in a checkout).
 BENCHMARK_DIR = data_dir("benchmarks")
@@ -71,7 +72,8 @@ def _run_one(
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
-    return _run_one(args.scenario, Path(args.out), args.quiet, args.video, args.duration)
+    code = _run_one(args.scenario, Path(args.out), args.quiet, args.video, args.duration)
+    return export_commands.after_run(args, code)
 
 
 def _cmd_scenarios(args: argparse.Namespace) -> int:
@@ -141,6 +143,7 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument(
         "--duration", type=float, default=None, help="simulated time (s) instead of the scenario's"
     )
+    export_commands.add_run_option(run)
     run.set_defaults(func=_cmd_run)
     scen = sub.add_parser("scenarios", help="list the shipped scenarios")
     scen.set_defaults(func=_cmd_scenarios)
@@ -158,6 +161,7 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("name", help="benchmark name, e.g. closed_form")
     bench.add_argument("--json", action="store_true", help="print a JSON object")
     bench.set_defaults(func=_cmd_bench)
+    export_commands.add_parsers(sub)
     return parser
 
 
