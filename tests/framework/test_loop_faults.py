@@ -23,7 +23,7 @@ from coexistence.gait.lipm import LipState
 from coexistence.perception.fall_risk import BalanceSample, FallRiskParameters
 from coexistence.robots import get_robot
 from coexistence.safety import Behavior, RobotState, SafetySupervisor, SupervisorConfig
-from coexistence.sim.framework_run import evasion_parameters
+from coexistence.sim.build import evasion_parameters
 from coexistence.sim.perception import PerceptionSection, ScenePerception
 from coexistence.sim.reduced_model import ReducedModelRobot
 from coexistence.sim.scenario import EvasionSection

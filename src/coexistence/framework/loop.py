@@ -44,7 +44,7 @@ from __future__ import annotations
 import dataclasses
 import logging
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Literal, Protocol
 
@@ -96,8 +96,8 @@ from coexistence.safety import (
     KinematicChain,
     RobotState,
     SafetyInputs,
-    SafetySupervisor,
     StopRequest,
+    SupervisorEvent,
     SupervisorOutput,
     TaskKind,
     UnexpectedObject,
@@ -155,6 +155,17 @@ class Robot(Protocol):
     def arms(self) -> ArmSensing | None: ...
 
     def command_body(self, command: BodyCommand) -> None: ...
+
+
+class Supervisor(Protocol):
+    """What the loop asks of the supervisor: one output per sample, and the log of its state
+    changes (:class:`~coexistence.safety.SafetySupervisor`, or
+    :class:`~coexistence.framework.fixed_task.FixedTaskSupervisor` when it is switched off)."""
+
+    def tick(self, inputs: SafetyInputs) -> SupervisorOutput: ...
+
+    @property
+    def event_log(self) -> Sequence[SupervisorEvent]: ...
 
 
 class Observation(Protocol):
@@ -235,7 +246,8 @@ class LoopTick:
 
     t: float
     state: LipState
-    support: tuple[Footstep, ...]
+    output: LocomotionOutput
+    """What the locomotion generator of the period produced (its phase gives the support)."""
     supervisor: SupervisorOutput
     d_uo: float
     f_evasion: bool
@@ -244,9 +256,16 @@ class LoopTick:
     task: TaskKind
     r_fall: float = 0.0
     """The r_fall estimate given to the supervisor (NaN: missing, a sensor fault)."""
+    planned: bool = False
+    """The robot executes a planned gait (an evasion maneuver or the scripted planned walk)."""
     head: HeadStep | None = None
     body: BodyCommand = field(default_factory=BodyCommand)
     contact: ContactInputs | None = None
+
+    @property
+    def support(self) -> tuple[Footstep, ...]:
+        """The support feet of the period (m, rad; the plan's frame)."""
+        return self.output.phase.support
 
 
 @dataclass
@@ -255,6 +274,8 @@ class _Maneuver:
     generator: PlannedGaitGenerator
     stopping: bool = False
     planning_time: float = 0.0
+    scripted: bool = False
+    """The scripted planned walk of the task (not an evasion: no evasion release ends it)."""
 
 
 @dataclass
@@ -271,6 +292,9 @@ class LoopStats:
     goals_reached: list[float] = field(default_factory=list)
     fall_plan: FallPlan | None = None
     fall_plan_time: float | None = None
+    walk_generators: list[EmergencyStop] = field(default_factory=list)
+    """The generator of every walk (an IS-MPC inside its emergency stop), in start order:
+    footsteps, solve statistics, stop mode and report."""
 
 
 class FrameworkLoop:
@@ -279,7 +303,7 @@ class FrameworkLoop:
     def __init__(
         self,
         *,
-        supervisor: SafetySupervisor,
+        supervisor: Supervisor,
         robot: Robot,
         perception: Perception,
         operator: Callable[[float], OperatorInputs],
@@ -289,6 +313,7 @@ class FrameworkLoop:
         control_period: float,
         walking: WalkingSettings | None = None,
         body: BodySettings | None = None,
+        planned: PlannedGait | None = None,
     ) -> None:
         self.supervisor = supervisor
         self.robot = robot
@@ -300,7 +325,13 @@ class FrameworkLoop:
         self.tracker = ClosestObjectTracker(window=evasion.params.detection.history_window)
         self.stats = LoopStats()
         self._standing = StandingGenerator(feet, robot.measure().com)
-        self._maneuver: _Maneuver | None = None
+        self.planned_gait = planned
+        """The scripted planned walk of the task (None: none)."""
+        self._maneuver: _Maneuver | None = (
+            _Maneuver(planned, PlannedGaitGenerator(planned), scripted=True)
+            if planned is not None
+            else None
+        )
         self._maneuver_record: EvasionManeuver | None = None
         self._f_evasion = True
         self._zero = VelocityReference()
@@ -382,6 +413,7 @@ class FrameworkLoop:
         self.robot.command_body(body)
         started = self._behaviors(t, state, out)
         reference = self._zero
+        planned = self._maneuver is not None
         if self._maneuver is not None:
             output = self._maneuver.generator.step(t, state, self._zero)
         elif self._walk is not None:
@@ -398,7 +430,7 @@ class FrameworkLoop:
         return LoopTick(
             t,
             state,
-            output.phase.support,
+            output,
             out,
             seen.d_uo,
             self._f_evasion,
@@ -406,6 +438,7 @@ class FrameworkLoop:
             reference,
             task,
             math.nan if r_fall is None else r_fall,
+            planned,
             head,
             body,
             contact,
@@ -515,6 +548,7 @@ class FrameworkLoop:
         mpc = IsMpc(self.walking.mpc, initial_swing=left, initial_support=right, start_time=t)
         self._walk = EmergencyStop(mpc, self.walking.stop)
         self.stats.walks += 1
+        self.stats.walk_generators.append(self._walk)
 
     def _walk_step(
         self, t: float, state: LipState, out: SupervisorOutput, op: OperatorInputs, task: TaskKind
@@ -591,7 +625,7 @@ class FrameworkLoop:
         if out.state is RobotState.FALLING:
             return False
         if self._maneuver is not None:
-            release = Behavior.EVASION not in out.behaviors
+            release = Behavior.EVASION not in out.behaviors and not self._maneuver.scripted
             if (out.request(StopRequest) is not None or release) and not self._maneuver.stopping:
                 gait = self._maneuver.gait.stopped_at(t, state, self.step_width)
                 self._maneuver = _Maneuver(gait, PlannedGaitGenerator(gait), stopping=True)

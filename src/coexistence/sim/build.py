@@ -1,71 +1,64 @@
-"""Framework scenarios on the reduced model: the whole loop of Fig. 4.5 against people.
+"""The one builder of every robot scenario run: the loop of Fig. 4.5, its robot and world.
 
-Builds, from a scenario with a ``[supervisor]`` table, the supervisor, the scene (people moving
-by their motion models, obstacles), the perception, the scripted operator events and the
-evasion behavior, runs :class:`~coexistence.framework.loop.FrameworkLoop` on the reduced model
-and collects the recording and the metrics (:class:`FrameworkMetrics`):
+:func:`build_run` turns a :class:`~coexistence.sim.scenario.Scenario` into a
+:class:`RunSetup`: the :class:`~coexistence.framework.loop.FrameworkLoop` with
 
-- per person ``min_separation_m``: the smallest clearance between the robot's footprint disc
-  (``perception.robot_radius`` around the CoM) and the person's disc, true positions;
-  ``collision``: the discs ever overlapped;
-- ``response_time_ms`` (median, max): detection (the tick the supervisor requests evasion) to
-  the first planned command (the whole maneuver planned: direction, unicycle, footsteps, ZMP,
-  bounded CoM), wall time;
-- ``evasions``, ``infeasible_evasions``, the timeline of states and behaviors and the event log.
+- the safety supervisor of ch. 4 for a framework run (``[supervisor]``/``[thresholds]``), the
+  operator's scripted ``[[events]]`` as its task;
+- or the supervisor switched off (:class:`~coexistence.framework.fixed_task.
+  FixedTaskSupervisor`) with a fixed task: the ``[[commands]]`` velocity schedule walked by the
+  IS-MPC (``generator = "ismpc"``), or the planned walk of ``[zmp_plan]`` (closed-form CoM,
+  eq. 3.9), with the scripted ``[emergency_stop]`` and ``[footstep_adaptation]``;
+
+the robot it commands (:class:`~coexistence.sim.reduced_model.ReducedModelRobot`, or the MuJoCo
+full body) and the people (:class:`~coexistence.sim.world_spec.Crowd`) and their perception.
+The run kinds and the tables each accepts are in :mod:`coexistence.sim.run_kind`.
 """
 
 from __future__ import annotations
 
 import bisect
 import dataclasses
-import math
 from collections.abc import Callable
-from dataclasses import asdict, dataclass
-from pathlib import Path
+from dataclasses import dataclass
 
-import numpy as np
-
-from coexistence.behaviors.evasion import EvasionManeuver, EvasionParameters, EvasionStrategy
+from coexistence.behaviors.emergency_stop import EmergencyStopParameters
+from coexistence.behaviors.evasion import EvasionParameters, EvasionStrategy
 from coexistence.behaviors.evasion.feasibility import MapClearance
-from coexistence.behaviors.footstep_adaptation import (
-    FootstepAdaptationParameters,
-    sole_clearance,
-)
+from coexistence.behaviors.footstep_adaptation import FootstepAdaptationParameters
 from coexistence.behaviors.safe_fall import SafeFallParameters
 from coexistence.behaviors.visual_tracking import VisualServoParameters
+from coexistence.framework.fixed_task import FixedTask, FixedTaskSupervisor
 from coexistence.framework.goal import GoalReachingParameters
 from coexistence.framework.head import HeadSettings
 from coexistence.framework.loop import (
     BodySettings,
     EvasionSettings,
     FrameworkLoop,
-    LoopTick,
     OperatorInputs,
     Robot,
+    Supervisor,
     WalkingSettings,
 )
-from coexistence.gait.footsteps import Footstep, GaitPhase, PhaseKind, Side
+from coexistence.gait.footsteps import Footstep, Side, plan_along_poses, straight_walk_poses
 from coexistence.gait.ismpc import MpcParameters
 from coexistence.gait.lipm import LipState
 from coexistence.gait.locomotion import VelocityReference
-from coexistence.gait.support import signed_distance, support_polygon
+from coexistence.gait.planned_gait import PlannedGait
 from coexistence.gait.timing import GaitTiming
 from coexistence.perception.fall_risk import FallRiskParameters
 from coexistence.robots import RobotConstants
-from coexistence.safety import (
-    KinematicChain,
-    RobotState,
-    SafetySupervisor,
-    TaskKind,
-    Timeline,
-    TimelineSample,
-)
+from coexistence.safety import KinematicChain, RobotState, SafetySupervisor, TaskKind
+from coexistence.sim.commands import CommandSchedule, VelocityCommand
 from coexistence.sim.manipulation_task import manipulation_generator
-from coexistence.sim.mpc_run import mpc_parameters
-from coexistence.sim.mujoco.threads import single_threaded_blas
+from coexistence.sim.mpc_metrics import mpc_parameters
+from coexistence.sim.mujoco.body_recorder import BodyRecorder
+from coexistence.sim.mujoco.framework_robot import FullBodyRobot, build_framework_robot
+from coexistence.sim.mujoco.framework_video import FrameworkVideo
+from coexistence.sim.mujoco.gaits import fullbody_mpc_parameters
 from coexistence.sim.perception import PerceptionSection, ScenePerception
-from coexistence.sim.recording import Recording
 from coexistence.sim.reduced_model import ReducedModelRobot
+from coexistence.sim.run_kind import RunKind
 from coexistence.sim.scenario import (
     EvasionSection,
     EventSpec,
@@ -75,52 +68,54 @@ from coexistence.sim.scenario import (
     SafeFallSection,
     Scenario,
     VisualTrackingSection,
+    ZmpPlanSection,
 )
 from coexistence.sim.world_spec import Crowd
 
 FloatPair = tuple[float, float]
 
-
-@dataclass(frozen=True)
-class FrameworkMetrics:
-    """Framework metrics (see the module docstring)."""
-
-    min_separation_m: dict[str, float]
-    collision: bool
-    evasions: int
-    infeasible_evasions: int
-    response_time_median_ms: float | None
-    response_time_max_ms: float | None
-    final_state: str
-    states_visited: list[str]
-    transitions: list[dict[str, object]]
-    walks: int
-    min_scale_factor: float
-    goals_reached_s: list[float]
-    stops: list[dict[str, object]]
-    min_footstep_clearance_m: float | None
-    fell: bool
-    fall_time_s: float | None
-    max_r_fall: float = 0.0
-    body: dict[str, object] = dataclasses.field(default_factory=dict)
-    """The full body's chapter 6 metrics (:class:`~coexistence.sim.mujoco.body_recorder.
-    BodyRecorder`), flattened into the JSON."""
-
-    def to_json(self) -> dict[str, object]:
-        out = asdict(self)
-        out.update(out.pop("body"))
-        return out
+STOP_PARAMETERS = EmergencyStopParameters(velocity_tolerance=0.01, position_tolerance=0.005)
+"""Emergency-stop tolerances on the full body: static balance at |c'| <= 1 cm/s and
+|c - z| <= 5 mm of the observed LIP state (the reduced model's 1 mm/s and 1 mm are below the
+measured CoM's oscillation on the servos, about 5 mm/s)."""
 
 
-@dataclass(frozen=True)
-class FrameworkRun:
-    """A framework run: the recording, its metrics and the supervisor timeline."""
+def final_stop_time(commands: tuple[VelocityCommand, ...]) -> float | None:
+    """Time (s) of the last command if it is zero (a stop), else None."""
+    if len(commands) < 2:
+        return None
+    last = commands[-1]
+    if last.vx == 0.0 and last.vy == 0.0 and last.omega == 0.0:
+        return last.time
+    return None
 
-    recording: Recording
-    metrics: FrameworkMetrics
-    timeline: Timeline
-    maneuvers: tuple[EvasionManeuver, ...]
-    videos: tuple[Path, ...] = ()
+
+def build_planned_gait(section: ZmpPlanSection, robot: RobotConstants) -> PlannedGait:
+    """The planned walk of a ``[zmp_plan]`` section on ``robot`` (sec. 3.2)."""
+    timing = GaitTiming(
+        single_support=section.single_support or robot.evasion_timing.single_support,
+        double_support=section.double_support or robot.evasion_timing.double_support,
+    )
+    poses = straight_walk_poses(
+        section.steps,
+        section.step_length,
+        turn_per_step=section.turn_per_step,
+        lateral_step=section.lateral_step,
+    )
+    plan = plan_along_poses(
+        poses,
+        first_support=Side.RIGHT if section.first_support == "right" else Side.LEFT,
+        step_width=robot.step.step_width,
+        timing=timing,
+        start_time=section.start_time,
+    )
+    return PlannedGait.from_plan(
+        plan,
+        eta=robot.lip.eta,
+        foot=robot.foot,
+        swing_height=section.swing_height or robot.step.swing_height,
+        settle_time=section.start_time,
+    )
 
 
 def evasion_parameters(section: EvasionSection, robot: RobotConstants) -> EvasionParameters:
@@ -139,8 +134,9 @@ def evasion_parameters(section: EvasionSection, robot: RobotConstants) -> Evasio
 
 
 def walking_settings(scenario: Scenario, robot: RobotConstants) -> WalkingSettings:
-    """The IS-MPC set (robot's, with the ``[ismpc]`` overrides), the goal-reaching law and the
-    footstep adaptation of a framework scenario."""
+    """The IS-MPC set (robot's, with the ``[ismpc]`` overrides), the goal-reaching law, the
+    footstep adaptation (``[footstep_adaptation]``) and the emergency stop's tolerances
+    (``[emergency_stop]``) of a walking or framework scenario."""
     params = mpc_parameters(scenario.ismpc or IsMpcSection(), robot)
     adaptation_section = scenario.footstep_adaptation or FootstepAdaptationSection()
     adaptation = None
@@ -159,7 +155,17 @@ def walking_settings(scenario: Scenario, robot: RobotConstants) -> WalkingSettin
         slow_distance=g.slow_distance,
         tolerance=g.tolerance,
     )
-    return WalkingSettings(mpc=params, goal=goal, adaptation=adaptation)
+    stop = scenario.emergency_stop
+    tolerances = (
+        EmergencyStopParameters(
+            velocity_tolerance=stop.velocity_tolerance,
+            position_tolerance=stop.position_tolerance,
+            sole_margin=stop.sole_margin,
+        )
+        if stop is not None
+        else EmergencyStopParameters()
+    )
+    return WalkingSettings(mpc=params, goal=goal, adaptation=adaptation, stop=tolerances)
 
 
 class ScriptedOperator:
@@ -219,66 +225,125 @@ class PlanFrameGoals:
         return dataclasses.replace(op, goal=self._mapped[op.goal])
 
 
-def run_framework(
-    scenario: Scenario,
-    robot: RobotConstants,
-    progress: Callable[[float], None] | None,
-    video_dir: Path | None = None,
-) -> FrameworkRun:
-    """Run a framework scenario on the reduced model or, with ``model = "fullbody"``, on the
-    MuJoCo full body (the same loop; ``video_dir`` receives the full body's video)."""
-    assert scenario.is_framework
+@dataclass
+class RunSetup:
+    """Everything a run needs, built once from its scenario (:func:`build_run`).
+
+    Attributes:
+        loop: the framework loop of Fig. 4.5 (supervisor on, or off with a fixed task).
+        plant: the robot the loop commands (reduced model or MuJoCo full body).
+        crowd: the scenario's people (stepped by the runner after each tick).
+        start_time: the clock (s) of the first tick (``[ismpc] start_time`` of a walk).
+        ticks: the number of ticks (the duration at the control period, both ends included).
+        divergence_distance: a walking run ends once the CoM is this far (m) from the support
+            feet (None: never ends early for that).
+        supervised: the safety supervisor runs (a ``[supervisor]``/``[thresholds]`` table).
+        full: the full body (None on the reduced model), with its recorder and video.
+    """
+
+    loop: FrameworkLoop
+    plant: Robot
+    crowd: Crowd
+    start_time: float
+    ticks: int
+    divergence_distance: float | None
+    supervised: bool
+    full: FullBodyRobot | None = None
+    recorder: BodyRecorder | None = None
+    video: FrameworkVideo | None = None
+    areas: tuple[float, ...] = ()
+
+
+class CommandOperator:
+    """The fixed task of a walking run: the ``[[commands]]`` schedule as a reference-velocity
+    task (robot frame) at every instant."""
+
+    def __init__(self, commands: tuple[VelocityCommand, ...]) -> None:
+        self._schedule = CommandSchedule(commands)
+
+    def __call__(self, t: float) -> OperatorInputs:
+        return OperatorInputs(task=TaskKind.REFERENCE_VELOCITY, velocity=self._schedule.at(t))
+
+
+def _idle_operator(t: float) -> OperatorInputs:
+    """No task (a planned walk runs by itself)."""
+    return OperatorInputs()
+
+
+def build_run(scenario: Scenario, robot: RobotConstants, *, video: bool = False) -> RunSetup:
+    """Build the loop, the robot and the world of ``scenario`` (the one builder of every
+    robot scenario; ``video`` prepares the full body's frames)."""
     section = scenario.scenario
     dt = section.control_period
-    config = scenario.supervisor_config()
-    thresholds = config.thresholds
-    supervisor = SafetySupervisor(config)
+    kind = scenario.kind
     crowd = Crowd(scenario.humans)
-    perception_section = scenario.perception or PerceptionSection()
-    perception = ScenePerception(perception_section, crowd, scenario.obstacles)
+    perception = ScenePerception(scenario.perception or PerceptionSection(), crowd,
+                                 scenario.obstacles)  # fmt: skip
     evasion = scenario.evasion or EvasionSection()
-    params = evasion_parameters(evasion, robot)
     walking = walking_settings(scenario, robot)
-    video = None
-    full = None
-    recorder = None
-    body: Robot
-    operator: Callable[[float], OperatorInputs] = ScriptedOperator(scenario.events, dt)
+    start_time = 0.0
+    divergence: float | None = None
+    supervisor: Supervisor
+    operator: Callable[[float], OperatorInputs]
+    planned = None
+    areas: tuple[float, ...] = ()
+    if kind is RunKind.FRAMEWORK:
+        config = scenario.supervisor_config()
+        supervisor = SafetySupervisor(config)
+        operator = ScriptedOperator(scenario.events, dt)
+        th = config.thresholds
+        areas = (th.d_stop, th.d_evasion, th.d_footstep, th.d_track)
+    else:
+        stop = scenario.emergency_stop
+        stop_time = stop.time if stop is not None else None
+        if kind is RunKind.WALK and section.model == "fullbody" and stop_time is None:
+            stop_time = final_stop_time(scenario.commands)
+        supervisor = FixedTaskSupervisor(
+            FixedTask(stop_time=stop_time,
+                      footstep_adaptation=scenario.footstep_adaptation is not None
+                      and walking.adaptation is not None)
+        )  # fmt: skip
+        if kind is RunKind.PLANNED_WALK:
+            assert scenario.zmp_plan is not None  # Scenario.__post_init__
+            planned = build_planned_gait(scenario.zmp_plan, robot)
+            operator = _idle_operator
+        else:
+            operator = CommandOperator(scenario.commands)
+            ismpc = scenario.ismpc or IsMpcSection()
+            divergence = ismpc.divergence_distance
+            if section.model != "fullbody":
+                start_time = ismpc.start_time
+    full = recorder = frames = None
+    plant: Robot
     if section.model == "fullbody":
-        from coexistence.sim.fullbody_run import STOP_PARAMETERS
-        from coexistence.sim.mujoco.framework_robot import build_framework_robot
-        from coexistence.sim.mujoco.gaits import fullbody_mpc_parameters
-
         full = build_framework_robot(scenario, robot, crowd=crowd)
-        body, feet = full, full.standing_feet()
+        plant, feet = full, full.standing_feet()
         walking = dataclasses.replace(
             walking,
             mpc=_with_overrides(fullbody_mpc_parameters(robot.name), scenario),
             stop=STOP_PARAMETERS,
         )
         operator = PlanFrameGoals(operator, full.to_plan)
-        from coexistence.sim.mujoco.body_recorder import BodyRecorder
-
         recorder = BodyRecorder(full, scenario)
-        if video_dir is not None:
-            from coexistence.sim.mujoco.framework_video import FrameworkVideo
-
-            video = FrameworkVideo(full)
+        if video:
+            frames = FrameworkVideo(full)
     else:
-        half = 0.5 * robot.step.step_width
+        half = 0.5 * (
+            walking.mpc.lateral_distance if kind is RunKind.WALK else robot.step.step_width
+        )
         feet = (Footstep(0.0, half, 0.0, Side.LEFT), Footstep(0.0, -half, 0.0, Side.RIGHT))
-        body = ReducedModelRobot(
+        plant = ReducedModelRobot(
             robot.lip, robot.mass, LipState.at_rest([0.0, 0.0]), scenario.pushes
         )
     mapped = tuple(o.build_shape() for o in scenario.obstacles if o.mapped)
     loop = FrameworkLoop(
         supervisor=supervisor,
-        robot=body,
+        robot=plant,
         perception=perception,
         operator=operator,
         evasion=EvasionSettings(
             EvasionStrategy.parse(evasion.strategy),
-            params,
+            evasion_parameters(evasion, robot),
             mapped,
             MapClearance(sole=evasion.map_clearance),
             evasion.path,
@@ -288,43 +353,21 @@ def run_framework(
         control_period=dt,
         walking=walking,
         body=body_settings(scenario, robot, full is not None),
+        planned=planned,
     )
-    areas = (thresholds.d_stop, thresholds.d_evasion, thresholds.d_footstep, thresholds.d_track)
-    n = round(section.duration / dt) + 1
-    ticks: list[LoopTick] = []
-    humans = np.full((n, len(scenario.humans), 2), math.nan)
-    after_fall = (scenario.safe_fall or SafeFallSection()).after_fall
-    fall_time: float | None = None
-    with single_threaded_blas():
-        for k in range(n):
-            t = k * dt
-            tick = loop.tick(t)
-            ticks.append(tick)
-            humans[k] = crowd.positions(t)
-            crowd.step(t, dt, body.world_com[:2])
-            if recorder is not None:
-                recorder.record(tick)
-            if video is not None and full is not None:
-                behaviors = ", ".join(sorted(b.value for b in tick.supervisor.behaviors))
-                video.capture(full, t, f"{tick.supervisor.state.value}: {behaviors or '-'}", areas)
-            if progress is not None and k % 100 == 0:
-                progress(k / n)
-            if full is not None and full.fell and fall_time is None:
-                fall_time = t
-            if fall_time is not None and t >= fall_time + after_fall:
-                break  # the body lies on the floor: the impact has been recorded
-    if full is not None:
-        full.close()
-    run = _collect(
-        ticks, humans[: len(ticks)], scenario, robot, loop, perception_section, fall_time
+    return RunSetup(
+        loop=loop,
+        plant=plant,
+        crowd=crowd,
+        start_time=start_time,
+        ticks=round(section.duration / dt) + 1,
+        divergence_distance=divergence,
+        supervised=kind is RunKind.FRAMEWORK,
+        full=full,
+        recorder=recorder,
+        video=frames,
+        areas=areas,
     )
-    if recorder is not None:
-        metrics = dataclasses.replace(run.metrics, body=recorder.metrics(loop.stats))
-        run = dataclasses.replace(run, metrics=metrics)
-        run.recording.extra.update(recorder.arrays())
-    if video is not None and video_dir is not None:
-        run = dataclasses.replace(run, videos=tuple(video.save(Path(video_dir))))
-    return run
 
 
 def body_settings(scenario: Scenario, robot: RobotConstants, fullbody: bool) -> BodySettings:
@@ -363,119 +406,3 @@ def _with_overrides(params: MpcParameters, scenario: Scenario) -> MpcParameters:
         if getattr(section, k) is not None
     }
     return params.replace(**changes) if changes else params
-
-
-def _collect(
-    ticks: list[LoopTick],
-    humans: np.ndarray,
-    scenario: Scenario,
-    robot: RobotConstants,
-    loop: FrameworkLoop,
-    perception: PerceptionSection,
-    fall_time: float | None = None,
-) -> FrameworkRun:
-    n = len(ticks)
-    t = np.array([k.t for k in ticks])
-    com = np.array([k.state.com for k in ticks])
-    margin = np.array(
-        [
-            signed_distance(k.state.zmp, support_polygon(_phase(k.support), robot.foot))
-            for k in ticks
-        ]
-    )
-    seen: dict[Footstep, float] = {}
-    for k in ticks:
-        for foot in k.support:
-            seen.setdefault(foot, k.t)
-    footsteps = np.array([(tt, f.x, f.y, f.yaw, float(f.side)) for f, tt in seen.items()])
-    states = [k.supervisor.state for k in ticks]
-    recording = Recording(
-        t=t,
-        com=np.hstack([com, np.full((n, 1), robot.lip.com_height)]),
-        com_vel=np.hstack([np.array([k.state.com_velocity for k in ticks]), np.zeros((n, 1))]),
-        zmp=np.array([k.state.zmp for k in ticks]),
-        zmp_margin=margin,
-        footsteps=footsteps.reshape(-1, 5),
-        extra={
-            "humans": humans,  # (n, h, 2) m, NaN while absent
-            "d_uo": np.array([k.d_uo for k in ticks]),  # (n,) m
-            "scale_factor": np.array([k.supervisor.scale_factor for k in ticks]),  # (n,)
-            "reference": np.array(
-                [(k.reference.vx, k.reference.vy, k.reference.omega) for k in ticks]
-            ),  # (n, 3) m/s, m/s, rad/s (robot frame)
-            "state": np.array([list(RobotState).index(s) for s in states], dtype=float),
-            "r_fall": np.array([k.r_fall for k in ticks]),  # (n,) dimensionless
-        },
-    )
-    shapes = [o.build_shape() for o in scenario.obstacles]
-    radii = np.array([h.radius for h in scenario.humans])
-    separations: dict[str, float] = {}
-    for i, human in enumerate(scenario.humans):
-        d = np.linalg.norm(humans[:, i] - com, axis=1) - radii[i] - perception.robot_radius
-        separations[human.name] = float(np.nanmin(d)) if np.isfinite(d).any() else math.inf
-    response = np.array(loop.stats.response_times) * 1e3
-    transitions: list[dict[str, object]] = [
-        {
-            "time": e.time,
-            "from": e.from_state.value,
-            "to": e.to_state.value,
-            "behavior": e.behavior.value if e.behavior else None,
-            "cause": str(e.cause.value),
-        }
-        for e in loop.supervisor.event_log
-        if e.from_state is not e.to_state
-    ]
-    metrics = FrameworkMetrics(
-        min_separation_m=separations,
-        collision=any(v < 0.0 for v in separations.values()),
-        evasions=loop.stats.maneuvers - loop.stats.infeasible,
-        infeasible_evasions=loop.stats.infeasible,
-        response_time_median_ms=float(np.median(response)) if response.size else None,
-        response_time_max_ms=float(np.max(response)) if response.size else None,
-        final_state=states[-1].value,
-        states_visited=sorted({s.value for s in states}),
-        transitions=transitions,
-        walks=loop.stats.walks,
-        min_scale_factor=float(min(k.supervisor.scale_factor for k in ticks)),
-        goals_reached_s=loop.stats.goals_reached,
-        stops=[
-            {
-                "trigger_time_s": r.trigger_time,
-                "steps_to_stop": r.steps_taken,
-                "time_to_stop_s": r.time_to_stop,
-                "capture_point_margin_m": r.capture_point_margin,
-                "reached_static_balance": r.reached_static_balance,
-            }
-            for r in loop.stats.stops
-        ],
-        min_footstep_clearance_m=(
-            float(sole_clearance(footsteps[:, 1:4], robot.foot, shapes))
-            if shapes and len(footsteps)
-            else None
-        ),
-        fell=fall_time is not None,
-        fall_time_s=fall_time,
-        max_r_fall=max((k.r_fall for k in ticks if math.isfinite(k.r_fall)), default=0.0),
-    )
-    timeline = Timeline(
-        name=scenario.scenario.name,
-        thresholds=loop.supervisor.config.thresholds,
-        samples=tuple(
-            TimelineSample(
-                k.t,
-                k.supervisor.state,
-                k.supervisor.behaviors,
-                k.d_uo,
-                k.supervisor.d_stop,
-                k.supervisor.scale_factor,
-            )
-            for k in ticks
-        ),
-        events=loop.supervisor.event_log,
-    )
-    return FrameworkRun(recording, metrics, timeline, tuple(loop.stats.executed))
-
-
-def _phase(support: tuple[Footstep, ...]) -> GaitPhase:
-    kind = PhaseKind.SINGLE_SUPPORT if len(support) == 1 else PhaseKind.DOUBLE_SUPPORT
-    return GaitPhase(kind, 0, support, None, None, 0.0, math.inf)

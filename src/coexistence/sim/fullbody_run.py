@@ -77,7 +77,7 @@ from coexistence.gait.timing import FootGeometry
 from coexistence.robots import RobotConstants
 from coexistence.robots.fullbody import get_fullbody
 from coexistence.sim.commands import CommandSchedule, VelocityCommand
-from coexistence.sim.mpc_run import mpc_parameters
+from coexistence.sim.mpc_metrics import mpc_parameters
 from coexistence.sim.mujoco import FullBodySimulation, SceneSpec, build_scene
 from coexistence.sim.mujoco.fullbody_loop import FullBodyTick, run_fullbody_closed_loop, settle
 from coexistence.sim.mujoco.gaits import (
@@ -200,7 +200,7 @@ class FullBodyMetrics:
 
 def fullbody_parameters(section: IsMpcSection, robot: RobotConstants) -> MpcParameters:
     """The IS-MPC parameters of a full-body scenario: the robot's set with the ``[ismpc]``
-    overrides (:func:`~coexistence.sim.mpc_run.mpc_parameters`), at the robot's gait-level
+    overrides (:func:`~coexistence.sim.mpc_metrics.mpc_parameters`), at the robot's gait-level
     LIP height (JVRC-1 walks at its standing 0.80 m), NAO with the 0.03 m swing apex
     (:data:`~coexistence.sim.mujoco.gaits.NAO_SWING_HEIGHT`)."""
     params = mpc_parameters(section, robot)

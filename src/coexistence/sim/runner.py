@@ -1,15 +1,24 @@
-"""Run a scenario on the reduced model and collect its recording and metrics.
+"""The one runner of every robot scenario: the loop of Fig. 4.5, tick by tick, then its metrics.
 
-The runner turns the typed :class:`~coexistence.sim.scenario.Scenario` into a locomotion task
-generator and runs it at the scenario's control period:
+:func:`run_scenario` builds the run (:func:`~coexistence.sim.build.build_run`: the loop, its
+robot, the people) and ticks it at the control period for the scenario's duration. Each tick
+the loop reads perception, ticks the supervisor (or the fixed task when it is switched off),
+runs the behaviors and the locomotion generator and applies the output to the robot; then the
+people move (:meth:`~coexistence.sim.world_spec.Crowd.step`, pursuers steer at the robot). The
+run ends early when
 
-- ``generator = "zmp_plan"``: the footstep plan is built once, its ZMP interpolated and the CoM
-  computed in closed form (eq. 3.9); the reduced model follows the planned LIP motion exactly
-  (the closed form *is* the LIP solution for that ZMP: see ``tests/gait/test_closed_form.py``).
+- a walk diverges: the CoM farther than ``[ismpc] divergence_distance`` from the support feet
+  (the standard MPC at a short horizon, Fig. 3.5), or
+- the full body has lain on the floor for ``[safe_fall] after_fall`` after a fall.
+
+The :class:`RunResult` carries the recording (:mod:`coexistence.sim.collect`) and the metrics
+sections of the run's kind; :meth:`RunResult.metrics_json` is the one content of
+``metrics.json``.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -19,15 +28,25 @@ from typing import Protocol
 import numpy as np
 
 from coexistence.behaviors.evasion import EvasionManeuver
+from coexistence.behaviors.push_recovery import RecoveryCriteria, assess_recovery
 from coexistence.errors import ScenarioError
-from coexistence.gait.footsteps import Side, plan_along_poses, straight_walk_poses
-from coexistence.gait.planned_gait import PlannedGait
-from coexistence.gait.timing import GaitTiming
+from coexistence.framework.loop import LoopTick
 from coexistence.robots import RobotConstants
 from coexistence.safety import Timeline
+from coexistence.sim.build import RunSetup, build_run
+from coexistence.sim.collect import (
+    record,
+    stop_json,
+    supervision_metrics,
+    timeline,
+    world_metrics,
+)
 from coexistence.sim.metrics import GaitMetrics, gait_metrics
+from coexistence.sim.mpc_metrics import mpc_metrics
+from coexistence.sim.mujoco.threads import single_threaded_blas
 from coexistence.sim.recording import Recording
-from coexistence.sim.scenario import Scenario, ZmpPlanSection, robot_of
+from coexistence.sim.run_kind import RunKind
+from coexistence.sim.scenario import IsMpcSection, SafeFallSection, Scenario, robot_of
 
 #: Called with the fraction of the run done (0..1).
 ProgressCallback = Callable[[float], None]
@@ -56,14 +75,15 @@ class RunResult:
     def metrics_json(self) -> dict[str, object]:
         """The content of ``metrics.json``."""
         section = self.scenario.scenario
+        kind = self.scenario.kind
         return {
             "scenario": section.name,
             "robot": section.robot,
             "model": section.model,
-            "generator": "framework"
-            if self.scenario.is_framework
-            else self.scenario.gait.generator,
+            "kind": kind.value,
+            "generator": "framework" if kind is RunKind.FRAMEWORK else self.scenario.gait.generator,
             "duration_s": section.duration,
+            "simulated_s": float(self.recording.t[-1] - self.recording.t[0]),
             "control_period_s": section.control_period,
             **self.gait.to_json(),
             **{k: v for section in self.sections for k, v in section.to_json().items()},
@@ -71,32 +91,19 @@ class RunResult:
         }
 
 
-def build_planned_gait(section: ZmpPlanSection, robot: RobotConstants) -> PlannedGait:
-    """The planned walk of a ``[zmp_plan]`` section on ``robot``."""
-    timing = GaitTiming(
-        single_support=section.single_support or robot.evasion_timing.single_support,
-        double_support=section.double_support or robot.evasion_timing.double_support,
-    )
-    poses = straight_walk_poses(
-        section.steps,
-        section.step_length,
-        turn_per_step=section.turn_per_step,
-        lateral_step=section.lateral_step,
-    )
-    plan = plan_along_poses(
-        poses,
-        first_support=Side.RIGHT if section.first_support == "right" else Side.LEFT,
-        step_width=robot.step.step_width,
-        timing=timing,
-        start_time=section.start_time,
-    )
-    return PlannedGait.from_plan(
-        plan,
-        eta=robot.lip.eta,
-        foot=robot.foot,
-        swing_height=section.swing_height or robot.step.swing_height,
-        settle_time=section.start_time,
-    )
+@dataclass(frozen=True)
+class _Extra:
+    """A metrics section given as a plain mapping (a generator's own summary)."""
+
+    values: dict[str, object]
+
+    def to_json(self) -> dict[str, object]:
+        return dict(self.values)
+
+
+def _diverged(tick: LoopTick, distance: float) -> bool:
+    centre = np.mean([f.position for f in tick.support], axis=0)
+    return float(np.linalg.norm(tick.state.com - centre)) > distance
 
 
 def run_scenario(
@@ -105,33 +112,22 @@ def run_scenario(
     progress: ProgressCallback | None = None,
     video_dir: Path | None = None,
 ) -> RunResult:
-    """Run ``scenario`` on its model; ``progress`` is told how far it is. ``video_dir``
+    """Run ``scenario`` (module docstring); ``progress`` is told how far it is. ``video_dir``
     (full-body scenarios only) receives the rendered MP4 and snapshot strip."""
     robot = robot_of(scenario)
     started = time.perf_counter()
+    kind = scenario.kind
     if video_dir is not None and scenario.scenario.model != "fullbody":
         raise ScenarioError(
             scenario.source,
             "scenario.model",
             '--video renders the MuJoCo full body: set model = "fullbody"',
         )
-    if scenario.is_framework:
-        from coexistence.sim.framework_run import run_framework
-
-        run = run_framework(scenario, robot, progress, video_dir)
-        metrics = gait_metrics(run.recording, com_zmp_bound=robot.step.step_width)
-        return RunResult(
-            scenario,
-            robot,
-            run.recording,
-            metrics,
-            time.perf_counter() - started,
-            (run.metrics,),
-            run.timeline,
-            videos=run.videos,
-            maneuvers=run.maneuvers,
+    if kind is RunKind.PURSUIT_EVASION:
+        raise ScenarioError(
+            scenario.source, "pursuit_evasion", "a pursuit-evasion run is played by sim.pursuit_run"
         )
-    if scenario.scenario.model == "fullbody":
+    if scenario.scenario.model == "fullbody" and kind is not RunKind.FRAMEWORK:
         from coexistence.sim.fullbody_run import run_fullbody
 
         recording, body_metrics, videos = run_fullbody(scenario, robot, progress, video_dir)
@@ -145,42 +141,124 @@ def run_scenario(
             (body_metrics,),
             videos=tuple(videos),
         )
-    if scenario.gait.generator == "ismpc":
-        from coexistence.sim.mpc_run import run_ismpc
+    setup = build_run(scenario, robot, video=video_dir is not None)
+    ticks, humans, fall_time, diverged_at = _tick(setup, scenario, progress)
+    recording = record(ticks, humans, robot)
+    sections: list[MetricsSection] = []
+    if scenario.humans or scenario.obstacles or setup.supervised:
+        sections.append(world_metrics(recording, scenario, robot))
+    stats = setup.loop.stats
+    ismpc = scenario.ismpc or IsMpcSection()
+    walks = stats.walk_generators
+    if walks and kind is RunKind.WALK:
+        mpc = mpc_metrics(ticks, walks, setup.loop.walking.mpc, ismpc, diverged_at)  # type: ignore[union-attr]
+        extra: dict[str, object] = {}
+        if scenario.pushes:
+            extra["push_recovered"] = _push_recovered(scenario, ticks, setup, diverged_at)
+        if scenario.emergency_stop is not None:
+            walk = walks[0]
+            extra["stop"] = (
+                stop_json(walk.report)
+                if walk.report is not None
+                else {"reached_static_balance": False, "mode": walk.mode.value}
+            )
+        sections.append(dataclasses.replace(mpc, **extra))  # type: ignore[arg-type]
+    if setup.supervised:
+        events = setup.loop.supervisor.event_log
+        supervision = supervision_metrics(ticks, stats, events, fall_time)
+        if setup.recorder is not None:
+            supervision = dataclasses.replace(supervision, body=setup.recorder.metrics(stats))
+            recording.extra.update(setup.recorder.arrays())
+        sections.append(supervision)
+    bound = _com_bound(scenario, robot, setup, ismpc)
+    gait = gait_metrics(recording, com_zmp_bound=bound, diverged=diverged_at is not None)
+    videos: tuple[Path, ...] = ()
+    if setup.video is not None and video_dir is not None:
+        videos = tuple(setup.video.save(Path(video_dir)))
+    return RunResult(
+        scenario,
+        robot,
+        recording,
+        gait,
+        time.perf_counter() - started,
+        tuple(sections),
+        timeline(scenario.scenario.name, ticks, scenario.supervisor_config().thresholds,
+                 setup.loop.supervisor.event_log)
+        if setup.supervised
+        else None,
+        videos=videos,
+        maneuvers=tuple(stats.executed),
+    )  # fmt: skip
 
-        recording, mpc_metrics, bound = run_ismpc(scenario, robot, progress)
-        metrics = gait_metrics(recording, com_zmp_bound=bound, diverged=mpc_metrics.diverged)
-        return RunResult(
-            scenario, robot, recording, metrics, time.perf_counter() - started, (mpc_metrics,)
-        )
-    recording, bound = _run_planned(scenario, robot, progress)
-    metrics = gait_metrics(recording, com_zmp_bound=bound)
-    return RunResult(scenario, robot, recording, metrics, time.perf_counter() - started)
+
+def _tick(
+    setup: RunSetup, scenario: Scenario, progress: ProgressCallback | None
+) -> tuple[list[LoopTick], np.ndarray, float | None, float | None]:
+    """Tick the loop (module docstring); returns the ticks, the people's positions (n, h, 2)
+    m, the fall time and the divergence time (s, None if none)."""
+    loop, crowd, full = setup.loop, setup.crowd, setup.full
+    dt = scenario.scenario.control_period
+    n = setup.ticks
+    ticks: list[LoopTick] = []
+    humans = np.full((n, len(scenario.humans), 2), np.nan)
+    after_fall = (scenario.safe_fall or SafeFallSection()).after_fall
+    fall_time: float | None = None
+    diverged_at: float | None = None
+    with single_threaded_blas():
+        for k in range(n):
+            t = setup.start_time + k * dt
+            tick = loop.tick(t)
+            ticks.append(tick)
+            humans[k] = crowd.positions(t)
+            crowd.step(t, dt, setup.plant.world_com[:2])
+            if setup.recorder is not None:
+                setup.recorder.record(tick)
+            if setup.video is not None and full is not None:
+                behaviors = ", ".join(sorted(b.value for b in tick.supervisor.behaviors))
+                setup.video.capture(
+                    full, t, f"{tick.supervisor.state.value}: {behaviors or '-'}", setup.areas
+                )
+            if progress is not None and k % 100 == 0:
+                progress(k / n)
+            if setup.divergence_distance is not None and _diverged(tick, setup.divergence_distance):
+                diverged_at = t
+                break
+            if full is not None and full.fell and fall_time is None:
+                fall_time = t
+            if fall_time is not None and t >= fall_time + after_fall:
+                break  # the body lies on the floor: the impact has been recorded
+    if full is not None:
+        full.close()
+    if progress is not None:
+        progress(1.0)
+    return ticks, humans[: len(ticks)], fall_time, diverged_at
 
 
-def _run_planned(
-    scenario: Scenario, robot: RobotConstants, progress: ProgressCallback | None
-) -> tuple[Recording, float]:
-    section = scenario.scenario
-    assert scenario.zmp_plan is not None  # checked by Scenario.__post_init__
-    gait = build_planned_gait(scenario.zmp_plan, robot)
-    n = round(section.duration / section.control_period) + 1
-    t = gait.start_time + section.control_period * np.arange(n, dtype=float)
-    chunks = np.array_split(np.arange(n), max(1, n // 200))
-    com, vel, zmp, margin = (np.empty((n, 2)), np.empty((n, 2)), np.empty((n, 2)), np.empty(n))
-    for done, idx in enumerate(chunks, start=1):
-        s = gait.sample(t[idx])
-        com[idx], vel[idx], zmp[idx] = s.com, s.com_velocity, s.zmp
-        margin[idx] = gait.zmp_margin(t[idx], s.zmp)
-        if progress is not None:
-            progress(done / len(chunks))
-    height = np.full((n, 1), robot.lip.com_height)
-    recording = Recording(
-        t=t,
-        com=np.hstack([com, height]),
-        com_vel=np.hstack([vel, np.zeros((n, 1))]),
-        zmp=zmp,
-        zmp_margin=margin,
-        footsteps=gait.plan.as_array(),
-    )
-    return recording, gait.com.abs_deviation_bound()
+def _push_recovered(
+    scenario: Scenario, ticks: list[LoopTick], setup: RunSetup, diverged_at: float | None
+) -> bool | None:
+    """Whether the last push was recovered (None: the run ended too soon to judge)."""
+    if diverged_at is not None:
+        return False
+    push_time = max(p.time for p in scenario.pushes)
+    criteria = RecoveryCriteria()
+    if ticks[-1].t < push_time + criteria.settle_time:
+        return None
+    params = setup.loop.walking.mpc  # type: ignore[union-attr]
+    verdict = assess_recovery(ticks, push_time=push_time, parameters=params, criteria=criteria)
+    return verdict.recovered
+
+
+def _com_bound(
+    scenario: Scenario, robot: RobotConstants, setup: RunSetup, ismpc: IsMpcSection
+) -> float:
+    """The CoM-ZMP bound (m) the run's CoM must stay within: the closed form's for a planned
+    walk (eq. 3.9), the divergence distance for a walk, the step width otherwise."""
+    kind = scenario.kind
+    if kind is RunKind.PLANNED_WALK:
+        gait = setup.loop.planned_gait
+        assert gait is not None
+        return gait.com.abs_deviation_bound()
+    if kind is RunKind.WALK:
+        return ismpc.divergence_distance
+    return robot.step.step_width

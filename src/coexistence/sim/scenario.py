@@ -47,6 +47,7 @@ Schema (every key is checked; unknown keys are errors)::
 from __future__ import annotations
 
 import dataclasses
+import math
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -62,11 +63,20 @@ from coexistence.sim.commands import CommandSchedule, VelocityCommand
 from coexistence.sim.disturbances import Push
 from coexistence.sim.expectations import Expectation
 from coexistence.sim.perception import PerceptionSection
+from coexistence.sim.run_kind import RunKind, check_tables, run_kind
 from coexistence.sim.schema import NOT_IN_FILE, from_table
+from coexistence.sim.validation import validate_scenario
 from coexistence.sim.world_spec import HumanSpec, ObstacleSpec
 
 #: Folder of the scenarios shipped with the package (``coexistence/data/scenarios``).
 SCENARIO_DIR = data_dir("scenarios")
+
+
+def _expect(key: str, ok: bool, expected: str, value: object) -> None:
+    """Raise :class:`ParameterError` "key: expected ..., got value" unless ``ok`` (the loader
+    re-raises it as a ScenarioError naming the file and the table)."""
+    if not ok:
+        raise ParameterError(f"{key}: expected {expected}, got {value!r}")
 
 
 @dataclass(frozen=True)
@@ -79,6 +89,9 @@ class ScenarioSection:
     description: str = ""
     model: Literal["lipm", "fullbody"] = "lipm"
     control_period: float = 0.01
+    kind: Literal["pursuit_evasion", "framework", "walk", "planned_walk"] | None = None
+    """The run kind (:mod:`coexistence.sim.run_kind`); derived from the tables when absent,
+    and when given it must agree with them."""
 
     def __post_init__(self) -> None:
         if self.robot not in robot_names():
@@ -124,6 +137,11 @@ class IsMpcSection:
     divergence_distance: float = 0.25
     start_time: float = 0.0
 
+    def __post_init__(self) -> None:
+        _expect("divergence_distance", self.divergence_distance > 0.0, "a number > 0 m",
+                self.divergence_distance)  # fmt: skip
+        _expect("start_time", self.start_time >= 0.0, "a time >= 0 s", self.start_time)
+
 
 @dataclass(frozen=True)
 class ZmpPlanSection:
@@ -144,6 +162,9 @@ class ZmpPlanSection:
             raise ParameterError(f"steps must be >= 1, got {self.steps}")
         if self.start_time < 0.0:
             raise ParameterError(f"start_time must be >= 0 s, got {self.start_time}")
+        for key in ("single_support", "double_support", "swing_height"):
+            value = getattr(self, key)
+            _expect(key, value is None or value > 0.0, "a number > 0 (s, m)", value)
 
 
 @dataclass(frozen=True)
@@ -158,6 +179,12 @@ class EmergencyStopSection:
     velocity_tolerance: float = 1e-3
     position_tolerance: float = 1e-3
     sole_margin: float = 0.005
+
+    def __post_init__(self) -> None:
+        _expect("time", self.time >= 0.0, "a time >= 0 s", self.time)
+        for key in ("velocity_tolerance", "position_tolerance"):
+            _expect(key, getattr(self, key) > 0.0, "a number > 0", getattr(self, key))
+        _expect("sole_margin", self.sole_margin >= 0.0, "a number >= 0 m", self.sole_margin)
 
 
 @dataclass(frozen=True)
@@ -177,6 +204,9 @@ class SupervisorSection:
     def __post_init__(self) -> None:
         if self.release_hysteresis < 0.0 or self.approach_rate < 0.0:
             raise ParameterError("release_hysteresis (m) and approach_rate (m/s) must be >= 0")
+        _expect("scale_floor", 0.0 <= self.scale_floor <= 1.0, "a fraction in [0, 1]",
+                self.scale_floor)  # fmt: skip
+        _expect("rate_window", self.rate_window > 0.0, "a number > 0 s", self.rate_window)
 
     def config(self, thresholds: Thresholds) -> SupervisorConfig:
         return SupervisorConfig(
@@ -212,6 +242,13 @@ class EvasionSection:
     initial_double_support: float = 0.3
     map_clearance: float = 0.02
 
+    def __post_init__(self) -> None:
+        for key, unit in (("speed", "m/s"), ("k", "rad/s"), ("step_size", "m"),
+                          ("single_support", "s"), ("double_support", "s")):  # fmt: skip
+            _expect(key, getattr(self, key) > 0.0, f"a number > 0 ({unit})", getattr(self, key))
+        for key in ("straight_distance", "initial_double_support", "map_clearance"):
+            _expect(key, getattr(self, key) >= 0.0, "a number >= 0 (m, s)", getattr(self, key))
+
 
 @dataclass(frozen=True)
 class FootstepAdaptationSection:
@@ -224,6 +261,13 @@ class FootstepAdaptationSection:
     safety_distance: float = 0.05
     activation_distance: float = 1.0
 
+    def __post_init__(self) -> None:
+        _expect("k_obs", self.k_obs >= 0.0, "a weight >= 0", self.k_obs)
+        _expect("safety_distance", self.safety_distance >= 0.0, "lambda >= 0 m",
+                self.safety_distance)  # fmt: skip
+        _expect("activation_distance", self.activation_distance > 0.0, "a number > 0 m",
+                self.activation_distance)  # fmt: skip
+
 
 @dataclass(frozen=True)
 class GoalSection:
@@ -234,6 +278,10 @@ class GoalSection:
     omega_max: float = 0.3
     slow_distance: float = 0.3
     tolerance: float = 0.08
+
+    def __post_init__(self) -> None:
+        for key in ("v_max", "k_omega", "omega_max", "slow_distance", "tolerance"):
+            _expect(key, getattr(self, key) > 0.0, "a number > 0", getattr(self, key))
 
 
 @dataclass(frozen=True)
@@ -353,6 +401,9 @@ class EventSpec:
     velocity: tuple[float, ...] | None = None
 
     def __post_init__(self) -> None:
+        _expect("time", self.time >= 0.0, "a time >= 0 s", self.time)
+        _expect("l_battery", self.l_battery is None or 0.0 <= self.l_battery <= 1.0,
+                "a battery level in [0, 1] (fraction of full charge)", self.l_battery)  # fmt: skip
         if self.goal is not None and len(self.goal) != 2:
             raise ParameterError(f"goal must be [x, y] (m), got {list(self.goal)}")
         if self.velocity is not None and len(self.velocity) != 3:
@@ -363,6 +414,10 @@ class EventSpec:
             raise ParameterError("task 'walking_goal' needs goal = [x, y]")
         if self.task == "reference_velocity" and self.velocity is None:
             raise ParameterError("task 'reference_velocity' needs velocity = [vx, vy, omega]")
+
+
+#: Closest start (m) of the pursuer and the evader: two robot footprints of 0.15 m radius.
+MIN_PURSUIT_SEPARATION = 0.3
 
 
 @dataclass(frozen=True)
@@ -385,6 +440,13 @@ class PursuitEvasionSection:
         for name, pose in (("pursuer", self.pursuer), ("evader", self.evader)):
             if len(pose) != 3:
                 raise ParameterError(f"{name} must be [x, y, theta], got {list(pose)}")
+        for key, unit in (("speed", "m/s"), ("k", "rad/s"), ("tail", "s")):
+            _expect(key, getattr(self, key) > 0.0, f"a number > 0 ({unit})", getattr(self, key))
+        gap = math.dist(self.pursuer[:2], self.evader[:2])
+        _expect("evader", gap >= MIN_PURSUIT_SEPARATION,
+                f"a start at least {MIN_PURSUIT_SEPARATION} m from the pursuer's (the line of "
+                f"sight is undefined when they coincide; two robots would overlap)",
+                f"{list(self.evader)}, {gap:.3f} m away")  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -417,24 +479,41 @@ class Scenario:
     source: str = field(default="<memory>", metadata=NOT_IN_FILE)
 
     @property
+    def kind(self) -> RunKind:
+        """The run kind (:mod:`coexistence.sim.run_kind`), derived from the tables."""
+        return run_kind(self.tables, self.gait.generator)
+
+    @property
+    def tables(self) -> frozenset[str]:
+        """The tables present (the file's top-level keys; ``gait`` only when not the default)."""
+        present = {
+            f.name
+            for f in dataclasses.fields(self)
+            if f.name not in ("scenario", "source", "gait")
+            and getattr(self, f.name) not in (None, ())
+        }
+        if self.gait.generator != "ismpc":
+            present.add("gait")
+        return frozenset(present)
+
+    @property
     def is_framework(self) -> bool:
         """Whether the whole framework runs (a ``[thresholds]`` or ``[supervisor]`` table)."""
-        return self.thresholds is not None or self.supervisor is not None
+        return self.kind is RunKind.FRAMEWORK
 
     def supervisor_config(self) -> SupervisorConfig:
         """The supervisor configuration of a framework scenario."""
         return (self.supervisor or SupervisorSection()).config(self.thresholds or Thresholds())
 
     def __post_init__(self) -> None:
-        if self.scenario.model != "fullbody":
-            for key in ("visual_tracking", "manipulation", "add_contact", "safe_fall",
-                        "stop_actions"):  # fmt: skip
-                if getattr(self, key) is not None:
-                    raise ScenarioError(
-                        self.source, key,
-                        f"needs the full body (scenario.model = 'fullbody'), got model = "
-                        f"{self.scenario.model!r}",
-                    )  # fmt: skip
+        kind = self.kind
+        stated = self.scenario.kind
+        if stated is not None and stated != kind.value:
+            raise ScenarioError(
+                self.source, "scenario.kind",
+                f"the tables make this a {kind.value!r} run, got kind = {stated!r}",
+            )  # fmt: skip
+        check_tables(kind, self.tables, source=self.source, model=self.scenario.model)
         if self.manipulation is not None and self.manipulation.surface is not None:
             names = [o.name for o in self.obstacles if o.surface]
             if self.manipulation.surface not in names:
@@ -443,7 +522,7 @@ class Scenario:
                     f"must name an obstacle with surface = true, one of {names}, got "
                     f"{self.manipulation.surface!r}",
                 )  # fmt: skip
-        if self.is_framework or self.pursuit_evasion is not None:
+        if kind in (RunKind.FRAMEWORK, RunKind.PURSUIT_EVASION):
             return
         if self.gait.generator == "zmp_plan" and self.zmp_plan is None:
             raise ScenarioError(
@@ -455,8 +534,10 @@ class Scenario:
 
 
 def parse_scenario(table: dict[str, object], *, source: str) -> Scenario:
-    """Validate a parsed TOML document into a :class:`Scenario`."""
-    return from_table(Scenario, table, source=source, code_fields={"source": source})
+    """Validate a parsed TOML document into a :class:`Scenario` (with the cross-table checks
+    of :mod:`coexistence.sim.validation`)."""
+    scenario = from_table(Scenario, table, source=source, code_fields={"source": source})
+    return validate_scenario(scenario)
 
 
 def read_toml(path: str | Path) -> dict[str, Any]:
@@ -464,8 +545,16 @@ def read_toml(path: str | Path) -> dict[str, Any]:
     p = Path(path)
     try:
         text = p.read_text(encoding="utf-8")
+    except FileNotFoundError as error:
+        raise ScenarioError(str(p), "", "the file does not exist") from error
     except OSError as error:
         raise ScenarioError(str(p), "", f"cannot read the file: {error.strerror}") from error
+    except UnicodeDecodeError as error:
+        raise ScenarioError(
+            str(p), "",
+            f"expected a UTF-8 text file (TOML), got byte {error.object[error.start]:#04x} at "
+            f"offset {error.start}: a binary or differently encoded file",
+        ) from error  # fmt: skip
     try:
         table = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
@@ -493,14 +582,23 @@ def shipped_scenarios() -> list[Path]:
 
 
 def resolve_scenario_path(name_or_path: str) -> Path:
-    """A path as given, or the shipped scenario of that name (with or without ``.toml``)."""
+    """A path as given, or the shipped scenario of that name (a bare name, with or without
+    ``.toml``). A path that does not exist raises :class:`ScenarioError` saying so; a bare
+    name that is neither a file nor shipped raises :class:`UnknownChoiceError` listing the
+    shipped names."""
     p = Path(name_or_path)
+    if p.is_dir():
+        raise ScenarioError(str(p), "", "is a folder; expected a scenario file (TOML)")
     if p.exists():
         return p
-    candidate = SCENARIO_DIR / (p.name if p.suffix == ".toml" else f"{p.name}.toml")
-    if candidate.exists():
-        return candidate
-    raise UnknownChoiceError("scenario", name_or_path, [s.stem for s in shipped_scenarios()])
+    if len(p.parts) == 1:  # a bare name: a shipped scenario?
+        candidate = SCENARIO_DIR / (p.name if p.suffix == ".toml" else f"{p.name}.toml")
+        if candidate.exists():
+            return candidate
+        if p.suffix != ".toml":
+            shipped = [s.stem for s in shipped_scenarios()]
+            raise UnknownChoiceError("scenario", name_or_path, shipped)
+    raise ScenarioError(str(p), "", "the file does not exist")
 
 
 def robot_of(scenario: Scenario) -> RobotConstants:

@@ -1,0 +1,227 @@
+"""What a run of the loop recorded, and the metrics of every kind of run (``metrics.json``).
+
+From the loop's ticks (:class:`~coexistence.framework.loop.LoopTick`, one per control period):
+
+- the :class:`~coexistence.sim.recording.Recording`: ``t``, ``com``, ``com_vel``, ``zmp``,
+  ``zmp_margin`` (the ZMP's signed distance to the support polygon of the period's support
+  feet, m, positive inside), ``footsteps`` (in touch-down order) and, for every run,
+  ``reference`` (n, 3: vx, vy m/s robot frame, omega rad/s), ``solve_time`` (n,) s and
+  ``status`` (n,: 0 ok, 1 fallback, 2 failed) of the locomotion generator, ``state`` (n,: index
+  in :class:`~coexistence.safety.RobotState`), ``d_uo`` (n,) m, ``scale_factor`` (n,),
+  ``r_fall`` (n,), and ``humans`` (n, h, 2) m (NaN while absent) when there are people;
+- :class:`WorldMetrics` for every run with people or obstacles: per person
+  ``min_separation_m`` (the smallest clearance between the robot's footprint disc,
+  ``perception.robot_radius`` around the CoM, and the person's disc, true positions) and
+  ``collision`` (the discs ever overlapped); ``min_footstep_clearance_m`` (sole to obstacle);
+- :class:`SupervisionMetrics` for a framework run: evasions planned and infeasible, the
+  detection-to-plan ``response_time_ms`` (median, max; the whole maneuver planned: direction,
+  unicycle, footsteps, ZMP, bounded CoM), the states visited and their transitions, walks,
+  scaling, goals reached, the emergency stops, falls and the largest r_fall; the
+  :class:`~coexistence.safety.Timeline` of states and behaviors.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from coexistence.behaviors.emergency_stop import StopReport
+from coexistence.behaviors.footstep_adaptation import sole_clearance
+from coexistence.framework.loop import LoopStats, LoopTick
+from coexistence.gait.footsteps import Footstep
+from coexistence.gait.locomotion import SolveStatus
+from coexistence.gait.support import signed_distance, support_polygon
+from coexistence.robots import RobotConstants
+from coexistence.safety import RobotState, SupervisorEvent, Thresholds, Timeline, TimelineSample
+from coexistence.sim.perception import PerceptionSection
+from coexistence.sim.recording import Recording
+from coexistence.sim.scenario import Scenario
+
+FloatArray = NDArray[np.float64]
+
+
+def touched_down_footsteps(ticks: Sequence[LoopTick]) -> FloatArray:
+    """Footsteps in the order they first supported the robot: rows (time (s), x, y, yaw,
+    side), shape (k, 5)."""
+    seen: dict[Footstep, float] = {}
+    for tick in ticks:
+        for foot in tick.support:
+            seen.setdefault(foot, tick.t)
+    return np.array(
+        [(t, f.x, f.y, f.yaw, float(f.side)) for f, t in seen.items()], dtype=float
+    ).reshape(-1, 5)
+
+
+def record(ticks: Sequence[LoopTick], humans: FloatArray, robot: RobotConstants) -> Recording:
+    """The recording of a run (module docstring); ``humans`` (n, h, 2) m, h may be 0."""
+    n = len(ticks)
+    com = np.array([k.state.com for k in ticks]).reshape(n, 2)
+    margin = np.array(
+        [signed_distance(k.state.zmp, support_polygon(k.output.phase, robot.foot)) for k in ticks]
+    )
+    extra: dict[str, FloatArray] = {
+        "reference": np.array(
+            [(k.reference.vx, k.reference.vy, k.reference.omega) for k in ticks]
+        ).reshape(n, 3),
+        "solve_time": np.array([k.output.solve_time for k in ticks]),
+        "status": np.array([list(SolveStatus).index(k.output.status) for k in ticks], float),
+        "state": np.array([list(RobotState).index(k.supervisor.state) for k in ticks], float),
+        "d_uo": np.array([k.d_uo for k in ticks]),
+        "scale_factor": np.array([k.supervisor.scale_factor for k in ticks]),
+        "r_fall": np.array([k.r_fall for k in ticks]),
+    }
+    if humans.shape[1]:
+        extra["humans"] = humans
+    return Recording(
+        t=np.array([k.t for k in ticks]),
+        com=np.hstack([com, np.full((n, 1), robot.lip.com_height)]),
+        com_vel=np.hstack([np.array([k.state.com_velocity for k in ticks]), np.zeros((n, 1))]),
+        zmp=np.array([k.state.zmp for k in ticks]).reshape(n, 2),
+        zmp_margin=margin,
+        footsteps=touched_down_footsteps(ticks),
+        extra=extra,
+    )
+
+
+@dataclass(frozen=True)
+class WorldMetrics:
+    """Separation from people and clearance from obstacles (module docstring)."""
+
+    min_separation_m: dict[str, float]
+    collision: bool
+    min_footstep_clearance_m: float | None
+
+    def to_json(self) -> dict[str, object]:
+        return asdict(self)
+
+
+def world_metrics(recording: Recording, scenario: Scenario, robot: RobotConstants) -> WorldMetrics:
+    """:class:`WorldMetrics` of a recording in the scenario's world."""
+    perception = scenario.perception or PerceptionSection()
+    com = recording.com[:, :2]
+    separations: dict[str, float] = {}
+    if scenario.humans:
+        humans = recording.extra["humans"]
+        for i, human in enumerate(scenario.humans):
+            d = np.linalg.norm(humans[:, i] - com, axis=1) - human.radius - perception.robot_radius
+            separations[human.name] = float(np.nanmin(d)) if np.isfinite(d).any() else math.inf
+    shapes = [o.build_shape() for o in scenario.obstacles]
+    steps = recording.footsteps
+    return WorldMetrics(
+        min_separation_m=separations,
+        collision=any(v < 0.0 for v in separations.values()),
+        min_footstep_clearance_m=(
+            float(sole_clearance(steps[:, 1:4], robot.foot, shapes))
+            if shapes and len(steps)
+            else None
+        ),
+    )
+
+
+def stop_json(report: StopReport) -> dict[str, object]:
+    """An emergency stop's outcome (sec. 5.3) as written in ``metrics.json``."""
+    return {
+        "trigger_time_s": report.trigger_time,
+        "trigger_phase": report.trigger_phase.value,
+        "capture_point_inside_at_trigger": report.capture_point_inside,
+        "steps_to_stop": report.steps_taken,
+        "stopped_in_single_support": report.swing_held,
+        "time_to_stop_s": report.time_to_stop,
+        "static_time_s": report.static_time,
+        "end_time_s": report.end_time,
+        "capture_point_margin_m": report.capture_point_margin,
+        "zmp_margin_m": report.zmp_margin,
+        "reached_static_balance": report.reached_static_balance,
+    }
+
+
+@dataclass(frozen=True)
+class SupervisionMetrics:
+    """Metrics of a framework run (module docstring)."""
+
+    evasions: int
+    infeasible_evasions: int
+    response_time_median_ms: float | None
+    response_time_max_ms: float | None
+    final_state: str
+    states_visited: list[str]
+    transitions: list[dict[str, object]]
+    walks: int
+    min_scale_factor: float
+    goals_reached_s: list[float]
+    stops: list[dict[str, object]]
+    fell: bool
+    fall_time_s: float | None
+    max_r_fall: float = 0.0
+    body: dict[str, object] = field(default_factory=dict)
+    """The full body's chapter 6 metrics (:class:`~coexistence.sim.mujoco.body_recorder.
+    BodyRecorder`), flattened into the JSON."""
+
+    def to_json(self) -> dict[str, object]:
+        out = asdict(self)
+        out.update(out.pop("body"))
+        return out
+
+
+def supervision_metrics(
+    ticks: Sequence[LoopTick],
+    stats: LoopStats,
+    events: Sequence[SupervisorEvent],
+    fall_time: float | None,
+) -> SupervisionMetrics:
+    """:class:`SupervisionMetrics` of a framework run."""
+    states = [k.supervisor.state for k in ticks]
+    response = np.array(stats.response_times) * 1e3
+    transitions: list[dict[str, object]] = [
+        {
+            "time": e.time,
+            "from": e.from_state.value,
+            "to": e.to_state.value,
+            "behavior": e.behavior.value if e.behavior else None,
+            "cause": str(e.cause.value),
+        }
+        for e in events
+        if e.from_state is not e.to_state
+    ]
+    return SupervisionMetrics(
+        evasions=stats.maneuvers - stats.infeasible,
+        infeasible_evasions=stats.infeasible,
+        response_time_median_ms=float(np.median(response)) if response.size else None,
+        response_time_max_ms=float(np.max(response)) if response.size else None,
+        final_state=states[-1].value,
+        states_visited=sorted({s.value for s in states}),
+        transitions=transitions,
+        walks=stats.walks,
+        min_scale_factor=float(min(k.supervisor.scale_factor for k in ticks)),
+        goals_reached_s=stats.goals_reached,
+        stops=[stop_json(r) for r in stats.stops],
+        fell=fall_time is not None,
+        fall_time_s=fall_time,
+        max_r_fall=max((k.r_fall for k in ticks if math.isfinite(k.r_fall)), default=0.0),
+    )
+
+
+def timeline(
+    name: str, ticks: Sequence[LoopTick], thresholds: Thresholds, events: Sequence[SupervisorEvent]
+) -> Timeline:
+    """The supervisor's timeline of a framework run (states, behaviors, d_uo, d_stop, scale)."""
+    return Timeline(
+        name=name,
+        thresholds=thresholds,
+        samples=tuple(
+            TimelineSample(
+                k.t,
+                k.supervisor.state,
+                k.supervisor.behaviors,
+                k.d_uo,
+                k.supervisor.d_stop,
+                k.supervisor.scale_factor,
+            )
+            for k in ticks
+        ),
+        events=tuple(events),
+    )

@@ -1,0 +1,136 @@
+"""The IS-MPC of a scenario (thesis sec. 3.3, 7.2): its parameters and its metrics.
+
+:func:`mpc_parameters` is the robot's set with the ``[ismpc]`` overrides. Every run in which
+the IS-MPC walked gets :class:`MpcMetrics` (SI units): mean tracked velocity against the mean
+reference, in the robot frame (the frame of the support foot), and the turning rate; the
+largest violation of the ZMP constraint (eq. 3.13,
+:func:`~coexistence.gait.ismpc.checks.zmp_box_violation`), of the kinematic constraint
+(eq. 3.14) and of theta_max; the divergence flag (the run ends once the CoM is farther than
+``divergence_distance`` from the support feet: the standard MPC at a short horizon,
+Fig. 3.5); solver fallbacks and failures; the MPC iteration time (median, p99); whether a push
+was recovered (:func:`~coexistence.behaviors.push_recovery.assess_recovery`) and the emergency
+stop's outcome (sec. 5.3).
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from coexistence.behaviors.emergency_stop import EmergencyStop
+from coexistence.framework.loop import LoopTick
+from coexistence.gait.footsteps import Footstep
+from coexistence.gait.ismpc import Formulation, MpcParameters, TailKind
+from coexistence.gait.ismpc.checks import (
+    feasibility_violation,
+    yaw_step_violation,
+    zmp_box_violation,
+)
+from coexistence.gait.locomotion import SolveStatus
+from coexistence.robots import RobotConstants
+from coexistence.robots.jvrc1 import HRP4_MPC
+from coexistence.robots.nao import NAO_MPC
+from coexistence.sim.scenario import IsMpcSection
+
+
+@dataclass(frozen=True)
+class MpcMetrics:
+    """IS-MPC closed-loop metrics (see the module docstring)."""
+
+    formulation: str
+    tail: str
+    horizon_s: float
+    mean_velocity_m_s: tuple[float, float]
+    mean_reference_m_s: tuple[float, float]
+    mean_turn_rate_rad_s: float
+    mean_reference_turn_rate_rad_s: float
+    max_zmp_constraint_violation_m: float
+    max_kinematic_violation_m: float
+    max_yaw_step_violation_rad: float
+    diverged: bool
+    diverged_at_s: float | None
+    solver_fallbacks: int
+    solver_failures: int
+    mpc_iteration_median_us: float
+    mpc_iteration_p99_us: float
+    push_recovered: bool | None = None
+    stop: dict[str, object] | None = None
+
+    def to_json(self) -> dict[str, object]:
+        return asdict(self)
+
+
+def mpc_parameters(section: IsMpcSection, robot: RobotConstants) -> MpcParameters:
+    """The robot's IS-MPC parameter set with the section's overrides."""
+    name = section.parameter_set or ("hrp4" if robot.name == "jvrc1" else "nao")
+    base = HRP4_MPC if name == "hrp4" else NAO_MPC
+    changes: dict[str, object] = {
+        "formulation": Formulation(section.formulation),
+        "tail": TailKind(section.tail),
+    }
+    for key in ("horizon", "k_x", "k_y", "initial_double_support", "theta_max"):
+        value = getattr(section, key)
+        if value is not None:
+            changes[key] = value
+    if section.single_support is not None or section.double_support is not None:
+        changes["timing"] = type(base.timing)(
+            single_support=section.single_support or base.timing.single_support,
+            double_support=section.double_support or base.timing.double_support,
+        )
+    return base.replace(**changes)
+
+
+def mpc_metrics(
+    ticks: Sequence[LoopTick],
+    walks: Sequence[EmergencyStop],
+    params: MpcParameters,
+    section: IsMpcSection,
+    diverged_at: float | None,
+) -> MpcMetrics:
+    """:class:`MpcMetrics` of the ticks of a run whose walks were ``walks`` (in order)."""
+    local_v = []
+    for k in ticks:
+        heading = k.output.phase.support[0].yaw
+        c, s = math.cos(heading), math.sin(heading)
+        vx, vy = k.state.com_velocity
+        local_v.append((c * vx + s * vy, -s * vx + c * vy))
+    kinematic: list[float] = []
+    yaw_steps: list[float] = []
+    feet: list[Footstep] = []
+    for walk in walks:
+        fixed = walk.mpc.fixed_footsteps
+        steps = [fixed[j] for j in sorted(fixed)]
+        kinematic += [feasibility_violation(params, a, b) for a, b in itertools.pairwise(steps[1:])]
+        yaw_steps += [yaw_step_violation(params, a, b) for a, b in itertools.pairwise(steps[1:])]
+        feet += steps
+    duration = ticks[-1].t - ticks[0].t if len(ticks) > 1 else 0.0
+    turn = (feet[-1].yaw - feet[1].yaw) / duration if len(feet) > 2 and duration > 0 else 0.0
+    times = np.array([k.output.solve_time for k in ticks]) * 1e6
+    statuses = [k.output.status for k in ticks]
+    return MpcMetrics(
+        formulation=section.formulation,
+        tail=section.tail,
+        horizon_s=params.horizon,
+        mean_velocity_m_s=tuple(np.mean(local_v, axis=0).tolist()),
+        mean_reference_m_s=(
+            float(np.mean([k.reference.vx for k in ticks])),
+            float(np.mean([k.reference.vy for k in ticks])),
+        ),
+        mean_turn_rate_rad_s=float(turn),
+        mean_reference_turn_rate_rad_s=float(np.mean([k.reference.omega for k in ticks])),
+        max_zmp_constraint_violation_m=max(
+            zmp_box_violation(params, k.state.zmp, k.output.phase) for k in ticks
+        ),
+        max_kinematic_violation_m=max(kinematic, default=0.0),
+        max_yaw_step_violation_rad=max(yaw_steps, default=0.0),
+        diverged=diverged_at is not None,
+        diverged_at_s=diverged_at,
+        solver_fallbacks=statuses.count(SolveStatus.FALLBACK),
+        solver_failures=statuses.count(SolveStatus.FAILED),
+        mpc_iteration_median_us=float(np.median(times)),
+        mpc_iteration_p99_us=float(np.percentile(times, 99)),
+    )
