@@ -72,7 +72,7 @@ def test_bad_files_name_file_key_and_expectation(
 def test_malformed_toml_and_missing_file(tmp_path: Path) -> None:
     with pytest.raises(ScenarioError, match="malformed TOML"):
         load_scenario(write(tmp_path, "[scenario\nname="))
-    with pytest.raises(ScenarioError, match="cannot read"):
+    with pytest.raises(ScenarioError, match="does not exist"):
         load_scenario(tmp_path / "nope.toml")
 
 

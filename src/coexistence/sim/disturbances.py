@@ -51,6 +51,11 @@ class Push:
         if len(vector) != 2:
             raise ParameterError(f"push vector must have 2 components (x, y), got {vector}")
         require_finite("push vector", vector)
+        if self.impulse and (self.duration != 0.0 or self.rise_time != 0.0):
+            raise ParameterError(
+                "an impulse push is instantaneous: expected no duration or rise_time, got "
+                f"duration = {self.duration}, rise_time = {self.rise_time}"
+            )
         if self.force and self.duration <= 0.0:
             raise ParameterError(f"a force push needs duration > 0 s, got {self.duration}")
         if not 0.0 <= self.rise_time <= self.duration:

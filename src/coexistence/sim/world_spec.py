@@ -17,6 +17,9 @@
     heading = 3.14             # rad, for "pursuer"
     turn_rate = 0.2            # rad/s, for a unicycle "pursuer" (point pursuer if absent)
 
+A person moves at most :data:`MAX_PERSON_SPEED` (|velocity| of "line", ``speed`` of
+"waypoints" and "pursuer").
+
 ``[[obstacles]]`` (static; ``mapped = true`` if the robot's map knows it)::
 
     [[obstacles]]
@@ -52,6 +55,10 @@ from coexistence.world.motion import (
 from coexistence.world.shapes import Disc, Polygon, Segment, Shape
 
 FloatArray = NDArray[np.float64]
+
+#: Fastest person (m/s) a scenario may contain: a run. ISO 13855 takes 1.6 m/s for a walking
+#: approach and 2.0 m/s close to a machine; a faster value is a typo rather than a person.
+MAX_PERSON_SPEED = 3.0
 
 
 def _pair(name: str, value: tuple[float, ...]) -> FloatArray:
@@ -90,6 +97,18 @@ class HumanSpec:
             )
         if self.motion == "pursuer" and self.speed <= 0.0:
             raise ParameterError(f"human {self.name!r}: motion 'pursuer' needs speed > 0")
+        speed = float(np.hypot(*self.velocity[:2])) if self.motion == "line" else self.speed
+        if speed > MAX_PERSON_SPEED:
+            key = "velocity" if self.motion == "line" else "speed"
+            raise ParameterError(
+                f"human {self.name!r}: {key}: expected a person's speed of at most "
+                f"{MAX_PERSON_SPEED} m/s (MAX_PERSON_SPEED), got {speed:g} m/s"
+            )
+        if self.start_time < 0.0 or self.appear_time < 0.0:
+            raise ParameterError(
+                f"human {self.name!r}: appear_time and start_time: expected times >= 0 s, got "
+                f"{self.appear_time}, {self.start_time}"
+            )
         self.build_motion()  # validates the geometry once
 
     def build_motion(self) -> Motion | PursuerMotion:
@@ -125,6 +144,11 @@ class ObstacleSpec:
     surface: bool = False
 
     def __post_init__(self) -> None:
+        if self.shape == "segment" and len(self.a) == len(self.b) == 2 and self.a == self.b:
+            raise ParameterError(
+                f"obstacle {self.name!r}: a, b: expected the end points of a segment of length "
+                f"> 0, got a = b = {list(self.a)} (for a round obstacle use shape = 'disc')"
+            )
         self.build_shape()
         if self.surface and (self.shape != "polygon" or not self.mapped):
             raise ParameterError(
