@@ -28,6 +28,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from coexistence.campaigns import command as campaign_command
 from coexistence.export import commands as export_commands
 from coexistence.data import data_dir
 from coexistence.errors import CoexistenceError, ParameterError, UnknownChoiceError
@@ -427,6 +428,7 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("name", help="benchmark name (listed below), e.g. closed_form")
     bench.add_argument("--json", action="store_true", help="print a JSON object")
     bench.set_defaults(func=_cmd_bench)
+    campaign_command.add_parser(sub)
     export_commands.add_parsers(sub)
     return parser
 

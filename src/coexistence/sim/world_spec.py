@@ -8,7 +8,7 @@
     height = 1.7               # for the 3-D scene (m)
     appear_time = 0.0          # absent before (s)
     leave_time = 60.0          # optional: absent after (s)
-    motion = "line"            # "line" | "waypoints" | "pursuer" | "still"
+    motion = "line"            # "line" | "waypoints" | "pursuer" | "still" | "social_force"
     start = [3.0, 0.0]         # m, world
     velocity = [-0.3, 0.0]     # m/s, for "line"
     start_time = 2.0           # s, the motion starts (the person waits at start before)
@@ -16,6 +16,10 @@
     speed = 0.5                # m/s, for "waypoints" and "pursuer"
     heading = 3.14             # rad, for "pursuer"
     turn_rate = 0.2            # rad/s, for a unicycle "pursuer" (point pursuer if absent)
+    goal = [-3.0, 0.0]         # m, for "social_force": where the person walks (speed = v0)
+    behavior = "regular"       # "social_force" reaction to the robot: "regular" | "impassive"
+                               # | "surprised" | "scared" | "curious" | "threatening"
+                               # (coexistence.world.social_force)
 
 A person moves at most :data:`MAX_PERSON_SPEED` (|velocity| of "line", ``speed`` of
 "waypoints" and "pursuer").
@@ -53,6 +57,12 @@ from coexistence.world.motion import (
     WaypointMotion,
 )
 from coexistence.world.shapes import Disc, Polygon, Segment, Shape
+from coexistence.world.social_force import (
+    PedestrianBehavior,
+    PedestrianState,
+    RobotAgent,
+    SocialForcePerson,
+)
 
 FloatArray = NDArray[np.float64]
 
@@ -77,13 +87,17 @@ class HumanSpec:
     height: float = 1.7
     appear_time: float = 0.0
     leave_time: float | None = None
-    motion: Literal["line", "waypoints", "pursuer", "still"] = "line"
+    motion: Literal["line", "waypoints", "pursuer", "still", "social_force"] = "line"
     velocity: tuple[float, ...] = (0.0, 0.0)
     start_time: float = 0.0
     waypoints: tuple[tuple[float, ...], ...] = ()
     speed: float = 0.0
     heading: float = 0.0
     turn_rate: float | None = None
+    goal: tuple[float, ...] = ()
+    behavior: Literal[
+        "regular", "impassive", "surprised", "scared", "curious", "threatening"
+    ] = "regular"
 
     def __post_init__(self) -> None:
         _pair(f"humans.{self.name}.start", self.start)
@@ -97,6 +111,10 @@ class HumanSpec:
             )
         if self.motion == "pursuer" and self.speed <= 0.0:
             raise ParameterError(f"human {self.name!r}: motion 'pursuer' needs speed > 0")
+        if self.motion == "social_force" and (len(self.goal) != 2 or self.speed <= 0.0):
+            raise ParameterError(
+                f"human {self.name!r}: motion 'social_force' needs goal = [x, y] and speed > 0"
+            )
         speed = float(np.hypot(*self.velocity[:2])) if self.motion == "line" else self.speed
         if speed > MAX_PERSON_SPEED:
             key = "velocity" if self.motion == "line" else "speed"
@@ -111,7 +129,7 @@ class HumanSpec:
             )
         self.build_motion()  # validates the geometry once
 
-    def build_motion(self) -> Motion | PursuerMotion:
+    def build_motion(self) -> Motion | PursuerMotion | SocialForcePerson:
         """The motion model of this person."""
         start = _pair(f"humans.{self.name}.start", self.start)
         if self.motion == "line":
@@ -121,6 +139,15 @@ class HumanSpec:
         if self.motion == "waypoints":
             points = np.array([start, *[_pair("waypoint", w) for w in self.waypoints]])
             return WaypointMotion(points, self.speed, self.start_time)
+        if self.motion == "social_force":
+            return SocialForcePerson(
+                start,
+                _pair(f"humans.{self.name}.goal", self.goal),
+                self.speed,
+                PedestrianBehavior(self.behavior),
+                self.start_time,
+                radius=self.radius,
+            )
         return PursuerMotion(start, self.speed, self.heading, self.turn_rate, self.start_time)
 
     def present(self, t: float) -> bool:
@@ -176,7 +203,9 @@ class Crowd:
     present at ``t``.
     """
 
-    def __init__(self, humans: tuple[HumanSpec, ...]) -> None:
+    def __init__(
+        self, humans: tuple[HumanSpec, ...], *, obstacles: tuple[Shape, ...] = ()
+    ) -> None:
         self.humans = humans
         self._motions = [h.build_motion() for h in humans]
         self._pursuers: dict[int, PursuerState] = {
@@ -184,12 +213,39 @@ class Crowd:
             for i, m in enumerate(self._motions)
             if isinstance(m, PursuerMotion)
         }
+        # social-force pedestrians: they avoid each other, the robot and ``obstacles``
+        self._walkers: dict[int, PedestrianState] = {
+            i: m.initial_state()
+            for i, m in enumerate(self._motions)
+            if isinstance(m, SocialForcePerson)
+        }
+        self._obstacles = obstacles
+        self._robot_last: FloatArray | None = None
+        self._robot_heading = 0.0
 
     def step(self, t: float, dt: float, target: FloatArray) -> None:
-        """Advance pursuers from ``t`` by ``dt`` (s), steering at ``target`` (m, (2,))."""
+        """Advance pursuers and social-force pedestrians from ``t`` by ``dt`` (s); ``target``
+        is the robot's position (m, (2,)): pursuers steer at it, pedestrians avoid it (its
+        velocity and heading estimated from the positions of consecutive calls)."""
         for state in self._pursuers.values():
             if t >= state.motion.start_time:
                 state.step(dt, target)
+        if not self._walkers:
+            return
+        robot_xy = np.asarray(target, dtype=float)[:2]
+        last = self._robot_last if self._robot_last is not None else robot_xy
+        robot_v = (robot_xy - last) / dt
+        if float(np.hypot(*robot_v)) > 0.02:
+            self._robot_heading = math.atan2(robot_v[1], robot_v[0])
+        self._robot_last = robot_xy.copy()
+        robot = RobotAgent(robot_xy, robot_v, self._robot_heading)
+        xy, v = self.positions(t), self.velocities(t)
+        for i, state in self._walkers.items():
+            if not self.humans[i].present(t):
+                continue
+            others = np.arange(len(self.humans)) != i
+            radii = np.array([h.radius for h in self.humans])[others]
+            state.step(dt, robot, xy[others], v[others], self._obstacles, radii)
 
     def positions(self, t: float) -> FloatArray:
         out = np.full((len(self.humans), 2), math.nan)
@@ -198,8 +254,10 @@ class Crowd:
                 continue
             if i in self._pursuers:
                 out[i] = self._pursuers[i].position
+            elif i in self._walkers:
+                out[i] = self._walkers[i].position
             else:
-                assert not isinstance(motion, PursuerMotion)
+                assert not isinstance(motion, PursuerMotion | SocialForcePerson)
                 out[i] = motion.position(t)
         return out
 
@@ -211,7 +269,9 @@ class Crowd:
                 continue
             if i in self._pursuers:
                 out[i] = self._pursuers[i].velocity
+            elif i in self._walkers:
+                out[i] = self._walkers[i].velocity
             else:
-                assert not isinstance(motion, PursuerMotion)
+                assert not isinstance(motion, PursuerMotion | SocialForcePerson)
                 out[i] = motion.velocity(t)
         return out
