@@ -2,7 +2,7 @@
 
 An expression is a string such as ``"-speed * cos(angle)"``: numbers, the names of the
 episode's parameters, ``pi``, the operators ``+ - * / // % **``, comparisons and
-``a if cond else b``, and the functions listed in :data:`FUNCTIONS`. Nothing else is allowed
+``a if cond else b``, lists ``[x, y]``, and the functions listed in :data:`FUNCTIONS`. Nothing else is allowed
 (no attributes, no subscripts, no other calls), so a campaign file cannot run code.
 """
 
@@ -72,6 +72,7 @@ def parse_expression(text: str) -> ast.Expression:
             ast.Call,
             ast.Name,
             ast.Constant,
+            ast.List,
             ast.Load,
             ast.USub,
             ast.UAdd,
@@ -132,6 +133,8 @@ def evaluate(tree: ast.Expression, values: Mapping[str, Any], *, text: str = "")
                     return False
                 left = right
             return True
+        if isinstance(node, ast.List):
+            return [ev(e) for e in node.elts]
         if isinstance(node, ast.IfExp):
             return ev(node.body) if ev(node.test) else ev(node.orelse)
         if isinstance(node, ast.Call):
