@@ -17,7 +17,7 @@ import numpy as np
 from coexistence.gait.footsteps import Footstep
 from coexistence.gait.ismpc import Formulation, IsMpc, MpcParameters, SolverChoice
 from coexistence.gait.ismpc.checks import feasibility_violation
-from coexistence.gait.ismpc.stability import stability_row
+from coexistence.gait.ismpc.stability import stability_rows
 from coexistence.gait.lipm import LipState, propagate
 from coexistence.gait.locomotion import SolveStatus, VelocityReference
 from coexistence.gait.support import signed_distance, support_polygon
@@ -55,7 +55,9 @@ def walk(
     gen = IsMpc.standing(params, solver=solver)
     record = WalkRecord(gen)
     state = LipState.at_rest([0.0, 0.0])
-    row = stability_row(params.eta, params.delta, params.n_samples, params.tail)
+    rows = stability_rows(
+        params.eta, params.delta, params.n_samples, params.tail, n_step=params.n_step
+    )
     for k in range(round(duration / params.delta)):
         t = k * params.delta
         if push is not None and abs(t - push[0]) < 0.5 * params.delta:
@@ -77,7 +79,9 @@ def walk(
             inp = sol.stage_input
             z = sol.layout.zmp_velocities(sol.x)
             rhs = inp.state[:, 0] + inp.state[:, 1] / params.eta - inp.state[:, 2] - inp.tail
-            record.stability_residual.append(float(np.max(np.abs(row @ z - rhs))))
+            record.stability_residual.append(
+                float(np.max(np.abs(np.einsum("an,na->a", rows, z) - rhs)))
+            )
         state = propagate(state, params.lip, out.zmp_velocity, params.delta)
         if check:
             assert out.status is SolveStatus.OK, (t, gen.last_error)

@@ -42,18 +42,41 @@ def zmp_matrix(
     layout: DecisionLayout, pred: Prediction, structure_w: FloatArray, theta: FloatArray
 ) -> FloatArray:
     """Rows of eq. 3.13 (2N, n) for box yaws ``theta`` (N,) and free weights (N, M)."""
+    return zmp_rows(layout, pred.zmp_u, pred.zmp_u, structure_w, theta)
+
+
+def zmp_rows(
+    layout: DecisionLayout,
+    zu_x: FloatArray,
+    zu_y: FloatArray,
+    structure_w: FloatArray,
+    theta: FloatArray,
+    out: FloatArray | None = None,
+) -> FloatArray:
+    """Rows of eq. 3.13 (2N, n) with the ZMP integration ``zu_x``, ``zu_y`` (N, N) of each
+    axis and the free weights (N, M) given; the rotation by ``theta`` (N,) only scales rows,
+    so the matrices may already be right-multiplied by a per-axis change of variables (the
+    fast solver's LDP form, :mod:`.solver`). ``out`` (2N, n), if given, is filled."""
     n = layout.n_samples
     c, s = np.cos(theta)[:, None], np.sin(theta)[:, None]
-    a = np.zeros((2 * n, layout.size))
-    zu = pred.zmp_u
-    a[:n, layout.zmp_velocity_x] = c * zu
-    a[:n, layout.zmp_velocity_y] = s * zu
-    a[:n, layout.footstep_x] = -c * structure_w
-    a[:n, layout.footstep_y] = -s * structure_w
-    a[n:, layout.zmp_velocity_x] = -s * zu
-    a[n:, layout.zmp_velocity_y] = c * zu
-    a[n:, layout.footstep_x] = s * structure_w
-    a[n:, layout.footstep_y] = -c * structure_w
+    a = np.empty((2 * n, layout.size)) if out is None else out
+    zx, zy, fx, fy = (
+        layout.zmp_velocity_x,
+        layout.zmp_velocity_y,
+        layout.footstep_x,
+        layout.footstep_y,
+    )
+    top, bottom = a[:n], a[n:]
+    np.multiply(c, zu_x, out=top[:, zx])
+    np.multiply(s, zu_y, out=top[:, zy])
+    np.multiply(-c, structure_w, out=top[:, fx])
+    np.multiply(-s, structure_w, out=top[:, fy])
+    np.multiply(-s, zu_x, out=bottom[:, zx])
+    np.multiply(c, zu_y, out=bottom[:, zy])
+    np.multiply(s, structure_w, out=bottom[:, fx])
+    np.multiply(-c, structure_w, out=bottom[:, fy])
+    if layout.with_yaw:
+        a[:, layout.footstep_yaw] = 0.0
     return a
 
 
@@ -124,10 +147,12 @@ def kinematic_bounds(
 
 
 def stability_matrix(layout: DecisionLayout, row: FloatArray) -> FloatArray:
-    """The two equality rows of eq. 3.15 (2, n) for the weights ``row`` (N,)."""
+    """The two equality rows of eq. 3.15 (2, n) for the weights ``row``: (N,) for both axes
+    or (2, N) per axis (:func:`.stability.stability_rows`)."""
+    rows = np.broadcast_to(row, (2, layout.n_samples))
     a = np.zeros((2, layout.size))
-    a[0, layout.zmp_velocity_x] = row
-    a[1, layout.zmp_velocity_y] = row
+    a[0, layout.zmp_velocity_x] = rows[0]
+    a[1, layout.zmp_velocity_y] = rows[1]
     return a
 
 

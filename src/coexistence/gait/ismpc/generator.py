@@ -47,7 +47,7 @@ from coexistence.gait.ismpc.problem import FootstepHalfPlane, StageInput
 from coexistence.gait.ismpc.qp import assemble_qp
 from coexistence.gait.ismpc.reference_solver import solve_dense
 from coexistence.gait.ismpc.solver import FastSolver
-from coexistence.gait.ismpc.stability import anticipative_tail, stability_row
+from coexistence.gait.ismpc.stability import anticipative_tail, stability_rows
 from coexistence.gait.lipm import LipState
 from coexistence.gait.locomotion import LocomotionOutput, SolveStatus, VelocityReference
 from coexistence.gait.swing import SwingTrajectory
@@ -153,9 +153,9 @@ class IsMpc:
         self.parameters = p
         self.clock = GaitClock(p.n_single, p.n_double, p.n_samples, p.n_initial)
         self.prediction: Prediction = prediction_matrices(p.eta, p.delta, p.n_samples)
-        self._row = stability_row(p.eta, p.delta, p.n_samples, p.tail)
+        self._row = stability_rows(p.eta, p.delta, p.n_samples, p.tail, n_step=p.n_step)
         self._solver_choice = solver
-        self._fast = FastSolver(p, self.prediction, self._row)
+        self._fast = FastSolver(p, self.prediction, self._row, self.clock)
         self._start = float(start_time)
         self._feet: dict[int, Footstep] = {-1: initial_swing, 0: initial_support}
         gap = np.array([initial_swing.x - initial_support.x, initial_swing.y - initial_support.y])
@@ -357,6 +357,8 @@ class IsMpc:
                 yaw_per_step=min(max(reference.omega * p.step_duration, -p.theta_max), p.theta_max),
                 lateral_distance=p.lateral_distance,
                 step_duration=p.step_duration,
+                feasibility_x=p.feasibility_x,
+                feasibility_y=p.feasibility_y,
             )
         planes = tuple(
             FootstepHalfPlane(hp.footstep, rot @ hp.normal, rot @ (hp.point - o))

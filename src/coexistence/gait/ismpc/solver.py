@@ -2,113 +2,209 @@
 
 Structure exploited (thesis sec. 3.3, see docs/ismpc.md):
 
-- The Hessian (eq. 3.12 plus the footstep regularisation) is block diagonal in x and y and does
-  not depend on the state, the reference or the yaws: it only depends on the horizon pattern.
-- In the planning frame (the support foot of the step in progress), the constraint matrix only
-  depends on the horizon pattern (the phase offset within the step) and the footstep yaws
-  relative to the support foot; the state, the fixed footsteps and the reference only move the
-  bounds and the linear cost term. In a straight or a steady turning walk the relative yaws
-  repeat every step.
-- Each workspace also caches the KKT factorisation of the last optimal active set (range-space
-  form, :class:`_ActiveSetKkt`); a new cycle first tries that active set: a few matrix-vector
-  products and an optimality check (primal feasibility of every row, signs of the
-  multipliers). If the check passes the result is the exact optimum; otherwise DAQP solves.
+- The Hessian H (eq. 3.12 plus the footstep regularisation) is block diagonal, one block per
+  group of the :class:`DecisionLayout` (x and y ZMP velocities, x and y footsteps, yaws in the
+  single stage), and does not depend on the state, the reference or the yaws: only on the
+  horizon pattern (M and the footstep predecessors). Its blockwise Cholesky factor H = R^T R
+  is computed for every pattern when the solver is built (:class:`_Transform`).
+- The QP is solved in LDP form: with x = R^-1 v it reads ``min 1/2 |v|^2 + f^T v`` subject to
+  ``lower <= M v <= upper``, ``f = R^-T q``, ``M = A R^-1``. The rotation of each ZMP box
+  (eq. 3.13) only scales rows of A, so the ZMP rows of M are the prepared ``Pz_u R_z^-1``
+  scaled by cos/sin of the box yaws (:func:`constraints.zmp_rows`): M for new footstep yaws
+  costs a few row scalings, not a matrix product, and nothing of it depends on the yaws
+  ahead of time. DAQP (a dual active-set method, exact) takes the LDP with the identity
+  Hessian, so its setup is cheap (no factorisation of H inside DAQP).
+- In the planning frame (the support foot of the step in progress) M only depends on the
+  horizon pattern (the phase offset within the step) and the footstep yaws relative to the
+  support foot; the state, the fixed footsteps and the reference only move the bounds and the
+  linear term. Per phase offset and side of the next footstep (one gait period apart the
+  active sets repeat) a small workspace keeps the last optimal active set and its affine
+  solution map; M itself is rebuilt into one scratch buffer when a cycle needs it (large
+  arrays kept per offset cost page faults, which cost more than rebuilding).
 - For a fixed workspace, omega and active set the optimum is affine in the cycle's data theta
   = (state, fixed footsteps, v_x, v_y, tail) (:meth:`FastSolver._theta`): q and the bounds
-  are affine in theta (their maps are probed once per workspace and omega, exactly, from the
-  same bound/linear-term code), hence so are the KKT solution, the slacks of every row and the
+  are affine in theta (:meth:`FastSolver.data_map`, written out and tested against the bound
+  and linear-term code), hence so are the KKT solution, the slacks of every row and the
   multipliers. :class:`_AffineSolution` stacks all three into one matrix: a cycle on a cached
-  active set is one matrix-vector product and one comparison (no bounds or q assembled).
-  Single-stage inputs and inputs with extra half-planes use the explicit check instead.
-- So one DAQP workspace (:class:`daqp.Model`) is kept per phase offset, set up once with its
-  Hessian factorised and its constraint matrix transformed; every cycle only the linear term
-  and the bounds are updated. DAQP is a dual active-set method (exact); the workspace keeps
-  the active set of its last solve. Workspaces are kept per phase offset *and* side of the next
-  footstep, so that this is the same phase two steps (one gait period) earlier, the periodic
-  shift of the current active set: the warm start. When the relative yaws change (a new omega, the
-  first stage clipping, extra constraints), only the matrix of that phase is refreshed.
+  active set is one matrix-vector product and one comparison.
+
+Fallback order of :meth:`FastSolver.solve` (every path returns the exact optimum, checked by
+primal feasibility of every row and the signs of the multipliers): the affine map of the
+workspace's active set; that active set evaluated explicitly (single stage, half-planes); the
+previous cycle's active set shifted by one sample and repaired by a few primal-dual active-set
+steps; DAQP started from that shifted active set. Which path served the last cycle is
+:attr:`FastSolver.last_path` (:class:`SolvePath`).
 """
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, field, replace
+from enum import Enum
 
 import numpy as np
+import scipy.linalg
+import scipy.linalg.lapack
 from numpy.typing import NDArray
 
 from coexistence.gait.ismpc import constraints, single_stage
+from coexistence.gait.ismpc.footstep_timing import GaitClock, HorizonStructure, horizon_structure
 from coexistence.gait.ismpc.layout import DecisionLayout
 from coexistence.gait.ismpc.parameters import Formulation, MpcParameters
 from coexistence.gait.ismpc.prediction import Prediction
 from coexistence.gait.ismpc.problem import StageInput
-from coexistence.gait.ismpc.qp import (
-    cost_hessian,
-    difference_operator,
-    regularisation_target,
-)
+from coexistence.gait.ismpc.qp import cost_hessian, regularisation_target
 
 FloatArray = NDArray[np.float64]
 
 _INF = 1e30
 _SENSE_EQUALITY = 5  # DAQP: active + immutable
-_PRIMAL_TOL = 1e-9  # m (or m/s): feasibility tolerance of the cached active-set check
+_PRIMAL_TOL = 1e-9  # m (or m/s): feasibility tolerance of the active-set checks
 _DUAL_TOL = 1e-10  # sign tolerance of the multipliers
+_REPAIR_ITERATIONS = 3  # primal-dual active-set steps from the shifted active set
+_potrf = scipy.linalg.lapack.dpotrf
+_potrs = scipy.linalg.lapack.dpotrs
 
 
-def _factorise(space: _Workspace, lam: FloatArray) -> _ActiveSetKkt | None:
-    """Factorise the KKT system of the active set given by DAQP's multipliers ``lam``."""
-    active = (lam != 0.0) | space.equality
-    rows = np.flatnonzero(active)
-    if rows.size == 0:
-        return None
-    a_w = space.a[rows]
-    g = space.hinv @ a_w.T
-    try:
-        k: FloatArray = np.asarray(np.linalg.inv(a_w @ g), dtype=np.float64)
-    except np.linalg.LinAlgError:  # degenerate active set: let DAQP handle every cycle
-        return None
-    if not np.all(np.isfinite(k)):
-        return None
-    eq = space.equality[rows]
-    upper_side = lam[rows] > 0.0
-    sign = np.where(eq, 0.0, np.where(upper_side, 1.0, -1.0))
-    return _ActiveSetKkt(rows, upper_side | eq, sign, g, k, space.a @ g)
+class SolvePath(Enum):
+    """Which path solved a cycle (:attr:`FastSolver.last_path`)."""
+
+    AFFINE = "affine"  # cached active set, one product with its affine solution map
+    CACHED = "cached"  # cached active set, explicit KKT evaluation and check
+    SHIFTED = "shifted"  # the previous cycle's active set shifted by one sample, repaired
+    DAQP = "daqp"  # DAQP, warm-started from the shifted active set
+    FAILED = "failed"  # DAQP found the QP infeasible (or failed)
+
+
+@dataclass(frozen=True)
+class _Transform:
+    """The change of variables x = T v, T = R^-1 with H = R^T R blockwise, for one horizon
+    pattern (layout and footstep predecessors); ``blocks`` pairs each slice of the layout
+    with its T block (upper triangular)."""
+
+    layout: DecisionLayout
+    blocks: tuple[tuple[slice, FloatArray], ...]
+    zmp_x: FloatArray  # Pz_u T_zx, (N, N)
+    zmp_y: FloatArray  # Pz_u T_zy
+    foot: FloatArray  # T of the footstep block (M, M), both axes
+    row_x: FloatArray  # stability row times T_zx, (N,)
+    row_y: FloatArray
+    identity: FloatArray  # DAQP's Hessian in LDP form (n, n)
+
+    def to_x(self, v: FloatArray) -> FloatArray:
+        """x = T v (n,)."""
+        x = np.empty_like(v)
+        for sl, t in self.blocks:
+            x[sl] = t @ v[sl]
+        return x
+
+    def linear(self, q: FloatArray) -> FloatArray:
+        """f = T^T q (n,) or (n, p)."""
+        f = np.empty_like(q)
+        for sl, t in self.blocks:
+            f[sl] = t.T @ q[sl]
+        return f
+
+    def right(self, a: FloatArray) -> FloatArray:
+        """A T for rows ``a`` (r, n)."""
+        out = np.empty_like(a)
+        for sl, t in self.blocks:
+            out[:, sl] = a[:, sl] @ t
+        return out
+
+
+def _inverse_factor(h: FloatArray) -> FloatArray:
+    """T = R^-1 for H = R^T R (R upper triangular; T upper triangular)."""
+    lower = np.linalg.cholesky(h)  # H = L L^T, R = L^T
+    inv_l = scipy.linalg.solve_triangular(lower, np.eye(len(h)), lower=True)
+    return np.ascontiguousarray(inv_l.T)
+
+
+def _inverse_factor(h: FloatArray) -> FloatArray:
+    """T = R^-1 for H = R^T R (R upper triangular; T upper triangular)."""
+    lower = np.linalg.cholesky(h)  # H = L L^T, R = L^T
+    inv_l = scipy.linalg.solve_triangular(lower, np.eye(len(h)), lower=True)
+    return np.ascontiguousarray(inv_l.T)
 
 
 @dataclass(frozen=True)
 class _ActiveSetKkt:
-    """KKT system of one active set W, factorised once (range-space form).
+    """KKT system of one active set W of the LDP.
 
-    With G = H^-1 A_W^T and K = (A_W G)^-1, the equality-constrained optimum for any (q, b) is
-    ``lambda = -K (b_W + A_W H^-1 q)``, ``x = -H^-1 q - G lambda``; it is the QP optimum iff
-    every row is feasible and the multipliers of the inequalities have the right sign.
+    With K = (M_W M_W^T)^-1 (kept as its Cholesky factor), the equality-constrained optimum
+    for any (f, b) is ``lambda = -K (b_W + M_W f)``, ``v = -f - M_W^T lambda``; it is the QP
+    optimum iff every row is feasible and the multipliers of the inequalities have the right
+    sign.
     """
 
     rows: NDArray[np.int64]
     upper_side: NDArray[np.bool_]  # bound of each active row: upper (True) or lower
     sign: FloatArray  # +1 upper-active, -1 lower-active, 0 equality (free sign)
-    g: FloatArray  # (n, |W|)
-    k: FloatArray  # (|W|, |W|)
-    ag: FloatArray  # A G, (m, |W|)
+    m_w: FloatArray  # (|W|, n)
+    chol: FloatArray  # lower Cholesky factor of M_W M_W^T, (|W|, |W|)
+
+    def k(self, rhs: FloatArray) -> FloatArray:
+        """K rhs for rhs (|W|,) or (|W|, p)."""
+        out, info = _potrs(self.chol, rhs, lower=1)
+        assert info == 0
+        return np.asarray(out)
+
+    def pattern(self, n_rows: int) -> FloatArray:
+        """+1 (upper), -1 (lower, or equality), 0 per row, shape (n_rows,)."""
+        out = np.zeros(n_rows)
+        out[self.rows] = np.where(self.upper_side, 1.0, -1.0)
+        return out
+
+
+def _factorise(
+    a: FloatArray, equality: NDArray[np.bool_], pattern: FloatArray
+) -> _ActiveSetKkt | None:
+    """The KKT system of the active set ``pattern`` (nonzero rows; > 0 upper) of M = ``a``;
+    None if it is empty or degenerate (linearly dependent rows)."""
+    active = (pattern != 0.0) | equality
+    rows = np.flatnonzero(active)
+    if rows.size == 0:
+        return None
+    m_w = a[rows]
+    chol, info = _potrf(m_w @ m_w.T, lower=1)  # M_W M_W^T = C C^T
+    if info != 0 or not np.all(np.isfinite(chol)):
+        return None
+    eq = equality[rows]
+    upper_side = pattern[rows] > 0.0
+    sign = np.where(eq, 0.0, np.where(upper_side, 1.0, -1.0))
+    return _ActiveSetKkt(rows, upper_side | eq, sign, m_w, chol)
+
+
+def _evaluate(
+    a: FloatArray,
+    kkt: _ActiveSetKkt,
+    f: FloatArray,
+    lower: FloatArray,
+    upper: FloatArray,
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """v of the equality-constrained LDP on ``kkt``, the rows above their upper bound and
+    below their lower one (masks, (m,)), and the active rows with a wrong-sign multiplier."""
+    mf = a @ f
+    b_w = np.where(kkt.upper_side, upper[kkt.rows], lower[kkt.rows])
+    lam = -kkt.k(b_w + mf[kkt.rows])
+    v = -f - kkt.m_w.T @ lam
+    mv = a @ v
+    return v, mv > upper + _PRIMAL_TOL, mv < lower - _PRIMAL_TOL, lam * kkt.sign < -_DUAL_TOL
 
 
 @dataclass(frozen=True)
 class _DataMap:
     """The cycle's QP data as affine functions of theta (:meth:`FastSolver._theta`), for one
-    workspace and one omega: ``q = Q theta + q0``, ``lower = BL theta + l0``, ``upper = BU theta
-    + u0``; ``hq = H^-1 Q``, ``ahq = A H^-1 Q`` (and their constant parts)."""
+    workspace and one omega: ``f = F theta + f0`` (LDP linear term), ``lower = BL theta + l0``,
+    ``upper = BU theta + u0``."""
 
     omega: float
-    q: FloatArray  # (n, p)
-    q0: FloatArray
+    f: FloatArray  # (n, p)
+    f0: FloatArray
     bl: FloatArray  # (m, p)
     l0: FloatArray
     bu: FloatArray
     u0: FloatArray
-    hq: FloatArray  # (n, p)
-    hq0: FloatArray
-    ahq: FloatArray  # (m, p)
-    ahq0: FloatArray
 
 
 @dataclass(frozen=True)
@@ -118,7 +214,6 @@ class _AffineSolution:
     (scaled by the primal/dual tolerance ratio); the active set is optimal iff every row after
     the first n is >= -tolerance. One matrix-vector product per cycle."""
 
-    kkt: _ActiveSetKkt
     data: _DataMap
     s: FloatArray  # (n + 2m + |W|, p)
     s0: FloatArray
@@ -127,28 +222,31 @@ class _AffineSolution:
 
 @dataclass
 class _Workspace:
-    """Cached data of one phase offset (mutable: the solver's workspace, not a value)."""
+    """What is kept of one phase offset (mutable: the solver's workspace, not a value): the
+    horizon pattern, the yaws it was built for (``key``), the bound buffers, the last optimal
+    active set and its affine solution map."""
 
     layout: DecisionLayout
-    model: object
+    transform: _Transform
     key: tuple[float, ...]
     d: FloatArray
     n_rows: int
     lower: FloatArray = field(repr=False)
     upper: FloatArray = field(repr=False)
-    a: FloatArray = field(repr=False)
-    hinv: FloatArray = field(repr=False)
+    sense: NDArray[np.int32] = field(repr=False)
     equality: NDArray[np.bool_] = field(repr=False)
-    cos: FloatArray = field(repr=False, default_factory=lambda: np.zeros(0))
-    sin: FloatArray = field(repr=False, default_factory=lambda: np.zeros(0))
-    kkt: _ActiveSetKkt | None = None
+    cos: FloatArray = field(repr=False)
+    sin: FloatArray = field(repr=False)
+    active: FloatArray | None = None  # last optimal active set (+1/-1/0 per row)
     data_map: _DataMap | None = None
     affine: _AffineSolution | None = None
+    rebuilds: int = 0  # times this offset's workspace was rebuilt for new yaws
 
 
 @dataclass(frozen=True)
 class SolveResult:
-    """Outcome of one fast solve: the decision vector (None on failure) and DAQP's exit flag."""
+    """Outcome of one fast solve: the decision vector (None on failure) and DAQP's exit flag
+    (1 when an active-set check proved the optimum) and iterations."""
 
     x: FloatArray | None
     exitflag: int
@@ -156,25 +254,41 @@ class SolveResult:
 
 
 class FastSolver:
-    """Cached, warm-started DAQP solver of the position stage (see the module docstring).
+    """Cached, warm-started solver of the position stage (see the module docstring).
 
     Args:
         params: the parameter set (its formulation selects the constraint set).
         pred: prediction matrices for ``params``.
-        stability_row: weights of the stability constraint (eq. 3.15) for the tail.
+        stability_row: weights of the stability constraint (eq. 3.15) for the tail, (N,) for
+            both axes or (2, N) per axis.
+        clock: the gait clock; when given, the change of variables of every horizon pattern
+            it produces is computed here (the build time is :attr:`build_time`), so that no
+            cycle computes one.
     """
 
-    def __init__(self, params: MpcParameters, pred: Prediction, stability_row: FloatArray):
+    def __init__(
+        self,
+        params: MpcParameters,
+        pred: Prediction,
+        stability_row: FloatArray,
+        clock: GaitClock | None = None,
+    ):
+        started = time.perf_counter()
         self._params = params
         self._pred = pred
-        self._row = stability_row
+        self._rows = np.broadcast_to(stability_row, (2, params.n_samples))
         self._single = params.formulation is Formulation.SINGLE_STAGE
         self._stability = params.formulation is not Formulation.STANDARD
         self._spaces: dict[int, _Workspace] = {}
-        self._hinv: dict[DecisionLayout, FloatArray] = {}
-        #: cycles solved by the cached active set / by DAQP (diagnostics)
+        self._transforms: dict[tuple[DecisionLayout, bytes], _Transform] = {}
+        self._scratch: dict[tuple[int, int], FloatArray] = {}
+        self._scratch_owner: dict[tuple[int, int], tuple[int, tuple[float, ...]]] = {}
+        #: cycles solved by a cached or shifted active set / by DAQP (diagnostics)
         self.cached_solves = 0
         self.daqp_solves = 0
+        #: the path of the last :meth:`solve`
+        self.last_path = SolvePath.FAILED
+        self._last_active: tuple[FloatArray, int, int] | None = None
         n = params.n_samples
         vu = pred.vel_u
         self._qx_state = 2.0 * params.k_x * vu.T @ pred.vel_s  # (N, 3)
@@ -189,23 +303,110 @@ class FastSolver:
             if self._single
             else (0.5 * params.zmp_box_x, 0.5 * params.zmp_box_y)
         )
+        if clock is not None:
+            self.prepare(clock)
+        #: time spent building the solver (s), the prepared patterns included
+        self.build_time = time.perf_counter() - started
 
     def reset(self) -> None:
-        """Drop every cached workspace."""
+        """Drop every cached workspace (the prepared changes of variables are kept)."""
         self._spaces.clear()
+        self._scratch_owner.clear()
+        self._last_active = None
+
+    def prepare(self, clock: GaitClock) -> None:
+        """Compute the change of variables of every horizon pattern of ``clock`` (one per
+        distinct M and footstep-predecessor pattern) and allocate the scratch buffers."""
+        limit = clock.n_initial + 2 * clock.n_step
+        for sample in range(limit):
+            structure = horizon_structure(clock, sample)
+            tr, _ = self._transform_for(structure)
+            n_rows = self._row_count(tr.layout, structure.n_free, 0)
+            self._buffer(n_rows, tr.layout.size).fill(0.0)  # touch its pages now
 
     # ----------------------------------------------------------------------------------------
-    def _matrix(self, layout: DecisionLayout, inp: StageInput, theta: FloatArray) -> FloatArray:
-        blocks = [constraints.zmp_matrix(layout, self._pred, inp.structure.weight_free, theta)]
+    def _transform_for(self, structure: HorizonStructure) -> tuple[_Transform, FloatArray]:
+        n_fixed = len(structure.fixed)
+        m = structure.n_free
+        d = np.eye(m)
+        for j in range(m):
+            if structure.previous[j] >= n_fixed:
+                d[j, structure.previous[j] - n_fixed] = -1.0
+        layout = DecisionLayout(self._params.n_samples, m, with_yaw=self._single)
+        key = (layout, d.tobytes())
+        tr = self._transforms.get(key)
+        if tr is None:
+            tr = self._build_transform(layout, d)
+            self._transforms[key] = tr
+        return tr, d
+
+    def _build_transform(self, layout: DecisionLayout, d: FloatArray) -> _Transform:
+        h = cost_hessian(self._params, self._pred, layout, d)
+        groups = [layout.zmp_velocity_x, layout.zmp_velocity_y, layout.footstep_x]
+        groups.append(layout.footstep_y)
+        if layout.with_yaw:
+            groups.append(layout.footstep_yaw)
+        blocks = [(sl, _inverse_factor(h[sl, sl])) for sl in groups if sl.stop > sl.start]
+        assert np.count_nonzero(h) == sum(np.count_nonzero(h[sl, sl]) for sl, _ in blocks), (
+            "the Hessian must be block diagonal over the layout's groups"
+        )
+        t = {sl.start: b for sl, b in blocks}
+        zu = self._pred.zmp_u
+        tzx, tzy = t[layout.zmp_velocity_x.start], t[layout.zmp_velocity_y.start]
+        foot = t.get(layout.footstep_x.start, np.zeros((0, 0)))
+        return _Transform(
+            layout,
+            tuple(blocks),
+            np.ascontiguousarray(zu @ tzx),
+            np.ascontiguousarray(zu @ tzy),
+            foot,
+            self._rows[0] @ tzx,
+            self._rows[1] @ tzy,
+            np.eye(layout.size),
+        )
+
+    def _row_count(self, layout: DecisionLayout, m: int, n_planes: int) -> int:
+        kin = (3 if self._single else 2) * m
+        return 2 * layout.n_samples + kin + (2 if self._stability else 0) + n_planes
+
+    def _buffer(self, n_rows: int, size: int) -> FloatArray:
+        buf = self._scratch.get((n_rows, size))
+        if buf is None:
+            buf = np.zeros((n_rows, size))
+            self._scratch[(n_rows, size)] = buf
+        return buf
+
+    # ----------------------------------------------------------------------------------------
+    def _matrix(self, offset: int, space: _Workspace, inp: StageInput) -> FloatArray:
+        """M = A T of ``space`` (in the scratch buffer of its shape): the ZMP rows by row
+        scaling of the prepared products, the others by :meth:`_Transform.right`."""
+        shape = (space.n_rows, space.layout.size)
+        out = self._buffer(*shape)
+        owner = (offset, space.key)
+        if self._scratch_owner.get(shape) == owner:
+            return out
+        layout, tr = space.layout, space.transform
+        n = layout.n_samples
         if self._single:
-            blocks.append(single_stage.kinematic_matrix(self._params, layout, inp))
+            kin = single_stage.kinematic_matrix(self._params, layout, inp)
         else:
-            blocks.append(constraints.kinematic_matrix(layout, inp))
+            kin = constraints.kinematic_matrix(layout, inp)
+        n_kin = kin.shape[0]
+        w = inp.structure.weight_free @ tr.foot
+        theta = np.arctan2(space.sin, space.cos)
+        constraints.zmp_rows(layout, tr.zmp_x, tr.zmp_y, w, theta, out=out[: 2 * n])
+        r = 2 * n
+        out[r : r + n_kin] = tr.right(kin)
+        r += n_kin
         if self._stability:
-            blocks.append(constraints.stability_matrix(layout, self._row))
+            out[r : r + 2] = 0.0
+            out[r, layout.zmp_velocity_x] = tr.row_x
+            out[r + 1, layout.zmp_velocity_y] = tr.row_y
+            r += 2
         if inp.half_planes:
-            blocks.append(constraints.half_plane_rows(layout, inp.half_planes)[0])
-        return np.vstack(blocks)
+            out[r:] = tr.right(constraints.half_plane_rows(layout, inp.half_planes)[0])
+        self._scratch_owner[shape] = owner
+        return out
 
     def _key(self, inp: StageInput) -> tuple[float, ...]:
         planes = tuple(
@@ -216,91 +417,176 @@ class FastSolver:
         return (*inp.yaws.tolist(), -1.0, *planes)
 
     def _workspace(self, offset: int, inp: StageInput) -> _Workspace:
-        import daqp
-
+        """The workspace of ``offset`` for ``inp``'s yaws (rebuilt when they changed)."""
         key = self._key(inp)
         space = self._spaces.get(offset)
         if space is not None and space.key == key:
             return space
         theta = self._zero_theta if self._single else constraints.box_yaws(inp)
-        m = inp.structure.n_free
-        layout = DecisionLayout(self._params.n_samples, m, with_yaw=self._single)
-        a = self._matrix(layout, inp, theta)
-        if space is not None and space.n_rows == a.shape[0] and space.layout == layout:
-            space.model.update(A=a)  # type: ignore[attr-defined]
-            space.key = key
-            space.a = a
-            space.kkt = None
-            space.data_map = None
-            space.affine = None
-            space.cos, space.sin = np.cos(theta), np.sin(theta)
-            return space
-        d, _ = difference_operator(inp, len(inp.structure.fixed))
-        h = cost_hessian(self._params, self._pred, layout, d)
-        n_rows = a.shape[0]
+        tr, d = self._transform_for(inp.structure)
+        layout = tr.layout
+        n_rows = self._row_count(layout, inp.structure.n_free, len(inp.half_planes))
         sense = np.zeros(n_rows, dtype=np.int32)
         n_eq = 2 if self._stability else 0
         first_eq = n_rows - n_eq - len(inp.half_planes)
         sense[first_eq : first_eq + n_eq] = _SENSE_EQUALITY
-        lower = np.full(n_rows, -_INF)
-        upper = np.full(n_rows, _INF)
-        model = daqp.Model()
-        model.setup(h, np.zeros(layout.size), a, upper, lower, sense)
-        cached = self._hinv.get(layout)
-        if cached is None or not np.allclose(cached @ h, np.eye(len(h))):
-            cached = np.asarray(np.linalg.inv(h), dtype=np.float64)
-            self._hinv[layout] = cached
-        hinv: FloatArray = cached
+        rebuilds = 0 if space is None else space.rebuilds + 1
         space = _Workspace(
-            layout, model, key, d, n_rows, lower, upper, a, hinv, sense == _SENSE_EQUALITY
+            layout,
+            tr,
+            key,
+            d,
+            n_rows,
+            np.full(n_rows, -_INF),
+            np.full(n_rows, _INF),
+            sense,
+            sense == _SENSE_EQUALITY,
+            np.cos(theta),
+            np.sin(theta),
+            rebuilds=rebuilds,
         )
-        space.cos, space.sin = np.cos(theta), np.sin(theta)
         self._spaces[offset] = space
         return space
 
+    def _shifted_active(self, inp: StageInput, space: _Workspace) -> FloatArray | None:
+        """The previous cycle's active set (+1 upper, -1 lower, 0 inactive per row) moved to
+        this cycle's rows: ZMP rows one sample earlier (the entering sample as the one before
+        it), footstep rows by the footsteps that touched down since; None without a previous
+        cycle."""
+        last = self._last_active
+        if last is None:
+            return None
+        pattern, first_prev, m_prev = last
+        n = self._params.n_samples
+        out = np.zeros(space.n_rows)
+        out[: n - 1] = pattern[1:n]
+        out[n : 2 * n - 1] = pattern[n + 1 : 2 * n]
+        out[n - 1] = pattern[n - 1]
+        out[2 * n - 1] = pattern[2 * n - 1]
+        m = space.layout.n_footsteps
+        first = inp.structure.step + inp.structure.free[0]
+        groups = 3 if self._single else 2
+        for r in range(m):
+            old = r + first - first_prev
+            if 0 <= old < m_prev:
+                for g in range(groups):
+                    out[2 * n + g * m + r] = pattern[2 * n + g * m_prev + old]
+        out[space.equality] = 1.0
+        return out
+
+    def _remember(self, inp: StageInput, space: _Workspace, active: FloatArray) -> None:
+        first = inp.structure.step + inp.structure.free[0]
+        self._last_active = (active, first, space.layout.n_footsteps)
+
+    # ----------------------------------------------------------------------------------------
     def solve(self, offset: int, inp: StageInput) -> tuple[SolveResult, DecisionLayout]:
         """Solve the position stage of ``inp``; ``offset`` is the phase-offset cache key
-        (:meth:`GaitClock.offset_key`)."""
+        (:meth:`GaitClock.offset_key`). The fallback order is in the module docstring."""
         # left and right steps mirror each other's active sets (and, in the single stage, the
         # translated regions depend on the sides): one workspace per side of the next footstep
         offset = 2 * offset + (1 if inp.free_sides[0] > 0 else 0)
         space = self._workspace(offset, inp)
         layout = space.layout
+        tr = space.transform
         theta = self._theta(inp)
-        if theta is not None and space.kkt is not None:  # 0. affine map of the cached active set
+        active = space.active
+        if theta is not None and active is not None:  # 0. affine map of the cached active set
             affine = space.affine
-            if affine is None or affine.data.omega != inp.omega or affine.kkt is not space.kkt:
-                affine = self._affine(space, inp)
-            v = affine.s @ theta
-            v += affine.s0
-            if v[affine.n :].min() >= -_PRIMAL_TOL:
-                self.cached_solves += 1
-                return SolveResult(v[: affine.n], 1, 0), layout
+            if affine is None or affine.data.omega != inp.omega:
+                affine = self._affine(offset, space, inp)
+            if affine is not None:
+                v = affine.s @ theta
+                v += affine.s0
+                if v[affine.n :].min() >= -_PRIMAL_TOL:
+                    self.cached_solves += 1
+                    self.last_path = SolvePath.AFFINE
+                    self._remember(inp, space, active)
+                    return SolveResult(v[: affine.n], 1, 0), layout
+            active = None  # the same active set would fail the explicit check too
+        a = self._matrix(offset, space, inp)
         q, lower, upper = self._data(space, inp)
-        kkt = space.kkt
-        if kkt is not None and theta is None:  # 1. the cached active set, checked (exact)
-            h = space.hinv @ q
-            ah = space.a @ h
-            b_w = np.where(kkt.upper_side, upper[kkt.rows], lower[kkt.rows])
-            lam = -(kkt.k @ (b_w + ah[kkt.rows]))
-            ax = -ah - kkt.ag @ lam
-            if (
-                (ax <= upper + _PRIMAL_TOL).all()
-                and (ax >= lower - _PRIMAL_TOL).all()
-                and (lam * kkt.sign >= -_DUAL_TOL).all()
-            ):
+        f = tr.linear(q)
+        if active is not None:  # 1. the cached active set, evaluated and checked
+            kkt = _factorise(a, space.equality, active)
+            if kkt is not None:
+                v, above, below, wrong = _evaluate(a, kkt, f, lower, upper)
+                if not (above.any() or below.any() or wrong.any()):
+                    self.cached_solves += 1
+                    self.last_path = SolvePath.CACHED
+                    self._remember(inp, space, active)
+                    return SolveResult(tr.to_x(v), 1, 0), layout
+        shifted = self._shifted_active(inp, space)
+        if shifted is not None:  # 2. the previous cycle's active set, shifted and repaired
+            found = self._repair(a, space, shifted, f, lower, upper)
+            if found is not None:
                 self.cached_solves += 1
-                return SolveResult(-h - kkt.g @ lam, 1, 0), layout
-        # 2. DAQP from its warm active set; its final active set is cached for next time
-        model = space.model
-        model.update(f=q, bupper=upper, blower=lower)  # type: ignore[attr-defined]
-        x, _, exitflag, info = model.solve()  # type: ignore[attr-defined]
+                self.last_path = SolvePath.SHIFTED
+                self._adopt(space, inp, found[1])
+                return SolveResult(tr.to_x(found[0]), 1, 0), layout
+        # 3. DAQP (identity Hessian: the LDP), its working set started from the shifted one
+        v_daqp, exitflag, iterations, lam = self._daqp(a, space, f, shifted)
         self.daqp_solves += 1
+        if v_daqp is None:
+            self.last_path = SolvePath.FAILED
+            return SolveResult(None, exitflag, iterations), layout
+        self.last_path = SolvePath.DAQP
+        pattern = np.sign(lam)
+        pattern[space.equality] = 1.0
+        self._adopt(space, inp, pattern)
+        return SolveResult(tr.to_x(v_daqp), exitflag, iterations), layout
+
+    def _adopt(self, space: _Workspace, inp: StageInput, active: FloatArray) -> None:
+        """Keep ``active`` as the workspace's optimal active set (its affine map is built
+        when the workspace is next visited)."""
+        space.active = active
+        space.affine = None
+        self._remember(inp, space, active)
+
+    def _repair(
+        self,
+        a: FloatArray,
+        space: _Workspace,
+        guess: FloatArray,
+        f: FloatArray,
+        lower: FloatArray,
+        upper: FloatArray,
+    ) -> tuple[FloatArray, FloatArray] | None:
+        """Primal-dual active-set steps from ``guess`` (+1/-1/0 per row): solve the
+        equality-constrained LDP on the working set, drop the rows whose multipliers have the
+        wrong sign, add the violated rows; at most :data:`_REPAIR_ITERATIONS` times. Returns
+        (v, active set) only when the optimality check passes (exact), else None."""
+        pattern = guess.copy()
+        for _ in range(_REPAIR_ITERATIONS):
+            kkt = _factorise(a, space.equality, pattern)
+            if kkt is None:
+                return None
+            v, above, below, wrong = _evaluate(a, kkt, f, lower, upper)
+            if not (above.any() or below.any() or wrong.any()):
+                return v, pattern
+            pattern[kkt.rows[wrong]] = 0.0
+            pattern[above] = 1.0
+            pattern[below] = -1.0
+            pattern[space.equality] = 1.0
+        return None
+
+    def _daqp(
+        self, a: FloatArray, space: _Workspace, f: FloatArray, start: FloatArray | None
+    ) -> tuple[FloatArray | None, int, int, FloatArray]:
+        """Solve the LDP with DAQP (identity Hessian), from the working set ``start``."""
+        import daqp
+
+        model = daqp.Model()
+        tr = space.transform
+        args = (tr.identity, f, a, space.upper, space.lower, space.sense)
+        if start is not None:
+            model.setup(*args, dual_start=start)
+        else:
+            model.setup(*args)
+        v, _, exitflag, info = model.solve()
         iterations = int(info["iterations"])
         if exitflag < 1:
-            return SolveResult(None, int(exitflag), iterations), layout
-        space.kkt = _factorise(space, np.asarray(info["lam"]))
-        return SolveResult(np.asarray(x), int(exitflag), iterations), layout
+            return None, int(exitflag), iterations, np.zeros(0)
+        return np.asarray(v), int(exitflag), iterations, np.asarray(info["lam"])
 
     def _theta(self, inp: StageInput) -> FloatArray | None:
         """The cycle's data that the QP depends on affinely, for a fixed workspace and omega:
@@ -311,6 +597,36 @@ class FastSolver:
         return np.concatenate(
             (inp.state.ravel(), inp.fixed_positions.ravel(), inp.planar_velocity, inp.tail)
         )
+
+    def _affine(self, offset: int, space: _Workspace, inp: StageInput) -> _AffineSolution | None:
+        """The affine solution of the workspace's active set for ``inp.omega`` (its data map
+        built or reused), kept in the workspace; None if the active set is degenerate."""
+        assert space.active is not None
+        a = self._matrix(offset, space, inp)
+        kkt = _factorise(a, space.equality, space.active)
+        if kkt is None:
+            return None
+        data = space.data_map
+        tr = space.transform
+        if data is None or data.omega != inp.omega:
+            qm, q0, bl, l0, bu, u0 = self.data_map(space, inp)
+            data = _DataMap(inp.omega, tr.linear(qm), tr.linear(q0), bl, l0, bu, u0)
+            space.data_map = data
+        rows = kkt.rows
+        mf, mf0 = a @ data.f, a @ data.f0
+        e = np.where(kkt.upper_side[:, None], data.bu[rows], data.bl[rows])
+        e0 = np.where(kkt.upper_side, data.u0[rows], data.l0[rows])
+        lam = -kkt.k(e + mf[rows])
+        lam0 = -kkt.k(e0 + mf0[rows])
+        v, v0 = -data.f - kkt.m_w.T @ lam, -data.f0 - kkt.m_w.T @ lam0
+        av, av0 = a @ v, a @ v0
+        scale = _PRIMAL_TOL / _DUAL_TOL
+        sign = kkt.sign[:, None]
+        s = np.vstack([tr.to_x(v), data.bu - av, av - data.bl, scale * sign * lam])
+        s0 = np.concatenate([tr.to_x(v0), data.u0 - av0, av0 - data.l0, scale * kkt.sign * lam0])
+        affine = _AffineSolution(data, np.ascontiguousarray(s), s0, len(v0))
+        space.affine = affine
+        return affine
 
     def _probe(self, inp: StageInput, theta: FloatArray) -> StageInput:
         """``inp`` with the data of ``theta`` (the generator's construction of the velocity
@@ -334,53 +650,82 @@ class FastSolver:
             planar_velocity=theta[6 + 2 * n_fixed : 8 + 2 * n_fixed],
         )
 
-    def _affine(self, space: _Workspace, inp: StageInput) -> _AffineSolution:
-        """Build (or reuse) the data map of ``space`` for ``inp.omega`` and the affine
-        solution of its cached active set (see :class:`_AffineSolution`)."""
-        data = space.data_map
-        if data is None or data.omega != inp.omega:
-            p = 10 + 2 * len(inp.structure.fixed)
-            basis = np.zeros(p)
-            q0, l0, u0 = (v.copy() for v in self._data(space, self._probe(inp, basis)))
-            cols = []
-            for k in range(p):
-                basis[k] = 1.0
-                q, lo, up = self._data(space, self._probe(inp, basis))
-                cols.append((q - q0, lo - l0, up - u0))
-                basis[k] = 0.0
-            qm = np.stack([c[0] for c in cols], axis=1)
-            hq = space.hinv @ qm
-            hq0 = space.hinv @ q0
-            data = _DataMap(
-                inp.omega,
-                qm,
-                q0,
-                np.stack([c[1] for c in cols], axis=1),
-                l0,
-                np.stack([c[2] for c in cols], axis=1),
-                u0,
-                hq,
-                hq0,
-                space.a @ hq,
-                space.a @ hq0,
-            )
-            space.data_map = data
-        kkt = space.kkt
-        assert kkt is not None
-        rows = kkt.rows
-        e = np.where(kkt.upper_side[:, None], data.bu[rows], data.bl[rows])
-        e0 = np.where(kkt.upper_side, data.u0[rows], data.l0[rows])
-        lam = -kkt.k @ (e + data.ahq[rows])
-        lam0 = -kkt.k @ (e0 + data.ahq0[rows])
-        x, x0 = -data.hq - kkt.g @ lam, -data.hq0 - kkt.g @ lam0
-        ax, ax0 = -data.ahq - kkt.ag @ lam, -data.ahq0 - kkt.ag @ lam0
-        scale = _PRIMAL_TOL / _DUAL_TOL
-        sign = kkt.sign[:, None]
-        s = np.vstack([x, data.bu - ax, ax - data.bl, scale * sign * lam])
-        s0 = np.concatenate([x0, data.u0 - ax0, ax0 - data.l0, scale * kkt.sign * lam0])
-        affine = _AffineSolution(kkt, data, np.ascontiguousarray(s), s0, len(x0))
-        space.affine = affine
-        return affine
+    def data_map(
+        self, space: _Workspace, inp: StageInput
+    ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
+        """(Q, q0, BL, l0, BU, u0): q, lower and upper of :meth:`_data` as affine functions of
+        :meth:`_theta` for the workspace's yaws and ``inp.omega``, written out from eq.
+        3.12-3.15 and the regularisation (two-stage only; tested against :meth:`_data`)."""
+        params = self._params
+        layout = space.layout
+        n, m = layout.n_samples, layout.n_footsteps
+        structure = inp.structure
+        n_fixed = len(structure.fixed)
+        p = 10 + 2 * n_fixed
+        iv = 6 + 2 * n_fixed  # index of v_x in theta
+        qm = np.zeros((layout.size, p))
+        q0 = np.zeros(layout.size)
+        zx, zy = layout.zmp_velocity_x, layout.zmp_velocity_y
+        qm[zx, 0:3] = self._qx_state
+        qm[zy, 3:6] = self._qy_state
+        ang = inp.omega * self._times
+        ca, sa = np.cos(ang), np.sin(ang)
+        qm[zx, iv] = self._qx_ref @ ca
+        qm[zx, iv + 1] = -(self._qx_ref @ sa)
+        qm[zy, iv] = self._qy_ref @ sa
+        qm[zy, iv + 1] = self._qy_ref @ ca
+        # regularisation target e_j = R(theta_p) d_j^nom + f_p (fixed p), see qp.py
+        ts, ell = params.step_duration, params.lateral_distance
+        ex, ey = np.zeros((m, p)), np.zeros((m, p))
+        ex0, ey0 = np.zeros(m), np.zeros(m)
+        for j, prev in enumerate(structure.previous.tolist()):
+            c, s = np.cos(inp.yaws[prev]), np.sin(inp.yaws[prev])
+            side = float(inp.free_sides[j]) * ell
+            ex[j, iv], ex[j, iv + 1], ex0[j] = c * ts, -s * ts, -s * side
+            ey[j, iv], ey[j, iv + 1], ey0[j] = s * ts, c * ts, c * side
+            if prev < n_fixed:
+                ex[j, 6 + 2 * prev] = 1.0
+                ey[j, 7 + 2 * prev] = 1.0
+        scale = -2.0 * params.footstep_cost_weight
+        dt = space.d.T
+        qm[layout.footstep_x] = scale * dt @ ex
+        qm[layout.footstep_y] = scale * dt @ ey
+        q0[layout.footstep_x] = scale * dt @ ex0
+        q0[layout.footstep_y] = scale * dt @ ey0
+        rows = space.n_rows
+        bm = np.zeros((rows, p))
+        l0, u0 = np.zeros(rows), np.zeros(rows)
+        # ZMP rows (eq. 3.13): bound = +-h - R_i^T (x_z - W_fixed f_fixed)
+        c, s = space.cos, space.sin
+        wf = structure.weight_fixed
+        bm[:n, 2], bm[:n, 5] = -c, -s
+        bm[n : 2 * n, 2], bm[n : 2 * n, 5] = s, -c
+        for k in range(n_fixed):
+            bm[:n, 6 + 2 * k] = c * wf[:, k]
+            bm[:n, 7 + 2 * k] = s * wf[:, k]
+            bm[n : 2 * n, 6 + 2 * k] = -s * wf[:, k]
+            bm[n : 2 * n, 7 + 2 * k] = c * wf[:, k]
+        hx, hy = self._zmp_half
+        hys = np.where(structure.in_stance, hy + inp.stance_half_width, hy)
+        l0[:n], u0[:n] = -hx, hx
+        l0[n : 2 * n], u0[n : 2 * n] = -hys, hys
+        # kinematic rows (eq. 3.14), fixed predecessors on the right-hand side
+        r = 2 * n
+        for j, prev in enumerate(structure.previous.tolist()):
+            centre = float(inp.free_sides[j]) * params.lateral_distance
+            l0[r + j], u0[r + j] = -params.feasibility_x, params.feasibility_x
+            l0[r + m + j] = centre - params.feasibility_y
+            u0[r + m + j] = centre + params.feasibility_y
+            if prev < n_fixed:
+                c1, s1 = np.cos(inp.yaws[prev]), np.sin(inp.yaws[prev])
+                bm[r + j, 6 + 2 * prev], bm[r + j, 7 + 2 * prev] = c1, s1
+                bm[r + m + j, 6 + 2 * prev], bm[r + m + j, 7 + 2 * prev] = -s1, c1
+        r += 2 * m
+        if self._stability:  # eq. 3.15: x_c + x_c'/eta - x_z - tail
+            for axis in range(2):
+                bm[r + axis, 3 * axis : 3 * axis + 3] = (1.0, 1.0 / params.eta, -1.0)
+                bm[r + axis, 8 + 2 * n_fixed + axis] = -1.0
+        return qm, q0, bm, l0, bm, u0
 
     def _data(
         self, space: _Workspace, inp: StageInput
