@@ -24,8 +24,9 @@ Each table is one expectation; ``kind`` says what is checked::
 
     [[expect]]
     kind = "metric"            # a number of metrics.json within [min, max] (true = 1)
-    key = "min_zmp_margin_m"
-    min = 0.0
+    key = "min_zmp_margin_m"   # a dotted key reaches into nested metrics:
+    min = 0.0                  # "stop.steps_to_stop", "min_separation_m.walker",
+                               # "stops.0.time_to_stop_s" (a list index)
 
     [[expect]]
     kind = "no_collision"      # metrics.json collision is false
@@ -33,18 +34,24 @@ Each table is one expectation; ``kind`` says what is checked::
     kind = "never_fell"        # the robot never fell (full body) / never entered falling
 
 States and behaviors are read from the supervisor timeline (framework scenarios only).
+
+Checked when the file is loaded (:func:`validate_expectations`): the keys each kind needs,
+``min <= max``, ``start <= end``, every time within the scenario's duration. After the run each
+expectation is ``passed``, ``failed`` or ``not_evaluated``: a time or window past the end of a
+run shortened by ``--duration`` cannot be judged, and is never reported as passed.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass
 from typing import Literal
 
 import numpy as np
 
-from coexistence.errors import ParameterError
+from coexistence.errors import ParameterError, ScenarioError
 from coexistence.safety import Behavior, RobotState, Timeline
 
 STATES = tuple(s.value for s in RobotState)
@@ -95,6 +102,20 @@ class Expectation:
             raise ParameterError("a metric expectation needs min and/or max")
         if not 0.0 < self.fraction <= 1.0:
             raise ParameterError(f"fraction must be in (0, 1], got {self.fraction}")
+        if self.min is not None and self.max is not None and self.min > self.max:
+            raise ParameterError(f"min = {self.min:g} is above max = {self.max:g}")
+        if self.start is not None and self.end is not None and self.start > self.end:
+            raise ParameterError(f"start = {self.start:g} s is after end = {self.end:g} s")
+        for name in ("time", "start", "end"):
+            value = getattr(self, name)
+            if value is not None and not (math.isfinite(value) and value >= 0.0):
+                raise ParameterError(f"{name} must be a time >= 0 s, got {value!r}")
+
+    @property
+    def latest_time(self) -> float | None:
+        """The latest time (s) the expectation refers to (None: the whole run)."""
+        times = [v for v in (self.time, self.end, self.start) if v is not None]
+        return max(times) if times else None
 
     def describe(self) -> str:
         """One line, e.g. "state at t = 30 s is idle"."""
@@ -128,19 +149,72 @@ class ExpectationResult:
     expectation: str
     passed: bool
     detail: str
+    status: Literal["passed", "failed", "not_evaluated"] = "passed"
 
     def to_json(self) -> dict[str, object]:
         return asdict(self)
 
 
+def validate_expectations(
+    expectations: Sequence[Expectation], *, duration: float, source: str
+) -> None:
+    """Refuse, before the run, an expectation about a time past ``duration`` (s)."""
+    for i, e in enumerate(expectations):
+        latest = e.latest_time
+        if latest is not None and latest > duration + 1e-9:
+            raise ScenarioError(
+                source,
+                f"expect.{i}",
+                f"{e.describe()}: refers to t = {latest:g} s, past the scenario's duration "
+                f"{duration:g} s",
+            )
+
+
+def metric_value(metrics: Mapping[str, object], key: str) -> object:
+    """The value at dotted ``key`` in nested ``metrics`` (dicts by name, lists by index);
+    raises KeyError naming the part that is missing."""
+    value: object = metrics
+    for i, part in enumerate(key.split(".")):
+        where = ".".join(key.split(".")[:i]) or "metrics.json"
+        if isinstance(value, Mapping):
+            if part not in value:
+                raise KeyError(f"{where} has no {part!r} (has {', '.join(map(str, value))})")
+            value = value[part]
+        elif isinstance(value, list) and part.isdigit():
+            if int(part) >= len(value):
+                raise KeyError(f"{where} has {len(value)} entries, no index {part}")
+            value = value[int(part)]
+        else:
+            raise KeyError(f"{where} is {value!r}, not a table to look {part!r} up in")
+    return value
+
+
 def check_expectations(
-    expectations: Sequence[Expectation], metrics: dict[str, object], timeline: Timeline | None
+    expectations: Sequence[Expectation],
+    metrics: dict[str, object],
+    timeline: Timeline | None,
+    *,
+    end_time: float | None = None,
 ) -> list[ExpectationResult]:
-    """Check every expectation against the run's metrics and supervisor timeline."""
+    """Check every expectation against the run's metrics and supervisor timeline; one whose
+    time lies past ``end_time`` (s, the end of a shortened run) is not evaluated."""
     results = []
     t = np.array([s.time for s in timeline.samples]) if timeline is not None else np.zeros(0)
     for e in expectations:
-        results.append(_check(e, metrics, timeline, t))
+        latest = e.latest_time
+        if end_time is not None and latest is not None and latest > end_time + 1e-9:
+            results.append(
+                ExpectationResult(
+                    e.describe(),
+                    False,
+                    f"not evaluated: refers to t = {latest:g} s, the run ended at {end_time:g} s",
+                    "not_evaluated",
+                )
+            )
+            continue
+        result = _check(e, metrics, timeline, t)
+        status: Literal["passed", "failed"] = "passed" if result.passed else "failed"
+        results.append(dataclasses.replace(result, status=status))
     return results
 
 
@@ -156,7 +230,10 @@ def _check(
     name = e.describe()
     if e.kind == "metric":
         assert e.key is not None
-        value = metrics.get(e.key)
+        try:
+            value = metric_value(metrics, e.key)
+        except KeyError as error:
+            return ExpectationResult(name, False, f"metric {e.key!r}: {error.args[0]}")
         if isinstance(value, bool):
             value = float(value)  # true = 1, false = 0
         if not isinstance(value, int | float):

@@ -35,6 +35,8 @@ from coexistence.robots import RobotConstants
 from coexistence.safety import Timeline
 from coexistence.sim.build import RunSetup, build_run
 from coexistence.sim.collect import (
+    SupervisionMetrics,
+    WorldMetrics,
     record,
     stop_json,
     supervision_metrics,
@@ -42,7 +44,7 @@ from coexistence.sim.collect import (
     world_metrics,
 )
 from coexistence.sim.metrics import GaitMetrics, gait_metrics
-from coexistence.sim.mpc_metrics import mpc_metrics
+from coexistence.sim.mpc_metrics import MpcMetrics, mpc_metrics
 from coexistence.sim.mujoco.threads import single_threaded_blas
 from coexistence.sim.recording import Recording
 from coexistence.sim.run_kind import RunKind
@@ -262,3 +264,56 @@ def _com_bound(
     if kind is RunKind.WALK:
         return ismpc.divergence_distance
     return robot.step.step_width
+
+
+HEADER_METRICS = frozenset(
+    {"scenario", "robot", "model", "kind", "generator", "duration_s", "simulated_s",
+     "control_period_s", "wall_time_s"}
+)  # fmt: skip
+"""The keys every robot run's ``metrics.json`` starts with."""
+
+
+def metric_names(scenario: Scenario) -> frozenset[str] | None:
+    """The top-level ``metrics.json`` keys a run of ``scenario`` writes, None where they are
+    not known before the run (the full body's chapter 6 keys, pursuit-evasion)."""
+    kind = scenario.kind
+    if kind is RunKind.PURSUIT_EVASION or scenario.scenario.model == "fullbody":
+        return None
+    names = set(HEADER_METRICS) | _fields(GaitMetrics)
+    if scenario.humans or scenario.obstacles or kind is RunKind.FRAMEWORK:
+        names |= _fields(WorldMetrics)
+    if kind is RunKind.WALK:
+        names |= _fields(MpcMetrics)
+    if kind is RunKind.FRAMEWORK:
+        names |= _fields(SupervisionMetrics) - {"body"}
+    return frozenset(names)
+
+
+def _fields(cls: type) -> set[str]:
+    return {f.name for f in dataclasses.fields(cls)}
+
+
+def check_metric_keys(scenario: Scenario) -> None:
+    """Refuse, before the run, a ``kind = "metric"`` expectation on a key the run does not
+    write (its first dotted part; per-person keys must name a person)."""
+    names = metric_names(scenario)
+    if names is None:
+        return
+    people = {h.name for h in scenario.humans}
+    for i, e in enumerate(scenario.expect):
+        if e.kind != "metric" or e.key is None:
+            continue
+        head, _, rest = e.key.partition(".")
+        if head not in names:
+            raise ScenarioError(
+                scenario.source,
+                f"expect.{i}.key",
+                f"a {scenario.kind.value} run writes no metric {head!r}; valid: "
+                f"{', '.join(sorted(names))}",
+            )
+        if head == "min_separation_m" and rest and rest not in people:
+            raise ScenarioError(
+                scenario.source,
+                f"expect.{i}.key",
+                f"min_separation_m is per person: one of {sorted(people)}, got {rest!r}",
+            )

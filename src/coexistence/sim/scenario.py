@@ -61,7 +61,7 @@ from coexistence.safety.script import SupervisorScript
 from coexistence.safety.thresholds import Thresholds
 from coexistence.sim.commands import CommandSchedule, VelocityCommand
 from coexistence.sim.disturbances import Push
-from coexistence.sim.expectations import Expectation
+from coexistence.sim.expectations import Expectation, validate_expectations
 from coexistence.sim.perception import PerceptionSection
 from coexistence.sim.run_kind import RunKind, check_tables, run_kind
 from coexistence.sim.schema import NOT_IN_FILE, from_table
@@ -537,6 +537,7 @@ def parse_scenario(table: dict[str, object], *, source: str) -> Scenario:
     """Validate a parsed TOML document into a :class:`Scenario` (with the cross-table checks
     of :mod:`coexistence.sim.validation`)."""
     scenario = from_table(Scenario, table, source=source, code_fields={"source": source})
+    validate_expectations(scenario.expect, duration=scenario.scenario.duration, source=source)
     return validate_scenario(scenario)
 
 
