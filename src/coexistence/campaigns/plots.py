@@ -113,7 +113,11 @@ def plot_histogram(records: Sequence[EpisodeRecord], metric: str, path: Path, ti
     values = [v for v in ok + bad if math.isfinite(v)]
     fig, ax = plt.subplots(figsize=(5, 3.2))
     if values:
-        bins = np.histogram_bin_edges(values, bins=min(30, max(5, len(values) // 3)))
+        lo, hi = min(values), max(values)
+        if hi - lo <= 1e-9 * max(1.0, abs(hi)):  # one value: one bar around it
+            pad = max(0.05 * abs(hi), 1e-6)
+            lo, hi = lo - pad, hi + pad
+        bins = np.linspace(lo, hi, min(30, max(5, len(values) // 3)) + 1)
         ax.hist(
             [[v for v in ok if math.isfinite(v)], [v for v in bad if math.isfinite(v)]],
             bins=bins,

@@ -189,7 +189,7 @@ def navigation_metrics(
     s_p = toward_robot * (t_r + t_s) + robot_toward * t_r + const.total
     clearance = dist - contact[None, :]
     respected_each = ~present | (clearance >= s_p)
-    respected = any_present & np.all(respected_each, axis=1)
+    respected = any_present & np.all(respected_each.reshape(n, -1), axis=1)
     time_with_people = float(np.sum(dt * any_present))
     time_respected = float(np.sum(dt * respected))
 
