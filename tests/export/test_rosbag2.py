@@ -118,8 +118,8 @@ def test_fullbody_joint_states(fullbody_run: Path, tmp_path: Path) -> None:
     np.testing.assert_allclose(msg.position, z["q"][i, 7:])
 
 
-def test_rewriting_replaces_the_bag(framework_run: Path, tmp_path: Path) -> None:
-    run = load_run(framework_run)
+def test_rewriting_replaces_the_bag(fullbody_run: Path, tmp_path: Path) -> None:
+    run = load_run(fullbody_run)
     bag = tmp_path / "bag"
     write_rosbag2(run, bag)
     write_rosbag2(run, bag)  # rosbags refuses an existing directory; the writer replaces it

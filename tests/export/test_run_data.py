@@ -102,10 +102,10 @@ def test_missing_files_and_keys_are_named(framework_run: Path, tmp_path: Path) -
     with pytest.raises(ScenarioError, match=r"trajectory.npz: \[com\] missing"):
         load_run(run_dir)
     (run_dir / "trajectory.npz").unlink()
-    with pytest.raises(ScenarioError, match="trajectory.npz"):
+    with pytest.raises(ScenarioError, match=r"trajectory\.npz"):
         load_run(run_dir)
     (run_dir / "metrics.json").unlink()
-    with pytest.raises(ScenarioError, match="metrics.json"):
+    with pytest.raises(ScenarioError, match=r"metrics\.json"):
         load_run(run_dir)
 
 

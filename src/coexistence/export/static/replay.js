@@ -1,5 +1,5 @@
 // Replay of a coexistence run: top view, side view of the full body, timeline, controls.
-// The run's data is the JSON in <script id="run-data">; nothing is fetched from the network.
+// The run's data is the JSON of the element #run-data; nothing is fetched from the network.
 // State for tests on <body>: data-ready, data-errors, data-time (s, of the frame drawn),
 // data-frame, data-scale (px/m), data-origin-x/-y (page px of the world origin),
 // data-robot-x/-y (page px of the robot marker, the CoM).
