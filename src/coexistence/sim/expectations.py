@@ -180,7 +180,7 @@ def metric_value(metrics: Mapping[str, object], key: str) -> object:
             if part not in value:
                 raise KeyError(f"{where} has no {part!r} (has {', '.join(map(str, value))})")
             value = value[part]
-        elif isinstance(value, list) and part.isdigit():
+        elif isinstance(value, list | tuple) and part.isdigit():
             if int(part) >= len(value):
                 raise KeyError(f"{where} has {len(value)} entries, no index {part}")
             value = value[int(part)]
