@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Debian packages for offscreen MuJoCo rendering on the CPU (Mesa EGL / OSMesa, llvmpipe)
-# and ffmpeg for videos. Idempotent: does nothing when everything is present.
+# ffmpeg for videos, and Chromium for the replay page's browser test (tests/export/test_browser.py).
+# Idempotent: does nothing when everything is present.
 set -euo pipefail
-packages=(libegl1 libgl1 libgles2 libosmesa6 libglx-mesa0 libegl-mesa0 libgl1-mesa-dri ffmpeg)
+packages=(libegl1 libgl1 libgles2 libosmesa6 libglx-mesa0 libegl-mesa0 libgl1-mesa-dri ffmpeg chromium)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -125,10 +125,9 @@ def test_fullbody_page_draws_the_side_view(fullbody_run: Path, tmp_path: Path) -
 def test_campaign_index_and_its_episode_page(framework_run: Path, tmp_path: Path) -> None:
     folder = write_campaign(tmp_path / "campaign", framework_run)
     index, pages = write_campaign_pages(folder)
+    assert pages == [framework_run / "replay.html"]  # the page the scrubbing test loads
     attributes, image, stderr = load(index.as_uri(), tmp_path, "index")
     assert [line for line in stderr.splitlines() if "Uncaught" in line] == []
     # the verdict colours are drawn: green (passed), red (failed)
     assert np.any(np.all(np.abs(image.astype(int) - [26, 127, 55]) < 20, axis=2))
     assert np.any(np.all(np.abs(image.astype(int) - [187, 0, 0]) < 20, axis=2))
-    attributes, _, stderr = load(pages[0].as_uri(), tmp_path, "episode")
-    assert attributes["ready"] == "1" and page_errors(attributes, stderr) == []
