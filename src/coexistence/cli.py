@@ -21,6 +21,7 @@ import importlib.util
 import json
 import math
 import os
+import shutil
 import sys
 import tempfile
 import time
@@ -43,7 +44,9 @@ DEMO_SCENARIOS = {"fullbody": "framework_demo", "lipm": "framework_demo_lipm"}
 MAX_DURATION = 600.0
 #: The kinds of file a run writes into its ``--out`` folder; an earlier run's files of these
 #: kinds are removed before a new run (the folder never mixes two runs).
-OUTPUT_SUFFIXES = (".json", ".npz", ".png", ".mp4")
+OUTPUT_SUFFIXES = (".json", ".npz", ".png", ".mp4", ".mcap", ".rrd", ".html")
+#: Folders a run writes (``run --export rosbag2``), removed like the files.
+OUTPUT_FOLDERS = ("rosbag2",)
 #: The file that marks a folder as the output of an earlier run.
 RUN_MARKER = "metrics.json"
 #: Exit code of a run interrupted with Ctrl-C (128 + SIGINT).
@@ -58,10 +61,12 @@ outputs (in --out):
   trajectory.npz  time series: t, com, com_vel, zmp, zmp_margin, footsteps, ...
   *.png           plots (top_view, com_zmp, timeline, evasion_*, pursuit_evasion)
   video.mp4, snapshots.png   with --video (full-body scenarios)
+  run.mcap, rosbag2/, run.rrd  with --export
 
 an existing --out folder:
   empty: used; the output folder of an earlier run (it holds {RUN_MARKER}): that run's
-  {", ".join("*" + s for s in OUTPUT_SUFFIXES)} files are removed first, other files are kept;
+  {", ".join("*" + s for s in OUTPUT_SUFFIXES)} files and {", ".join(OUTPUT_FOLDERS)}/ are
+  removed first, other files are kept;
   any other non-empty folder: refused (exit 2), so a folder never mixes two runs.
 
 exit codes:
@@ -176,6 +181,8 @@ def prepare_out(out: Path) -> None:
     for entry in out.iterdir():
         if entry.is_file() and entry.suffix in OUTPUT_SUFFIXES:
             entry.unlink()
+        elif entry.is_dir() and entry.name in OUTPUT_FOLDERS:
+            shutil.rmtree(entry)
 
 
 def _load_checked(scenario_arg: str, duration: float | None, force: bool) -> Path:
@@ -270,8 +277,8 @@ def _benchmark_listing() -> str:
 def _module_example(module_doc: str, table: str) -> str:
     """The commented example of ``[table]`` (or ``[[table]]``) in a module docstring's schema
     block: from its header line to the next table header or the end of the block."""
-    lines, block = module_doc.splitlines(), []
-    for line in lines:
+    block: list[str] = []
+    for line in module_doc.splitlines():
         stripped = line.strip()
         is_header = stripped.startswith("[") and not stripped.startswith("[0")
         if block:

@@ -85,6 +85,8 @@ def test_an_earlier_runs_outputs_are_replaced_and_other_files_kept(
     stale.write_bytes(b"an earlier run's plot")
     notes = out / "notes.txt"
     notes.write_text("mine")
+    (out / "rosbag2").mkdir()  # an earlier run's --export rosbag2
+    (out / "rosbag2" / "metadata.yaml").write_text("stale")
     (out / "metrics.json").write_text("{}")  # not this run's: must be rewritten
     assert main(["run", "zmp_walk", "--out", str(out), "--quiet"]) == 0
     capsys.readouterr()

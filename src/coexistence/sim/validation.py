@@ -177,9 +177,11 @@ def _check_gait(scenario: Scenario, robot: RobotConstants, *, check_period: bool
             f"sampling time {params.delta} s, got {period} s",
         )
     limits = gait_limits(params, robot)
-    references = [(f"commands[{i}]", c.vx, c.vy, c.omega) for i, c in enumerate(scenario.commands)]
+    references: list[tuple[str, float, float, float]] = [
+        (f"commands[{i}]", c.vx, c.vy, c.omega) for i, c in enumerate(scenario.commands)
+    ]
     references += [
-        (f"events[{i}].velocity", *e.velocity)
+        (f"events[{i}].velocity", e.velocity[0], e.velocity[1], e.velocity[2])
         for i, e in enumerate(scenario.events)
         if e.velocity is not None
     ]
