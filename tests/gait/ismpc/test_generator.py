@@ -163,3 +163,24 @@ def test_outputs_have_documented_shapes():
     for k in range(1, 40):
         out = gen.step(k * NAO.delta, state, VelocityReference(0.1))
     assert out.swing is not None and out.swing.touch_down == out.next_footsteps[0]
+
+
+def test_periodic_tail_with_a_one_step_horizon_walks_from_rest():
+    """Regression: with T_h = T_s the periodic tail repeated the horizon's lateral ZMP motion
+    to the same side every step and the QP was infeasible from the first cycle (NAO set,
+    T_h = 0.3 s); the tail now mirrors it (stability.mirrors_lateral_tail). walk() checks
+    every sample (status OK, ZMP in the support polygon, feasibility, eq. 3.15)."""
+    params = NAO.replace(horizon=0.3, initial_double_support=0.1)
+    assert params.horizon == pytest.approx(params.step_duration)
+    walk(params, constant(vx=0.1), 4.0)
+
+
+@pytest.mark.parametrize("horizon", [0.5, 0.6])
+def test_anticipative_tail_at_0_3_m_s_stays_feasible(horizon):
+    """Regression: the anticipative tail conjectured 0.09 m steps (v_x T_s) beyond the 0.05 m
+    footstep box, and at 0.3 m/s with T_h <= 0.6 s the QP became infeasible after the
+    opening; with the conjectured steps clipped to the box every cycle solves."""
+    params = NAO.replace(horizon=horizon, tail=TailKind.ANTICIPATIVE)
+    rec = walk(params, constant(vx=0.3), 4.0)
+    com = np.array(rec.com)
+    assert com[-1, 0] > 0.4  # walks at the largest step the box allows (0.05 m / 0.3 s)

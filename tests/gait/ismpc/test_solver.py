@@ -9,8 +9,10 @@ from hypothesis import strategies as st
 from coexistence.gait.ismpc import Formulation, IsMpc, SolverChoice, TailKind
 from coexistence.gait.ismpc.qp import assemble_qp
 from coexistence.gait.ismpc.reference_solver import solve_dense
+from coexistence.gait.ismpc.solver import SolvePath
 from coexistence.gait.lipm import LipState, propagate
 from coexistence.gait.locomotion import VelocityReference
+from coexistence.robots.jvrc1 import HRP4_MPC
 from coexistence.robots.nao import NAO_MPC
 from tests.gait.ismpc.walking import constant, walk
 
@@ -85,3 +87,72 @@ def test_affine_active_set_path_serves_the_steady_walk_exactly():
             assert x_ref is not None
             np.testing.assert_allclose(sol.x, x_ref, atol=1e-6)
     assert affine >= 30
+
+
+def test_analytic_data_map_matches_the_bound_and_cost_code():
+    """FastSolver.data_map (written out from eq. 3.12-3.15) against _data on the same
+    StageInput rebuilt from random theta (the generator's construction, _probe)."""
+    gen = _generator(Formulation.TWO_STAGE, TailKind.ANTICIPATIVE)
+    fast = gen._fast
+    rng = np.random.default_rng(3)
+    n0 = gen.sample_at(3.0) - 61
+    for offset in range(0, 60, 7):
+        n = n0 + offset
+        sol = gen.last_solution
+        state = LipState(sol.com_plan[0], np.array([0.1, 0.02]), sol.zmp_plan[0])
+        inp, _, key = gen.stage_input(n, state, VelocityReference(0.08, 0.02, 0.15))
+        space = fast._workspace(2 * key + (1 if inp.free_sides[0] > 0 else 0), inp)
+        qm, q0, bl, l0, bu, u0 = fast.data_map(space, inp)
+        for _ in range(3):
+            theta = rng.normal(size=qm.shape[1])
+            q, lo, up = (v.copy() for v in fast._data(space, fast._probe(inp, theta)))
+            np.testing.assert_allclose(qm @ theta + q0, q, atol=1e-9)
+            np.testing.assert_allclose(bl @ theta + l0, lo, atol=1e-12)
+            np.testing.assert_allclose(bu @ theta + u0, up, atol=1e-12)
+
+
+def _noisy_walk_against_dense(params, reference, duration, seed):
+    """Closed loop on the LIP with measurement noise (0.2 mm CoM, 2 mm/s, 0.1 mm ZMP); every
+    cycle's fast solution against the dense reference QP solved independently."""
+    rng = np.random.default_rng(seed)
+    gen = IsMpc.standing(params)
+    state = LipState.at_rest([0.0, 0.0])
+    paths = set()
+    for k in range(round(duration / params.delta)):
+        t = k * params.delta
+        measured = LipState(
+            state.com + rng.normal(0.0, 2e-4, 2),
+            state.com_velocity + rng.normal(0.0, 2e-3, 2),
+            state.zmp + rng.normal(0.0, 1e-4, 2),
+        )
+        out = gen.step(t, measured, reference(t))
+        paths.add(gen._fast.last_path)
+        sol = gen.last_solution
+        assert sol is not None and sol.sample == k, (t, gen.last_error)
+        qp = assemble_qp(params, gen.prediction, sol.stage_input, gen._row)
+        x_ref = solve_dense(qp)
+        assert x_ref is not None
+        np.testing.assert_allclose(sol.x, x_ref, atol=1e-6)
+        state = propagate(state, params.lip, out.zmp_velocity, params.delta)
+    return paths
+
+
+def test_every_path_is_exact_with_noise_and_a_varying_turning_rate():
+    """NAO set: noise and a sinusoidal turning rate (the yaws change every cycle, so
+    workspaces are rebuilt and the shifted/repaired and DAQP paths run)."""
+
+    def reference(t: float) -> VelocityReference:
+        return VelocityReference(0.1, 0.0, 0.3 * np.sin(2.0 * t))
+
+    paths = _noisy_walk_against_dense(NAO_MPC, reference, 2.5, seed=5)
+    assert SolvePath.SHIFTED in paths
+
+
+def test_hrp4_set_is_exact_with_noise_and_velocity_steps():
+    """HRP-4 set (N = 100): noise, a velocity step and a turning rate beyond theta_max."""
+
+    def reference(t: float) -> VelocityReference:
+        return VelocityReference(0.2, 0.0, 0.0) if t < 0.8 else VelocityReference(0.3, 0.0, 0.6)
+
+    paths = _noisy_walk_against_dense(HRP4_MPC, reference, 1.4, seed=6)
+    assert SolvePath.SHIFTED in paths

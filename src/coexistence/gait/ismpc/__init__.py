@@ -7,12 +7,14 @@ Data flow: :mod:`.parameters` -> :mod:`.footstep_timing` (which footsteps are in
 (dense reference) -> :mod:`.generator` (:class:`IsMpc`, the locomotion generator).
 """
 
+from coexistence.gait.ismpc.cycle_timing import CycleTiming
 from coexistence.gait.ismpc.generator import IsMpc, MpcSolution, PlanningFrame, SolverChoice
 from coexistence.gait.ismpc.orientation_stage import OrientationCost
 from coexistence.gait.ismpc.parameters import Formulation, MpcParameters, TailKind
 from coexistence.gait.ismpc.problem import FootstepHalfPlane, half_plane
 
 __all__ = [
+    "CycleTiming",
     "FootstepHalfPlane",
     "Formulation",
     "IsMpc",

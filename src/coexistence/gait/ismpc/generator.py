@@ -34,6 +34,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from coexistence.gait.footsteps import Footstep, GaitPhase, PhaseKind, Side
+from coexistence.gait.ismpc.cycle_timing import (
+    ERROR_PATH,
+    REFERENCE_PATH,
+    CycleRecorder,
+    CycleTiming,
+)
 from coexistence.gait.ismpc.footstep_timing import (
     INITIAL_STANCE,
     GaitClock,
@@ -147,6 +153,7 @@ class IsMpc:
     ) -> None:
         from coexistence.errors import ParameterError
 
+        built = time.perf_counter()
         if initial_swing.side == initial_support.side:
             raise ParameterError("initial_swing and initial_support must be different feet")
         p = parameters
@@ -172,6 +179,7 @@ class IsMpc:
         self._com_s = np.ascontiguousarray(self.prediction.com_s)
         self._zmp_u = np.ascontiguousarray(self.prediction.zmp_u)
         self._reference_cache: tuple[VelocityReference, FloatArray] | None = None
+        self._cycles = CycleRecorder(time.perf_counter() - built)
 
     @classmethod
     def standing(
@@ -201,6 +209,17 @@ class IsMpc:
         )
 
     # ----------------------------------------------------------------------------------------
+    @property
+    def cycle_stats(self) -> CycleTiming:
+        """Timing of every :meth:`step` so far (median, p99, max, first cycle, the share of
+        each solve path) and the build time; ``cycle_stats.to_json()`` for metrics."""
+        return self._cycles.summary()
+
+    @property
+    def cycle_times(self) -> FloatArray:
+        """Wall time (s) of every :meth:`step` so far, shape (n,)."""
+        return self._cycles.times
+
     @property
     def last_solution(self) -> MpcSolution | None:
         """The last successful cycle (None before the first)."""
@@ -241,9 +260,14 @@ class IsMpc:
         self._freeze(n)
         try:
             solution = self.plan(n, state, reference, orientation_costs, half_planes)
+            if self._solver_choice is SolverChoice.FAST:
+                path = self._fast.last_path.value
+            else:
+                path = REFERENCE_PATH
         except Exception as error:  # the loop never raises: fall back and keep the error
             self.last_error = error
             solution = None
+            path = ERROR_PATH
         self.last_iteration_time = time.perf_counter() - started
         if solution is not None:
             if self._status is not SolveStatus.OK:
@@ -256,7 +280,9 @@ class IsMpc:
             out = self._output(n, solution.zmp_velocities[0], solution, 0, SolveStatus.OK)
         else:
             out = self._fallback(n, t)
-        object.__setattr__(out, "solve_time", time.perf_counter() - started)
+        elapsed = time.perf_counter() - started
+        object.__setattr__(out, "solve_time", elapsed)
+        self._cycles.record(elapsed, path)
         return out
 
     def _freeze(self, n: int) -> None:

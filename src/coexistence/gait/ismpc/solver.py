@@ -532,6 +532,12 @@ class FastSolver:
         self.last_path = SolvePath.DAQP
         pattern = np.sign(lam)
         pattern[space.equality] = 1.0
+        # DAQP stops at its primal tolerance (rows violated by ~1e-7 may be left out of its
+        # active set): the KKT solution of that active set, repaired, is the exact optimum
+        # when it passes the same check as the other paths
+        polished = self._repair(a, space, pattern, f, space.lower, space.upper)
+        if polished is not None:
+            v_daqp, pattern = polished
         self._adopt(space, inp, pattern)
         return SolveResult(tr.to_x(v_daqp), exitflag, iterations), layout
 
