@@ -112,7 +112,7 @@ def _closest_to_walking_robot(behavior):
     closest = math.inf
     for _ in range(1500):
         state.step(0.01, RobotAgent(robot_xy.copy(), np.array([0.4, 0.0]), 0.0))
-        robot_xy = robot_xy + [0.004, 0.0]
+        robot_xy = robot_xy + np.array([0.004, 0.0])
         closest = min(closest, float(np.linalg.norm(state.position - robot_xy)))
     return closest
 

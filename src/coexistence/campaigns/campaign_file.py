@@ -135,7 +135,8 @@ class Campaign:
     @property
     def direction_axis(self) -> GridAxis | RandomAxis | None:
         """The first axis marked ``direction = true``, if any."""
-        for axis in (*self.grid, *self.random):
+        axes: tuple[GridAxis | RandomAxis, ...] = (*self.grid, *self.random)
+        for axis in axes:
             if axis.direction:
                 return axis
         return None
@@ -280,7 +281,7 @@ def _random(table: dict[str, Any], i: int, base: dict[str, Any], source: str) ->
         "uniform": {"low", "high"},
         "normal": {"mean", "std", "low", "high"},
         "choice": {"choices"},
-    }.get(kind, set())
+    }.get(str(kind), set())
     _unknown(table, {"name", "key", "distribution", "direction", *params}, source, where)
     key = _get(table, "key", str, source, where, None)
     name = _get(table, "name", str, source, where, key)
@@ -375,8 +376,9 @@ def load_campaign(path: str | Path) -> Campaign:
     random = tuple(
         _random(t, i, base, source) for i, t in enumerate(_tables(doc, "random", source))
     )
-    known = {a.name for a in (*grid, *random)}
-    names = [a.name for a in (*grid, *random)]
+    axes: tuple[GridAxis | RandomAxis, ...] = (*grid, *random)
+    known = {a.name for a in axes}
+    names = [a.name for a in axes]
     derived = []
     for i, t in enumerate(_tables(doc, "derived", source)):
         d = _derived(t, i, base, source, known)

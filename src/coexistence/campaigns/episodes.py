@@ -69,11 +69,11 @@ def build_episode(campaign: Campaign, index: int) -> Episode:
                 truncations.append((axis.key, int(value)))
             else:
                 set_path(table, axis.key, value)
-    for axis in campaign.random:
-        value = _plain(axis.distribution.draw(rng))
-        params[axis.name] = value
-        if axis.key is not None:
-            set_path(table, axis.key, value)
+    for draw in campaign.random:
+        value = _plain(draw.distribution.draw(rng))
+        params[draw.name] = value
+        if draw.key is not None:
+            set_path(table, draw.key, value)
     where = f"{campaign.source} episode {index}"
     for i, derived in enumerate(campaign.derived):
         try:

@@ -1,9 +1,10 @@
 """Derived values: arithmetic expressions over the other parameters of an episode.
 
 An expression is a string such as ``"-speed * cos(angle)"``: numbers, the names of the
-episode's parameters, ``pi``, the operators ``+ - * / // % **``, comparisons and
-``a if cond else b``, lists ``[x, y]``, and the functions listed in :data:`FUNCTIONS`. Nothing else is allowed
-(no attributes, no subscripts, no other calls), so a campaign file cannot run code.
+episode's parameters, ``pi``, the operators ``+ - * / // % **``, comparisons,
+``a if cond else b``, lists ``[x, y]`` and the functions listed in :data:`FUNCTIONS`. Nothing
+else is allowed (no attributes, no subscripts, no other calls), so a campaign file cannot run
+code.
 """
 
 from __future__ import annotations

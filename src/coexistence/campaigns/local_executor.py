@@ -9,7 +9,6 @@ error, and the campaign goes on.
 from __future__ import annotations
 
 import importlib
-import importlib
 import multiprocessing
 import os
 from collections.abc import Iterator, Sequence
@@ -59,7 +58,7 @@ class LocalExecutor:
     def __init__(self, workers: int | None = None) -> None:
         if workers is not None and workers < 1:
             raise ParameterError(f"workers must be >= 1, got {workers}")
-        self.workers = workers if workers is not None else default_workers()
+        self.workers: int | None = workers if workers is not None else default_workers()
 
     def run(self, tasks: Sequence[EpisodeTask]) -> Iterator[EpisodeRecord]:
         """Yield one record per task, in the order they finish."""
@@ -70,7 +69,7 @@ class LocalExecutor:
         retried: set[int] = set()
         while pending:
             broken: list[EpisodeTask] = []
-            with ProcessPoolExecutor(max_workers=self.workers, mp_context=context) as pool:
+            with ProcessPoolExecutor(max_workers=self.workers or 1, mp_context=context) as pool:
                 futures: dict[Future[EpisodeRecord], EpisodeTask] = {
                     pool.submit(run_episode, task): task for task in pending
                 }

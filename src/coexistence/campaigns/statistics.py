@@ -177,5 +177,5 @@ def summarize(
         metrics=tuple(MetricStats.of(k, metric_values(records, k)) for k in metrics),
         wall_time_s=wall_time_s,
         episode_wall_time_s=MetricStats.of("wall_time_s", [r.wall_time_s for r in records]),
-        errors=errors,  # type: ignore[arg-type]
+        errors=errors,
     )

@@ -240,12 +240,12 @@ class Crowd:
         self._robot_last = robot_xy.copy()
         robot = RobotAgent(robot_xy, robot_v, self._robot_heading)
         xy, v = self.positions(t), self.velocities(t)
-        for i, state in self._walkers.items():
+        for i, walker in self._walkers.items():
             if not self.humans[i].present(t):
                 continue
             others = np.arange(len(self.humans)) != i
             radii = np.array([h.radius for h in self.humans])[others]
-            state.step(dt, robot, xy[others], v[others], self._obstacles, radii)
+            walker.step(dt, robot, xy[others], v[others], self._obstacles, radii)
 
     def positions(self, t: float) -> FloatArray:
         out = np.full((len(self.humans), 2), math.nan)

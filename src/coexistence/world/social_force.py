@@ -17,10 +17,10 @@ axis b of the ellipse through x_a with foci x_b and x_b + v_b dt_s:
 (for y = 0: b = |r| and f_ab = V0/sigma exp(-|r|/sigma) r/|r|). Helbing & Molnar's agents
 are points; ours have bodies, so the potential is measured from contact, V0 exp(-(b - r_ab) /
 sigma) with r_ab the sum of the two radii (as in Helbing, Farkas & Vicsek 2000): V0 scaled by
-exp(r_ab / sigma). Without it two people of 0.25 m pass 0.27 m apart, i.e. overlapping. w = 1 for an agent within the
-view half-angle phi of the walking direction, c < 1 behind. r_aB is x_a minus the closest
-point of obstacle B. The speed is capped at v_max = 1.3 v0; integration is semi-implicit
-Euler (v, then x with the new v).
+exp(r_ab / sigma). Without it two people of 0.25 m pass 0.27 m apart, i.e. overlapping.
+w = 1 for an agent within the view half-angle phi of the walking direction, c < 1 behind.
+r_aB is x_a minus the closest point of obstacle B. The speed is capped at v_max = 1.3 v0;
+integration is semi-implicit Euler (v, then x with the new v).
 
 The robot is one of the agents b, with its position and velocity, for every behavior except
 "impassive". Behaviors (per person, once the robot is *noticed*: within ``reaction_distance``
