@@ -131,6 +131,10 @@
       ctx.strokeStyle = col(areaColor, k === 0 ? 0.9 : 0.45); ctx.lineWidth = k === 0 ? 2 : 1.5;
       ctx.setLineDash(k === 0 ? [] : [6, 4]);
       ctx.beginPath(); ctx.arc(px(cx), py(cy), scale * a.r, 0, 2 * Math.PI); ctx.stroke();
+      if (scale * a.r > 25) {
+        ctx.fillStyle = col(areaColor, 0.9); ctx.font = "11px sans-serif";
+        ctx.fillText(a.name.replace(/=/g, " = "), px(cx) + 4, py(cy) - scale * a.r - 4);
+      }
     });
     ctx.setLineDash([]);
     // heading, ZMP, capture point
