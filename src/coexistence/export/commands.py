@@ -70,11 +70,11 @@ def _cmd_view(args: argparse.Namespace) -> int:
     page = view(args.dir)
     print(f"wrote {page}")
     if args.serve:
-        from coexistence.export.serve import make_server, serve
+        from coexistence.export.serve import HOST, make_server, serve
 
         server = make_server(args.dir, args.port)
-        host, port = server.server_address[:2]
-        print(f"serving {args.dir} on http://{host}:{port}/{page.name} (Ctrl-C stops)", flush=True)
+        url = f"http://{HOST}:{server.server_port}/{page.name}"
+        print(f"serving {args.dir} on {url} (Ctrl-C stops)", flush=True)
         serve(server, args.timeout)
     return 0
 

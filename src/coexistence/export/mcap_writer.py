@@ -26,7 +26,7 @@ from __future__ import annotations
 import json
 import math
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -268,7 +268,7 @@ def _log_obstacles(channel: Any, run: RunData) -> None:
                 id=f"obstacle/{obstacle.name}",
                 frame_locked=False,
                 metadata=[],
-                **parts,
+                **cast(dict[str, Any], parts),
             )
         )
     channel.log(SceneUpdate(entities=entities), log_time=ns(run.t[0]))

@@ -147,7 +147,11 @@ def render_page(run: RunData) -> str:
     style = (STATIC / "replay.css").read_text(encoding="utf-8")
     title = html.escape(f"{run.scenario or run.run_dir.name}: replay")
     verdict = run.metrics.get("expectations_passed")
-    verdict_text = {True: "expectations passed", False: "an expectation failed"}.get(verdict, "")
+    verdict_text = ""
+    if verdict is True:
+        verdict_text = "expectations passed"
+    elif verdict is False:
+        verdict_text = "an expectation failed"
     subtitle = html.escape(
         " | ".join(
             s

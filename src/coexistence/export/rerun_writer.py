@@ -161,7 +161,9 @@ def _rgb8(rgb: scene.Rgb) -> tuple[int, int, int]:
 def _obstacles(rec: object, run: RunData) -> None:
     import rerun as rr
 
-    cylinders, boxes, lines = [], [], []
+    cylinders: list[scene.Cylinder] = []
+    boxes: list[scene.Box] = []
+    lines: list[np.ndarray] = []
     for obstacle in run.obstacles:
         for solid in scene.obstacle_solids(obstacle):
             if isinstance(solid, scene.Cylinder):

@@ -119,9 +119,13 @@ def write_rosbag2(run: RunData, path: str | Path) -> Path:
                     "/joint_states", "sensor_msgs/msg/JointState", t, m.joints(t, names, run.q[i])
                 )
         for name, series in run.scalars.items():
-            for i in np.flatnonzero(np.isfinite(series)):
-                t = float(run.t[i])
-                write(scalar_topic(name), "std_msgs/msg/Float64", t, m.float64(series[i]))
+            for j in np.flatnonzero(np.isfinite(series)):
+                write(
+                    scalar_topic(name),
+                    "std_msgs/msg/Float64",
+                    float(run.t[j]),
+                    m.float64(series[j]),
+                )
     return out
 
 
@@ -277,13 +281,13 @@ class _Messages:
     def obstacles(self, run: RunData) -> Any:
         M = self.T["visualization_msgs/msg/Marker"]
         t = float(run.t[0])
-        markers = []
+        markers: list[Any] = []
         for obstacle in run.obstacles:
             for solid in scene.obstacle_solids(obstacle):
                 ident = len(markers)
                 if isinstance(solid, scene.Cylinder):
                     d = 2.0 * solid.radius
-                    pose = self.pose(*solid.center, solid.height / 2)
+                    pose = self.pose(solid.center[0], solid.center[1], solid.height / 2)
                     markers.append(
                         self.marker(
                             t,
@@ -296,7 +300,7 @@ class _Messages:
                         )
                     )
                 elif isinstance(solid, scene.Box):
-                    pose = self.pose(*solid.center, solid.height / 2, solid.yaw)
+                    pose = self.pose(solid.center[0], solid.center[1], solid.height / 2, solid.yaw)
                     markers.append(
                         self.marker(
                             t,

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
@@ -46,8 +47,6 @@ def hinge_joint_names(robot: str, nq: int) -> tuple[str, ...]:
 
 def skeleton(robot: str, q: FloatArray, indices: NDArray[np.int64]) -> Skeleton:
     """The skeleton of ``robot`` at samples ``indices`` of ``q`` (n, nq)."""
-    import mujoco
-
     model = _model(robot)
     if q.ndim != 2 or q.shape[1] != model.nq:
         raise ParameterError(f"q must be (n, {model.nq}) for {robot}, got {q.shape}")
@@ -67,19 +66,15 @@ def skeleton(robot: str, q: FloatArray, indices: NDArray[np.int64]) -> Skeleton:
     )
 
 
-def _hinges(model: object) -> tuple[str, ...]:
-    import mujoco
-
+def _hinges(model: mujoco.MjModel) -> tuple[str, ...]:
     return tuple(
-        model.joint(j).name  # type: ignore[attr-defined]
-        for j in range(model.njnt)  # type: ignore[attr-defined]
-        if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE  # type: ignore[attr-defined]
+        model.joint(j).name
+        for j in range(model.njnt)
+        if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE
     )
 
 
-def _model(robot: str) -> object:
-    import mujoco
-
+def _model(robot: str) -> mujoco.MjModel:
     from coexistence.robots.fullbody import get_fullbody
 
     return mujoco.MjModel.from_xml_path(str(get_fullbody(robot).model_path))
