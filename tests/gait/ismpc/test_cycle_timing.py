@@ -50,6 +50,6 @@ def test_generator_records_every_cycle_and_its_path():
     assert sum(share for _, share in stats.path_shares) == pytest.approx(1.0)
     names = {p.value for p in SolvePath}
     assert {path for path, _ in stats.path_shares} <= names
-    assert (
-        stats.share(SolvePath.AFFINE.value) > 0.3
-    )  # the steady walk reuses active sets (the first periods converge)
+    # the steady walk reuses its active sets (the first periods converge from rest)
+    reused = stats.share(SolvePath.AFFINE.value) + stats.share(SolvePath.CACHED.value)
+    assert reused > 0.3

@@ -1,100 +1,190 @@
-"""IS-MPC iteration time (thesis sec. 3.3), fast path vs the generic path, closed-loop walks.
+"""IS-MPC cycle time (thesis sec. 3.3) over scenario-like closed loops, every cycle counted.
 
-For each parameter set (NAO-class of ch. 7.2 and HRP-4-class, two-stage with footstep
-optimisation, periodic tail) a reduced-model walk is run (the LIP propagated exactly with the
-first ZMP velocity). Every cycle is timed three ways on the same data:
+Each loop runs the generator in closed loop on the LIP (propagated with the exact
+discretisation of ``gait/lipm.py`` and the first planned ZMP velocity), from rest, the first
+cycle included, for the NAO-class set (``robots/nao.py`` NAO_MPC, N = 60) and the HRP-4-class
+set (``robots/jvrc1.py`` HRP4_MPC, N = 100):
 
-- ``iteration``: one full MPC iteration (``IsMpc.last_iteration_time``): the gait clock, the
-  first stage (eq. 3.11), the cycle's data in the planning frame, the matrix update, the solve
-  (cached active-set check, else warm DAQP) and the CoM/ZMP/footstep plan extraction;
-- ``step``: the whole :meth:`IsMpc.step` (also the gait clock and the output objects);
-- ``generic``: the same QPs (the recorded data of every cycle), assembled densely from scratch
-  and solved by DAQP through qpsolvers (no caching, no warm start), which is what a plain
-  implementation does; run after the walk so that the two paths do not evict each other's
-  cached data.
+- ``straight``: v_x constant; ``turn``: v_x and a constant turning rate;
+- ``steps``: velocity steps (forward, sideways, backwards, turning, stop);
+- ``sine_turn``: a sinusoidal turning rate (the footstep yaws change every cycle);
+- ``over_clip``: a turning rate beyond theta_max / T_s (the first stage clips it);
+- ``estop`` (HRP-4): fast walking, then the reference drops to zero, as in an emergency stop;
 
-Medians and p99 in microseconds over the walk after ``warmup`` seconds (the first cycles of each
-phase offset set up their solver workspaces; that cost is reported as ``setup_total_ms``).
+each without and with measurement noise on the state fed back (Gaussian, 0.2 mm on the CoM,
+2 mm/s on its velocity, 0.1 mm on the ZMP by default; ``--com-noise`` etc.). Per loop:
+median, p99 and max of the whole :meth:`IsMpc.step` in wall time (``*_wall``) and in thread
+CPU time (``*_cpu``, the figure to trust on a machine shared with other jobs), the first
+cycle, the build time of the generator (apart), and the share of cycles on each solve path
+(``IsMpc.cycle_stats``).
+
+Generic baseline: the same QPs (every 10th cycle of the ``turn`` loop), assembled densely
+from scratch and solved by plain DAQP through qpsolvers, polish off (no caching, no warm
+start); the ratio is its median over the fast path's median on those loops.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import time
+from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 
-from coexistence.gait.ismpc import IsMpc
+from coexistence.gait.ismpc import IsMpc, MpcParameters
 from coexistence.gait.ismpc.qp import assemble_qp
 from coexistence.gait.ismpc.reference_solver import solve_dense
 from coexistence.gait.lipm import LipState, propagate
 from coexistence.gait.locomotion import VelocityReference
 from coexistence.robots.jvrc1 import HRP4_MPC
 from coexistence.robots.nao import NAO_MPC
-from timing import print_results  # benchmarks/ is on sys.path
+from timing import percentiles_us, print_results  # benchmarks/ is on sys.path
 
-SETS = {
-    "nao": (NAO_MPC.replace, VelocityReference(0.1, 0.0, 0.1)),
-    "hrp4": (HRP4_MPC.replace, VelocityReference(0.2, 0.0, 0.1)),
-}
+Reference = Callable[[float], VelocityReference]
 
 
-def _walk(name: str, duration: float, warmup: float) -> dict[str, float]:
-    make, reference = SETS[name]
-    params = make()
+@dataclass(frozen=True)
+class Noise:
+    """Standard deviations of the measurement noise: CoM (m), CoM velocity (m/s), ZMP (m)."""
+
+    com: float = 2e-4
+    com_velocity: float = 2e-3
+    zmp: float = 1e-4
+
+
+def _schedule(steps: list[tuple[float, VelocityReference]]) -> Reference:
+    def reference(t: float) -> VelocityReference:
+        return [r for start, r in steps if t >= start][-1]
+
+    return reference
+
+
+def _loops(vx: float, theta_max: float, step_duration: float) -> dict[str, Reference]:
+    """The reference of each loop for a set walking at ``vx`` (m/s)."""
+    over = 1.5 * theta_max / step_duration  # rad/s, beyond the first stage's clip
+    loops: dict[str, Reference] = {
+        "straight": lambda t: VelocityReference(vx, 0.0, 0.0),
+        "turn": lambda t: VelocityReference(vx, 0.0, 0.2),
+        "steps": _schedule(
+            [
+                (0.0, VelocityReference(vx, 0.0, 0.0)),
+                (2.0, VelocityReference(0.0, 0.05, 0.0)),
+                (4.0, VelocityReference(-0.6 * vx, 0.0, 0.0)),
+                (6.0, VelocityReference(0.5 * vx, -0.05, -0.2)),
+                (8.0, VelocityReference(0.0, 0.0, 0.0)),
+            ]
+        ),
+        "sine_turn": lambda t: VelocityReference(vx, 0.0, 0.3 * math.sin(1.5 * t)),
+        "over_clip": lambda t: VelocityReference(vx, 0.0, over),
+    }
+    return loops
+
+
+def _run(
+    params: MpcParameters,
+    reference: Reference,
+    duration: float,
+    noise: Noise | None,
+    seed: int,
+    keep_inputs: bool = False,
+) -> tuple[IsMpc, np.ndarray, list]:
+    """Closed loop on the LIP; returns the generator, the CPU time of every step (s) and, if
+    asked, the stage inputs of every 10th solved cycle."""
+    rng = np.random.default_rng(seed)
     gen = IsMpc.standing(params)
     state = LipState.at_rest([0.0, 0.0])
-    iteration, step, generic, setup = [], [], [], 0.0
+    cpu = np.empty(round(duration / params.delta))
     inputs = []
-    n_warm = round(warmup / params.delta)
-    for k in range(round(duration / params.delta)):
+    for k in range(cpu.size):
         t = k * params.delta
-        out = gen.step(t, state, reference)
-        elapsed = gen.last_iteration_time  # clock, both stages, update, solve, plan extraction
-        if k >= n_warm:
-            iteration.append(elapsed)
-            step.append(out.solve_time)
-            solution = gen.last_solution
-            if solution is not None:
-                inputs.append(solution.stage_input)
-        else:
-            setup += elapsed
+        measured = state
+        if noise is not None:
+            measured = LipState(
+                state.com + rng.normal(0.0, noise.com, 2),
+                state.com_velocity + rng.normal(0.0, noise.com_velocity, 2),
+                state.zmp + rng.normal(0.0, noise.zmp, 2),
+            )
+        started = time.thread_time()
+        out = gen.step(t, measured, reference(t))
+        cpu[k] = time.thread_time() - started
+        if keep_inputs and k % 10 == 0 and gen.last_solution is not None:
+            inputs.append(gen.last_solution.stage_input)
         state = propagate(state, params.lip, out.zmp_velocity, params.delta)
-    for inp in inputs:  # the same problems, after the walk (so neither pollutes the other's cache)
+    return gen, cpu, inputs
+
+
+def _generic(params: MpcParameters, gen: IsMpc, inputs: list) -> np.ndarray:
+    """Wall time (s) of the plain dense path on ``inputs``: assembly + DAQP, polish off."""
+    times = np.empty(len(inputs))
+    for i, inp in enumerate(inputs):
         started = time.perf_counter()
         qp = assemble_qp(params, gen.prediction, inp, gen._row)
-        solve_dense(qp, solver="daqp")
-        generic.append(time.perf_counter() - started)
-    it, st, ge = (1e6 * np.array(v) for v in (iteration, step, generic))
-    return {
-        f"{name}_iteration_median_us": float(np.median(it)),
-        f"{name}_iteration_p99_us": float(np.percentile(it, 99)),
-        f"{name}_step_median_us": float(np.median(st)),
-        f"{name}_step_p99_us": float(np.percentile(st, 99)),
-        f"{name}_generic_median_us": float(np.median(ge)),
-        f"{name}_generic_p99_us": float(np.percentile(ge, 99)),
-        f"{name}_generic_over_iteration_median_ratio": float(np.median(ge) / np.median(it)),
-        f"{name}_cached_active_set_fraction": gen._fast.cached_solves
-        / max(1, gen._fast.cached_solves + gen._fast.daqp_solves),
-        f"{name}_setup_total_ms": 1e3 * setup,
-    }
+        solve_dense(qp, solver="daqp", polish=False)
+        times[i] = time.perf_counter() - started
+    return times
 
 
-def run_benchmark(duration: float = 12.0, warmup: float = 4.0) -> dict[str, float]:
-    """Timings for both parameter sets (see the module docstring), microseconds."""
+def run_benchmark(
+    duration: float = 10.0, noise: Noise | None = None, sets: tuple[str, ...] = ("nao", "hrp4")
+) -> dict[str, float]:
+    """Timings of every loop, clean and noisy (see the module docstring), microseconds."""
+    noise = Noise() if noise is None else noise
+    configs = {"nao": (NAO_MPC, 0.1), "hrp4": (HRP4_MPC, 0.2)}
     results: dict[str, float] = {}
-    for name in SETS:
-        results.update(_walk(name, duration, warmup))
+    for name in sets:
+        params, vx = configs[name]
+        loops = _loops(vx, params.theta_max, params.step_duration)
+        if name == "hrp4":
+            loops["estop"] = _schedule(
+                [(0.0, VelocityReference(0.3, 0.0, 0.0)), (0.6 * duration, VelocityReference())]
+            )
+        worst_wall = worst_cpu = 0.0
+        all_cpu = []
+        for loop, reference in loops.items():
+            for noisy in (False, True):
+                key = f"{name}_{loop}{'_noisy' if noisy else ''}"
+                gen, cpu, inputs = _run(
+                    params, reference, duration, noise if noisy else None, seed=7,
+                    keep_inputs=(loop == "turn" and not noisy),
+                )  # fmt: skip
+                stats = gen.cycle_stats
+                wall = gen.cycle_times
+                results.update(percentiles_us(wall, f"{key}_wall"))
+                results.update(percentiles_us(cpu, f"{key}_cpu"))
+                results[f"{key}_first_cycle_us"] = 1e6 * wall[0]
+                for path, share in stats.path_shares:
+                    results[f"{key}_share_{path}"] = share
+                worst_wall = max(worst_wall, float(wall.max()))
+                worst_cpu = max(worst_cpu, float(cpu.max()))
+                all_cpu.append(cpu)
+                if inputs:
+                    generic = _generic(params, gen, inputs)
+                    results.update(percentiles_us(generic, f"{name}_generic_dense_daqp"))
+                    results[f"{name}_generic_over_fast_median_ratio"] = float(
+                        np.median(generic) / np.median(wall)
+                    )
+        cpu_all = np.concatenate(all_cpu)
+        results.update(percentiles_us(cpu_all, f"{name}_all_loops_cpu"))
+        results[f"{name}_worst_cycle_wall_us"] = 1e6 * worst_wall
+        results[f"{name}_worst_cycle_cpu_us"] = 1e6 * worst_cpu
+        results[f"{name}_build_ms"] = 1e3 * IsMpc.standing(params).cycle_stats.build_time_s
     return results
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--json", action="store_true", help="print a JSON object")
-    parser.add_argument("--duration", type=float, default=12.0, help="walk duration (s)")
-    parser.add_argument("--warmup", type=float, default=4.0, help="excluded start (s)")
+    parser.add_argument("--duration", type=float, default=10.0, help="each loop's length (s)")
+    parser.add_argument("--com-noise", type=float, default=2e-4, help="CoM noise std (m)")
+    parser.add_argument("--vel-noise", type=float, default=2e-3, help="CoM velocity (m/s)")
+    parser.add_argument("--zmp-noise", type=float, default=1e-4, help="ZMP noise std (m)")
+    parser.add_argument("--sets", default="nao,hrp4", help="comma-separated: nao, hrp4")
     args = parser.parse_args()
-    print_results(run_benchmark(args.duration, args.warmup), as_json=args.json)
+    noise = Noise(args.com_noise, args.vel_noise, args.zmp_noise)
+    sets = tuple(s for s in args.sets.split(",") if s)
+    print_results(run_benchmark(args.duration, noise, sets), as_json=args.json)
 
 
 if __name__ == "__main__":

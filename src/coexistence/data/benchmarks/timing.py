@@ -28,6 +28,16 @@ def time_calls(fn: Callable[[], object], *, repeat: int, warmup: int = 5) -> dic
     return {"median": float(np.median(samples)), "p99": float(np.percentile(samples, 99))}
 
 
+def percentiles_us(samples_s: NDArray[np.float64], prefix: str) -> dict[str, float]:
+    """``{prefix}_median_us``, ``_p99_us`` and ``_max_us`` of samples in seconds."""
+    us = 1e6 * np.asarray(samples_s, dtype=float)
+    return {
+        f"{prefix}_median_us": float(np.median(us)),
+        f"{prefix}_p99_us": float(np.percentile(us, 99)),
+        f"{prefix}_max_us": float(us.max()),
+    }
+
+
 def print_results(results: Mapping[str, float], *, as_json: bool, width: int = 50) -> None:
     """Print a benchmark's results as JSON or as aligned ``key value`` lines."""
     if as_json:

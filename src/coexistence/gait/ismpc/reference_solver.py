@@ -15,11 +15,12 @@ from coexistence.gait.ismpc.qp import DenseQp
 FloatArray = NDArray[np.float64]
 
 
-def solve_dense(qp: DenseQp, *, solver: str = "daqp") -> FloatArray | None:
+def solve_dense(qp: DenseQp, *, solver: str = "daqp", polish: bool = True) -> FloatArray | None:
     """Solve ``qp`` with ``solver`` (a qpsolvers backend name); None if it fails.
 
     Equality rows (lower == upper) become ``A x = b``; each finite side of the other rows
-    becomes a row of ``G x <= h``.
+    becomes a row of ``G x <= h``. ``polish`` refines the result on its active set
+    (:func:`polish`); off, this is the plain generic path (the benchmark's baseline).
     """
     from qpsolvers import solve_qp
 
@@ -34,10 +35,11 @@ def solve_dense(qp: DenseQp, *, solver: str = "daqp") -> FloatArray | None:
     x = solve_qp(qp.hessian, qp.linear, g, h, a_eq, b_eq, solver=solver)
     if x is None or not np.all(np.isfinite(x)):
         return None
-    return polish(qp, np.asarray(x, dtype=float))
+    x = np.asarray(x, dtype=float)
+    return polish_solution(qp, x) if polish else x
 
 
-def polish(qp: DenseQp, x: FloatArray, *, active_tolerance: float = 1e-6) -> FloatArray:
+def polish_solution(qp: DenseQp, x: FloatArray, *, active_tolerance: float = 1e-6) -> FloatArray:
     """Refine an approximate solution on its active set (equality-constrained KKT solve).
 
     A generic solver stops at tolerances of about 1e-6 on the constraints, which on an

@@ -26,7 +26,9 @@ Structure exploited (thesis sec. 3.3, see docs/ismpc.md):
   are affine in theta (:meth:`FastSolver.data_map`, written out and tested against the bound
   and linear-term code), hence so are the KKT solution, the slacks of every row and the
   multipliers. :class:`_AffineSolution` stacks all three into one matrix: a cycle on a cached
-  active set is one matrix-vector product and one comparison.
+  active set is one matrix-vector product and one comparison. The map is built once the
+  active set has held on a revisit of the workspace (under measurement noise active sets
+  change often and the map would be built for nothing).
 
 Fallback order of :meth:`FastSolver.solve` (every path returns the exact optimum, checked by
 primal feasibility of every row and the signs of the multipliers): the affine map of the
@@ -241,6 +243,7 @@ class _Workspace:
     data_map: _DataMap | None = None
     affine: _AffineSolution | None = None
     rebuilds: int = 0  # times this offset's workspace was rebuilt for new yaws
+    confirmed: bool = False  # ``active`` was optimal again on a later visit (affine map pays)
 
 
 @dataclass(frozen=True)
@@ -490,7 +493,8 @@ class FastSolver:
         tr = space.transform
         theta = self._theta(inp)
         active = space.active
-        if theta is not None and active is not None:  # 0. affine map of the cached active set
+        if theta is not None and active is not None and space.confirmed:
+            # 0. affine map of the cached active set, once that set has held on a revisit
             affine = space.affine
             if affine is None or affine.data.omega != inp.omega:
                 affine = self._affine(offset, space, inp)
@@ -503,6 +507,7 @@ class FastSolver:
                     self._remember(inp, space, active)
                     return SolveResult(v[: affine.n], 1, 0), layout
             active = None  # the same active set would fail the explicit check too
+            space.confirmed = False
         a = self._matrix(offset, space, inp)
         q, lower, upper = self._data(space, inp)
         f = tr.linear(q)
@@ -513,6 +518,7 @@ class FastSolver:
                 if not (above.any() or below.any() or wrong.any()):
                     self.cached_solves += 1
                     self.last_path = SolvePath.CACHED
+                    space.confirmed = True
                     self._remember(inp, space, active)
                     return SolveResult(tr.to_x(v), 1, 0), layout
         shifted = self._shifted_active(inp, space)
@@ -543,9 +549,10 @@ class FastSolver:
 
     def _adopt(self, space: _Workspace, inp: StageInput, active: FloatArray) -> None:
         """Keep ``active`` as the workspace's optimal active set (its affine map is built
-        when the workspace is next visited)."""
+        once the set is optimal again on a later visit)."""
         space.active = active
         space.affine = None
+        space.confirmed = False
         self._remember(inp, space, active)
 
     def _repair(
