@@ -101,6 +101,11 @@ BAD_FILES = [
         ["scenario.control_period", "0.01 s"],
     ),
     (
+        "fullbody-control-period",
+        WALK.replace("duration = 2.0", 'duration = 2.0\nmodel = "fullbody"\ncontrol_period = 0.02'),
+        ["scenario.control_period", "joint commands every 0.01 s"],
+    ),
+    (
         "duplicate-people",
         FRAMEWORK + P(name="p", x=3, y=0, vx=-0.1) + P(name="p", x=3, y=2, vx=-0.1),
         ["humans.name", "unique", "'p'"],

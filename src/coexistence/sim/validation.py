@@ -8,7 +8,8 @@ what was expected. The checks of one table alone live in its dataclass's ``__pos
   and the evader's start poses in a pursuit-evasion): a person's disc at least the robot's
   disc (``[perception] robot_radius``) away, an obstacle clear of the standing soles;
 - ``scenario.control_period``: the IS-MPC's sampling time delta (one MPC iteration per control
-  period) whenever the IS-MPC drives the robot;
+  period) whenever the IS-MPC drives the reduced model; the joint-command period of the full
+  body on the full body;
 - ``[ismpc]``: the robot's IS-MPC set with the overrides must be valid (a horizon that is a
   multiple of delta and covers one step, support durations that are multiples of delta, ...);
 - walking references (``[[commands]]``, ``[[events]] velocity``, ``[goal_reaching] v_max``)
@@ -30,6 +31,7 @@ from coexistence.errors import ParameterError, ScenarioError
 from coexistence.gait.ismpc.parameters import Formulation, MpcParameters, TailKind
 from coexistence.robots import get_robot
 from coexistence.robots.constants import RobotConstants
+from coexistence.robots.fullbody import get_fullbody
 from coexistence.robots.jvrc1 import HRP4_MPC
 from coexistence.robots.nao import NAO_MPC
 from coexistence.sim.perception import PerceptionSection
@@ -236,8 +238,18 @@ def validate_scenario(scenario: Scenario) -> Scenario:
         )
     _check_names(scenario)
     _check_overlap(scenario, robot)
-    if _uses_ismpc(scenario):  # the full body checks its own period (its servo rate)
-        _check_gait(scenario, robot, check_period=section.model != "fullbody")
+    fullbody = section.model == "fullbody"
+    if fullbody:
+        body_period = get_fullbody(robot.name).control_period
+        if abs(section.control_period - body_period) > _TIME_TOL:
+            raise ScenarioError(
+                scenario.source,
+                "scenario.control_period",
+                f"the full body of {robot.name} takes joint commands every {body_period} s: "
+                f"expected {body_period} s, got {section.control_period} s",
+            )
+    if _uses_ismpc(scenario):  # the full body's IS-MPC runs at the body's period (above)
+        _check_gait(scenario, robot, check_period=not fullbody)
     _check_steps(scenario, robot)
     return scenario
 
