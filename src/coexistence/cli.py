@@ -15,12 +15,20 @@ given before anything runs), 130 interrupted (Ctrl-C), 141 stdout closed by its 
 
 from __future__ import annotations
 
+import os
+
+# Single-threaded BLAS for this process and its children (multi-threaded BLAS spins on shared
+# cores and slows the 100 Hz loops): the environment for every BLAS not loaded yet (scipy's,
+# child processes); numpy's, already loaded by ``coexistence.errors``: _apply_blas_threads.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+os.environ.setdefault("MKL_NUM_THREADS", "1")
+
 import argparse
 import ast
 import importlib.util
 import json
 import math
-import os
 import shutil
 import sys
 import tempfile
@@ -33,6 +41,27 @@ from coexistence.campaigns import command as campaign_command
 from coexistence.export import commands as export_commands
 from coexistence.data import data_dir
 from coexistence.errors import CoexistenceError, ParameterError, UnknownChoiceError
+
+
+def _apply_blas_threads() -> None:
+    """Set numpy's bundled OpenBLAS, loaded before the environment above was set, to
+    OPENBLAS_NUM_THREADS through its own call (nothing for another BLAS)."""
+    import ctypes
+    import glob
+
+    import numpy
+
+    libs = os.path.join(os.path.dirname(numpy.__file__), os.pardir, "numpy.libs")
+    for path in glob.glob(os.path.join(libs, "lib*openblas*.so*")):
+        for symbol in ("scipy_openblas_set_num_threads64_", "openblas_set_num_threads64_"):
+            try:
+                getattr(ctypes.CDLL(path), symbol)(int(os.environ["OPENBLAS_NUM_THREADS"]))
+                return
+            except (OSError, AttributeError, ValueError):
+                continue
+
+
+_apply_blas_threads()
 
 #: The benchmark scripts shipped with the package (top-level ``benchmarks`` in a checkout).
 BENCHMARK_DIR = data_dir("benchmarks")
