@@ -126,7 +126,7 @@ def test_campaign_index_and_its_episode_page(framework_run: Path, tmp_path: Path
     folder = write_campaign(tmp_path / "campaign", framework_run)
     index, pages = write_campaign_pages(folder)
     assert pages == [framework_run / "replay.html"]  # the page the scrubbing test loads
-    attributes, image, stderr = load(index.as_uri(), tmp_path, "index")
+    _, image, stderr = load(index.as_uri(), tmp_path, "index")
     assert [line for line in stderr.splitlines() if "Uncaught" in line] == []
     # the verdict colours are drawn: green (passed), red (failed)
     assert np.any(np.all(np.abs(image.astype(int) - [26, 127, 55]) < 20, axis=2))

@@ -51,8 +51,19 @@ def test_view_run_and_campaign(framework_run: Path, tmp_path: Path) -> None:
 def test_run_with_export(tmp_path: Path) -> None:
     out = tmp_path / "walk"
     code = main(
-        ["run", "ismpc_straight", "--out", str(out), "--quiet", "--duration", "1.0",
-         "--export", "mcap", "--export", "rosbag2"]
+        [
+            "run",
+            "ismpc_straight",
+            "--out",
+            str(out),
+            "--quiet",
+            "--duration",
+            "1.0",
+            "--export",
+            "mcap",
+            "--export",
+            "rosbag2",
+        ]
     )
     assert code in (0, 1)  # 1 s may fail the scenario's expectations: exported all the same
     assert (out / "run.mcap").is_file() and (out / "rosbag2" / "metadata.yaml").is_file()

@@ -17,6 +17,7 @@ heading), ``left_foot``, ``right_foot``.
 | ``/events`` | foxglove.Log | one per state transition |
 | ``/scalars`` | JSON | one per sample: every scalar series (null: not finite) |
 | ``/joint_states`` | foxglove.JointStates | one per sample, full body only |
+| ``/video`` | foxglove.CompressedImage | one per frame of ``video.mp4`` (JPEG), if any |
 
 The safety areas are circles around ``base_footprint`` coloured by the robot state.
 """
@@ -34,6 +35,7 @@ from coexistence.errors import ParameterError
 from coexistence.export import scene
 from coexistence.export.derived import base_pose, capture_point, footprint, support_feet
 from coexistence.export.run_data import RunData, finite_or_none
+from coexistence.export.video import Video, run_video
 
 LAYOUT = Path(__file__).with_name("layouts") / "coexistence.json"
 #: JSON schemas of the two non-Foxglove topics.
@@ -58,6 +60,7 @@ def write_mcap(run: RunData, path: str | Path) -> Path:
     import foxglove
     from foxglove import Channel, Context, Schema
     from foxglove.channels import (
+        CompressedImageChannel,
         FrameTransformsChannel,
         JointStatesChannel,
         LogChannel,
@@ -109,6 +112,9 @@ def write_mcap(run: RunData, path: str | Path) -> Path:
         _log_scalars(run, ctx)
         if run.q is not None:
             _log_joints(JointStatesChannel("/joint_states", context=ctx), run)
+        video = run_video(run)
+        if video is not None:
+            _log_video(CompressedImageChannel("/video", context=ctx), video)
     finally:
         writer.close()
     return out
@@ -488,3 +494,13 @@ def _log_joints(channel: Any, run: RunData) -> None:
             JointState(name=n, position=float(v)) for n, v in zip(names, run.q[i, 7:], strict=True)
         ]
         channel.log(JointStates(timestamp=_stamp(t), joints=joints), log_time=ns(t))
+
+
+def _log_video(channel: Any, video: Video) -> None:
+    from foxglove.messages import CompressedImage
+
+    for t, jpeg in video.jpeg_frames():
+        channel.log(
+            CompressedImage(timestamp=_stamp(t), frame_id="video", data=jpeg, format="jpeg"),
+            log_time=ns(t),
+        )

@@ -15,6 +15,7 @@ Timeline ``time``: the run's time ``t`` (s, a duration). Entities (world frame, 
 | ``supervisor/state_index`` | Scalars | one per sample |
 | ``scalars/<name>`` | Scalars | one per sample (``a.b`` -> ``scalars/a/b``; NaN where not finite) |
 | ``joints/<name>`` | Scalars | one per sample, full body (rad) |
+| ``video`` | EncodedImage | one per frame of ``video.mp4`` (JPEG), if any |
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ from coexistence.errors import CoexistenceError
 from coexistence.export import scene
 from coexistence.export.derived import base_pose, capture_point, footprint, support_feet
 from coexistence.export.run_data import RunData
+from coexistence.export.video import run_video
 
 
 def rerun_available() -> bool:
@@ -149,6 +151,11 @@ def write_rerun(run: RunData, path: str | Path) -> Path:
 
         for j, name in enumerate(hinge_joint_names(run.robot, run.q.shape[1])):
             columns(f"joints/{name}", rr.Scalars.columns(scalars=run.q[:, 7 + j]))
+    video = run_video(run)
+    if video is not None:
+        for t, jpeg in video.jpeg_frames():
+            rec.set_time("time", duration=t)
+            rec.log("video", rr.EncodedImage(contents=jpeg, media_type="image/jpeg"))
     rec.flush()
     rec.disconnect()
     return out

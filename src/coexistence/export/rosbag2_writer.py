@@ -20,6 +20,7 @@ from coexistence.export import scene
 from coexistence.export.derived import base_pose, capture_point, footprint, support_feet
 from coexistence.export.mcap_writer import ns
 from coexistence.export.run_data import RunData
+from coexistence.export.video import run_video
 
 #: topic -> (message type, what is written).
 TOPICS: dict[str, tuple[str, str]] = {
@@ -39,6 +40,7 @@ TOPICS: dict[str, tuple[str, str]] = {
     "/supervisor/behaviors": ("std_msgs/msg/String", "one per sample: active, comma-separated"),
     "/joint_states": ("sensor_msgs/msg/JointState", "one per sample, full body (rad)"),
     "/scalars/<name>": ("std_msgs/msg/Float64", "one per sample where the series is finite"),
+    "/video/compressed": ("sensor_msgs/msg/CompressedImage", "one per frame of video.mp4 (JPEG)"),
 }
 
 
@@ -118,6 +120,11 @@ def write_rosbag2(run: RunData, path: str | Path) -> Path:
                 write(
                     "/joint_states", "sensor_msgs/msg/JointState", t, m.joints(t, names, run.q[i])
                 )
+        video = run_video(run)
+        if video is not None:
+            for t, jpeg in video.jpeg_frames():
+                msg = m.image(t, jpeg)
+                write("/video/compressed", "sensor_msgs/msg/CompressedImage", t, msg)
         for name, series in run.scalars.items():
             for j in np.flatnonzero(np.isfinite(series)):
                 write(
@@ -224,6 +231,13 @@ class _Messages:
 
     def string(self, text: str) -> Any:
         return self.T["std_msgs/msg/String"](data=text)
+
+    def image(self, t: float, jpeg: bytes) -> Any:
+        return self.T["sensor_msgs/msg/CompressedImage"](
+            header=self.header(t, "video"),
+            format="jpeg",
+            data=np.frombuffer(jpeg, dtype=np.uint8),
+        )
 
     def float64(self, value: float) -> Any:
         return self.T["std_msgs/msg/Float64"](data=float(value))
