@@ -156,9 +156,11 @@ def test_layout_panels_read_topics_the_file_has(framework_mcap: Path) -> None:
         p["value"] for config in layout["configById"].values() for p in config.get("paths", [])
     ]
     paths += list(layout["configById"]["3D!top"]["topics"])
+    paths.append(layout["configById"]["Image!video"]["imageMode"]["imageTopic"])
     assert paths
+    only_some_runs = {"/video"}  # runs with video.mp4 (test_video.py)
     for path in paths:
-        assert path.split(".")[0] in topics, path
+        assert path.split(".")[0] in set(topics) | only_some_runs, path
     panels = set(layout["configById"])
 
     def leaves(node: Any) -> set[str]:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import io
+import json
 import shutil
 from pathlib import Path
 
@@ -10,7 +11,7 @@ import imageio.v2 as imageio
 import numpy as np
 from PIL import Image
 
-from coexistence.export.mcap_writer import write_mcap
+from coexistence.export.mcap_writer import LAYOUT, write_mcap
 from coexistence.export.rosbag2_writer import write_rosbag2
 from coexistence.export.run_data import load_run
 from coexistence.export.video import capture_times, run_video
@@ -51,6 +52,8 @@ def test_video_frames_in_mcap_and_bag(fullbody_run: Path, tmp_path: Path) -> Non
     assert video is not None and video.times.shape == expected_times.shape
     topics, messages = read_mcap(write_mcap(run, tmp_path / "v.mcap"))
     assert topics["/video"] == ("foxglove.CompressedImage", len(expected_times))
+    layout = json.loads(LAYOUT.read_text())
+    assert layout["configById"]["Image!video"]["imageMode"]["imageTopic"] in topics
     for k, (log_time, image) in enumerate(messages["/video"]):
         assert log_time == round(expected_times[k] * 1e9)
         assert image.format == "jpeg"
@@ -73,3 +76,16 @@ def test_a_video_of_another_length_is_left_out(fullbody_run: Path, tmp_path: Pat
 
 def test_no_video_no_topic(fullbody_run: Path) -> None:
     assert run_video(load_run(fullbody_run)) is None
+
+
+def test_replay_page_links_the_video_with_its_frame_times(
+    fullbody_run: Path, tmp_path: Path
+) -> None:
+    from coexistence.export.replay_page import page_data
+
+    run = load_run(fullbody_run)
+    expected_times = capture_times(run.t, 30.0)
+    data = page_data(load_run(with_video(fullbody_run, tmp_path, len(expected_times))))
+    assert data["video"]["src"] == "video.mp4" and data["video"]["fps"] == 30.0
+    np.testing.assert_allclose(data["video"]["times"], expected_times)
+    assert page_data(run)["video"] is None

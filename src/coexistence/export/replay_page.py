@@ -103,7 +103,19 @@ def page_data(run: RunData) -> dict[str, Any]:
         ],
         "series": {k: _round(run.scalars[k][idx]) for k in SHOWN_SERIES if k in run.scalars},
         "skeleton": _skeleton(run, idx, ground),
+        "video": _video(run),
     }
+
+
+def _video(run: RunData) -> dict[str, Any] | None:
+    """The run's ``video.mp4`` (linked, not inlined: it sits beside the page) with the run time
+    of each frame; None without one."""
+    from coexistence.export.video import run_video
+
+    video = run_video(run)
+    if video is None:
+        return None
+    return {"src": video.path.name, "fps": video.fps, "times": _round(video.times, 6)}
 
 
 def _obstacle(shape: Any) -> dict[str, Any]:
@@ -189,6 +201,9 @@ def render_page(run: RunData) -> str:
 <div class="views">
 <canvas id="top" width="820" height="560" aria-label="top view"></canvas>
 <div id="side-box"><canvas id="side" width="260" height="560" aria-label="side view"></canvas></div>
+<div id="video-box" hidden>
+<video id="video" width="320" muted playsinline preload="auto"></video>
+</div>
 </div>
 <div class="controls">
 <button id="play" type="button">play</button>

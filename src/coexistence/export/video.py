@@ -14,6 +14,7 @@ import io
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -26,10 +27,11 @@ JPEG_QUALITY = 85
 
 @dataclass(frozen=True)
 class Video:
-    """``path`` with the time (s) of each of its frames, ``times`` (m,)."""
+    """``path`` with the time (s) of each of its frames, ``times`` (m,), and its ``fps`` (Hz)."""
 
     path: Path
     times: NDArray[np.float64]
+    fps: float
 
     def jpeg_frames(self) -> Iterator[tuple[float, bytes]]:
         """(time s, JPEG bytes) of each frame, in order."""
@@ -38,7 +40,8 @@ class Video:
 
         reader = imageio.get_reader(self.path, "ffmpeg")
         try:
-            for t, frame in zip(self.times, reader, strict=False):
+            frames: Iterator[Any] = iter(reader)
+            for t, frame in zip(self.times, frames, strict=False):
                 buffer = io.BytesIO()
                 Image.fromarray(np.asarray(frame)).save(buffer, format="JPEG", quality=JPEG_QUALITY)
                 yield float(t), buffer.getvalue()
@@ -74,4 +77,4 @@ def run_video(run: RunData) -> Video | None:
     if fps <= 0.0:
         return None
     times = capture_times(run.t, fps)
-    return Video(path, times) if times.shape[0] == count else None
+    return Video(path, times, fps) if times.shape[0] == count else None

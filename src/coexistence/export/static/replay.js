@@ -237,9 +237,26 @@
     status.textContent = parts.join(" | ");
   }
 
+  // the run's video beside the page (video.mp4), shown at the frame of the current time
+  const video = document.getElementById("video");
+  if (D.video && video) {
+    document.getElementById("video-box").hidden = false;
+    video.src = D.video.src;
+  }
+  function showVideo() {
+    if (!D.video || !video || video.readyState < 1) return;
+    const times = D.video.times;
+    let k = 0, hi = times.length - 1;
+    if (time >= times[hi]) k = hi;
+    else { while (hi - k > 1) { const mid = (k + hi) >> 1; if (times[mid] <= time) k = mid; else hi = mid; } }
+    const at = (k + 0.5) / D.video.fps;
+    if (Math.abs(video.currentTime - at) > 0.25 / D.video.fps) video.currentTime = at;
+  }
+  if (video) video.addEventListener("loadedmetadata", showVideo);
+
   function render() {
     frame = frameAt(time);
-    drawTop(); drawSide(); drawTimeline(); describe();
+    drawTop(); drawSide(); drawTimeline(); describe(); showVideo();
     scrubber.value = String(time);
     readout.textContent = `${time.toFixed(2)} / ${D.t[n - 1].toFixed(2)} s`;
     document.body.dataset.time = String(D.t[frame]);
