@@ -38,10 +38,9 @@ class Video:
         import imageio.v2 as imageio
         from PIL import Image
 
-        reader = imageio.get_reader(self.path, "ffmpeg")
+        reader: Any = imageio.get_reader(self.path, "ffmpeg")  # the ffmpeg plugin's reader
         try:
-            frames: Iterator[Any] = iter(reader)
-            for t, frame in zip(self.times, frames, strict=False):
+            for t, frame in zip(self.times, reader, strict=False):
                 buffer = io.BytesIO()
                 Image.fromarray(np.asarray(frame)).save(buffer, format="JPEG", quality=JPEG_QUALITY)
                 yield float(t), buffer.getvalue()
@@ -68,10 +67,10 @@ def run_video(run: RunData) -> Video | None:
         return None
     import imageio.v2 as imageio
 
-    reader = imageio.get_reader(path, "ffmpeg")
+    reader: Any = imageio.get_reader(path, "ffmpeg")  # the ffmpeg plugin's reader
     try:
         fps = float(reader.get_meta_data().get("fps", 0.0))
-        count = reader.count_frames()
+        count = int(reader.count_frames())
     finally:
         reader.close()
     if fps <= 0.0:
