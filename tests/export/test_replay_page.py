@@ -133,12 +133,12 @@ def test_campaign_kept_episode_folders_are_found(framework_run: Path, tmp_path: 
     import shutil
 
     folder = tmp_path / "campaign"
-    shutil.copytree(framework_run, folder / "episodes" / "00001")
+    shutil.copytree(framework_run, folder / "episodes" / "00001" / "run")
     (folder / "episodes.jsonl").write_text(
         json.dumps({"index": 1, "params": {}, "passed": True, "error": None, "metrics": {}}) + "\n"
     )
     (episode,) = read_episodes(folder)
-    assert episode.run_dir == folder / "episodes" / "00001"
+    assert episode.run_dir == folder / "episodes" / "00001" / "run"
 
 
 @pytest.mark.parametrize(

@@ -162,3 +162,29 @@ def test_a_run_of_an_unknown_scenario_has_no_world(framework_run: Path, tmp_path
     run = load_run(run_dir)
     assert run.obstacles == () and run.thresholds is None
     assert [p.name for p in run.people] == ["person 0"]
+
+
+def test_the_world_of_a_campaign_episode_is_its_own_scenario_file(
+    framework_run: Path, tmp_path: Path
+) -> None:
+    """An episode keeps ``episodes/NNNNN/scenario.toml`` beside ``run/``: its obstacles (moved
+    by the campaign's parameters) are drawn, not the shipped scenario's."""
+    episode = tmp_path / "episodes" / "00003"
+    run_dir = episode / "run"
+    shutil.copytree(framework_run, run_dir)
+    text = resolve_scenario_path("framework_demo_lipm").read_text()
+    assert "center = [1.7, -0.25]" in text
+    (episode / "scenario.toml").write_text(
+        text.replace("center = [1.7, -0.25]", "center = [3.0, 1.0]")
+    )
+    (obstacle,) = load_run(run_dir).obstacles
+    np.testing.assert_allclose(obstacle.shape.center, [3.0, 1.0])
+    # a file given explicitly wins, and must exist
+    (obstacle,) = load_run(run_dir, resolve_scenario_path("framework_demo_lipm")).obstacles
+    np.testing.assert_allclose(obstacle.shape.center, [1.7, -0.25])
+    with pytest.raises(ScenarioError, match="scenario file"):
+        load_run(run_dir, tmp_path / "none.toml")
+    # a scenario file that does not load is an error naming it
+    (episode / "scenario.toml").write_text("[scenario]\nname = 'x'\nunknown_key = 1\n")
+    with pytest.raises(ScenarioError, match=r"scenario\.toml"):
+        load_run(run_dir)

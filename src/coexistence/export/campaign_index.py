@@ -4,7 +4,7 @@ A campaign directory holds ``episodes.jsonl``, one JSON object per line with at 
 ``index`` (int), ``params`` (object), ``passed`` (bool), ``error`` (string or null) and
 ``metrics`` (object), optionally ``verdicts`` (list of {name, passed, detail}) and ``run_dir``
 (the episode's run directory, relative to the campaign directory or absolute; without it,
-``episodes/NNNNN`` where ``coexistence campaign`` keeps the outputs). A torn last line (an
+``episodes/NNNNN/run`` where ``coexistence campaign`` keeps the outputs). A torn last line (an
 interrupted write) is skipped. The page ``index.html`` lists the episodes, links each one with a
 run directory to its ``replay.html``, and counts passed, failed and errored episodes.
 """
@@ -108,7 +108,7 @@ def _episode(where: str, entry: dict[str, Any], folder: Path) -> Episode:
         p = Path(run_dir)
         resolved: Path | None = p if p.is_absolute() else folder / p
     else:
-        kept = folder / "episodes" / f"{entry['index']:05d}"
+        kept = folder / "episodes" / f"{entry['index']:05d}" / "run"
         resolved = kept if kept.is_dir() else None
     verdicts = entry.get("verdicts") or []
     if not isinstance(verdicts, list) or not all(isinstance(v, dict) for v in verdicts):

@@ -16,6 +16,10 @@ from typing import Any
 
 from coexistence.errors import UnknownChoiceError
 
+SCENARIO_HELP = (
+    "the scenario file the run ran (its obstacles, people and safety thresholds; default: "
+    "metrics.json, a scenario.toml beside the run, or the shipped scenario of its name)"
+)
 #: format -> default output name inside the run directory.
 DEFAULT_OUTPUT = {"mcap": "run.mcap", "rosbag2": "rosbag2", "rerun": "run.rrd"}
 FORMATS = tuple(DEFAULT_OUTPUT)
@@ -37,18 +41,24 @@ def _writer(fmt: str) -> Callable[[Any, Path], Path]:
     raise UnknownChoiceError("export format", fmt, FORMATS)
 
 
-def export_run(run_dir: str | Path, fmt: str, out: str | Path | None = None) -> Path:
-    """Export the run in ``run_dir`` to format ``fmt`` (one of :data:`FORMATS`)."""
+def export_run(
+    run_dir: str | Path,
+    fmt: str,
+    out: str | Path | None = None,
+    scenario_file: str | Path | None = None,
+) -> Path:
+    """Export the run in ``run_dir`` (of ``scenario_file``, if known) to format ``fmt`` (one of
+    :data:`FORMATS`)."""
     from coexistence.export.run_data import load_run
 
     writer = _writer(fmt)
     target = Path(out) if out is not None else Path(run_dir) / DEFAULT_OUTPUT[fmt]
-    return writer(load_run(run_dir), target)
+    return writer(load_run(run_dir, scenario_file), target)
 
 
-def view(folder: str | Path) -> Path:
-    """Write the replay page of a run directory, or the pages and index of a campaign;
-    returns the page to open."""
+def view(folder: str | Path, scenario_file: str | Path | None = None) -> Path:
+    """Write the replay page of a run directory (of ``scenario_file``, if known), or the pages
+    and index of a campaign; returns the page to open."""
     from coexistence.export.campaign_index import is_campaign, write_campaign_pages
 
     if is_campaign(folder):
@@ -57,17 +67,17 @@ def view(folder: str | Path) -> Path:
     from coexistence.export.replay_page import write_replay_page
     from coexistence.export.run_data import load_run
 
-    return write_replay_page(load_run(folder))
+    return write_replay_page(load_run(folder, scenario_file))
 
 
 def _cmd_export(args: argparse.Namespace) -> int:
-    path = export_run(args.run_dir, args.format, args.out)
+    path = export_run(args.run_dir, args.format, args.out, args.scenario)
     print(f"wrote {path}")
     return 0
 
 
 def _cmd_view(args: argparse.Namespace) -> int:
-    page = view(args.dir)
+    page = view(args.dir, args.scenario)
     print(f"wrote {page}")
     if args.serve:
         from coexistence.export.serve import HOST, make_server, serve
@@ -90,6 +100,7 @@ def add_parsers(sub: Any) -> None:
     export.add_argument("run_dir", help="a run directory (coexistence run --out DIR)")
     export.add_argument("--format", required=True, choices=FORMATS, help="the file format")
     export.add_argument("--out", default=None, help="output path (default: inside RUN_DIR)")
+    export.add_argument("--scenario", default=None, help=SCENARIO_HELP)
     export.set_defaults(func=_cmd_export)
     page = sub.add_parser(
         "view",
@@ -98,6 +109,7 @@ def add_parsers(sub: Any) -> None:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     page.add_argument("dir", help="a run directory, or a campaign directory")
+    page.add_argument("--scenario", default=None, help=SCENARIO_HELP)
     page.add_argument("--serve", action="store_true", help="serve DIR on 127.0.0.1 afterwards")
     page.add_argument("--port", type=int, default=8000, help="port for --serve (0: any free)")
     page.add_argument(
@@ -119,6 +131,11 @@ def add_run_option(run: argparse.ArgumentParser) -> None:
 
 def after_run(args: argparse.Namespace, code: int) -> int:
     """Export the finished run of ``args`` to each ``--export`` format; returns ``code``."""
-    for fmt in args.export or ():
-        print(f"  wrote {export_run(args.out, fmt)}")
+    if not args.export:
+        return code
+    from coexistence.sim.scenario import resolve_scenario_path
+
+    scenario = resolve_scenario_path(args.scenario)
+    for fmt in args.export:
+        print(f"  wrote {export_run(args.out, fmt, scenario_file=scenario)}")
     return code

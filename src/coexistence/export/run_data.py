@@ -4,8 +4,10 @@ Reads ``trajectory.npz`` and ``metrics.json`` defensively: the five arrays every
 (``t``, ``com``, ``com_vel``, ``zmp``, ``footsteps``) are required and checked for shape and
 finiteness; everything else is optional and read when present. Obstacles, people's radii and the
 safety thresholds come from ``metrics.json`` (``obstacles``, ``humans``, ``thresholds``) when it
-has them, else from the shipped scenario file of the same name (which may have changed since the
-run), else they are absent.
+has them, else from the run's scenario file: the one given, else a ``scenario.toml`` in the run
+directory or its parent (a campaign episode: ``episodes/NNNNN/scenario.toml`` beside ``run/``),
+else the shipped scenario of the run's name (which may have changed since the run); else they
+are absent.
 
 Frames and units: world frame, SI units; time ``t`` in s from the start of the run.
 """
@@ -158,8 +160,8 @@ class RunData:
         return int(np.clip(np.searchsorted(self.t, time, side="right") - 1, 0, self.n - 1))
 
 
-def load_run(run_dir: str | Path) -> RunData:
-    """Read ``run_dir`` (see the module docstring).
+def load_run(run_dir: str | Path, scenario_file: str | Path | None = None) -> RunData:
+    """Read ``run_dir`` (see the module docstring); ``scenario_file`` is the scenario it ran.
 
     Raises:
         ScenarioError: a required file or array is missing, has the wrong shape or is not
@@ -181,7 +183,7 @@ def load_run(run_dir: str | Path) -> RunData:
     footsteps = _required(arrays, npz, "footsteps", (-1, 5))
     scenario_name = str(metrics.get("scenario", ""))
     robot = str(metrics.get("robot", ""))
-    world = _world(folder / METRICS, metrics, scenario_name)
+    world = _world(folder / METRICS, metrics, _scenario_path(folder, scenario_name, scenario_file))
     people = _people(arrays, npz, n, world.humans)
     return RunData(
         run_dir=folder,
@@ -273,9 +275,25 @@ class _World:
     humans: tuple[tuple[str, float, float], ...] = ()  # name, radius (m), height (m)
 
 
-def _world(metrics_path: Path, metrics: Mapping[str, Any], scenario_name: str) -> _World:
-    """Obstacles, thresholds and people from metrics.json, else from the shipped scenario."""
-    from_file = _world_from_scenario(scenario_name)
+def _scenario_path(folder: Path, name: str, given: str | Path | None) -> Path | None:
+    """The scenario file of the run (see the module docstring), None if none is found."""
+    from coexistence.sim.scenario import SCENARIO_DIR
+
+    if given is not None:
+        path = Path(given)
+        if not path.is_file():
+            raise ScenarioError(str(path), "", "missing: expected the run's scenario file")
+        return path
+    for candidate in (folder / "scenario.toml", folder.parent / "scenario.toml"):
+        if candidate.is_file():
+            return candidate
+    shipped = SCENARIO_DIR / f"{name}.toml"
+    return shipped if name and shipped.is_file() else None
+
+
+def _world(metrics_path: Path, metrics: Mapping[str, Any], scenario: Path | None) -> _World:
+    """Obstacles, thresholds and people from metrics.json, else from the scenario file."""
+    from_file = _world_from_scenario(scenario) if scenario is not None else _World()
     obstacles = from_file.obstacles
     if "obstacles" in metrics:
         obstacles = tuple(
@@ -331,17 +349,11 @@ def _tuples(value: Any) -> Any:
     return tuple(_tuples(v) for v in value) if isinstance(value, list) else value
 
 
-def _world_from_scenario(name: str) -> _World:
-    """The world of the shipped scenario ``name`` (empty if there is none of that name)."""
-    from coexistence.sim.scenario import SCENARIO_DIR, Scenario, load_scenario_file
+def _world_from_scenario(path: Path) -> _World:
+    """The world of scenario file ``path`` (empty if it is not a robot scenario)."""
+    from coexistence.sim.scenario import Scenario, load_scenario_file
 
-    path = SCENARIO_DIR / f"{name}.toml"
-    if not name or not path.exists():
-        return _World()
-    try:
-        loaded = load_scenario_file(path)
-    except CoexistenceError:
-        return _World()
+    loaded = load_scenario_file(path)  # a ScenarioError names the file and the key
     if not isinstance(loaded, Scenario):
         return _World()
     thresholds = loaded.thresholds
