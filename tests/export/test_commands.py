@@ -90,3 +90,12 @@ def test_serve_refuses_bad_input(tmp_path: Path) -> None:
         make_server(tmp_path / "nowhere")
     with pytest.raises(ParameterError, match="port"):
         make_server(tmp_path, 70000)
+
+
+def test_view_serve_through_the_cli_ends_at_its_timeout(
+    framework_run: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    code = main(["view", str(framework_run), "--serve", "--port", "0", "--timeout", "0.5"])
+    assert code == 0
+    out = capsys.readouterr().out
+    assert "serving" in out and "http://127.0.0.1:" in out and "/replay.html" in out
