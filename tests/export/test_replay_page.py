@@ -155,3 +155,14 @@ def test_bad_episode_lines_are_named(tmp_path: Path, line: str, key: str) -> Non
     (tmp_path / "episodes.jsonl").write_text(line + "\n" + line + "\n")
     with pytest.raises(ScenarioError, match=rf"episodes\.jsonl:1: \[{key}\]" if key else "object"):
         read_episodes(tmp_path)
+
+
+def test_campaign_index_shows_its_summary_and_plots(framework_run: Path, tmp_path: Path) -> None:
+    folder = write_campaign(tmp_path / "campaign", framework_run)
+    (folder / "summary.json").write_text(json.dumps({"campaign": "speeds", "description": "d <&>"}))
+    (folder / "plots").mkdir()
+    (folder / "plots" / "pass_rate.png").write_bytes(b"\x89PNG")
+    index, _ = write_campaign_pages(folder)
+    html = index.read_text()
+    assert "<h1>speeds: campaign</h1>" in html and "<p>d &lt;&amp;&gt;</p>" in html
+    assert '<img src="plots/pass_rate.png"' in html

@@ -6,7 +6,8 @@ A campaign directory holds ``episodes.jsonl``, one JSON object per line with at 
 (the episode's run directory, relative to the campaign directory or absolute; without it,
 ``episodes/NNNNN/run`` where ``coexistence campaign`` keeps the outputs). A torn last line (an
 interrupted write) is skipped. The page ``index.html`` lists the episodes, links each one with a
-run directory to its ``replay.html``, and counts passed, failed and errored episodes.
+run directory to its ``replay.html``, and counts passed, failed and errored episodes; it shows
+the campaign's name and description (``summary.json``) and its ``plots/*.png`` when present.
 """
 
 from __future__ import annotations
@@ -152,7 +153,16 @@ def render_index(folder: str | Path, episodes: tuple[Episode, ...], pages: set[i
             "<tr>" + "".join(c if c.startswith("<td") else f"<td>{c}</td>" for c in cells) + "</tr>"
         )
     style = (Path(__file__).with_name("static") / "replay.css").read_text(encoding="utf-8")
-    title = html.escape(f"{root.resolve().name}: campaign")
+    about = _summary_json(root)
+    name = about.get("campaign") if isinstance(about.get("campaign"), str) else None
+    title = html.escape(f"{name or root.resolve().name}: campaign")
+    description = about.get("description")
+    described = f"<p>{html.escape(description)}</p>" if isinstance(description, str) else ""
+    plots = "".join(
+        f'<img src="{html.escape(p.relative_to(root).as_posix())}" alt="{html.escape(p.stem)}" '
+        'width="420">'
+        for p in sorted((root / "plots").glob("*.png"))
+    )
     summary = (
         f"{len(episodes)} episodes: {counts['passed']} passed, {counts['failed']} failed, "
         f"{counts['error']} errors"
@@ -163,16 +173,26 @@ def render_index(folder: str | Path, episodes: tuple[Episode, ...], pages: set[i
 {style}
 </style></head>
 <body>
-<header><h1>{title}</h1><p id="summary">{summary}</p></header>
+<header><h1>{title}</h1>{described}<p id="summary">{summary}</p></header>
 <table id="episodes">
 <thead><tr>{head}</tr></thead>
 <tbody>
 {chr(10).join(rows)}
 </tbody>
 </table>
+<p class="plots">{plots}</p>
 </body>
 </html>
 """
+
+
+def _summary_json(root: Path) -> dict[str, Any]:
+    """``summary.json`` of the campaign (name, description), {} when absent or unreadable."""
+    try:
+        content = json.loads((root / "summary.json").read_text(encoding="utf-8"))
+    except (OSError, json.JSONDecodeError):
+        return {}
+    return content if isinstance(content, dict) else {}
 
 
 def write_campaign_pages(folder: str | Path) -> tuple[Path, list[Path]]:
