@@ -29,7 +29,7 @@ import argparse
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -45,9 +45,11 @@ from timing import percentiles_us, print_results  # benchmarks/ is on sys.path
 Reference = Callable[[float], VelocityReference]
 
 
-@dataclass(frozen=True)
-class Noise:
-    """Standard deviations of the measurement noise: CoM (m), CoM velocity (m/s), ZMP (m)."""
+class Noise(NamedTuple):
+    """Standard deviations of the measurement noise: CoM (m), CoM velocity (m/s), ZMP (m).
+
+    (A NamedTuple, not a dataclass: ``coexistence bench`` loads this file without registering
+    it as a module, which dataclasses need.)"""
 
     com: float = 2e-4
     com_velocity: float = 2e-3
