@@ -131,6 +131,7 @@ def test_behaviors_and_absent_people(behaviors_run: Path, tmp_path: Path) -> Non
     for i in (0, 1, int(np.flatnonzero(z["behaviors"][:, 2])[0])):
         expected = [b.value for b, on in zip(Behavior, z["behaviors"][i], strict=True) if on]
         assert messages["/supervisor"][i][1]["behaviors"] == expected
+        assert messages["/supervisor"][i][1]["active"] == ", ".join(expected)
 
 
 def test_fullbody_joint_states(fullbody_run: Path, tmp_path: Path) -> None:
@@ -151,7 +152,7 @@ def test_fullbody_joint_states(fullbody_run: Path, tmp_path: Path) -> None:
 
 def test_layout_panels_read_topics_the_file_has(framework_mcap: Path) -> None:
     layout = json.loads(LAYOUT.read_text())
-    topics, _ = read(framework_mcap)
+    topics, messages = read(framework_mcap)
     paths = [
         p["value"] for config in layout["configById"].values() for p in config.get("paths", [])
     ]
@@ -160,7 +161,13 @@ def test_layout_panels_read_topics_the_file_has(framework_mcap: Path) -> None:
     assert paths
     only_some_runs = {"/video"}  # runs with video.mp4 (test_video.py)
     for path in paths:
-        assert path.split(".")[0] in set(topics) | only_some_runs, path
+        topic, *fields = path.split(".")
+        assert topic in set(topics) | only_some_runs, path
+        if fields and isinstance(messages[topic][0][1], dict):  # JSON: the field is there
+            value = messages[topic][0][1]
+            for field in fields:
+                value = value[field]
+            assert isinstance(value, str | float | int), path
     panels = set(layout["configById"])
 
     def leaves(node: Any) -> set[str]:

@@ -13,7 +13,7 @@ heading), ``left_foot``, ``right_foot``.
 | ``/people`` | foxglove.SceneUpdate | one per sample: a cylinder each (deleted: absent) |
 | ``/safety_areas`` | foxglove.SceneUpdate | at t = 0 and each state change (see below) |
 | ``/balance`` | foxglove.SceneUpdate | one per sample: CoM, ZMP, capture point (eq. 5.15) |
-| ``/supervisor`` | JSON ``coexistence.Supervisor`` | one per sample: state, active behaviors |
+| ``/supervisor`` | JSON ``coexistence.Supervisor`` | one per sample: state, behaviors |
 | ``/events`` | foxglove.Log | one per state transition |
 | ``/scalars`` | JSON | one per sample: every scalar series (null: not finite) |
 | ``/joint_states`` | foxglove.JointStates | one per sample, full body only |
@@ -46,6 +46,7 @@ SUPERVISOR_SCHEMA = {
         "state": {"type": "string", "description": "robot state (sec. 4.3)"},
         "state_index": {"type": "integer"},
         "behaviors": {"type": "array", "items": {"type": "string"}},
+        "active": {"type": "string", "description": "the behaviors, comma-separated"},
     },
 }
 
@@ -105,6 +106,7 @@ def write_mcap(run: RunData, path: str | Path) -> Path:
                         "state": run.supervisor.state_name(i),
                         "state_index": int(run.supervisor.state[i]),
                         "behaviors": list(run.supervisor.active_behaviors(i)),
+                        "active": ", ".join(run.supervisor.active_behaviors(i)),
                     },
                     log_time=ns(t),
                 )
