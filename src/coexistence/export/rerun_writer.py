@@ -20,6 +20,7 @@ Timeline ``time``: the run's time ``t`` (s, a duration). Entities (world frame, 
 
 from __future__ import annotations
 
+import uuid
 from pathlib import Path
 
 import numpy as np
@@ -50,7 +51,8 @@ def write_rerun(run: RunData, path: str | Path) -> Path:
 
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
-    rec = rr.RecordingStream("coexistence", recording_id=f"{run.scenario or 'run'}")
+    # a new recording id per file: the viewer merges recordings that share one
+    rec = rr.RecordingStream("coexistence", recording_id=str(uuid.uuid4()))
     rec.save(out)
     time = rr.TimeColumn("time", duration=run.t)
     feet = support_feet(run.t, run.footsteps)
