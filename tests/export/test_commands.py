@@ -99,3 +99,18 @@ def test_view_serve_through_the_cli_ends_at_its_timeout(
     assert code == 0
     out = capsys.readouterr().out
     assert "serving" in out and "http://127.0.0.1:" in out and "/replay.html" in out
+
+
+def test_rerun_without_rerun_sdk_says_which_extra(
+    fullbody_run: Path,
+    tmp_path: Path,
+    monkeypatch: pytest.MonkeyPatch,
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    import coexistence.export.rerun_writer as rerun_writer
+
+    monkeypatch.setattr(rerun_writer, "rerun_available", lambda: False)
+    out = tmp_path / "x.rrd"
+    assert main(["export", str(fullbody_run), "--format", "rerun", "--out", str(out)]) == 2
+    assert "pip install 'coexistence[rerun]'" in capsys.readouterr().err
+    assert not out.exists()
