@@ -1,7 +1,8 @@
-"""Input faults: NaN/inf, out of range, missing, stale, timestamps backwards."""
+"""Input faults: NaN/inf, out of range, missing, stale, timestamps backwards, wrong types."""
 
 import math
 
+import numpy as np
 import pytest
 
 from coexistence.errors import ParameterError
@@ -12,7 +13,10 @@ from coexistence.safety import (
     InputMonitor,
     RobotState,
     SafetyInputs,
+    TaskKind,
+    UnexpectedObject,
 )
+from coexistence.safety.input_monitor import sanitized
 
 
 def ok(t: float, **kw: object) -> SafetyInputs:
@@ -113,3 +117,96 @@ def test_rate_estimated_when_not_given_and_used_when_given() -> None:
 def test_limits_validated() -> None:
     with pytest.raises(ParameterError, match="timeout"):
         InputLimits(timeout=0.0)
+
+
+WRONG_TYPES = [
+    ({"d_uo": "far"}, InputChannel.D_UO, FaultKind.WRONG_TYPE),
+    ({"d_uo": [1.0]}, InputChannel.D_UO, FaultKind.WRONG_TYPE),
+    ({"d_uo": {"d": 1.0}}, InputChannel.D_UO, FaultKind.WRONG_TYPE),
+    ({"d_uo": True}, InputChannel.D_UO, FaultKind.WRONG_TYPE),  # a bool is not a distance
+    ({"r_fall": "0.1"}, InputChannel.R_FALL, FaultKind.WRONG_TYPE),
+    ({"r_fall": [0.1]}, InputChannel.R_FALL, FaultKind.WRONG_TYPE),
+    ({"l_battery": {}}, InputChannel.L_BATTERY, FaultKind.WRONG_TYPE),
+    ({"l_battery": False}, InputChannel.L_BATTERY, FaultKind.WRONG_TYPE),
+    ({"d_uo_rate": "fast"}, InputChannel.D_UO_RATE, FaultKind.WRONG_TYPE),
+    ({"robot_speed": "x"}, InputChannel.ROBOT_SPEED, FaultKind.WRONG_TYPE),
+    ({"stopping_time": [1.0]}, InputChannel.STOPPING_TIME, FaultKind.WRONG_TYPE),
+    ({"f_uc": None}, InputChannel.F_UC, FaultKind.MISSING),  # missing is not "no contact"
+    ({"f_uc": "yes"}, InputChannel.F_UC, FaultKind.WRONG_TYPE),
+    ({"f_cs": None}, InputChannel.F_CS, FaultKind.MISSING),
+    ({"f_evasion": None}, InputChannel.F_EVASION, FaultKind.MISSING),
+    ({"f_evasion": "false"}, InputChannel.F_EVASION, FaultKind.WRONG_TYPE),
+    ({"contact_established": 1}, InputChannel.CONTACT_ESTABLISHED, FaultKind.WRONG_TYPE),
+    ({"footsteps_adapted": []}, InputChannel.FOOTSTEPS_ADAPTED, FaultKind.WRONG_TYPE),
+    ({"operator_release": "idle"}, InputChannel.OPERATOR_RELEASE, FaultKind.INVALID_COMMAND),
+    (
+        {"operator_release": [RobotState.IDLE]},
+        InputChannel.OPERATOR_RELEASE,
+        FaultKind.INVALID_COMMAND,
+    ),
+    ({"task": ["walk"]}, InputChannel.TASK, FaultKind.INVALID_COMMAND),
+    ({"contact_chain": {}}, InputChannel.CONTACT_CHAIN, FaultKind.INVALID_COMMAND),
+    (
+        {"objects": [UnexpectedObject(1.0, (1.0, 0.0, 0.0))]},
+        InputChannel.OBJECTS,
+        FaultKind.WRONG_TYPE,
+    ),
+    (
+        {"objects": (UnexpectedObject("near", (1.0, 0.0, 0.0)),)},
+        InputChannel.OBJECTS,
+        FaultKind.WRONG_TYPE,
+    ),  # type: ignore[arg-type]
+    (
+        {"objects": (UnexpectedObject(math.nan, (1.0, 0.0, 0.0)),)},
+        InputChannel.OBJECTS,
+        FaultKind.WRONG_TYPE,
+    ),
+    ({"objects": ("person",)}, InputChannel.OBJECTS, FaultKind.WRONG_TYPE),
+    ({"contact_surface": "table"}, InputChannel.CONTACT_SURFACE, FaultKind.WRONG_TYPE),
+    ({"timestamp": "now"}, InputChannel.TIMESTAMP, FaultKind.WRONG_TYPE),
+    ({"timestamp": True}, InputChannel.TIMESTAMP, FaultKind.WRONG_TYPE),
+]
+
+
+@pytest.mark.parametrize(("kw", "channel", "kind"), WRONG_TYPES)
+def test_wrong_types_are_faults_never_exceptions(
+    kw: dict[str, object], channel: InputChannel, kind: FaultKind
+) -> None:
+    mon = InputMonitor()
+    mon.check(ok(0.0, d_uo=1.7))
+    values = {"timestamp": 0.01, "d_uo": 2.0, "r_fall": 0.1, "l_battery": 0.9, **kw}
+    faults = mon.check(SafetyInputs(**values))  # type: ignore[arg-type]
+    assert (channel, kind) in kinds(faults)
+    assert all(f.describe() for f in faults)
+    if channel is InputChannel.D_UO:
+        assert mon.d_uo == 1.7, "the last valid value is held, the bad one never used"
+
+
+def test_numbers_and_bools_of_numpy_and_int_are_accepted() -> None:
+    mon = InputMonitor()
+    x = SafetyInputs(
+        timestamp=0,
+        d_uo=np.float32(2.0),  # type: ignore[arg-type]
+        r_fall=np.float64(0.1),
+        l_battery=1,
+        f_uc=np.bool_(False),  # type: ignore[arg-type]
+        d_uo_rate=np.int64(0),  # type: ignore[arg-type]
+    )
+    assert mon.check(x) == ()
+    assert mon.d_uo == 2.0 and isinstance(mon.d_uo, float)
+
+
+def test_sanitized_sample_replaces_the_faulty_fields_by_neutral_values() -> None:
+    mon = InputMonitor()
+    x = ok(0.0, f_uc="yes", f_evasion=None, task="walk", operator_release="idle")
+    faults = mon.check(x)
+    clean = sanitized(x, faults, 0.0)
+    assert clean.f_uc is False and clean.f_evasion is True
+    assert clean.task is TaskKind.NONE and clean.operator_release is None
+    # A discarded sample (timestamp) carries no information at all.
+    mon.check(ok(1.0))
+    back = ok(0.5, f_uc=True, operator_release=RobotState.IDLE)
+    faults = mon.check(back)
+    assert faults[0].kind is FaultKind.TIME_NOT_INCREASING
+    clean = sanitized(back, faults, 1.0)
+    assert clean.f_uc is False and clean.operator_release is None and clean.timestamp == 1.0

@@ -96,6 +96,44 @@ def test_safe_fall_released_only_by_operator_to_the_state_given(drv: Driver) -> 
     assert event.cause is Cause.OPERATOR_RELEASE and event.behavior is Behavior.SAFE_FALL
 
 
+@pytest.mark.parametrize(("release", "action"), [(IDLE, StopAction.A1), (LOCO, StopAction.A4)])
+def test_fall_release_with_a_person_inside_d_stop_goes_straight_to_stopping(
+    drv: Driver, release: RobotState, action: StopAction
+) -> None:
+    """Regression (issue 20, first release gap): an operator release of falling while
+    d_uo < d_stop went to idle, or to locomotion with footstep adaptation and scaling, and the
+    stop came a tick later. The released state is checked like any other."""
+    drv.tick(r_fall=0.9)
+    out = drv.tick(operator_release=release, d_uo=0.3, task=TaskKind.WALKING_GOAL)
+    assert out.state is STOPPING
+    assert out.behaviors == {Behavior.EMERGENCY_STOP}
+    request = out.request(StopRequest)
+    assert request is not None and request.events == {StopEvent.E1}
+    assert request.action is action, "the action of the operator's state"
+    (event,) = [e for e in out.events if e.kind is EventKind.STATE_CHANGED]
+    assert (event.from_state, event.to_state) == (FALLING, STOPPING)
+    assert event.behavior is Behavior.EMERGENCY_STOP
+    snap = drv.sup.snapshot()
+    assert snap.stop is not None and snap.stop.previous_state is release
+    # E1 released: back to the operator's state.
+    assert drv.tick(d_uo=5.0, task=TaskKind.WALKING_GOAL).state is release
+
+
+@pytest.mark.parametrize(
+    ("kw", "event"), [({"f_uc": True}, StopEvent.E2), ({"l_battery": 0.05}, StopEvent.E3)]
+)
+def test_fall_release_with_e2_or_e3_present_goes_to_stopping(
+    drv: Driver, kw: dict[str, object], event: StopEvent
+) -> None:
+    drv.tick(r_fall=0.9)
+    out = drv.tick(operator_release=MANIP, **kw)
+    assert out.state is STOPPING
+    request = out.request(StopRequest)
+    assert request is not None and request.events == {event}
+    assert request.action is StopAction.A3
+    assert drv.hold(3).state is STOPPING, "E2/E3 wait for the operator"
+
+
 def test_safe_fall_release_refused_while_risk_still_high(drv: Driver) -> None:
     drv.tick(r_fall=0.9)
     out = drv.tick(r_fall=0.9, operator_release=IDLE)
@@ -260,6 +298,45 @@ def test_e1_interrupting_evasion_resumes_it_on_release(drv: Driver) -> None:
     assert drv.tick(d_uo=0.3, d_uo_rate=-1.0).state is STOPPING
     out = drv.tick(d_uo=0.8, d_uo_rate=1.0)
     assert out.state is LOCO and Behavior.EVASION in out.behaviors
+
+
+def test_evasion_not_resumed_after_e1_release_when_outside_the_evasion_area(
+    drv: Driver,
+) -> None:
+    """Regression (issue 20, second release gap): the E1 release resumed the interrupted
+    evasion although d_uo > d_evasion already held, a behavior active while released."""
+    drv.tick(d_uo=1.0, d_uo_rate=-1.0)
+    assert drv.tick(d_uo=0.3, d_uo_rate=-1.0).state is STOPPING
+    out = drv.tick(d_uo=2.0, d_uo_rate=1.0)  # E1 cleared and out of the evasion area
+    assert out.state is IDLE
+    assert Behavior.EVASION not in out.behaviors
+    (event,) = [e for e in out.events if e.kind is EventKind.STATE_CHANGED]
+    assert (event.from_state, event.to_state) == (STOPPING, IDLE)
+    assert event.cause is Cause.STOP_CLEARED
+
+
+def test_evasion_not_resumed_after_e1_release_when_infeasible(drv: Driver) -> None:
+    """The resumption reads the evasion's other release, f_evasion = FALSE: the stop stays,
+    evasion-infeasible latched, released to idle once d_uo > d_evasion."""
+    drv.tick(d_uo=1.0, d_uo_rate=-1.0)
+    drv.tick(d_uo=0.3, d_uo_rate=-1.0)
+    out = drv.tick(d_uo=1.0, d_uo_rate=1.0, f_evasion=False)
+    assert out.state is STOPPING
+    request = out.request(StopRequest)
+    assert request is not None
+    assert request.events == {StopEvent.E1, StopEvent.EVASION_INFEASIBLE}
+    assert drv.tick(d_uo=1.1).state is STOPPING
+    assert drv.tick(d_uo=1.3).state is IDLE
+
+
+def test_add_contact_not_resumed_after_e1_release_when_established(drv: Driver) -> None:
+    """The add-contact resumption reads its release: with the contact in place, back to the
+    initial state."""
+    out = drv.tick(r_fall=0.5, f_cs=True)
+    assert out.state is MANIP and Behavior.ADD_CONTACT in out.behaviors
+    assert drv.tick(d_uo=0.3, r_fall=0.5, f_cs=True).state is STOPPING
+    out = drv.tick(d_uo=5.0, r_fall=0.5, f_cs=True, contact_established=True)
+    assert out.state is IDLE and Behavior.ADD_CONTACT not in out.behaviors
 
 
 # ----------------------------------------------------------------------- visual tracking
@@ -448,3 +525,71 @@ def test_snapshot_round_trip(drv: Driver) -> None:
     other = SafetySupervisor(SupervisorConfig(thresholds=TH), initial=snap)
     assert other.snapshot() == snap
     assert other.state is LOCO and Behavior.EVASION in other.behaviors
+
+
+# ------------------------------------------------------------------ inputs of the wrong type
+@pytest.mark.parametrize(
+    "kw",
+    [
+        {"d_uo": "far"},
+        {"d_uo": [2.0]},
+        {"d_uo": {"d": 2.0}},
+        {"d_uo": True},
+        {"r_fall": "low"},
+        {"l_battery": [0.9]},
+        {"d_uo_rate": {}},
+        {"f_uc": None},
+        {"f_cs": "no"},
+        {"f_evasion": None},
+        {"contact_established": None},
+        {"footsteps_adapted": "yes"},
+        {"operator_release": [IDLE]},
+        {"task": {"kind": "walk"}},
+        {"objects": ["person"]},
+        {"contact_surface": 3.0},
+        {"robot_speed": "fast"},
+    ],
+    ids=lambda kw: ",".join(f"{k}={v!r}" for k, v in kw.items()),
+)
+@pytest.mark.parametrize("start", [IDLE, MANIP, LOCO])
+def test_wrong_type_inputs_stop_logged_once_and_never_raise(
+    drv: Driver, start: RobotState, kw: dict[str, object]
+) -> None:
+    to_state(drv, start)
+    task = {IDLE: TaskKind.NONE, MANIP: TaskKind.MANIPULATION, LOCO: TaskKind.WALKING_GOAL}[start]
+    values = {"task": task, **kw}
+    outs = [drv.tick(**values) for _ in range(5)]
+    assert all(out.state is STOPPING and out.faults for out in outs)
+    request = outs[0].request(StopRequest)
+    assert request is not None and StopEvent.INPUT_FAULT in request.events
+    expected = {IDLE: StopAction.A1, MANIP: StopAction.A3, LOCO: StopAction.A4}[start]
+    assert request.action is expected
+    logged = [e for out in outs for e in out.events if e.kind is EventKind.FAULT_DETECTED]
+    assert len(logged) == 1, "a persisting fault is logged once"
+    # Fault gone: still stopped until the operator releases.
+    assert drv.hold(3, task=task).state is STOPPING
+    assert drv.tick(operator_release=start, task=task).state is start
+
+
+def test_a_bool_distance_is_not_one_metre(drv: Driver) -> None:
+    """d_uo = True was read as 1.0 m (inside the evasion area, outside d_stop)."""
+    out = drv.tick(d_uo=True, d_uo_rate=-1.0)
+    assert out.state is STOPPING and Behavior.EVASION not in out.behaviors
+    assert out.request(EvasionRequest) is None
+
+
+def test_a_missing_contact_flag_is_a_fault_not_no_contact(drv: Driver) -> None:
+    out = drv.tick(f_uc=None)
+    assert out.state is STOPPING
+    assert [f.kind.value for f in out.faults] == ["missing"]
+
+
+def test_a_faulty_fall_release_is_refused_without_raising(drv: Driver) -> None:
+    drv.tick(r_fall=0.9)
+    out = drv.tick(operator_release={"state": "idle"})
+    assert out.state is FALLING and out.faults
+
+
+def test_tick_rejects_what_is_not_a_sample(drv: Driver) -> None:
+    with pytest.raises(ParameterError, match="SafetyInputs"):
+        drv.sup.tick({"d_uo": 1.0})  # type: ignore[arg-type]

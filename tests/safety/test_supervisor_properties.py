@@ -1,95 +1,83 @@
-"""Property tests: random piecewise-constant input streams of thousands of ticks.
+"""Property tests: random input streams of thousands of ticks, checked at every tick.
 
-The invariants of sec. 4.3.1 are checked at every tick against the memory before the tick
-(release rules, latching, priorities, allowed transitions), and over the whole run (the log).
+Each tick is checked with the model check's properties (``model_check.check_edge``) against
+the memory before it; unlike the breadth-first search, a stream carries the real time, the
+values the input monitor holds, the fault signature and the held operator button from tick to
+tick. Over the whole run the log is checked too.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from coexistence.safety import (
     OPERATIONAL_STATES,
     EventKind,
-    KinematicChain,
     RobotState,
     SafetyInputs,
     SafetySupervisor,
     StopEvent,
     SupervisorConfig,
-    TaskKind,
+    Thresholds,
 )
 
-from .supervisor_invariants import TH, check_case
+from .model_check import CONFIG, DOMAINS, DT, FAULTS, Effective, Input, check_edge
 
-D_UO = (0.3, 0.5, 0.8, 1.2, 1.35, 1.5, 2.0, 3.0, 5.0)
-R_FALL = (0.1, 0.1, 0.1, 0.5, 0.9)
-RELEASE = (None, None, RobotState.IDLE, RobotState.MANIPULATION, RobotState.LOCOMOTION)
-
+TH = Thresholds(d_stop=0.5, d_evasion=1.2, d_footstep=1.5, d_track=3.0)
+NAMES = tuple(DOMAINS)
 segment = st.tuples(
-    st.sampled_from(D_UO),
-    st.sampled_from((-0.5, 0.0, 0.5)),
-    st.sampled_from(R_FALL),
-    st.sampled_from((0.05, 0.9, 0.9, 0.9)),
-    st.sampled_from((None, None, None, KinematicChain.HEAD, KinematicChain.LEFT_LEG)),
-    st.booleans(),
-    st.sampled_from(tuple(TaskKind)),
-    st.sampled_from(RELEASE),
-    st.sampled_from((True, True, False)),
-    st.booleans(),
-    st.booleans(),
-    st.integers(min_value=40, max_value=200),
+    *(st.sampled_from(DOMAINS[name]) for name in NAMES),
+    st.sampled_from((None,) * 30 + tuple(FAULTS)),
+    st.integers(min_value=1, max_value=60),
 )
-streams = st.lists(segment, min_size=25, max_size=40)
+streams = st.lists(segment, min_size=40, max_size=60)
 
 
-def expand(segments: list[tuple]) -> list[SafetyInputs]:  # type: ignore[type-arg]
-    """Piecewise-constant inputs at 100 Hz; the operator release lasts one tick."""
-    out = []
-    k = 0
-    for d, rate, r, b, chain, f_cs, task, release, f_ev, ce, fa, n in segments:
-        for j in range(n):
-            out.append(
-                SafetyInputs(
-                    timestamp=0.01 * k,
-                    d_uo=d,
-                    d_uo_rate=rate,
-                    r_fall=r,
-                    l_battery=b,
-                    f_uc=chain is not None,
-                    contact_chain=chain,
-                    f_cs=f_cs,
-                    task=task,
-                    operator_release=release if j == 0 else None,
-                    f_evasion=f_ev,
-                    contact_established=ce,
-                    footsteps_adapted=fa,
-                )
-            )
-            k += 1
-    return out
-
-
+@settings(max_examples=30, deadline=None)
 @given(streams)
-def test_invariants_hold_over_long_random_streams(segments: list[tuple]) -> None:  # type: ignore[type-arg]
-    inputs = expand(segments)
-    assert len(inputs) >= 1000
-    sup = SafetySupervisor(SupervisorConfig(thresholds=TH))
-    changes = 0
-    produced = 0
-    for x in inputs:
-        before = sup.snapshot()
-        out = sup.tick(x)
-        after = sup.snapshot()
-        check_case(before, x, out, after)
-        changes += before.state is not out.state
-        produced += len(out.events)
-        if before.state is RobotState.STOPPING and out.state is RobotState.STOPPING:
-            assert before.stop is not None and after.stop is not None
-            assert after.stop.started_at == before.stop.started_at, "one latched stop"
+def test_model_check_properties_hold_over_long_random_streams(segments: list[tuple]) -> None:  # type: ignore[type-arg]
+    sup = SafetySupervisor(CONFIG)
+    held = (0.0, 0.0, 1.0)  # what the monitor assumes before any sample
+    t_last: float | None = None
+    t = 0.0
+    previous_fault = False
+    produced = changes = ticks = 0
+    for *values, fault, n in segments:
+        for j in range(n):
+            fault_now = fault if j == 0 else None  # a fault lasts one tick of the segment
+            x = Input(**dict(zip(NAMES, values, strict=True)), fault=fault_now, held=held)
+            if fault_now == "timestamp not increasing" and t_last is not None:
+                stamp = t_last
+            elif fault_now == "stale sample" and t_last is not None:
+                stamp = t_last + 2.0
+            else:
+                stamp = t + DT
+                if fault_now in ("timestamp not increasing", "stale sample"):
+                    x = replace(x, fault=None)
+            sample = replace(x.sample(stamp), timestamp=stamp)
+            e = Effective.of(x)
+            before = sup.snapshot()
+            out = sup.tick(sample)
+            after = sup.snapshot()
+            accepted = x.fault != "timestamp not increasing"
+            check_edge(before, e, out, after, stamp if accepted else t, not previous_fault)
+            previous_fault = x.fault is not None
+            if accepted:
+                t = t_last = stamp
+                corrupted = x.corrupted
+                held = (
+                    held[0] if corrupted == "d_uo" else x.d,
+                    held[1] if corrupted == "r_fall" else x.r,
+                    held[2] if corrupted == "l_battery" else x.b,
+                )
+            produced += len(out.events)
+            changes += before.state is not out.state
+            ticks += 1
+    assert ticks >= 40
     log = sup.event_log
     assert len(log) == produced, "every event is in the log, once"
     assert sum(e.kind is EventKind.STATE_CHANGED for e in log) == changes
@@ -107,7 +95,9 @@ fault_value = st.sampled_from((1.0, 2.0, 0.3, 5.0, math.nan, math.inf, -1.0, Non
             st.sampled_from((0.1, 0.1, 0.5, math.nan, 1.5, None)),
             st.sampled_from((0.9, 0.9, -math.inf, None)),
             st.sampled_from((0.01, 0.01, 0.01, 0.0, -0.05, 0.5)),
-            st.sampled_from(RELEASE),
+            st.sampled_from(
+                (None, None, RobotState.IDLE, RobotState.MANIPULATION, RobotState.LOCOMOTION)
+            ),
             st.integers(min_value=40, max_value=80),
         ),
         min_size=25,

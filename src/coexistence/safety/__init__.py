@@ -72,6 +72,7 @@ from coexistence.safety.supervisor import (
 from coexistence.safety.thresholds import Thresholds
 from coexistence.safety.transitions import (
     BEHAVIOR_TRANSITIONS,
+    FALL_RELEASE_INTO_STOP,
     FIG_4_2_TRANSITIONS,
     TASK_TRANSITIONS,
     is_allowed,
@@ -80,6 +81,7 @@ from coexistence.safety.transitions import (
 __all__ = [
     "BEHAVIOR_TRANSITIONS",
     "DEFAULT_HUMAN_SPEED",
+    "FALL_RELEASE_INTO_STOP",
     "FIG_4_2_TRANSITIONS",
     "OPERATIONAL_STATES",
     "OPERATOR_RELEASED_EVENTS",

@@ -10,25 +10,42 @@ Checked every tick, before any behavior is evaluated:
 - the optional quantities (``d_uo_rate``, speeds, stopping time and distance), when given, are
   finite and in range;
 - the operator release names an operational state (idle, manipulation or locomotion), the task
-  is a ``TaskKind`` and the contact chain a ``KinematicChain`` (or ``None``).
+  is a ``TaskKind`` and the contact chain a ``KinematicChain`` (or ``None``);
+- every value has its type: a number (``int``, ``float`` or a NumPy scalar, never a ``bool``)
+  for the numeric quantities, a ``bool`` for the flags ``f_cs``, ``f_uc``, ``f_evasion``,
+  ``contact_established``, ``footsteps_adapted``, a tuple of ``UnexpectedObject`` for
+  ``objects``, a ``ContactSurface`` or ``None`` for ``contact_surface``. A string, list, dict or
+  other object is ``WRONG_TYPE``; a flag that is ``None`` is ``MISSING`` (a flag is never read
+  as "false" when it is absent).
 
 Each violation is reported as an :class:`InputFault`; the supervisor latches a stop with
 :attr:`~coexistence.safety.states.StopEvent.INPUT_FAULT` and logs the faults. A faulty value is
 replaced by the last valid one (or, if none was ever received, ``d_uo = 0`` -- an object is
 assumed inside the proximal area --, ``r_fall = 0``, ``l_battery = 1``; the latched fault stop
 keeps the robot stopped regardless). A sample with a bad timestamp is discarded entirely.
+:func:`sanitized` gives the sample the supervisor reads on a faulty tick: every faulty field
+replaced by its neutral value (flags false, ``f_evasion`` true, no task, no release, no objects).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+import numbers
+from dataclasses import dataclass, replace
 from enum import Enum
+
+import numpy as np
 
 from coexistence.errors import require_positive
 from coexistence.safety.distance_rate import DistanceRateEstimator
-from coexistence.safety.inputs import KinematicChain, SafetyInputs, TaskKind
-from coexistence.safety.states import OPERATIONAL_STATES
+from coexistence.safety.inputs import (
+    ContactSurface,
+    KinematicChain,
+    SafetyInputs,
+    TaskKind,
+    UnexpectedObject,
+)
+from coexistence.safety.states import OPERATIONAL_STATES, RobotState
 
 
 class InputChannel(Enum):
@@ -46,6 +63,13 @@ class InputChannel(Enum):
     OPERATOR_RELEASE = "operator_release"
     TASK = "task"
     CONTACT_CHAIN = "contact_chain"
+    F_CS = "f_cs"
+    F_UC = "f_uc"
+    F_EVASION = "f_evasion"
+    CONTACT_ESTABLISHED = "contact_established"
+    FOOTSTEPS_ADAPTED = "footsteps_adapted"
+    OBJECTS = "objects"
+    CONTACT_SURFACE = "contact_surface"
 
 
 class FaultKind(Enum):
@@ -57,6 +81,7 @@ class FaultKind(Enum):
     STALE = "stale"
     TIME_NOT_INCREASING = "timestamp not increasing"
     INVALID_COMMAND = "invalid command"
+    WRONG_TYPE = "wrong type"
 
 
 @dataclass(frozen=True, slots=True)
@@ -196,7 +221,15 @@ class InputMonitor:
         t = x.timestamp
         last_t = self._last_t
         timeout = self._timeout
-        if not isinstance(t, int | float) or not math.isfinite(t):
+        if t.__class__ is not float:
+            t = _real(t)
+            if t is None:
+                return (
+                    InputFault(
+                        InputChannel.TIMESTAMP, FaultKind.WRONG_TYPE, x.timestamp, "a number, s"
+                    ),
+                )
+        if not math.isfinite(t):
             return (InputFault(InputChannel.TIMESTAMP, FaultKind.NOT_FINITE, t, "a finite time"),)
         if last_t is not None:
             if t <= last_t:
@@ -224,10 +257,15 @@ class InputMonitor:
         # d_uo and its rate.
         d = x.d_uo
         estimated: float | None = None
+        if d is not None and d.__class__ is not float:
+            d = _real(d)
+            if d is None:
+                faults = _append(faults, _type_fault(InputChannel.D_UO, x.d_uo, "a number, m"))
         if d is None:
-            fault = self._held(InputChannel.D_UO, self._last_d_uo_t, t)
-            if fault is not None:
-                faults = _append(faults, fault)
+            if x.d_uo is None:
+                fault = self._held(InputChannel.D_UO, self._last_d_uo_t, t)
+                if fault is not None:
+                    faults = _append(faults, fault)
         elif not math.isfinite(d):
             faults = _append(
                 faults, InputFault(InputChannel.D_UO, FaultKind.NOT_FINITE, d, "finite")
@@ -242,6 +280,12 @@ class InputMonitor:
             self._last_d_uo_t = t
             estimated = self._rate.update(t, d)
         rate = x.d_uo_rate
+        if rate is not None and rate.__class__ is not float:
+            rate = _real(rate)
+            if rate is None:
+                faults = _append(
+                    faults, _type_fault(InputChannel.D_UO_RATE, x.d_uo_rate, "a number, m/s")
+                )
         if rate is None:
             self.d_uo_rate = estimated
         elif not math.isfinite(rate) or abs(rate) > self._rate_max:
@@ -260,20 +304,32 @@ class InputMonitor:
 
         # r_fall and l_battery, both dimensionless in [0, 1].
         r = x.r_fall
+        if r is not None and r.__class__ is not float:
+            r = _real(r)
+            if r is None:
+                faults = _append(faults, _type_fault(InputChannel.R_FALL, x.r_fall, "a number"))
         if r is None:
-            fault = self._held(InputChannel.R_FALL, self._last_r_fall_t, t)
-            if fault is not None:
-                faults = _append(faults, fault)
+            if x.r_fall is None:
+                fault = self._held(InputChannel.R_FALL, self._last_r_fall_t, t)
+                if fault is not None:
+                    faults = _append(faults, fault)
         elif not (0.0 <= r <= 1.0):
             faults = _append(faults, _unit_fault(InputChannel.R_FALL, r))
         else:
             self.r_fall = r
             self._last_r_fall_t = t
         b = x.l_battery
+        if b is not None and b.__class__ is not float:
+            b = _real(b)
+            if b is None:
+                faults = _append(
+                    faults, _type_fault(InputChannel.L_BATTERY, x.l_battery, "a number")
+                )
         if b is None:
-            fault = self._held(InputChannel.L_BATTERY, self._last_l_battery_t, t)
-            if fault is not None:
-                faults = _append(faults, fault)
+            if x.l_battery is None:
+                fault = self._held(InputChannel.L_BATTERY, self._last_l_battery_t, t)
+                if fault is not None:
+                    faults = _append(faults, fault)
         elif not (0.0 <= b <= 1.0):
             faults = _append(faults, _unit_fault(InputChannel.L_BATTERY, b))
         else:
@@ -289,8 +345,22 @@ class InputMonitor:
             faults = self._check_optional(
                 faults, InputChannel.STOPPING_DISTANCE, x.stopping_distance
             )
+
+        # The flags: a bool each, never absent.
+        if not (
+            x.f_uc.__class__ is bool
+            and x.f_cs.__class__ is bool
+            and x.f_evasion.__class__ is bool
+            and x.contact_established.__class__ is bool
+            and x.footsteps_adapted.__class__ is bool
+        ):
+            faults = _check_flags(faults, x)
+
+        # Commands and structured values.
         release = x.operator_release
-        if release is not None and release not in OPERATIONAL_STATES:
+        if release is not None and (
+            release.__class__ is not RobotState or release not in OPERATIONAL_STATES
+        ):
             faults = _append(
                 faults,
                 InputFault(
@@ -313,6 +383,25 @@ class InputMonitor:
                     InputChannel.CONTACT_CHAIN, FaultKind.INVALID_COMMAND, chain, "a KinematicChain"
                 ),
             )
+        objects = x.objects
+        if objects:
+            if objects.__class__ is not tuple or not all(map(_valid_object, objects)):
+                faults = _append(
+                    faults,
+                    _type_fault(
+                        InputChannel.OBJECTS,
+                        objects,
+                        "a tuple of UnexpectedObject with finite distances",
+                    ),
+                )
+        elif objects.__class__ is not tuple:
+            faults = _append(faults, _type_fault(InputChannel.OBJECTS, objects, "a tuple"))
+        surface = x.contact_surface
+        if surface is not None and surface.__class__ is not ContactSurface:
+            faults = _append(
+                faults,
+                _type_fault(InputChannel.CONTACT_SURFACE, surface, "a ContactSurface or None"),
+            )
         return () if faults is None else tuple(faults)
 
     def _held(self, channel: InputChannel, last: float | None, t: float) -> InputFault | None:
@@ -329,6 +418,11 @@ class InputMonitor:
     ) -> list[InputFault] | None:
         if value is None:
             return faults
+        if value.__class__ is not float:
+            number = _real(value)
+            if number is None:
+                return _append(faults, _type_fault(channel, value, "a number or None"))
+            value = number
         bound = self._bounds[channel]
         if not math.isfinite(value):
             return _append(faults, InputFault(channel, FaultKind.NOT_FINITE, value, "finite"))
@@ -349,3 +443,78 @@ def _append(faults: list[InputFault] | None, fault: InputFault) -> list[InputFau
 def _unit_fault(channel: InputChannel, value: float) -> InputFault:
     kind = FaultKind.NOT_FINITE if not math.isfinite(value) else FaultKind.OUT_OF_RANGE
     return InputFault(channel, kind, value, f"finite, {_UNIT}")
+
+
+def _real(value: object) -> float | None:
+    """``value`` as a float if it is a real number (not a bool), else ``None``."""
+    if value.__class__ is bool or value.__class__ is np.bool_:
+        return None
+    if isinstance(value, numbers.Real):
+        return float(value)
+    return None
+
+
+def _check_flags(faults: list[InputFault] | None, x: SafetyInputs) -> list[InputFault] | None:
+    for channel, value in (
+        (InputChannel.F_UC, x.f_uc),
+        (InputChannel.F_CS, x.f_cs),
+        (InputChannel.F_EVASION, x.f_evasion),
+        (InputChannel.CONTACT_ESTABLISHED, x.contact_established),
+        (InputChannel.FOOTSTEPS_ADAPTED, x.footsteps_adapted),
+    ):
+        if value.__class__ is not bool and value.__class__ is not np.bool_:
+            faults = _append(
+                faults,
+                InputFault(channel, FaultKind.MISSING, None, "a bool")
+                if value is None
+                else _type_fault(channel, value, "a bool"),
+            )
+    return faults
+
+
+def _type_fault(channel: InputChannel, value: object, expected: str) -> InputFault:
+    return InputFault(channel, FaultKind.WRONG_TYPE, value, expected)
+
+
+def _valid_object(obj: object) -> bool:
+    if obj.__class__ is not UnexpectedObject:
+        return False
+    distance = _real(obj.distance)  # type: ignore[attr-defined]
+    return distance is not None and math.isfinite(distance)
+
+
+#: The neutral value of each field a fault may make unusable (see :func:`sanitized`).
+_NEUTRAL: dict[InputChannel, tuple[str, object]] = {
+    InputChannel.D_UO_RATE: ("d_uo_rate", None),
+    InputChannel.ROBOT_SPEED: ("robot_speed", None),
+    InputChannel.HUMAN_SPEED: ("human_speed", None),
+    InputChannel.STOPPING_TIME: ("stopping_time", None),
+    InputChannel.STOPPING_DISTANCE: ("stopping_distance", None),
+    InputChannel.OPERATOR_RELEASE: ("operator_release", None),
+    InputChannel.TASK: ("task", TaskKind.NONE),
+    InputChannel.CONTACT_CHAIN: ("contact_chain", None),
+    InputChannel.F_CS: ("f_cs", False),
+    InputChannel.F_UC: ("f_uc", False),
+    InputChannel.F_EVASION: ("f_evasion", True),
+    InputChannel.CONTACT_ESTABLISHED: ("contact_established", False),
+    InputChannel.FOOTSTEPS_ADAPTED: ("footsteps_adapted", False),
+    InputChannel.OBJECTS: ("objects", ()),
+    InputChannel.CONTACT_SURFACE: ("contact_surface", None),
+}
+_DISCARDED = (FaultKind.NOT_FINITE, FaultKind.TIME_NOT_INCREASING, FaultKind.WRONG_TYPE)
+
+
+def sanitized(x: SafetyInputs, faults: tuple[InputFault, ...], time: float) -> SafetyInputs:
+    """The sample the supervisor reads on a tick with ``faults``: ``x`` with every faulty field
+    set to its neutral value (flags false, ``f_evasion`` true, task none, no release, no chain,
+    no objects, optional quantities unknown), or entirely neutral, at ``time`` (s), when the
+    sample was discarded for its timestamp. ``d_uo``, ``r_fall`` and ``l_battery`` are read
+    from the monitor's held values, never from here."""
+    if faults[0].channel is InputChannel.TIMESTAMP and faults[0].kind in _DISCARDED:
+        return SafetyInputs(timestamp=time, d_uo=None, r_fall=None, l_battery=None)
+    changes = {}
+    for fault in faults:
+        neutral = _NEUTRAL.get(fault.channel)
+        if neutral is not None:
+            changes[neutral[0]] = neutral[1]
+    return replace(x, **changes) if changes else x

@@ -6,16 +6,21 @@ log events. Every triggering condition is checked at every tick, in this order (
 order of the step function; the first that applies decides the state transition of the tick,
 at most one transition happens per tick):
 
-1. input monitor: faults become the stop event ``INPUT_FAULT`` (never an exception);
+1. input monitor: faults (NaN, out of range, missing, stale, wrong type) become the stop
+   event ``INPUT_FAULT`` (never an exception); the faulty fields are read as neutral values;
 2. safe fall (any state): ``r_fall > r_fall_high`` -> falling; falling is left only by an
    operator release (to the state the operator gives), refused while ``r_fall > r_fall_high``
-   or an input fault is present;
+   or an input fault is present; a release while E1/E2/E3 holds goes straight to stopping
+   (the stop of the operator's state: its action, and the E1 release back to it);
 3. emergency stop (any state but falling): E1 ``d_uo < d_stop``, E2 ``f_uc``,
    E3 ``l_battery < l_battery_low``, an input fault, ``f_evasion = FALSE`` during evasion, or
    motion after the standstill timeout while stopping. Entering stopping picks A1-A4 from the
    state before the stop; further events while stopping are latched too. Release: when every
    latched event is cleared -- E1 by ``d_uo > d_stop`` (back to the previous state, resuming
-   an interrupted evasion / add contact), evasion-infeasible by ``d_uo > d_evasion`` (to
+   an interrupted evasion / add contact unless its own release holds in that tick: evasion
+   with ``d_uo > d_evasion`` -> idle, with ``f_evasion = FALSE`` -> the stop stays with
+   evasion-infeasible latched; add contact established -> its initial state),
+   evasion-infeasible by ``d_uo > d_evasion`` (to
    idle), E2/E3/faults only by the operator (to the operator's state); an operator release is
    refused while any stop condition is present;
 4. state-changing proactive behaviors: while evasion is active it is released to idle when
@@ -40,7 +45,7 @@ from typing import TypeVar
 from coexistence.errors import ParameterError
 from coexistence.safety.config import SupervisorConfig
 from coexistence.safety.events import Cause, EventKind, SupervisorEvent
-from coexistence.safety.input_monitor import InputFault, InputMonitor
+from coexistence.safety.input_monitor import InputFault, InputMonitor, sanitized
 from coexistence.safety.inputs import KinematicChain, SafetyInputs, TaskKind
 from coexistence.safety.requests import (
     AddContactRequest,
@@ -371,9 +376,13 @@ class SafetySupervisor:
     def tick(self, inputs: SafetyInputs) -> SupervisorOutput:
         """Advance the state machine by one sample; see the module docstring for the order."""
         x = inputs
+        if x.__class__ is not SafetyInputs and not isinstance(x, SafetyInputs):
+            raise ParameterError(f"tick needs a SafetyInputs, got {x!r}")
         monitor = self._monitor
         faults = monitor.check(x)
         t = monitor.time
+        if faults:
+            x = sanitized(x, faults, t)
         self._time = t
         d = monitor.d_uo
         r = monitor.r_fall
@@ -412,10 +421,21 @@ class SafetySupervisor:
 
         state = self._state
         if state is _FALLING:
-            # 2. Safe fall: left only by the operator.
+            # 2. Safe fall: left only by the operator. The released state is checked like any
+            # other: a stop condition present at the release goes straight to stopping.
             if release is not None:
                 if r <= self._r_high and not faults and release in OPERATIONAL_STATES:
-                    self._go_operational(release, Behavior.SAFE_FALL, Cause.OPERATOR_RELEASE)
+                    new_events: set[StopEvent] | None = None
+                    if d < d_stop:
+                        new_events = {_E1}
+                    if x.f_uc:
+                        new_events = _add(new_events, StopEvent.E2)
+                    if monitor.l_battery < self._b_low:
+                        new_events = _add(new_events, StopEvent.E3)
+                    if new_events is None:
+                        self._go_operational(release, Behavior.SAFE_FALL, Cause.OPERATOR_RELEASE)
+                    else:
+                        self._enter_stopping(new_events, x, faults, previous=release)
                 elif pressed:
                     self._log_event(
                         EventKind.RELEASE_REFUSED,
@@ -459,7 +479,7 @@ class SafetySupervisor:
                             faults=faults,
                         )
                 else:
-                    self._try_release(stop, d, d_stop, release, pressed)
+                    self._try_release(stop, x, d, d_stop, release, pressed)
             elif self._holding is Behavior.EVASION and not x.f_evasion:
                 self._enter_stopping(_add(new, _EVASION_INFEASIBLE), x, faults)
             elif new is not None:
@@ -591,9 +611,16 @@ class SafetySupervisor:
         self._transition(_FALLING, Behavior.SAFE_FALL, Cause.R_FALL_HIGH)
 
     def _enter_stopping(
-        self, events: set[StopEvent], x: SafetyInputs, faults: tuple[InputFault, ...]
+        self,
+        events: set[StopEvent],
+        x: SafetyInputs,
+        faults: tuple[InputFault, ...],
+        previous: RobotState | None = None,
     ) -> None:
-        previous = self._state
+        """Latch a stop; ``previous`` is the state before it (default: the current state; the
+        operator's state when a fall is released into a stop condition)."""
+        if previous is None:
+            previous = self._state
         latched = frozenset(events)
         action, chain = stop_action(previous, latched, x.contact_chain)
         self._stop = StopStatus(
@@ -653,6 +680,7 @@ class SafetySupervisor:
     def _try_release(
         self,
         stop: StopStatus,
+        x: SafetyInputs,
         d: float,
         d_stop: float,
         release: RobotState | None,
@@ -669,7 +697,7 @@ class SafetySupervisor:
             if _EVASION_INFEASIBLE in latched:
                 self._go_operational(_IDLE, Behavior.EMERGENCY_STOP, Cause.STOP_CLEARED)
                 return
-            self._resume(stop)
+            self._resume(stop, x, d)
             return
         if release is None:
             return
@@ -684,7 +712,23 @@ class SafetySupervisor:
                 stop_events=latched,
             )
 
-    def _resume(self, stop: StopStatus) -> None:
+    def _resume(self, stop: StopStatus, x: SafetyInputs, d: float) -> None:
+        """E1 release: back to the state before the stop, the interrupted behavior resumed
+        unless its own release condition holds now (evasion: ``d_uo > d_evasion`` -> idle,
+        ``f_evasion = FALSE`` -> the stop stays, evasion-infeasible latched; add contact:
+        contact established -> its initial state)."""
+        behavior = stop.previous_behavior
+        if behavior is Behavior.EVASION:
+            if d > self._d_evasion + self._hysteresis:
+                self._go_operational(_IDLE, Behavior.EMERGENCY_STOP, Cause.STOP_CLEARED)
+                return
+            if not x.f_evasion:
+                self._latch(stop, frozenset({_EVASION_INFEASIBLE}), x, ())
+                return
+        elif behavior is Behavior.ADD_CONTACT and x.contact_established:
+            assert stop.previous_return is not None
+            self._go_operational(stop.previous_return, Behavior.EMERGENCY_STOP, Cause.STOP_CLEARED)
+            return
         self._stop = None
         self._stop_request = None
         self._holding = stop.previous_behavior

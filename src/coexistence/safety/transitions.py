@@ -5,7 +5,8 @@ by behavior (trigger state -> state during action -> release state). Self-loops 
 tracking, footstep adaptation, velocity/force scaling, and add contact from manipulation) are
 not transitions. A transition caused by a behavior must be in :data:`BEHAVIOR_TRANSITIONS` of
 that behavior; a transition caused by a change of the nominal task must be in
-:data:`TASK_TRANSITIONS`; there are no others.
+:data:`TASK_TRANSITIONS`; the one composed edge :data:`FALL_RELEASE_INTO_STOP` (the operator
+releases falling while a stop condition is present) is the only other.
 """
 
 from __future__ import annotations
@@ -42,6 +43,11 @@ BEHAVIOR_TRANSITIONS = MappingProxyType(
 #: Every edge of Fig. 4.2.
 FIG_4_2_TRANSITIONS: frozenset[Edge] = frozenset().union(*BEHAVIOR_TRANSITIONS.values())
 
+#: The operator releases falling while E1/E2/E3 holds: the released state's emergency stop in
+#: the same tick, logged as the one edge falling -> stopping (cause: the emergency stop; the
+#: stop's previous state is the operator's state). Not an edge of Fig. 4.2 by itself.
+FALL_RELEASE_INTO_STOP: Edge = (_F, _S)
+
 #: Edges driven by the nominal task (not safety behaviors): between operational states.
 TASK_TRANSITIONS: frozenset[Edge] = frozenset(permutations(OPERATIONAL_STATES, 2))
 
@@ -50,4 +56,6 @@ def is_allowed(source: RobotState, target: RobotState, behavior: Behavior | None
     """True if ``behavior`` (``None`` = the nominal task) may move the robot source -> target."""
     if behavior is None:
         return (source, target) in TASK_TRANSITIONS
+    if behavior is Behavior.EMERGENCY_STOP and (source, target) == FALL_RELEASE_INTO_STOP:
+        return True
     return (source, target) in BEHAVIOR_TRANSITIONS.get(behavior, frozenset())

@@ -1,14 +1,17 @@
 """Time per tick of the safety supervisor under the scripted input stream of
 scenarios/supervisor_script.toml (every Fig. 4.2 transition, faults included).
 
-Prints the median and 99th percentile of the tick time in microseconds (target: < 20 us, so
-the supervisor never matters next to a 10 ms control period).
+Prints the median, 99th percentile and maximum of the tick time in microseconds (target:
+< 20 us, so the supervisor never matters next to a 10 ms control period), with the machine's
+load average (``os.getloadavg``, 1 min) before and after the run and the number of CPUs: the
+figures depend on the load, and a test never asserts them.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
 import time
 import tomllib
@@ -27,10 +30,12 @@ def load_stream() -> tuple[SupervisorScript, list[SafetyInputs]]:
 
 
 def run_benchmark(ticks: int = 20000) -> dict[str, float]:
-    """Time ``ticks`` supervisor ticks; returns median, p99, mean and max in microseconds."""
+    """Time ``ticks`` supervisor ticks; returns median, p99, mean and max in microseconds, and
+    the 1-minute load average before and after the run with the CPU count."""
     script, stream = load_stream()
     samples: list[float] = []
     clock = time.perf_counter_ns
+    load_before = os.getloadavg()[0]
     while len(samples) < ticks:
         supervisor = SafetySupervisor(script.config)
         tick = supervisor.tick
@@ -38,6 +43,7 @@ def run_benchmark(ticks: int = 20000) -> dict[str, float]:
             start = clock()
             tick(x)
             samples.append((clock() - start) * 1e-3)
+    load_after = os.getloadavg()[0]
     samples.sort()
     return {
         "ticks": float(len(samples)),
@@ -45,6 +51,9 @@ def run_benchmark(ticks: int = 20000) -> dict[str, float]:
         "p99_us": samples[min(len(samples) - 1, int(0.99 * len(samples)))],
         "mean_us": statistics.fmean(samples),
         "max_us": samples[-1],
+        "load_avg_1min_before": load_before,
+        "load_avg_1min_after": load_after,
+        "cpus": float(os.cpu_count() or 0),
     }
 
 
@@ -60,7 +69,9 @@ def main() -> None:
         print(
             f"supervisor tick over {int(result['ticks'])} ticks: median "
             f"{result['median_us']:.2f} us, p99 {result['p99_us']:.2f} us, "
-            f"max {result['max_us']:.1f} us"
+            f"max {result['max_us']:.1f} us (load average "
+            f"{result['load_avg_1min_before']:.2f} -> {result['load_avg_1min_after']:.2f} "
+            f"on {int(result['cpus'])} CPUs)"
         )
 
 
