@@ -94,8 +94,11 @@ def add_parsers(sub: Any) -> None:
     export = sub.add_parser(
         "export",
         help="export a run to MCAP (Foxglove), a ROS 2 bag or a Rerun recording",
-        description=__doc__,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
+        description=(
+            "Export a run directory to MCAP with Foxglove schemas (RUN_DIR/run.mcap), a ROS 2 "
+            "bag (RUN_DIR/rosbag2/) or a Rerun recording (RUN_DIR/run.rrd); topics in "
+            "docs/export.md."
+        ),
     )
     export.add_argument("run_dir", help="a run directory (coexistence run --out DIR)")
     export.add_argument("--format", required=True, choices=FORMATS, help="the file format")
@@ -105,8 +108,11 @@ def add_parsers(sub: Any) -> None:
     page = sub.add_parser(
         "view",
         help="write the replay page of a run (or the index of a campaign)",
-        description=__doc__,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
+        description=(
+            "Write DIR/replay.html, a self-contained page replaying the run (open it at a time "
+            "with #t=SECONDS); for a campaign directory (episodes.jsonl), a replay page per kept "
+            "episode and DIR/index.html. --serve serves DIR on 127.0.0.1 until Ctrl-C."
+        ),
     )
     page.add_argument("dir", help="a run directory, or a campaign directory")
     page.add_argument("--scenario", default=None, help=SCENARIO_HELP)
