@@ -155,7 +155,8 @@ def run_benchmark(
                 wall = gen.cycle_times
                 results.update(percentiles_us(wall, f"{key}_wall"))
                 results.update(percentiles_us(cpu, f"{key}_cpu"))
-                results[f"{key}_first_cycle_us"] = 1e6 * wall[0]
+                results[f"{key}_first_cycle_wall_us"] = 1e6 * wall[0]
+                results[f"{key}_first_cycle_cpu_us"] = 1e6 * cpu[0]
                 for path, share in stats.path_shares:
                     results[f"{key}_share_{path}"] = share
                 worst_wall = max(worst_wall, float(wall.max()))

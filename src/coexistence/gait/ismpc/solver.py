@@ -63,7 +63,7 @@ _INF = 1e30
 _SENSE_EQUALITY = 5  # DAQP: active + immutable
 _PRIMAL_TOL = 1e-9  # m (or m/s): feasibility tolerance of the active-set checks
 _DUAL_TOL = 1e-10  # sign tolerance of the multipliers
-_REPAIR_ITERATIONS = 3  # primal-dual active-set steps from the shifted active set
+_REPAIR_ITERATIONS = 10  # primal-dual active-set steps before DAQP (measured: docs/ismpc.md)
 _potrf = scipy.linalg.lapack.dpotrf
 _potrs = scipy.linalg.lapack.dpotrs
 
