@@ -33,15 +33,7 @@ LAYERS: tuple[frozenset[str], ...] = (
     frozenset({"cli", "__init__"}),
 )
 
-KNOWN_LAYER_DEBT: frozenset[tuple[str, str]] = frozenset(
-    {
-        # the emergency-stop, push and humanoid pursuit-evasion harnesses still live in
-        # behaviors/ (simulate_*), on sim's LIP stepper and disturbances
-        ("behaviors", "sim"),
-        # viz plots sim.recording.Recording: the record type belongs below viz
-        ("viz", "sim"),
-    }
-)
+KNOWN_LAYER_DEBT: frozenset[tuple[str, str]] = frozenset()
 
 KNOWN_CYCLES: frozenset[frozenset[str]] = frozenset(
     {
@@ -56,7 +48,7 @@ KNOWN_CYCLES: frozenset[frozenset[str]] = frozenset(
                 "gait.ismpc.single_stage",
                 "gait.ismpc.solver",
             }
-        ),  # fmt: skip
+        ),
         # the registry get_fullbody() and the robot modules that use its types
         frozenset({"robots.fullbody", "robots.nao", "robots.jvrc1"}),
         # the cross-table checks and the scenario types they check

@@ -38,9 +38,9 @@ from pathlib import Path
 from typing import Any
 
 from coexistence.campaigns import command as campaign_command
-from coexistence.export import commands as export_commands
 from coexistence.data import data_dir
 from coexistence.errors import CoexistenceError, ParameterError, UnknownChoiceError
+from coexistence.export import commands as export_commands
 
 
 def _apply_blas_threads() -> None:

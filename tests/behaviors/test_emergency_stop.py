@@ -1,4 +1,5 @@
-"""Emergency stop (sec. 5.3, 7.3): the three thesis cases and a stop at any phase of the gait."""
+"""Emergency stop (sec. 5.3, 7.3): the three thesis cases and a stop at any phase of the gait,
+each a walk with [emergency_stop] run through the one loop (:mod:`coexistence.sim.studies`)."""
 
 from __future__ import annotations
 
@@ -8,46 +9,54 @@ import pytest
 from coexistence.behaviors.emergency_stop import (
     EmergencyStop,
     EmergencyStopParameters,
-    EmergencyStopRun,
-    EmergencyStopScenario,
     StopMode,
-    estop_double_support,
-    estop_fast,
-    estop_single_support,
-    simulate_emergency_stop,
+    StopReport,
 )
 from coexistence.errors import LifecycleError, ParameterError
 from coexistence.gait.footsteps import PhaseKind
 from coexistence.gait.ismpc import IsMpc
 from coexistence.gait.ismpc.stance import HeldSwingTrajectory
-from coexistence.gait.locomotion import SolveStatus
+from coexistence.gait.locomotion import SolveStatus, VelocityReference
 from coexistence.gait.support import signed_distance, support_polygon
 from coexistence.robots.nao import NAO_MPC
 from coexistence.safety.requests import StopRequest
 from coexistence.safety.states import StopAction
+from coexistence.sim.runner import RunResult, run_scenario
+from coexistence.sim.scenario import load_scenario, resolve_scenario_path
+from coexistence.sim.studies import walk_scenario
 
 TOL = 1e-6
+TOLERANCES = EmergencyStopParameters()
 
 
-def _check_balanced_after_trigger(run: EmergencyStopRun) -> None:
-    p = run.scenario.parameters
+def shipped(name: str) -> RunResult:
+    return run_scenario(load_scenario(resolve_scenario_path(name)))
+
+
+def report_of(run: RunResult) -> StopReport:
+    assert run.stops, "the stop did not reach static balance"
+    return run.stops[0]
+
+
+def _check_balanced_after_trigger(run: RunResult, trigger: float) -> None:
+    foot = run.robot.foot
     for tick in run.ticks:
-        if tick.t >= run.scenario.trigger_time:
+        if tick.t >= trigger:
             assert tick.output.status is not SolveStatus.FAILED
-            polygon = support_polygon(tick.output.phase, p.foot)
+            polygon = support_polygon(tick.output.phase, foot)
             assert signed_distance(tick.state.zmp, polygon) >= -TOL
     final = run.ticks[-1].state
-    assert np.linalg.norm(final.com_velocity) <= run.scenario.stop.velocity_tolerance
-    assert np.linalg.norm(final.com - final.zmp) <= run.scenario.stop.position_tolerance
+    assert np.linalg.norm(final.com_velocity) <= TOLERANCES.velocity_tolerance
+    assert np.linalg.norm(final.com - final.zmp) <= TOLERANCES.position_tolerance
 
 
-def _new_footsteps_after(run: EmergencyStopRun, t: float) -> int:
-    return int(np.count_nonzero(run.footsteps[:, 0] > t + 1e-9))
+def _new_footsteps_after(run: RunResult, t: float) -> int:
+    return int(np.count_nonzero(run.recording.footsteps[:, 0] > t + 1e-9))
 
 
 def test_stop_in_double_support_takes_no_step() -> None:
-    run = simulate_emergency_stop(estop_double_support())
-    r = run.report
+    run = shipped("estop_double_support")
+    r = report_of(run)
     assert r is not None
     assert r.trigger_phase is PhaseKind.DOUBLE_SUPPORT and r.capture_point_inside
     assert r.steps_taken == 0 and not r.swing_held
@@ -55,13 +64,12 @@ def test_stop_in_double_support_takes_no_step() -> None:
     assert r.reached_static_balance and r.zmp_margin > 0.0 and r.capture_point_margin > 0.0
     assert _new_footsteps_after(run, 5.0) == 0
     assert r.time_to_stop < 2.0
-    _check_balanced_after_trigger(run)
+    _check_balanced_after_trigger(run, 5.0)
 
 
 def test_stop_in_single_support_holds_the_swing_foot_then_puts_it_back() -> None:
-    run = simulate_emergency_stop(estop_single_support())
-    r = run.report
-    assert r is not None
+    run = shipped("estop_single_support")
+    r = report_of(run)
     assert r.trigger_phase is PhaseKind.SINGLE_SUPPORT and r.capture_point_inside
     assert r.steps_taken == 0 and r.swing_held and r.held_phase is PhaseKind.SINGLE_SUPPORT
     assert r.hold_time == pytest.approx(7.0)
@@ -82,18 +90,17 @@ def test_stop_in_single_support_holds_the_swing_foot_then_puts_it_back() -> None
     np.testing.assert_allclose(landed, [swing.lift_off.x, swing.lift_off.y, 0.0], atol=1e-12)
     assert swing.lift_off in r.final_support
     assert r.reached_static_balance
-    _check_balanced_after_trigger(run)
+    _check_balanced_after_trigger(run, 7.0)
 
 
 def test_fast_walk_takes_exactly_one_more_step() -> None:
-    run = simulate_emergency_stop(estop_fast())
-    r = run.report
-    assert r is not None
+    run = shipped("estop_fast")
+    r = report_of(run)
     assert not r.capture_point_inside
     assert r.steps_taken == 1
     assert _new_footsteps_after(run, 5.0) == 1
     assert r.held_phase is PhaseKind.DOUBLE_SUPPORT and r.reached_static_balance
-    _check_balanced_after_trigger(run)
+    _check_balanced_after_trigger(run, 5.0)
 
 
 NAO = NAO_MPC
@@ -104,15 +111,15 @@ _PERIOD = 2 * NAO.step_duration  # a gait period: a left and a right step
 def test_stop_at_any_phase_reaches_static_balance(k: int) -> None:
     """Property over the gait phase: 50 triggers evenly spread over one gait period."""
     trigger = 1.5 + k * _PERIOD / 50
-    scenario = EmergencyStopScenario(
-        parameters=NAO, speed=0.1, trigger_time=trigger, duration=trigger + 3.0, mass=5.3
+    scenario = walk_scenario(
+        "nao", duration=trigger + 3.0, reference=VelocityReference(0.1), stop_time=trigger
     )
-    run = simulate_emergency_stop(scenario)
-    r = run.report
-    assert r is not None, f"no static balance after a stop at t = {trigger:.3f} s"
+    run = run_scenario(scenario)
+    assert run.stops, f"no static balance after a stop at t = {trigger:.3f} s"
+    r = run.stops[0]
     assert r.reached_static_balance and r.zmp_margin >= 0.0
     assert r.steps_taken <= 2
-    _check_balanced_after_trigger(run)
+    _check_balanced_after_trigger(run, trigger)
 
 
 def test_supervisor_request_and_lifecycle() -> None:
@@ -125,5 +132,3 @@ def test_supervisor_request_and_lifecycle() -> None:
     assert stop.requested_time == 1.0
     with pytest.raises(ParameterError):
         EmergencyStopParameters(velocity_tolerance=0.0)
-    with pytest.raises(ParameterError):
-        EmergencyStopScenario(trigger_time=1.0, gait_start=2.0)

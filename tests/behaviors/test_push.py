@@ -1,43 +1,42 @@
-"""Push reaction (sec. 7.2, Fig. 7.11) and the recovery sweep."""
+"""Push reaction (sec. 7.2, Fig. 7.11) and the recovery sweep, each push a run of the one
+loop (:mod:`coexistence.sim.studies`)."""
 
 from __future__ import annotations
 
 import pytest
 
-from coexistence.behaviors.push_recovery import (
-    PushScenario,
-    RecoveryCriteria,
-    push_recovery_sweep,
-    push_time_at,
-    simulate_push,
-    stepping_in_place_push,
-)
+from coexistence.behaviors.push_recovery import RecoveryCriteria
 from coexistence.errors import ParameterError
 from coexistence.gait.footsteps import PhaseKind
 from coexistence.robots.nao import NAO_MPC
 from coexistence.sim.disturbances import Push
+from coexistence.sim.studies import push_recovery_sweep, push_run, push_time_at
 
 NAO = NAO_MPC
+FIG_7_11 = Push(2.2, impulse=(0.4, 0.0))
+"""Fig. 7.11 on the NAO-class set: stepping in place, pushed from behind at t = 2.2 s (mid
+single support) with 0.4 N s (a CoM velocity jump of 0.075 m/s)."""
 
 
 def test_stepping_in_place_pushed_from_behind_steps_forward_and_recovers() -> None:
-    run = simulate_push(stepping_in_place_push())
-    assert run.verdict.recovered
-    assert not run.verdict.solver_failed and run.verdict.min_zmp_margin >= 0.0
-    before = run.footsteps[run.footsteps[:, 0] <= run.scenario.push.time]
-    after = run.footsteps_after_push()
+    run, verdict = push_run("nao", FIG_7_11)
+    assert verdict.recovered
+    assert not verdict.solver_failed and verdict.min_zmp_margin >= 0.0
+    steps = run.recording.footsteps
+    before = steps[steps[:, 0] <= FIG_7_11.time]
+    after = steps[steps[:, 0] > FIG_7_11.time]
     assert after[:, 1].max() > before[:, 1].max() + 0.005  # it stepped forward
 
 
 def test_unpushed_stepping_in_place_stays_put() -> None:
-    run = simulate_push(PushScenario(push=Push(2.2, impulse=(1e-9, 0.0))))
-    assert run.verdict.recovered
-    assert abs(run.footsteps[:, 1]).max() < 1e-6
+    run, verdict = push_run("nao", Push(2.2, impulse=(1e-9, 0.0)))
+    assert verdict.recovered
+    assert abs(run.recording.footsteps[:, 1]).max() < 1e-6
 
 
 def test_a_huge_push_is_not_recovered() -> None:
-    run = simulate_push(PushScenario(push=Push(2.2, impulse=(3.0, 0.0))))
-    assert not run.verdict.recovered
+    _, verdict = push_run("nao", Push(2.2, impulse=(3.0, 0.0)))
+    assert not verdict.recovered
 
 
 def test_push_times_land_in_the_asked_phase() -> None:
@@ -52,6 +51,7 @@ def test_push_times_land_in_the_asked_phase() -> None:
 
 def test_sweep_finds_a_bracketed_limit_in_one_direction() -> None:
     sweep = push_recovery_sweep(
+        "nao",
         NAO,
         mass=5.3,
         n_directions=1,

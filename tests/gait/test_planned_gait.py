@@ -2,12 +2,21 @@
 
 import numpy as np
 
-from coexistence.gait.footsteps import PhaseKind, Side, plan_along_poses, straight_walk_poses
+from coexistence.gait.footsteps import (
+    Footstep,
+    PhaseKind,
+    Side,
+    plan_along_poses,
+    straight_walk_poses,
+)
 from coexistence.gait.lipm import LipModel, LipState
 from coexistence.gait.locomotion import VelocityReference
 from coexistence.gait.planned_gait import PlannedGait, PlannedGaitGenerator
 from coexistence.gait.timing import FootGeometry, GaitTiming
-from coexistence.sim.reduced_model import run_closed_loop, touched_down_footsteps
+from coexistence.robots import get_robot
+from coexistence.sim.build import build_planned_gait
+from coexistence.sim.runner import run_scenario
+from coexistence.sim.scenario import ZmpPlanSection, parse_scenario
 
 MODEL = LipModel(com_height=0.26)
 
@@ -37,18 +46,21 @@ def test_generator_outputs_follow_the_plan() -> None:
 
 
 def test_closed_loop_records_each_footstep_once_in_touch_down_order() -> None:
-    gait = make_gait()
-    ticks = run_closed_loop(
-        PlannedGaitGenerator(gait),
-        model=MODEL,
-        mass=5.3,
-        initial_state=LipState.at_rest(gait.sample([0.0]).com[0]),
-        reference=lambda t, s: VelocityReference(),
-        duration=4.0,
-        control_period=0.01,
-    )
-    steps = touched_down_footsteps(ticks)
-    expected = gait.plan.as_array()
+    """A [zmp_plan] scenario through the one loop on the reduced model: each planned footstep
+    recorded once, in order, seen at the first tick at or after its touch-down."""
+    plan = {"steps": 6, "step_length": 0.06, "first_support": "left", "start_time": 1.0,
+            "single_support": 0.3, "double_support": 0.1}  # fmt: skip
+    table = {
+        "scenario": {"name": "plan", "robot": "nao", "duration": 4.0},
+        "gait": {"generator": "zmp_plan"},
+        "zmp_plan": plan,
+    }
+    result = run_scenario(parse_scenario(table, source="<test>"))
+    steps = result.recording.footsteps
+    robot = get_robot("nao")
+    half = 0.5 * robot.step.step_width
+    feet = (Footstep(0.0, half, 0.0, Side.LEFT), Footstep(0.0, -half, 0.0, Side.RIGHT))
+    expected = build_planned_gait(ZmpPlanSection(**plan), robot, feet).plan.as_array()  # type: ignore[arg-type]
     np.testing.assert_allclose(steps[:, 1:], expected[:, 1:], atol=1e-12)
     # Touch-down times are seen at the first tick at or after the planned time.
     assert np.all(steps[2:, 0] >= expected[2:, 0] - 1e-9)

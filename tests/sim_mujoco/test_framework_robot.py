@@ -30,13 +30,13 @@ from coexistence.gait.timing import GaitTiming
 from coexistence.robots import get_robot
 from coexistence.robots.fullbody import get_fullbody
 from coexistence.safety import KinematicChain
+from coexistence.sim.build import fullbody_parameters
 from coexistence.sim.mujoco import FullBodySimulation, SceneSpec, build_scene
 from coexistence.sim.mujoco.framework_robot import FullBodyRobot, build_framework_robot
 from coexistence.sim.mujoco.fullbody_loop import settle
-from coexistence.sim.mujoco.gaits import fullbody_mpc_parameters
 from coexistence.sim.mujoco.render import RenderingUnavailable
 from coexistence.sim.mujoco.world_scene import PARKED
-from coexistence.sim.scenario import parse_scenario
+from coexistence.sim.scenario import IsMpcSection, parse_scenario
 
 DT = 0.01
 EVASION_TIMING = GaitTiming(single_support=0.425, double_support=0.122)
@@ -145,8 +145,8 @@ def test_planned_maneuver_ends_at_rest_on_the_final_feet(planned_maneuver):
 def test_walks_under_ismpc_outputs():
     robot = nao_robot()
     left, right = robot.standing_feet()
-    mpc = IsMpc(fullbody_mpc_parameters("nao"), initial_swing=left, initial_support=right,
-                start_time=0.0)  # fmt: skip
+    params = fullbody_parameters(IsMpcSection(), get_robot("nao"))
+    mpc = IsMpc(params, initial_swing=left, initial_support=right, start_time=0.0)
     start = robot.world_com.copy()
     ticks = run(robot, mpc, 3.0, VelocityReference(vx=0.1))
     assert not robot.fell, robot.fall_reason

@@ -21,15 +21,15 @@ import pytest
 
 from coexistence.cli import main
 from coexistence.robots.fullbody import get_fullbody
-from coexistence.sim.fullbody_run import (
+from coexistence.sim.build import final_stop_time
+from coexistence.sim.mujoco import build_scene
+from coexistence.sim.mujoco.render import RenderingUnavailable, make_renderer
+from coexistence.sim.mujoco.walk_recorder import (
     EXTRA_ARRAYS,
     ZMP_EXCURSION_TOLERANCE,
     FullBodyMetrics,
-    final_stop_time,
-    scene_spec,
 )
-from coexistence.sim.mujoco import build_scene
-from coexistence.sim.mujoco.render import RenderingUnavailable, make_renderer
+from coexistence.sim.mujoco.world_scene import world_scene_spec
 from coexistence.sim.runner import run_scenario
 from coexistence.sim.scenario import SCENARIO_DIR, Scenario, load_scenario
 
@@ -100,7 +100,6 @@ def test_recording_has_the_documented_arrays_and_shapes(person_run):
         "foot_drift": (n, 3),
         "humans": (n, h, 2),
         "d_uo": (n,),
-        "d_uo_rate": (n,),
         "object_distance": (n, o),
         "unexpected_contact": (n,),
     }
@@ -113,7 +112,7 @@ def test_recording_has_the_documented_arrays_and_shapes(person_run):
     assert rec.extra["humans"][-1, 0] == pytest.approx([1.4, 2.5])
 
 
-def test_perception_distances_are_geometric(person_run):
+def test_true_distances_are_geometric_and_d_uo_counts_the_unexpected_objects(person_run):
     _, result = person_run
     rec = result.recording
     m = result.sections[0]
@@ -121,16 +120,20 @@ def test_perception_distances_are_geometric(person_run):
     # the walker (radius 0.25) waits at (1.4, 2.5); the robot (about 0.2 m wide) walked about
     # 0.1 m from the origin: 2.4-2.6 m between the capsule and the nearest robot geom
     assert m.min_true_distance_m["walker"] == pytest.approx(math.hypot(1.4, 2.5) - 0.25, abs=0.25)
-    # d_uo counts the people and the unmapped crate, not the mapped pillar
+    # d_uo (the perception's discs: robot_radius around the CoM, the person's radius, the
+    # crate's footprint) counts the people and the unmapped crate, not the mapped pillar: it
+    # follows the geometric distance to the nearer of them within the discs' approximation
     d = rec.extra["object_distance"]
-    assert np.allclose(rec.extra["d_uo"], np.minimum(d[:, 0], d[:, 2]))
+    nearest = np.minimum(d[:, 0], d[:, 2])
+    assert np.max(np.abs(rec.extra["d_uo"] - nearest)) < 0.15
+    assert np.all(d[:, 1] > 0.0)  # the pillar is in the scene
     assert m.unexpected_contacts == 0 and m.first_contact is None
     assert m.min_d_uo_m is not None and m.min_d_uo_m > 0.0
 
 
 def test_scene_holds_the_people_and_obstacles_of_the_scenario():
     scenario = load_scenario(SCENARIO_DIR / "fullbody_person_nao.toml")
-    spec = scene_spec(scenario)
+    spec = world_scene_spec(scenario.humans, scenario.obstacles)
     assert [p.name for p in spec.people] == ["walker"]
     assert [c.name for c in spec.cylinders] == ["pillar"]
     (crate,) = spec.boxes

@@ -14,7 +14,10 @@ Tolerances.
   lag a landing.
 - Tracking: the CoM follows the plan within 2% of the CoM height (as tests/sim_mujoco/
   test_tracking.py, servo sag) plus the CoM-offset estimate and the footstep drift
-  (``FullBodyTick.com_target``); the support feet stay within 1 cm.
+  (the recording's ``com_planned``); the support feet stay within 1 cm.
+
+Every run goes through the one loop (:func:`coexistence.sim.runner.run_scenario`) with the
+supervisor off: the walks are scenarios written here, as a user would write them.
 
 Regression: ``test_ismpc_maneuvers[straight-jvrc1]`` pins the JVRC-1 30 s walk that fell at
 24.8 s (IS-MPC fallbacks from 23 s) before the footstep-drift compensation of the loop
@@ -23,146 +26,155 @@ Regression: ``test_ismpc_maneuvers[straight-jvrc1]`` pins the JVRC-1 30 s walk t
 
 from __future__ import annotations
 
+import math
+import tomllib
+
 import mujoco
 import numpy as np
 import pytest
 
-from coexistence.control import KinematicController
-from coexistence.gait.footsteps import Footstep, Side
-from coexistence.gait.locomotion import VelocityReference
-from coexistence.gait.support import convex_hull, foot_rectangle, signed_distance
-from coexistence.gait.timing import GaitTiming
-from coexistence.robots import get_robot
+from coexistence.gait.footsteps import Side
 from coexistence.robots.fullbody import get_fullbody
-from coexistence.sim.disturbances import Push
 from coexistence.sim.mujoco import FullBodySimulation, SceneSpec, build_scene
-from coexistence.sim.mujoco.fullbody_loop import FullBodyTick, run_fullbody_closed_loop, settle
-from coexistence.sim.mujoco.gaits import fullbody_generator, planned_walk, standing_feet
+from coexistence.sim.mujoco.gaits import standing_feet
+from coexistence.sim.runner import RunResult, run_scenario
+from coexistence.sim.scenario import parse_scenario
 
 ZMP_TOLERANCE = 0.005
 COM_FRACTION = 0.02
 FOOT_TOLERANCE = 0.01
-NAO_TIMING = GaitTiming(single_support=0.4, double_support=0.2)
 
 
-def rig(name: str) -> tuple[FullBodySimulation, KinematicController]:
-    robot = get_fullbody(name)
-    scene = build_scene(robot, SceneSpec())
-    sim = FullBodySimulation(scene)
-    controller = KinematicController(robot, scene.model)
-    settle(sim, controller, duration=0.5)
-    return sim, controller
+def walk(name: str, duration: float, body: str) -> RunResult:
+    """Run a full-body scenario of robot ``name`` for ``duration`` (s) with the TOML
+    ``body`` (its tables besides [scenario])."""
+    text = f"""
+[scenario]
+name = "test_walk"
+robot = "{name}"
+model = "fullbody"
+duration = {duration}
+{body}
+"""
+    return run_scenario(parse_scenario(tomllib.loads(text), source="test_walk.toml"))
 
 
-def measured_margin(sim: FullBodySimulation, tick: FullBodyTick) -> float:
-    """Signed distance (m) of the measured ZMP to the polygon of the feet in contact, at
-    their measured sole poses (the configuration at the end of the tick)."""
-    robot = get_robot(sim.scene.robot.name)
-    state = tick.robot
-    data = mujoco.MjData(sim.model)
-    data.qpos[:] = state.qpos
-    mujoco.mj_kinematics(sim.model, data)
-    fb = sim.scene.robot
-    feet = []
-    for frames, down in ((fb.left_foot, state.feet.left), (fb.right_foot, state.feet.right)):
-        if down:
-            site = data.site(frames.sole_site)
-            rot = site.xmat.reshape(3, 3)
-            yaw = float(np.arctan2(rot[1, 0], rot[0, 0]))
-            feet.append(Footstep(site.xpos[0], site.xpos[1], yaw, Side.LEFT))
-    assert state.zmp is not None and feet
-    corners = np.vstack([foot_rectangle(f, robot.foot) for f in feet])
-    return signed_distance(state.zmp, convex_hull(corners))
+def contact_margins(result: RunResult) -> np.ndarray:
+    """The measured ZMP's margins (m) over the periods with a foot measured in contact."""
+    rec = result.recording
+    down = rec.extra["feet_contact"].any(axis=1)
+    return rec.zmp_margin[down]
+
+
+def fell(result: RunResult) -> bool:
+    return bool(result.metrics_json()["fell"])
+
+
+def walked_speed(result: RunResult, after: float) -> float:
+    """Mean forward CoM speed (m/s) from ``after`` (s) to the end."""
+    rec = result.recording
+    sel = rec.t >= after
+    t, x = rec.t[sel], rec.com[sel, 0]
+    return float((x[-1] - x[0]) / (t[-1] - t[0]))
+
+
+def com_error(result: RunResult) -> float:
+    rec = result.recording
+    return float(np.max(np.linalg.norm(rec.com - rec.extra["com_planned"], axis=1)))
+
+
+NAO_PLAN = """
+[gait]
+generator = "zmp_plan"
+
+[zmp_plan]
+steps = 8
+step_length = 0.02
+single_support = 0.4
+double_support = 0.2
+swing_height = 0.04
+start_time = 0.5
+"""
 
 
 @pytest.fixture(scope="module")
 def nao_walk():
-    sim, controller = rig("nao")
-    start = sim.state().com.copy()
-    gait = planned_walk(sim, steps=8, step_length=0.02, timing=NAO_TIMING, swing_height=0.04)
-    duration = gait.gait.plan.end_time - sim.time + 0.8
-    ticks = run_fullbody_closed_loop(
-        gait, simulation=sim, controller=controller,
-        reference=lambda t, s: VelocityReference(), duration=duration,
-    )  # fmt: skip
-    return sim, start, ticks
+    # 8 steps of 0.6 s after 0.5 s, then 0.8 s standing
+    return walk("nao", 0.5 + 8 * 0.6 + 0.2 + 0.8, NAO_PLAN)
 
 
 def test_nao_planned_walk_does_not_fall_and_advances(nao_walk):
-    _sim, start, ticks = nao_walk
-    assert not any(t.fell for t in ticks)
-    assert ticks[-1].robot.com[0] - start[0] == pytest.approx(7 * 0.02, abs=0.02)
+    assert not fell(nao_walk)
+    com = nao_walk.recording.com
+    assert com[-1, 0] - com[0, 0] == pytest.approx(7 * 0.02, abs=0.02)
 
 
 def test_nao_measured_zmp_stays_in_the_measured_support_polygon(nao_walk):
-    sim, _, ticks = nao_walk
-    margins = [measured_margin(sim, t) for t in ticks if t.robot.zmp is not None]
-    assert min(margins) > -ZMP_TOLERANCE
+    assert contact_margins(nao_walk).min() > -ZMP_TOLERANCE
 
 
 def test_nao_ik_tracking_of_com_and_support_feet(nao_walk):
-    sim, _, ticks = nao_walk
-    robot = sim.scene.robot
-    bound = COM_FRACTION * robot.standing_com_height
-    com_error = max(np.linalg.norm(t.robot.com - t.com_target)
-                    for t in ticks)  # fmt: skip
-    assert com_error < bound
+    assert com_error(nao_walk) < COM_FRACTION * get_fullbody("nao").standing_com_height
     # support feet: where the walk ends, the measured soles are where the plan put them
-    worst = 0.0
-    left, right = standing_feet(sim)
-    final = ticks[-1].output.phase.support
-    for planned in final:
-        measured = left if planned.side is Side.LEFT else right
-        worst = max(worst, float(np.linalg.norm(measured.position - planned.position)))
+    rec = nao_walk.recording
+    q = rec.extra["q"][-1]
+    steps = rec.footsteps
+    final = {int(side): (x, y) for _, x, y, _, side in steps[-2:]}
+    soles = _soles("nao", q)
+    worst = max(math.dist(soles[side], final[int(side)]) for side in (Side.LEFT, Side.RIGHT))
     assert worst < FOOT_TOLERANCE
 
 
+def _soles(name: str, q: np.ndarray) -> dict[Side, tuple[float, float]]:
+    """The measured sole positions (m, world) of configuration ``q``."""
+    sim = FullBodySimulation(build_scene(get_fullbody(name), SceneSpec()))
+    sim.data.qpos[:] = q
+    mujoco.mj_kinematics(sim.model, sim.data)
+    left, right = standing_feet(sim)
+    return {Side.LEFT: tuple(left.position), Side.RIGHT: tuple(right.position)}
+
+
 def test_nao_stops_standing_still_at_the_end_of_the_plan(nao_walk):
-    _, _, ticks = nao_walk
-    last = ticks[-1].robot
-    assert np.linalg.norm(last.com_velocity[:2]) < 0.01
-    assert last.feet.double_support
+    rec = nao_walk.recording
+    assert np.linalg.norm(rec.com_vel[-1, :2]) < 0.01
+    assert rec.extra["feet_contact"][-1].all()
 
 
 def test_fall_is_recorded_and_stops_the_run():
-    sim, controller = rig("nao")
-    gait = planned_walk(sim, steps=4, step_length=0.0, timing=NAO_TIMING, swing_height=0.04)
-    t0 = sim.time
-    ticks = run_fullbody_closed_loop(
-        gait, simulation=sim, controller=controller,
-        reference=lambda t, s: VelocityReference(), duration=3.0,
-        pushes=(Push(time=t0 + 0.2, force=(60.0, 0.0), duration=0.2),),
-    )  # fmt: skip
-    assert ticks[-1].fell and ticks[-1].robot.fall_reason is not None
-    assert ticks[-1].t < t0 + 3.0 - 0.02
-    assert not any(t.fell for t in ticks[:-1])
+    plan = NAO_PLAN.replace("steps = 8", "steps = 4").replace(
+        "step_length = 0.02", "step_length = 0.0"
+    )
+    result = walk(
+        "nao",
+        5.0,
+        plan.replace(
+            "[gait]", "[[pushes]]\ntime = 0.2\nforce = [60.0, 0.0]\nduration = 0.2\n\n[gait]"
+        ),
+    )
+    m = result.metrics_json()
+    assert m["fell"] and m["fall_reason"] is not None
+    fall = float(m["fall_time_s"])
+    # the run goes on [safe_fall] after_fall (1.5 s) after the fall, then ends
+    assert result.recording.t[-1] == pytest.approx(fall + 1.5 + 0.01, abs=0.02)
+    assert result.recording.t[-1] < 5.0 - 0.02
 
 
-def ismpc_run(name, reference, duration, push=None):
-    """Settle, then run the robot's IS-MPC for ``duration`` (s); ``reference(t)`` and the
-    ``push`` (time (s), force x (N), 0.1 s long) in time since the start."""
-    sim, controller = rig(name)
-    t0 = sim.time
-    pushes = () if push is None else (Push(time=t0 + push[0], force=(push[1], 0.0), duration=0.1),)
-    ticks = run_fullbody_closed_loop(
-        fullbody_generator(sim), simulation=sim, controller=controller,
-        reference=lambda t, s: reference(t - t0), duration=duration, pushes=pushes,
-    )  # fmt: skip
-    return sim, ticks
+def ismpc(name: str, duration: float, commands: str = "", pushes: str = "") -> RunResult:
+    return walk(name, duration, commands or VX_01 + pushes)
 
 
-def assert_walked(sim, ticks, duration):
-    assert not any(t.fell for t in ticks), ticks[-1].robot.fall_reason
-    assert ticks[-1].t - ticks[0].t == pytest.approx(duration - 0.01, abs=0.011)
-    margins = [measured_margin(sim, t) for t in ticks if t.robot.zmp is not None]
-    assert min(margins) > -ZMP_TOLERANCE
+VX_01 = """
+[[commands]]
+time = 0.0
+vx = 0.1
+"""
 
 
-def walked_speed(ticks, after):
-    """Mean forward CoM speed (m/s) from ``after`` (s since start) to the end."""
-    t0 = ticks[0].t
-    sel = [t for t in ticks if t.t - t0 >= after]
-    return (sel[-1].robot.com[0] - sel[0].robot.com[0]) / (sel[-1].t - sel[0].t)
+def assert_walked(result: RunResult, duration: float) -> None:
+    m = result.metrics_json()
+    assert not m["fell"], m["fall_reason"]
+    assert result.recording.t[-1] == pytest.approx(duration, abs=0.011)
+    assert contact_margins(result).min() > -ZMP_TOLERANCE
 
 
 ISMPC_SHORT = {"nao": 4.0, "jvrc1": 4.0}
@@ -171,48 +183,50 @@ ISMPC_SHORT = {"nao": 4.0, "jvrc1": 4.0}
 @pytest.fixture(scope="module", params=["nao", "jvrc1"])
 def ismpc_walk(request):
     name = request.param
-    duration = ISMPC_SHORT[name]
-    sim, ticks = ismpc_run(name, lambda t: VelocityReference(vx=0.1), duration)
-    return name, sim, ticks, duration
+    return name, ismpc(name, ISMPC_SHORT[name]), ISMPC_SHORT[name]
 
 
 def test_ismpc_walks_without_falling_zmp_in_support_polygon(ismpc_walk):
-    _, sim, ticks, duration = ismpc_walk
-    assert_walked(sim, ticks, duration)
-    assert all(t.output.status.value == "ok" for t in ticks)
+    _, result, duration = ismpc_walk
+    assert_walked(result, duration)
+    assert np.all(result.recording.extra["mpc_status"] == 0)
 
 
 def test_ismpc_advances_at_about_the_reference_speed(ismpc_walk):
-    _, _, ticks, _ = ismpc_walk
-    assert walked_speed(ticks, after=1.5) == pytest.approx(0.1, abs=0.04)
+    _, result, _ = ismpc_walk
+    assert walked_speed(result, after=1.5) == pytest.approx(0.1, abs=0.04)
 
 
 def test_ismpc_ik_tracking_error_bounded(ismpc_walk):
-    name, sim, ticks, _ = ismpc_walk
-    bound = COM_FRACTION * sim.scene.robot.standing_com_height
-    com_error = max(np.linalg.norm(t.robot.com - t.com_target)
-                    for t in ticks)  # fmt: skip
-    assert com_error < 2.5 * bound, name
+    name, result, _ = ismpc_walk
+    assert com_error(result) < 2.5 * COM_FRACTION * get_fullbody(name).standing_com_height, name
 
 
 @pytest.mark.parametrize("name", ["nao", "jvrc1"])
 def test_ismpc_stops_on_command(name):
-    sim, ticks = ismpc_run(name, lambda t: VelocityReference(vx=0.1 if t < 2.0 else 0.0), 4.5)
-    assert_walked(sim, ticks, 4.5)
-    assert abs(walked_speed(ticks, after=3.5)) < 0.02
+    stop = VX_01 + "\n[[commands]]\ntime = 2.0\nvx = 0.0\n"
+    result = ismpc(name, 4.5, commands=stop)
+    assert_walked(result, 4.5)
+    assert abs(walked_speed(result, after=3.5)) < 0.02
+
+
+def _push(time: float, force: float) -> str:
+    return f"\n[[pushes]]\ntime = {time}\nforce = [{force}, 0.0]\nduration = 0.1\n"
 
 
 @pytest.mark.parametrize(("name", "force"), [("nao", 8.0), ("jvrc1", 100.0)])
 def test_ismpc_recovers_from_a_push(name, force):
-    sim, ticks = ismpc_run(name, lambda t: VelocityReference(vx=0.1), 4.0, push=(2.0, force))
-    assert_walked(sim, ticks, 4.0)
+    assert_walked(ismpc(name, 4.0, pushes=_push(2.0, force)), 4.0)
 
 
 MANEUVERS = {
-    "straight": (lambda t: VelocityReference(vx=0.1), 30.0),
-    "turn": (lambda t: VelocityReference(vx=0.05, omega=0.2), 15.0),
+    "straight": (VX_01, 30.0),
+    "turn": ("\n[[commands]]\ntime = 0.0\nvx = 0.05\nomega = 0.2\n", 15.0),
     "velocity_steps": (
-        lambda t: VelocityReference(vx=(0.05, 0.1, 0.15, 0.0, 0.1)[min(4, int(t // 4.0))]),
+        "".join(
+            f"\n[[commands]]\ntime = {4.0 * i}\nvx = {v}\n"
+            for i, v in enumerate((0.05, 0.1, 0.15, 0.0, 0.1))
+        ),
         20.0,
     ),
 }
@@ -222,13 +236,13 @@ MANEUVERS = {
 @pytest.mark.parametrize("maneuver", sorted(MANEUVERS))
 @pytest.mark.parametrize("name", ["nao", "jvrc1"])
 def test_ismpc_maneuvers(name, maneuver):
-    reference, duration = MANEUVERS[maneuver]
-    sim, ticks = ismpc_run(name, reference, duration)
-    assert_walked(sim, ticks, duration)
+    commands, duration = MANEUVERS[maneuver]
+    result = ismpc(name, duration, commands=commands)
+    assert_walked(result, duration)
     if maneuver == "straight":
-        assert walked_speed(ticks, after=2.0) == pytest.approx(0.1, abs=0.03)
+        assert walked_speed(result, after=2.0) == pytest.approx(0.1, abs=0.03)
     if maneuver == "turn":
-        yaw = ticks[-1].body_reference.torso_yaw
+        yaw = result.recording.footsteps[-1, 3]
         assert abs(yaw) > 1.0  # about 0.2 rad/s x 15 s, wrapped
 
 
@@ -238,6 +252,4 @@ PUSHES = {"nao": 20.0, "jvrc1": 150.0}
 @pytest.mark.slow
 @pytest.mark.parametrize("name", ["nao", "jvrc1"])
 def test_ismpc_push_recovery(name):
-    force = PUSHES[name]
-    sim, ticks = ismpc_run(name, lambda t: VelocityReference(vx=0.1), 8.0, push=(3.0, force))
-    assert_walked(sim, ticks, 8.0)
+    assert_walked(ismpc(name, 8.0, pushes=_push(3.0, PUSHES[name])), 8.0)

@@ -34,7 +34,7 @@ import logging
 import math
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from enum import Enum
 
 import numpy as np
@@ -47,7 +47,7 @@ from coexistence.errors import (
     require_positive,
 )
 from coexistence.gait.footsteps import Footstep, GaitPhase, PhaseKind
-from coexistence.gait.ismpc import IsMpc, MpcParameters, OrientationCost, SolverChoice
+from coexistence.gait.ismpc import IsMpc, MpcParameters, OrientationCost
 from coexistence.gait.ismpc.problem import FootstepHalfPlane
 from coexistence.gait.ismpc.stance import (
     HeldSwingTrajectory,
@@ -59,11 +59,8 @@ from coexistence.gait.ismpc.stance import (
 from coexistence.gait.lipm import LipState
 from coexistence.gait.locomotion import LocomotionOutput, SolveStatus, VelocityReference
 from coexistence.gait.support import signed_distance, support_polygon
-from coexistence.robots.jvrc1 import HRP4_MPC
 from coexistence.safety.requests import StopRequest
 from coexistence.safety.states import StopAction
-from coexistence.sim.disturbances import Push
-from coexistence.sim.reduced_model import ClosedLoopTick, step_lip, touched_down_footsteps
 
 FloatArray = NDArray[np.float64]
 _log = logging.getLogger(__name__)
@@ -422,111 +419,3 @@ class EmergencyStop:
         )
         self._mode = StopMode.STOPPED
         _log.info("emergency stop completed at t = %.3f s", t)
-
-
-# ------------------------------------------------------------------------------------------
-# Scenario-ready closed loop (thesis sec. 7.3)
-
-
-@dataclass(frozen=True)
-class EmergencyStopScenario:
-    """An emergency stop while walking straight on the reduced model.
-
-    Attributes:
-        parameters: the IS-MPC set (HRP-4-class by default, as in the thesis).
-        speed: v_x of the walk before the stop (m/s).
-        trigger_time: the stop request (s).
-        gait_start: when the gait (and the simulation) starts, robot at rest at the origin,
-            facing +x (s); it sets the gait phase at ``trigger_time``.
-        duration: simulated time from ``gait_start`` (s).
-        mass: robot mass (kg), for pushes.
-        pushes: optional pushes.
-        stop: tolerances of the stop.
-        solver: the IS-MPC solver path (the fast path sets up its workspaces over the first
-            two gait periods: for short runs the dense reference can be quicker).
-    """
-
-    parameters: MpcParameters = field(default_factory=HRP4_MPC.replace)
-    speed: float = 0.2
-    trigger_time: float = 5.0
-    gait_start: float = 0.0
-    duration: float = 10.0
-    mass: float = 39.0
-    pushes: tuple[Push, ...] = ()
-    stop: EmergencyStopParameters = field(default_factory=EmergencyStopParameters)
-    solver: SolverChoice = SolverChoice.FAST
-
-    def __post_init__(self) -> None:
-        require_positive("duration (s)", self.duration)
-        require_positive("mass (kg)", self.mass)
-        if self.trigger_time < self.gait_start:
-            raise ParameterError(
-                f"trigger_time {self.trigger_time} s is before gait_start {self.gait_start} s"
-            )
-
-    def replace(self, **changes: object) -> EmergencyStopScenario:
-        import dataclasses
-
-        return dataclasses.replace(self, **changes)  # type: ignore[arg-type]
-
-
-@dataclass(frozen=True)
-class EmergencyStopRun:
-    """A simulated emergency stop.
-
-    Attributes:
-        scenario: what was run.
-        ticks: every control period (measured state, reference, output).
-        report: the stop's outcome (None if it did not complete in ``duration``).
-        footsteps: touched-down footsteps, rows (time (s), x, y, yaw, side), shape (k, 5).
-    """
-
-    scenario: EmergencyStopScenario
-    ticks: tuple[ClosedLoopTick, ...]
-    report: StopReport | None
-    footsteps: FloatArray
-
-
-def simulate_emergency_stop(scenario: EmergencyStopScenario) -> EmergencyStopRun:
-    """Walk at ``speed`` from ``gait_start``, request the stop at ``trigger_time``, run until
-    ``gait_start + duration`` (the loop ends early once stopped and 0.5 s have passed)."""
-    p = scenario.parameters
-    mpc = IsMpc.standing(p, start_time=scenario.gait_start, solver=scenario.solver)
-    controller = EmergencyStop(mpc, scenario.stop)
-    controller.request_stop(scenario.trigger_time)
-    state = LipState.at_rest([0.0, 0.0])
-    walk = VelocityReference(scenario.speed, 0.0, 0.0)
-    ticks: list[ClosedLoopTick] = []
-    n = round(scenario.duration / p.delta) + 1
-    for k in range(n):
-        t = scenario.gait_start + k * p.delta
-        ref = walk if t < scenario.trigger_time - 1e-9 else _ZERO
-        out = controller.step(t, state, ref)
-        ticks.append(ClosedLoopTick(t, state, ref, out))
-        report = controller.report
-        if report is not None and t >= report.end_time + 0.5:
-            break
-        state = step_lip(state, p.lip, out.zmp_velocity, t, p.delta, scenario.pushes, scenario.mass)
-    return EmergencyStopRun(
-        scenario, tuple(ticks), controller.report, touched_down_footsteps(ticks)
-    )
-
-
-def estop_double_support() -> EmergencyStopScenario:
-    """Fig. 7.12: HRP-4-class, v_x = 0.2 m/s, stop at t = 5 s in double support (gait from
-    t = 0: t = 5 s is the first sample of a double support); capture point inside the hull of
-    the feet: stops without stepping."""
-    return EmergencyStopScenario(speed=0.2, trigger_time=5.0, gait_start=0.0, duration=8.0)
-
-
-def estop_single_support() -> EmergencyStopScenario:
-    """Fig. 7.13: HRP-4-class, v_x = 0.2 m/s, stop at t = 7 s, 0.03 s after a lift-off (gait
-    from t = 0.67 s); the capture point is inside the support sole: stops in single support
-    with the swing foot held, then puts it back where it lifted off."""
-    return EmergencyStopScenario(speed=0.2, trigger_time=7.0, gait_start=0.67, duration=10.0)
-
-
-def estop_fast() -> EmergencyStopScenario:
-    """Fig. 7.14: HRP-4-class, v_x = 0.3 m/s, stop at t = 5 s in mid single support (gait from
-    t = 0.1 s); the capture point is ahead of the sole: one more step, then stops."""
-    return EmergencyStopScenario(speed=0.3, trigger_time=5.0, gait_start=0.1, duration=8.0)

@@ -292,7 +292,11 @@ def _scenario_path(folder: Path, name: str, given: str | Path | None) -> Path | 
 
 
 def _world(metrics_path: Path, metrics: Mapping[str, Any], scenario: Path | None) -> _World:
-    """Obstacles, thresholds and people from metrics.json, else from the scenario file."""
+    """Obstacles, thresholds and people from metrics.json (its ``world`` table, written by
+    every robot run), else from the scenario file."""
+    world = metrics.get("world")
+    if isinstance(world, dict):
+        metrics = world
     from_file = _world_from_scenario(scenario) if scenario is not None else _World()
     obstacles = from_file.obstacles
     if "obstacles" in metrics:

@@ -69,6 +69,7 @@ from coexistence.behaviors.footstep_adaptation import (
     FootstepAdaptationParameters,
 )
 from coexistence.behaviors.safe_fall import FallPlan, SafeFallParameters, plan_fall
+from coexistence.control.heading_hold import HeadingHold, HeadingHoldParameters
 from coexistence.errors import CoexistenceError
 from coexistence.framework.body import ArmSensing, BodyCommand, CameraView, HandSetPoint
 from coexistence.framework.goal import GoalReachingParameters, goal_reached, goal_reference
@@ -80,6 +81,7 @@ from coexistence.gait.ismpc import IsMpc, MpcParameters, OrientationCost
 from coexistence.gait.ismpc.problem import FootstepHalfPlane
 from coexistence.gait.lipm import LipState
 from coexistence.gait.locomotion import LocomotionOutput, VelocityReference
+from coexistence.gait.multirate import MultiRateGenerator, WalkingGenerator
 from coexistence.gait.planned_gait import PlannedGait, PlannedGaitGenerator, StandingGenerator
 from coexistence.perception.fall_risk import (
     BalanceSample,
@@ -102,7 +104,7 @@ from coexistence.safety import (
     TaskKind,
     UnexpectedObject,
 )
-from coexistence.world.frames import mean_angle
+from coexistence.world.frames import PlanFrame, mean_angle
 from coexistence.world.motion import Track
 from coexistence.world.shapes import Disc, Shape
 
@@ -134,7 +136,9 @@ class Robot(Protocol):
     The chapter 6 sensing is optional (None: the robot has none): ``balance`` the sample
     r_fall is estimated from, ``camera_view(t)`` the head camera's latest image, ``arms`` the
     arms and hand forces; ``command_body`` takes the non-locomotion commands of the period
-    (:class:`~coexistence.framework.body.BodyCommand`), before ``apply``.
+    (:class:`~coexistence.framework.body.BodyCommand`), before ``apply``. ``plan_frame`` is
+    where the frame of the plan lies in the world (the identity when the feet land where they
+    are planned).
     """
 
     def measure(self) -> LipState: ...
@@ -155,6 +159,9 @@ class Robot(Protocol):
     def arms(self) -> ArmSensing | None: ...
 
     def command_body(self, command: BodyCommand) -> None: ...
+
+    @property
+    def plan_frame(self) -> PlanFrame: ...
 
 
 class Supervisor(Protocol):
@@ -219,13 +226,19 @@ class EvasionSettings:
 @dataclass(frozen=True)
 class WalkingSettings:
     """How walking tasks run: the IS-MPC set, the goal-reaching law, footstep adaptation
-    (None: off) and the emergency stop's tolerances."""
+    (None: off), the emergency stop's tolerances, the replanning rate and the heading hold."""
 
     mpc: MpcParameters
     goal: GoalReachingParameters = field(default_factory=GoalReachingParameters)
     adaptation: FootstepAdaptationParameters | None = None
     stop: EmergencyStopParameters = field(default_factory=EmergencyStopParameters)
     obstacle_radius: float = 0.02
+    replan_every: int = 1
+    """The IS-MPC replans every this many periods, its plan played back in between (the
+    robot's ``replan_every``; :class:`~coexistence.gait.multirate.MultiRateGenerator`)."""
+    heading_hold: HeadingHoldParameters | None = None
+    """The heading hold of reference-velocity walks on a robot whose plan frame drifts
+    (:mod:`coexistence.control.heading_hold`; None: off)."""
 
 
 @dataclass(frozen=True)
@@ -258,6 +271,8 @@ class LoopTick:
     """The r_fall estimate given to the supervisor (NaN: missing, a sensor fault)."""
     planned: bool = False
     """The robot executes a planned gait (an evasion maneuver or the scripted planned walk)."""
+    fall_risk: FallRisk | None = None
+    """The raw r_fall estimate of the period with its terms (None: no estimate)."""
     head: HeadStep | None = None
     body: BodyCommand = field(default_factory=BodyCommand)
     contact: ContactInputs | None = None
@@ -337,6 +352,8 @@ class FrameworkLoop:
         self._zero = VelocityReference()
         self.walking = walking
         self._walk: EmergencyStop | None = None
+        self._walk_generator: WalkingGenerator | None = None
+        self._heading_hold: HeadingHold | None = None
         self._adaptation = (
             FootstepAdaptation(walking.adaptation)
             if walking is not None and walking.adaptation is not None
@@ -439,6 +456,7 @@ class FrameworkLoop:
             task,
             math.nan if r_fall is None else r_fall,
             planned,
+            self._risk,
             head,
             body,
             contact,
@@ -547,6 +565,18 @@ class FrameworkLoop:
         left, right = self.feet
         mpc = IsMpc(self.walking.mpc, initial_swing=left, initial_support=right, start_time=t)
         self._walk = EmergencyStop(mpc, self.walking.stop)
+        every = self.walking.replan_every
+        self._walk_generator = (
+            self._walk
+            if every == 1
+            else MultiRateGenerator(self._walk, every=every, delta=self.walking.mpc.delta)
+        )
+        hold = self.walking.heading_hold
+        self._heading_hold = (
+            HeadingHold(hold, heading=mean_angle([left.yaw, right.yaw]) + self.robot.plan_frame.yaw)
+            if hold is not None
+            else None
+        )
         self.stats.walks += 1
         self.stats.walk_generators.append(self._walk)
 
@@ -587,6 +617,19 @@ class FrameworkLoop:
             walk.request_stop(t)
             reference = self._zero
         reference = reference.scaled(out.scale_factor)
+        hold = self._heading_hold
+        if (
+            hold is not None
+            and not must_stop
+            and evading is None
+            and task is TaskKind.REFERENCE_VELOCITY
+        ):
+            reference = hold.correct(
+                reference,
+                plan_heading=heading,
+                frame_yaw=self.robot.plan_frame.yaw,
+                dt=self.dt,
+            )
         costs: tuple[OrientationCost, ...] = ()
         planes: tuple[FootstepHalfPlane, ...] = ()
         request = out.request(FootstepAdaptationRequest)
@@ -597,7 +640,10 @@ class FrameworkLoop:
             ]
             hooks = self._adaptation.hooks_for(walk.mpc, t, state.com, heading, shapes)
             costs, planes = hooks.orientation_costs, hooks.half_planes
-        output = walk.step(t, state, reference, orientation_costs=costs, half_planes=planes)
+        assert self._walk_generator is not None
+        output = self._walk_generator.step(
+            t, state, reference, orientation_costs=costs, half_planes=planes
+        )
         self._last_walk_output = output
         return output, reference
 
@@ -617,6 +663,8 @@ class FrameworkLoop:
         right = next(f for f in feet if f.side is Side.RIGHT)
         self._standing = StandingGenerator((left, right), self.robot.measure().com)
         self._walk = None
+        self._walk_generator = None
+        self._heading_hold = None
         self._last_walk_output = None
         self._evading = None
 

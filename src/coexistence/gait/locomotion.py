@@ -93,3 +93,20 @@ class LocomotionGenerator(Protocol):
     def step(self, t: float, state: LipState, reference: VelocityReference) -> LocomotionOutput:
         """Plan from the measured ``state`` at time ``t`` (s) towards ``reference``."""
         ...
+
+
+class GaitTick(Protocol):
+    """One recorded control period of a walk: the measured state at ``t`` (s), the velocity
+    reference and the generator's output (e.g. the framework loop's tick)."""
+
+    @property
+    def t(self) -> float: ...
+
+    @property
+    def state(self) -> LipState: ...
+
+    @property
+    def reference(self) -> VelocityReference: ...
+
+    @property
+    def output(self) -> LocomotionOutput: ...

@@ -118,6 +118,11 @@ class FullBodyConstants:
             order of the arm joints): the low-impact configuration of stop action A1.
         hand_contact_offset: height of the hand site above a table the hand touches (m).
         fall_posture: the safe fall's protective postures (None: no safe fall).
+        swing_height: the IS-MPC's swing apex on the full body (m), None for the gait-level
+            set's.
+        replan_every: the IS-MPC replans every this many control periods on the full body
+            and plays its plan back in between (:class:`~coexistence.gait.multirate.
+            MultiRateGenerator`; 1 = every period).
     """
 
     name: str
@@ -146,8 +151,12 @@ class FullBodyConstants:
     folded_arms_right: tuple[float, ...] = ()
     hand_contact_offset: float = 0.0
     fall_posture: FallPosture | None = None
+    replan_every: int = 1
+    swing_height: float | None = None
 
     def __post_init__(self) -> None:
+        if self.replan_every < 1:
+            raise ParameterError(f"replan_every must be >= 1 period, got {self.replan_every}")
         for side, folded, joints in (
             ("left", self.folded_arms_left, self.arm_joints_left),
             ("right", self.folded_arms_right, self.arm_joints_right),

@@ -126,4 +126,7 @@ JVRC1_FULLBODY = FullBodyConstants(
     # upper arms down along the trunk, elbows bent 115 deg, forearms across the belly
     folded_arms_left=(0.1, 0.1, 0.0, -2.0, 0.0, 0.0, 0.0),
     folded_arms_right=(0.1, -0.1, 0.0, -2.0, 0.0, 0.0, 0.0),
+    # the HRP-4 set (N = 100) solved in about 20 ms per cycle on one core here: replan every
+    # 50 ms, the plan played back in between
+    replan_every=5,
 )  # fmt: skip

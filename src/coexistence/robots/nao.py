@@ -119,4 +119,7 @@ NAO_FULLBODY = FullBodyConstants(
     folded_arms_left=(1.45, 0.05, -1.5, -1.5, 0.0),
     folded_arms_right=(1.45, -0.05, 1.5, 1.5, 0.0),
     hand_contact_offset=0.015,  # the gripper site is 1.5 cm above the hand's lowest point
+    # Swing apex 0.03 m, not the set's 0.02 m: at 0.02 m the toe of the full-body NAO scuffs
+    # the floor at mid-swing (servo lag and the swing leg's sag).
+    swing_height=0.03,
 )  # fmt: skip

@@ -22,12 +22,15 @@ import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass
 
+import numpy as np
+
 from coexistence.behaviors.emergency_stop import EmergencyStopParameters
 from coexistence.behaviors.evasion import EvasionParameters, EvasionStrategy
 from coexistence.behaviors.evasion.feasibility import MapClearance
 from coexistence.behaviors.footstep_adaptation import FootstepAdaptationParameters
 from coexistence.behaviors.safe_fall import SafeFallParameters
 from coexistence.behaviors.visual_tracking import VisualServoParameters
+from coexistence.control.heading_hold import HeadingHoldParameters
 from coexistence.framework.fixed_task import FixedTask, FixedTaskSupervisor
 from coexistence.framework.goal import GoalReachingParameters
 from coexistence.framework.head import HeadSettings
@@ -48,6 +51,7 @@ from coexistence.gait.planned_gait import PlannedGait
 from coexistence.gait.timing import GaitTiming
 from coexistence.perception.fall_risk import FallRiskParameters
 from coexistence.robots import RobotConstants
+from coexistence.robots.fullbody import get_fullbody
 from coexistence.safety import KinematicChain, RobotState, SafetySupervisor, TaskKind
 from coexistence.sim.commands import CommandSchedule, VelocityCommand
 from coexistence.sim.manipulation_task import manipulation_generator
@@ -55,7 +59,7 @@ from coexistence.sim.mpc_metrics import mpc_parameters
 from coexistence.sim.mujoco.body_recorder import BodyRecorder
 from coexistence.sim.mujoco.framework_robot import FullBodyRobot, build_framework_robot
 from coexistence.sim.mujoco.framework_video import FrameworkVideo
-from coexistence.sim.mujoco.gaits import fullbody_mpc_parameters
+from coexistence.sim.mujoco.walk_recorder import WalkRecorder
 from coexistence.sim.perception import PerceptionSection, ScenePerception
 from coexistence.sim.reduced_model import ReducedModelRobot
 from coexistence.sim.run_kind import RunKind
@@ -71,6 +75,7 @@ from coexistence.sim.scenario import (
     ZmpPlanSection,
 )
 from coexistence.sim.world_spec import Crowd
+from coexistence.world.frames import mean_angle
 
 FloatPair = tuple[float, float]
 
@@ -90,22 +95,50 @@ def final_stop_time(commands: tuple[VelocityCommand, ...]) -> float | None:
     return None
 
 
-def build_planned_gait(section: ZmpPlanSection, robot: RobotConstants) -> PlannedGait:
-    """The planned walk of a ``[zmp_plan]`` section on ``robot`` (sec. 3.2)."""
+def fullbody_parameters(section: IsMpcSection, robot: RobotConstants) -> MpcParameters:
+    """The IS-MPC parameters of a full-body scenario: the robot's set with every ``[ismpc]``
+    override (:func:`~coexistence.sim.mpc_metrics.mpc_parameters`), at the robot's gait-level
+    LIP height and full-body swing apex (``FullBodyConstants.swing_height``)."""
+    params = mpc_parameters(section, robot)
+    changes: dict[str, object] = {"lip": robot.lip}
+    swing = get_fullbody(robot.name).swing_height
+    if swing is not None:
+        changes["swing_height"] = swing
+    return params.replace(**changes)
+
+
+def _fullbody_stop(stop: EmergencyStopParameters) -> EmergencyStopParameters:
+    """The stop's tolerances on the full body: no tighter than :data:`STOP_PARAMETERS`."""
+    return dataclasses.replace(
+        stop,
+        velocity_tolerance=max(stop.velocity_tolerance, STOP_PARAMETERS.velocity_tolerance),
+        position_tolerance=max(stop.position_tolerance, STOP_PARAMETERS.position_tolerance),
+    )
+
+
+def build_planned_gait(
+    section: ZmpPlanSection, robot: RobotConstants, feet: tuple[Footstep, Footstep]
+) -> PlannedGait:
+    """The planned walk of a ``[zmp_plan]`` section on ``robot`` (sec. 3.2) from the
+    ``(left, right)`` feet it stands on (plan frame): the poses start at their midpoint and
+    heading, the feet as far apart as they stand, the ZMP held there until ``start_time``."""
     timing = GaitTiming(
         single_support=section.single_support or robot.evasion_timing.single_support,
         double_support=section.double_support or robot.evasion_timing.double_support,
     )
+    left, right = feet
+    mid = 0.5 * (left.position + right.position)
     poses = straight_walk_poses(
         section.steps,
         section.step_length,
         turn_per_step=section.turn_per_step,
         lateral_step=section.lateral_step,
+        start=(float(mid[0]), float(mid[1]), mean_angle([left.yaw, right.yaw])),
     )
     plan = plan_along_poses(
         poses,
         first_support=Side.RIGHT if section.first_support == "right" else Side.LEFT,
-        step_width=robot.step.step_width,
+        step_width=float(np.linalg.norm(left.position - right.position)),
         timing=timing,
         start_time=section.start_time,
     )
@@ -115,6 +148,7 @@ def build_planned_gait(section: ZmpPlanSection, robot: RobotConstants) -> Planne
         foot=robot.foot,
         swing_height=section.swing_height or robot.step.swing_height,
         settle_time=section.start_time,
+        initial_com=mid,
     )
 
 
@@ -238,7 +272,8 @@ class RunSetup:
         divergence_distance: a walking run ends once the CoM is this far (m) from the support
             feet (None: never ends early for that).
         supervised: the safety supervisor runs (a ``[supervisor]``/``[thresholds]`` table).
-        full: the full body (None on the reduced model), with its recorder and video.
+        full: the full body (None on the reduced model), with its recorders (the chapter 6
+            signals of a framework run; the measured walk of every run) and video.
     """
 
     loop: FrameworkLoop
@@ -250,8 +285,11 @@ class RunSetup:
     supervised: bool
     full: FullBodyRobot | None = None
     recorder: BodyRecorder | None = None
+    walk_recorder: WalkRecorder | None = None
     video: FrameworkVideo | None = None
     areas: tuple[float, ...] = ()
+    render_time: float = 0.0
+    """Wall time (s) spent rendering video frames during the loop (updated by the runner)."""
 
 
 class CommandOperator:
@@ -304,8 +342,6 @@ def build_run(scenario: Scenario, robot: RobotConstants, *, video: bool = False)
                       and walking.adaptation is not None)
         )  # fmt: skip
         if kind is RunKind.PLANNED_WALK:
-            assert scenario.zmp_plan is not None  # Scenario.__post_init__
-            planned = build_planned_gait(scenario.zmp_plan, robot)
             operator = _idle_operator
         else:
             operator = CommandOperator(scenario.commands)
@@ -313,18 +349,23 @@ def build_run(scenario: Scenario, robot: RobotConstants, *, video: bool = False)
             divergence = ismpc.divergence_distance
             if section.model != "fullbody":
                 start_time = ismpc.start_time
-    full = recorder = frames = None
+    full = recorder = frames = walk_recorder = None
     plant: Robot
     if section.model == "fullbody":
         full = build_framework_robot(scenario, robot, crowd=crowd)
+        body = full.controller.robot
         plant, feet = full, full.standing_feet()
         walking = dataclasses.replace(
             walking,
-            mpc=_with_overrides(fullbody_mpc_parameters(robot.name), scenario),
-            stop=STOP_PARAMETERS,
+            mpc=fullbody_parameters(scenario.ismpc or IsMpcSection(), robot),
+            stop=_fullbody_stop(walking.stop),
+            replan_every=body.replan_every,
+            heading_hold=HeadingHoldParameters() if full.executor.has_drift else None,
         )
         operator = PlanFrameGoals(operator, full.to_plan)
         recorder = BodyRecorder(full, scenario)
+        objects = [h.name for h in scenario.humans] + [o.name for o in scenario.obstacles]
+        walk_recorder = WalkRecorder(full, robot.foot, objects)
         if video:
             frames = FrameworkVideo(full)
     else:
@@ -335,6 +376,9 @@ def build_run(scenario: Scenario, robot: RobotConstants, *, video: bool = False)
         plant = ReducedModelRobot(
             robot.lip, robot.mass, LipState.at_rest([0.0, 0.0]), scenario.pushes
         )
+    if kind is RunKind.PLANNED_WALK:
+        assert scenario.zmp_plan is not None  # Scenario.__post_init__
+        planned = build_planned_gait(scenario.zmp_plan, robot, feet)
     mapped = tuple(o.build_shape() for o in scenario.obstacles if o.mapped)
     loop = FrameworkLoop(
         supervisor=supervisor,
@@ -364,7 +408,8 @@ def build_run(scenario: Scenario, robot: RobotConstants, *, video: bool = False)
         divergence_distance=divergence,
         supervised=kind is RunKind.FRAMEWORK,
         full=full,
-        recorder=recorder,
+        recorder=recorder if kind is RunKind.FRAMEWORK else None,
+        walk_recorder=walk_recorder,
         video=frames,
         areas=areas,
     )
@@ -393,16 +438,3 @@ def body_settings(scenario: Scenario, robot: RobotConstants, fullbody: bool) -> 
             else None
         ),
     )
-
-
-def _with_overrides(params: MpcParameters, scenario: Scenario) -> MpcParameters:
-    """``params`` with the ``[ismpc]`` table's horizon/weights, if any."""
-    section = scenario.ismpc
-    if section is None:
-        return params
-    changes = {
-        k: getattr(section, k)
-        for k in ("horizon", "k_x", "k_y", "theta_max")
-        if getattr(section, k) is not None
-    }
-    return params.replace(**changes) if changes else params

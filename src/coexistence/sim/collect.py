@@ -2,13 +2,14 @@
 
 From the loop's ticks (:class:`~coexistence.framework.loop.LoopTick`, one per control period):
 
-- the :class:`~coexistence.sim.recording.Recording`: ``t``, ``com``, ``com_vel``, ``zmp``,
+- the :class:`~coexistence.framework.recording.Recording`: ``t``, ``com``, ``com_vel``, ``zmp``,
   ``zmp_margin`` (the ZMP's signed distance to the support polygon of the period's support
   feet, m, positive inside), ``footsteps`` (in touch-down order) and, for every run,
   ``reference`` (n, 3: vx, vy m/s robot frame, omega rad/s), ``solve_time`` (n,) s and
   ``status`` (n,: 0 ok, 1 fallback, 2 failed) of the locomotion generator, ``state`` (n,: index
   in :class:`~coexistence.safety.RobotState`), ``d_uo`` (n,) m, ``scale_factor`` (n,),
-  ``r_fall`` (n,), and ``humans`` (n, h, 2) m (NaN while absent) when there are people;
+  ``r_fall`` (n,), ``behaviors`` (n, 7: 0/1 per :class:`~coexistence.safety.Behavior`, in its
+  order), and ``humans`` (n, h, 2) m (NaN while absent) when there are people;
 - :class:`WorldMetrics` for every run with people or obstacles: per person
   ``min_separation_m`` (the smallest clearance between the robot's footprint disc,
   ``perception.robot_radius`` around the CoM, and the person's disc, true positions) and
@@ -32,13 +33,20 @@ from numpy.typing import NDArray
 from coexistence.behaviors.emergency_stop import StopReport
 from coexistence.behaviors.footstep_adaptation import sole_clearance
 from coexistence.framework.loop import LoopStats, LoopTick
+from coexistence.framework.recording import Recording
 from coexistence.gait.footsteps import Footstep
 from coexistence.gait.locomotion import SolveStatus
 from coexistence.gait.support import signed_distance, support_polygon
 from coexistence.robots import RobotConstants
-from coexistence.safety import RobotState, SupervisorEvent, Thresholds, Timeline, TimelineSample
+from coexistence.safety import (
+    Behavior,
+    RobotState,
+    SupervisorEvent,
+    Thresholds,
+    Timeline,
+    TimelineSample,
+)
 from coexistence.sim.perception import PerceptionSection
-from coexistence.sim.recording import Recording
 from coexistence.sim.scenario import Scenario
 
 FloatArray = NDArray[np.float64]
@@ -54,6 +62,17 @@ def touched_down_footsteps(ticks: Sequence[LoopTick]) -> FloatArray:
     return np.array(
         [(t, f.x, f.y, f.yaw, float(f.side)) for f, t in seen.items()], dtype=float
     ).reshape(-1, 5)
+
+
+def behavior_flags(ticks: Sequence[LoopTick]) -> FloatArray:
+    """(n, 7) 0/1: the active behaviors per tick, columns in :class:`~coexistence.safety.
+    Behavior` order."""
+    order = list(Behavior)
+    out = np.zeros((len(ticks), len(order)))
+    for i, k in enumerate(ticks):
+        for b in k.supervisor.behaviors:
+            out[i, order.index(b)] = 1.0
+    return out
 
 
 def record(ticks: Sequence[LoopTick], humans: FloatArray, robot: RobotConstants) -> Recording:
@@ -73,6 +92,7 @@ def record(ticks: Sequence[LoopTick], humans: FloatArray, robot: RobotConstants)
         "d_uo": np.array([k.d_uo for k in ticks]),
         "scale_factor": np.array([k.supervisor.scale_factor for k in ticks]),
         "r_fall": np.array([k.r_fall for k in ticks]),
+        "behaviors": behavior_flags(ticks),
     }
     if humans.shape[1]:
         extra["humans"] = humans
@@ -85,6 +105,24 @@ def record(ticks: Sequence[LoopTick], humans: FloatArray, robot: RobotConstants)
         footsteps=touched_down_footsteps(ticks),
         extra=extra,
     )
+
+
+def fall_risk_arrays(ticks: Sequence[LoopTick]) -> dict[str, FloatArray]:
+    """The raw r_fall and its terms per tick (NaN without an estimate), sec. 6.1:
+    ``r_fall_raw``, ``capture_risk``, ``zmp_risk``, ``tilt_risk`` (n,) dimensionless and
+    ``capture_margin`` (n,) m; empty when no tick has an estimate."""
+    if all(k.fall_risk is None for k in ticks):
+        return {}
+    nan = math.nan
+    rows = [
+        (r.value, r.capture_risk, r.zmp_risk, r.tilt_risk, r.capture_margin)
+        if (r := k.fall_risk) is not None
+        else (nan, nan, nan, nan, nan)
+        for k in ticks
+    ]
+    a = np.array(rows, dtype=float).reshape(-1, 5)
+    names = ("r_fall_raw", "capture_risk", "zmp_risk", "tilt_risk", "capture_margin")
+    return {name: a[:, i].copy() for i, name in enumerate(names)}
 
 
 @dataclass(frozen=True)

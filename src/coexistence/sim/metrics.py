@@ -17,7 +17,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from coexistence.sim.recording import Recording
+from coexistence.framework.recording import Recording
 
 #: Tolerance on the ZMP-in-support-polygon check (m): numerical round-off only.
 ZMP_TOLERANCE = 1e-6

@@ -74,8 +74,8 @@ WHY: dict[tuple[RunKind, str], str] = {
     "(task = 'reference_velocity' with velocity = [vx, vy, omega])",
     (RunKind.FRAMEWORK, "emergency_stop"): "the supervisor decides the stops; script a stop "
     "condition with [[events]] (contact, l_battery) instead",
-    (RunKind.PLANNED_WALK, "pushes"): "a planned walk follows its plan open loop, a push "
-    "cannot act on it; use generator = 'ismpc'",
+    (RunKind.PLANNED_WALK, "pushes"): "on the reduced model a planned walk follows its plan "
+    "exactly, a push cannot act on it; use generator = 'ismpc' (or model = 'fullbody')",
     (RunKind.PLANNED_WALK, "ismpc"): "the [ismpc] table configures generator = 'ismpc'",
     (RunKind.WALK, "zmp_plan"): "the [zmp_plan] table configures generator = 'zmp_plan'",
 }
@@ -94,6 +94,8 @@ def check_tables(kind: RunKind, tables: frozenset[str], *, source: str, model: s
     """Raise :class:`ScenarioError` for the first table of ``tables`` that ``kind`` (on
     ``model``) does not accept, saying why."""
     accepted = ALWAYS | ACCEPTED[kind]
+    if model == "fullbody" and kind is RunKind.PLANNED_WALK:
+        accepted |= {"pushes"}  # the physics acts on the body under the open-loop plan
     for table in sorted(tables - accepted):
         reason = WHY.get((kind, table))
         if reason is None:

@@ -27,16 +27,19 @@ from typing import Protocol
 
 import numpy as np
 
+from coexistence.behaviors.emergency_stop import StopReport
 from coexistence.behaviors.evasion import EvasionManeuver
 from coexistence.behaviors.push_recovery import RecoveryCriteria, assess_recovery
 from coexistence.errors import ScenarioError
 from coexistence.framework.loop import LoopTick
+from coexistence.framework.recording import Recording
 from coexistence.robots import RobotConstants
 from coexistence.safety import Timeline
 from coexistence.sim.build import RunSetup, build_run
 from coexistence.sim.collect import (
     SupervisionMetrics,
     WorldMetrics,
+    fall_risk_arrays,
     record,
     stop_json,
     supervision_metrics,
@@ -46,7 +49,6 @@ from coexistence.sim.collect import (
 from coexistence.sim.metrics import GaitMetrics, gait_metrics
 from coexistence.sim.mpc_metrics import MpcMetrics, mpc_metrics
 from coexistence.sim.mujoco.threads import single_threaded_blas
-from coexistence.sim.recording import Recording
 from coexistence.sim.run_kind import RunKind
 from coexistence.sim.scenario import IsMpcSection, SafeFallSection, Scenario, robot_of
 
@@ -73,6 +75,10 @@ class RunResult:
     timeline: Timeline | None = None
     videos: tuple[Path, ...] = ()
     maneuvers: tuple[EvasionManeuver, ...] = ()
+    ticks: tuple[LoopTick, ...] = ()
+    """Every period of the loop: measured state, supervisor output, generator output."""
+    stops: tuple[StopReport, ...] = ()
+    """The emergency stops that reached static balance, in order (sec. 5.3)."""
 
     def metrics_json(self) -> dict[str, object]:
         """The content of ``metrics.json``."""
@@ -89,6 +95,7 @@ class RunResult:
             "control_period_s": section.control_period,
             **self.gait.to_json(),
             **{k: v for section in self.sections for k, v in section.to_json().items()},
+            "world": world_json(self.scenario),
             "wall_time_s": self.wall_time,
         }
 
@@ -101,6 +108,21 @@ class _Extra:
 
     def to_json(self) -> dict[str, object]:
         return dict(self.values)
+
+
+def world_json(scenario: Scenario) -> dict[str, object]:
+    """The scene of the run for tools that draw it (``metrics.json`` key ``world``): the
+    people (name, radius, height; m), the obstacles (their ``[[obstacles]]`` fields) and, for a
+    framework run, the safety-area thresholds (m)."""
+    out: dict[str, object] = {
+        "humans": [
+            {"name": h.name, "radius": h.radius, "height": h.height} for h in scenario.humans
+        ],
+        "obstacles": [dataclasses.asdict(o) for o in scenario.obstacles],
+    }
+    if scenario.kind is RunKind.FRAMEWORK:
+        out["thresholds"] = dataclasses.asdict(scenario.supervisor_config().thresholds)
+    return out
 
 
 def _diverged(tick: LoopTick, distance: float) -> bool:
@@ -129,30 +151,36 @@ def run_scenario(
         raise ScenarioError(
             scenario.source, "pursuit_evasion", "a pursuit-evasion run is played by sim.pursuit_run"
         )
-    if scenario.scenario.model == "fullbody" and kind is not RunKind.FRAMEWORK:
-        from coexistence.sim.fullbody_run import run_fullbody
-
-        recording, body_metrics, videos = run_fullbody(scenario, robot, progress, video_dir)
-        metrics = gait_metrics(recording, com_zmp_bound=robot.step.step_width)
-        return RunResult(
-            scenario,
-            robot,
-            recording,
-            metrics,
-            time.perf_counter() - started,
-            (body_metrics,),
-            videos=tuple(videos),
-        )
     setup = build_run(scenario, robot, video=video_dir is not None)
+    wall, cpu = time.perf_counter(), time.process_time()
     ticks, humans, fall_time, diverged_at = _tick(setup, scenario, progress)
-    recording = record(ticks, humans, robot)
+    loop_time = (time.perf_counter() - wall - setup.render_time, time.process_time() - cpu)
+    walks = setup.loop.stats.walk_generators
     sections: list[MetricsSection] = []
+    if setup.walk_recorder is not None:
+        recording = setup.walk_recorder.recording(ticks, humans)
+        stop = (None, None, None)
+        if walks and walks[0].requested_time is not None:
+            report = walks[0].report
+            stop = (
+                walks[0].requested_time,
+                walks[0].mode.value,
+                report.time_to_stop if report is not None else None,
+            )
+        unexpected = bool(scenario.humans) or any(not o.mapped for o in scenario.obstacles)
+        sections.append(
+            setup.walk_recorder.metrics(
+                ticks, recording, loop_time=loop_time, stop=stop, has_unexpected=unexpected
+            )
+        )
+    else:
+        recording = record(ticks, humans, robot)
+    recording.extra.update(fall_risk_arrays(ticks))
     if scenario.humans or scenario.obstacles or setup.supervised:
         sections.append(world_metrics(recording, scenario, robot))
     stats = setup.loop.stats
     ismpc = scenario.ismpc or IsMpcSection()
-    walks = stats.walk_generators
-    if walks and kind is RunKind.WALK:
+    if walks and kind is RunKind.WALK and setup.walk_recorder is None:
         mpc = mpc_metrics(ticks, walks, setup.loop.walking.mpc, ismpc, diverged_at)  # type: ignore[union-attr]
         extra: dict[str, object] = {}
         if scenario.pushes:
@@ -190,6 +218,8 @@ def run_scenario(
         else None,
         videos=videos,
         maneuvers=tuple(stats.executed),
+        ticks=tuple(ticks),
+        stops=tuple(stats.stops),
     )  # fmt: skip
 
 
@@ -215,11 +245,15 @@ def _tick(
             crowd.step(t, dt, setup.plant.world_com[:2])
             if setup.recorder is not None:
                 setup.recorder.record(tick)
+            if setup.walk_recorder is not None:
+                setup.walk_recorder.record(tick)
             if setup.video is not None and full is not None:
+                started = time.perf_counter()
                 behaviors = ", ".join(sorted(b.value for b in tick.supervisor.behaviors))
                 setup.video.capture(
                     full, t, f"{tick.supervisor.state.value}: {behaviors or '-'}", setup.areas
                 )
+                setup.render_time += time.perf_counter() - started
             if progress is not None and k % 100 == 0:
                 progress(k / n)
             if setup.divergence_distance is not None and _diverged(tick, setup.divergence_distance):
@@ -279,7 +313,7 @@ def metric_names(scenario: Scenario) -> frozenset[str] | None:
     kind = scenario.kind
     if kind is RunKind.PURSUIT_EVASION or scenario.scenario.model == "fullbody":
         return None
-    names = set(HEADER_METRICS) | _fields(GaitMetrics)
+    names = set(HEADER_METRICS) | {"world"} | _fields(GaitMetrics)
     if scenario.humans or scenario.obstacles or kind is RunKind.FRAMEWORK:
         names |= _fields(WorldMetrics)
     if kind is RunKind.WALK:

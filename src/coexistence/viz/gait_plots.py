@@ -13,10 +13,10 @@ import numpy as np
 from matplotlib.patches import Circle
 from matplotlib.patches import Polygon as PolygonPatch
 
+from coexistence.framework.recording import Recording
 from coexistence.gait.footsteps import Footstep, Side
 from coexistence.gait.support import foot_rectangle
 from coexistence.gait.timing import FootGeometry
-from coexistence.sim.recording import Recording
 from coexistence.world.shapes import Disc, Polygon, Segment, Shape
 
 COM_COLOR = "tab:blue"

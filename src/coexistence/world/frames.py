@@ -1,4 +1,4 @@
-"""Planar poses and frame changes.
+"""Planar poses and frame changes, and the frame of the plan (:class:`PlanFrame`).
 
 A pose is (x (m), y (m), theta (rad)) of a body frame in the world frame, shape (3,) or (n, 3).
 """
@@ -6,6 +6,7 @@ A pose is (x (m), y (m), theta (rad)) of a body frame in the world frame, shape 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -65,3 +66,34 @@ def poses_to_world(pose: ArrayLike, local_poses: ArrayLike) -> FloatArray:
     xy = rotate_to_world(origin, local[..., :2]) + origin[:2]
     theta = local[..., 2] + origin[2]
     return np.concatenate([xy, theta[..., None]], axis=-1)
+
+
+@dataclass(frozen=True)
+class PlanFrame:
+    """Where the frame of the plan (the walking generator's: its footsteps, CoM and ZMP) lies
+    in the world: world = R(yaw) plan + (x, y), (m, m, rad). The identity on a robot whose
+    feet land where they are planned (the reduced model); on the full body it is the footstep
+    drift estimate (the planar motion taking the planned footsteps to the real soles)."""
+
+    x: float = 0.0
+    y: float = 0.0
+    yaw: float = 0.0
+
+    @classmethod
+    def from_array(cls, drift: ArrayLike) -> PlanFrame:
+        """From (x, y, yaw) (3,) (m, m, rad)."""
+        x, y, yaw = (float(v) for v in np.asarray(drift, dtype=float))
+        return cls(x, y, yaw)
+
+    @property
+    def pose(self) -> FloatArray:
+        """(x, y, yaw) (3,) (m, m, rad)."""
+        return np.array([self.x, self.y, self.yaw])
+
+    def to_world(self, points: ArrayLike) -> FloatArray:
+        """Plan-frame points (..., 2) (m) in the world."""
+        return rotate_to_world(self.pose, points) + np.array([self.x, self.y])
+
+    def to_plan(self, points: ArrayLike) -> FloatArray:
+        """World points (..., 2) (m) in the frame of the plan."""
+        return to_frame(self.pose, points)

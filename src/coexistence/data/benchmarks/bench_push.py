@@ -3,7 +3,8 @@
 For a parameter set stepping in place (zero reference velocity), the largest impulse (N s)
 recovered in each of 8 directions (world = robot frame at the start, 0 deg = pushed from
 behind, counter-clockwise), with the push at mid single support and at mid double support, by
-bisection on the impulse magnitude (:func:`coexistence.behaviors.push_recovery.push_recovery_sweep`;
+bisection on the impulse magnitude, every trial a run of the one loop
+(:func:`coexistence.sim.studies.push_recovery_sweep`;
 "recovered" is defined in :mod:`coexistence.behaviors.push_recovery`: no FAILED cycle, the ZMP
 always in the support polygon, the CoM back to bounded stepping within 3 s).
 
@@ -18,17 +19,16 @@ import json
 import math
 import time
 
-from coexistence.behaviors.push_recovery import NAO_MASS, push_recovery_sweep
 from coexistence.gait.footsteps import PhaseKind
+from coexistence.robots import get_robot
 from coexistence.robots.jvrc1 import HRP4_MPC
 from coexistence.robots.nao import NAO_MPC
+from coexistence.sim.studies import push_recovery_sweep
 
-#: HRP-4 mass (kg), used with the HRP-4-class set.
-HRP4_MASS = 39.0
-
+#: parameter set: (robot, its IS-MPC set, upper end of the impulse search (N s))
 SETS = {
-    "nao": (NAO_MPC.replace, NAO_MASS, 2.0),
-    "hrp4": (HRP4_MPC.replace, HRP4_MASS, 40.0),
+    "nao": ("nao", NAO_MPC, 2.0),
+    "hrp4": ("jvrc1", HRP4_MPC, 40.0),
 }
 
 
@@ -36,10 +36,14 @@ def run_benchmark(sets: tuple[str, ...] = ("nao",), iterations: int = 6) -> dict
     """Largest recovered impulse per set, phase and direction (module docstring)."""
     results: dict[str, float] = {}
     for name in sets:
-        factory, mass, max_impulse = SETS[name]
+        robot, params, max_impulse = SETS[name]
         started = time.perf_counter()
         sweep = push_recovery_sweep(
-            factory(), mass=mass, max_impulse=max_impulse, iterations=iterations
+            robot,
+            params,
+            mass=get_robot(robot).mass,
+            max_impulse=max_impulse,
+            iterations=iterations,
         )
         for e in sweep.entries:
             phase = "ss" if e.phase is PhaseKind.SINGLE_SUPPORT else "ds"

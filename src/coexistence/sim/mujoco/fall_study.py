@@ -2,7 +2,7 @@
 MuJoCo full body.
 
 - :func:`scenario_fall_risk`: a shipped full-body walking scenario run as ``coexistence run``
-  does (:func:`~coexistence.sim.fullbody_run.run_fullbody`: settle, the robot's IS-MPC, the
+  does (:func:`~coexistence.sim.runner.run_scenario`: settle, the robot's IS-MPC, the
   emergency stop on a final zero command, the scenario's pushes), r_fall recorded every tick
   (:class:`~coexistence.perception.fall_risk.FallRiskFilter` of the measured
   :func:`~coexistence.sim.mujoco.balance.balance_sample`, the swing foot's planned touch-down
@@ -39,35 +39,33 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from coexistence.behaviors.emergency_stop import EmergencyStop
 from coexistence.behaviors.safe_fall import FallPlan, SafeFallParameters, plan_fall
 from coexistence.control import KinematicController
 from coexistence.errors import ParameterError, require_positive
 from coexistence.gait.footsteps import Footstep
-from coexistence.gait.locomotion import LocomotionGenerator, VelocityReference
+from coexistence.gait.locomotion import VelocityReference
 from coexistence.gait.planned_gait import StandingGenerator
 from coexistence.perception.fall_risk import FallRisk, FallRiskFilter, FallRiskParameters, fall_risk
 from coexistence.robots import get_robot
 from coexistence.robots.fullbody import get_fullbody
 from coexistence.safety.thresholds import Thresholds
-from coexistence.sim.commands import CommandSchedule
-from coexistence.sim.mujoco.balance import balance_sample, next_touchdown
+from coexistence.sim.mujoco.balance import balance_sample
 from coexistence.sim.mujoco.fall_controller import FallController
+from coexistence.sim.mujoco.framework_robot import SETTLE_TIME
 from coexistence.sim.mujoco.fullbody_loop import (
     FullBodyExecutor,
-    FullBodyTick,
-    run_fullbody_closed_loop,
     settle,
 )
-from coexistence.sim.mujoco.gaits import REPLAN_EVERY, MultiRateGenerator, fullbody_ismpc
 from coexistence.sim.mujoco.gaits import standing_feet as measured_feet
 from coexistence.sim.mujoco.scene import FullBodyScene, PersonSpec, SceneSpec, build_scene
 from coexistence.sim.mujoco.simulation import FullBodySimulation
 from coexistence.sim.mujoco.state import RobotState, detect_fall, robot_floor_contacts
 from coexistence.sim.mujoco.threads import single_threaded_blas
-from coexistence.sim.mujoco.world_scene import place_people
-from coexistence.sim.scenario import SCENARIO_DIR, IsMpcSection, load_scenario
-from coexistence.sim.world_spec import Crowd
+from coexistence.sim.scenario import (
+    load_scenario,
+    resolve_scenario_path,
+    with_duration,
+)
 
 FloatArray = NDArray[np.float64]
 
@@ -179,67 +177,25 @@ class _Recorder:
         return RiskTrace(name, t, value, raw, cp, zmp, tilt, margin, fell, fall_time)
 
 
-def scenario_fall_risk(
-    name_or_path: str | Path,
-    *,
-    params: FallRiskParameters | None = None,
-    duration: float | None = None,
-) -> RiskTrace:
-    """Run a shipped full-body scenario (module docstring) and record r_fall every tick;
-    ``duration`` (s) cuts it; ``params`` default the robot's
-    :meth:`FallRiskParameters.for_robot`."""
-    from coexistence.sim.fullbody_run import (
-        SETTLE_TIME,
-        STOP_PARAMETERS,
-        final_stop_time,
-        fullbody_parameters,
-        scene_spec,
-    )
+def scenario_fall_risk(name_or_path: str | Path, *, duration: float | None = None) -> RiskTrace:
+    """Run a shipped full-body scenario through the one loop
+    (:func:`~coexistence.sim.runner.run_scenario`) and trace r_fall every tick (the robot's
+    :meth:`FallRiskParameters.for_robot`, as the supervisor reads it); ``duration`` (s) cuts
+    it."""
+    from coexistence.sim.runner import run_scenario
 
-    path = Path(name_or_path)
-    if not path.suffix:
-        path = SCENARIO_DIR / f"{name_or_path}.toml"
-    scenario = load_scenario(path)
-    robot = get_robot(scenario.scenario.robot)
-    body = get_fullbody(robot.name)
-    params = params or FallRiskParameters.for_robot(robot.name)
-    scene = build_scene(body, scene_spec(scenario))
-    sim = FullBodySimulation(scene)
-    controller = KinematicController(body, scene.model)
-    crowd = Crowd(scenario.humans)
-    place_people(sim, crowd, 0.0)
-    settle(sim, controller, duration=SETTLE_TIME)
-    t0 = sim.time
-    mpc = fullbody_ismpc(sim, fullbody_parameters(scenario.ismpc or IsMpcSection(), robot))
-    inner: LocomotionGenerator = mpc
-    stop_time = final_stop_time(scenario.commands)
-    if stop_time is not None:
-        estop = EmergencyStop(mpc, STOP_PARAMETERS)
-        estop.request_stop(t0 + stop_time)
-        inner = estop
-    every = REPLAN_EVERY.get(robot.name, 1)
-    generator: LocomotionGenerator = (
-        inner if every == 1 else MultiRateGenerator(inner, every=every, delta=mpc.parameters.delta)
-    )
-    schedule = CommandSchedule(scenario.commands)
-    pushes = tuple(dataclasses.replace(p, time=p.time + t0) for p in scenario.pushes)
-    recorder = _Recorder(scene, params, body.control_period)
-
-    def on_tick(tick: FullBodyTick) -> None:
-        touchdown = next_touchdown(tick.output, tick.robot.feet, tick.foot_drift)
-        t = tick.robot.time - t0
-        place_people(sim, crowd, t)
-        recorder.add(t, tick.robot, touchdown)
-
-    run = scenario.scenario.duration if duration is None else duration
-    with single_threaded_blas():
-        ticks = run_fullbody_closed_loop(
-            generator, simulation=sim, controller=controller,
-            reference=lambda t, s: schedule.at(t - t0), duration=run,
-            control_period=body.control_period, pushes=pushes, on_tick=on_tick,
-        )  # fmt: skip
-    last = ticks[-1].robot
-    return recorder.trace(scenario.scenario.name, last.fell, last.time - t0 if last.fell else None)
+    scenario = load_scenario(resolve_scenario_path(str(name_or_path)))
+    if duration is not None:
+        scenario = with_duration(scenario, duration)
+    result = run_scenario(scenario)
+    rec, m = result.recording, result.metrics_json()
+    e = rec.extra
+    fall_time = m.get("fall_time_s")
+    return RiskTrace(
+        scenario.scenario.name, rec.t.copy(), e["r_fall"].copy(), e["r_fall_raw"],
+        e["capture_risk"], e["zmp_risk"], e["tilt_risk"], e["capture_margin"],
+        bool(m.get("fell")), float(fall_time) if isinstance(fall_time, float) else None,
+    )  # fmt: skip
 
 
 # ------------------------------------------------------------------------ provoked falls
@@ -299,7 +255,6 @@ def _person_position(name: str, trial: PushTrial) -> FloatArray | None:
 
 def _standing(name: str, trial: PushTrial) -> _Standing:
     """Build, settle and push (at :data:`PUSH_DELAY` from now) the standing robot."""
-    from coexistence.sim.fullbody_run import SETTLE_TIME
 
     body = get_fullbody(name)
     person = _person_position(name, trial)

@@ -79,7 +79,6 @@ from coexistence.sim.mujoco.fullbody_loop import (
     LoopSettings,
     default_settings,
     settle,
-    to_world,
 )
 from coexistence.sim.mujoco.gaits import standing_feet
 from coexistence.sim.mujoco.hand_contact import hand_contact_force
@@ -91,7 +90,7 @@ from coexistence.sim.mujoco.state import FallReason, RobotState
 from coexistence.sim.mujoco.world_scene import place_people, world_scene_spec
 from coexistence.sim.scenario import Scenario, StopActionsSection, VisualTrackingSection
 from coexistence.sim.world_spec import Crowd
-from coexistence.world.frames import mean_angle, to_frame
+from coexistence.world.frames import PlanFrame, mean_angle
 
 FloatArray = NDArray[np.float64]
 _log = logging.getLogger(__name__)
@@ -371,11 +370,11 @@ class FullBodyRobot:
         """The hand commands (world) as IK hand targets in the frame of the plan."""
         if not self._body.hands:
             return None
-        drift = self.executor.drift
+        frame = self.plan_frame
         targets: dict[Hand, HandTarget] = {}
         for hand in self._body.hands:
             p = hand.position.copy()
-            p[:2] = to_frame(drift, p[:2])
+            p[:2] = frame.to_plan(p[:2])
             targets[hand.hand] = HandTarget(p)
         return HandTargets(left=targets.get(Hand.LEFT), right=targets.get(Hand.RIGHT))
 
@@ -484,7 +483,7 @@ class FullBodyRobot:
         goal = ahead
         if self._head_target is not None:
             goal = self._head_target.copy()
-            goal[:2] = to_frame(self.executor.drift, goal[:2])
+            goal[:2] = self.plan_frame.to_plan(goal[:2])
             goal = self._within_neck_range(goal, heading)
         if self._gaze is None:  # the head starts looking ahead, whatever the first target
             self._gaze = ahead
@@ -498,7 +497,7 @@ class FullBodyRobot:
         IK would twist the waist and legs to look (JVRC-1, neck +-70 deg, fell looking at a
         person at 90 deg)."""
         head = self.simulation.data.site_xpos[self._gaze_site]
-        centre = to_frame(self.executor.drift, head[:2])
+        centre = self.plan_frame.to_plan(head[:2])
         d = goal[:2] - centre
         bearing = math.atan2(d[1], d[0])
         relative = math.atan2(math.sin(bearing - heading), math.cos(bearing - heading))
@@ -546,13 +545,18 @@ class FullBodyRobot:
         """Footstep drift (x m, y m, yaw rad), (3,): world = R(yaw) plan + (x, y)."""
         return self.executor.drift.copy()
 
+    @property
+    def plan_frame(self) -> PlanFrame:
+        """The frame of the plan in the world: the footstep-drift estimate."""
+        return PlanFrame.from_array(self.executor.drift)
+
     def to_world(self, xy: ArrayLike) -> FloatArray:
         """A point (2,) (m) of the frame of the plan in the world."""
-        return to_world(self.executor.drift, np.asarray(xy, dtype=float))
+        return self.plan_frame.to_world(np.asarray(xy, dtype=float))
 
     def to_plan(self, xy: tuple[float, float]) -> tuple[float, float]:
         """A world point (x, y) (m) in the frame of the plan (under the drift now)."""
-        p = to_frame(self.executor.drift, np.asarray(xy, dtype=float))
+        p = self.plan_frame.to_plan(np.asarray(xy, dtype=float))
         return float(p[0]), float(p[1])
 
     @property
@@ -582,11 +586,11 @@ class FullBodyRobot:
     def standing_feet(self) -> tuple[Footstep, Footstep]:
         """(left, right) measured soles now, in the frame of the plan (the feet a loop starts
         standing on)."""
-        drift = self.executor.drift
+        frame = self.plan_frame
         out = []
         for f in standing_feet(self.simulation):
-            xy = to_frame(drift, f.position)
-            out.append(Footstep(float(xy[0]), float(xy[1]), f.yaw - float(drift[2]), f.side))
+            xy = frame.to_plan(f.position)
+            out.append(Footstep(float(xy[0]), float(xy[1]), f.yaw - frame.yaw, f.side))
         return out[0], out[1]
 
 

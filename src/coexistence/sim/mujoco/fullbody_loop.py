@@ -67,8 +67,8 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from collections.abc import Sequence
+from dataclasses import dataclass
 
 import mujoco
 import numpy as np
@@ -84,7 +84,7 @@ from coexistence.control.references import (
 from coexistence.errors import ParameterError, require_non_negative, require_positive
 from coexistence.gait.footsteps import Footstep, Side
 from coexistence.gait.lipm import GRAVITY, LipModel, LipState, propagate
-from coexistence.gait.locomotion import LocomotionGenerator, LocomotionOutput, VelocityReference
+from coexistence.gait.locomotion import LocomotionOutput
 from coexistence.gait.swing import FootPose
 from coexistence.robots.fullbody import FullBodyConstants
 from coexistence.sim.disturbances import Push
@@ -160,48 +160,6 @@ class LoopSettings:
             value = getattr(self, name)
             if not 0.0 <= value <= 1.0:
                 raise ParameterError(f"{name} must be in [0, 1], got {value!r}")
-
-
-@dataclass(frozen=True)
-class FullBodyTick:
-    """One control period of the full-body loop.
-
-    Attributes:
-        t: time at the start of the period (s).
-        lip_state: the observed LIP state fed to the generator (:class:`LipObserver`).
-        zmp: the measured ZMP (m), shape (2,); ``None`` without ground contact.
-        reference: the velocity command.
-        output: the generator's output.
-        body_reference: what the IK was asked for (end of the period).
-        command: the joint command held over the period.
-        robot: the robot state at the *end* of the period (``robot.fell`` is latched).
-        com_offset: the CoM-offset estimate e_hat subtracted from the CoM target (m), (3,).
-        foot_drift: the footstep-drift estimate (x, y, yaw) (m, m, rad), (3,): the measured
-            state fed to the generator was mapped by its inverse (:class:`FootDrift`).
-    """
-
-    t: float
-    lip_state: LipState
-    zmp: FloatArray | None
-    reference: VelocityReference
-    output: LocomotionOutput
-    body_reference: WholeBodyReference
-    command: JointCommand
-    robot: RobotState
-    com_offset: FloatArray
-    foot_drift: FloatArray = field(default_factory=lambda: np.zeros(3))
-
-    @property
-    def fell(self) -> bool:
-        """The robot had fallen by the end of this period."""
-        return self.robot.fell
-
-    @property
-    def com_target(self) -> FloatArray:
-        """Where the measured CoM should be at the end of the period (m, world), (3,): the IK
-        target plus the CoM-offset estimate (plan frame), mapped by the footstep drift."""
-        plan = self.body_reference.com + self.com_offset
-        return np.array([*to_world(self.foot_drift, plan[:2]), plan[2]])
 
 
 def foot_pose(step: Footstep, z: float = 0.0) -> FootPose:
@@ -561,8 +519,8 @@ def _apply_pushes(
 
 
 class FullBodyExecutor:
-    """The full-body side of the closed loop (module docstring, steps 1 and 3-5), shared by
-    :func:`run_fullbody_closed_loop` and the framework's robot: it observes the LIP state a
+    """The full-body side of the closed loop (module docstring, steps 1 and 3-5), inside
+    :class:`~coexistence.sim.mujoco.framework_robot.FullBodyRobot`: it observes the LIP state a
     generator plans from and executes one :class:`LocomotionOutput` for one control period
     (task mapping with the CoM-offset estimate and capture-point feedback, IK, servo and sag
     feed-forward, physics, footstep-drift update). Mutable.
@@ -674,78 +632,6 @@ class FullBodyExecutor:
         self.simulation.step(self.targets)
         self.state = self.simulation.state()
         return self.state
-
-
-def run_fullbody_closed_loop(
-    generator: LocomotionGenerator,
-    *,
-    simulation: FullBodySimulation,
-    controller: KinematicController,
-    reference: Callable[[float, LipState], VelocityReference],
-    duration: float,
-    control_period: float = 0.01,
-    pushes: Sequence[Push] = (),
-    on_tick: Callable[[FullBodyTick], None] | None = None,
-    settings: LoopSettings | None = None,
-) -> list[FullBodyTick]:
-    """Run ``generator`` on the full-body robot for ``duration`` (s); returns every tick.
-
-    ``reference(t, state)`` gives the velocity command (scripted, or from a behavior);
-    ``settings`` default to :func:`default_settings` of the robot. Pushes
-    (:class:`coexistence.sim.disturbances.Push`, world xy) act on the torso's CoM; an impulse
-    is applied as a force over ``settings.impulse_duration``. The run stops early, after the
-    tick that records it, if the robot fell. ``control_period`` must be the simulator's.
-    """
-    require_positive("duration (s)", duration)
-    if abs(control_period - controller.robot.control_period) > 1e-12:
-        raise ParameterError(
-            f"control_period {control_period} s must equal the robot's "
-            f"{controller.robot.control_period} s (one FullBodySimulation.step)"
-        )
-    body_loop = FullBodyExecutor(simulation, controller, settings)
-    settings = body_loop.settings
-    ticks: list[FullBodyTick] = []
-    n = round(duration / control_period)
-    heading_goal: float | None = None  # the commanded world heading (rad)
-    last_heading = 0.0  # the plan's heading of the last output (rad)
-    correcting = False  # the heading hold is acting (hysteresis, LoopSettings.heading_deadband)
-    for _ in range(n):
-        state = body_loop.state
-        t = state.time
-        lip = body_loop.observe()
-        ref = reference(t, lip)
-        if body_loop.has_drift and settings.heading_gain > 0.0:
-            if heading_goal is None:
-                heading_goal = last_heading = mean_angle(
-                    [f.yaw for f in _standing_feet(simulation)]
-                )
-            error = _wrap(heading_goal - (last_heading + float(body_loop.drift[2])))
-            heading_goal += ref.omega * control_period
-            band = settings.heading_deadband
-            correcting = abs(error) > band or (correcting and abs(error) > 0.25 * band)
-            if correcting:
-                ref = dataclasses.replace(ref, omega=ref.omega + settings.heading_gain * error)
-        out = generator.step(t, lip, ref)
-        last_heading = mean_angle([f.yaw for f in out.phase.support])
-        body, command, after = body_loop.execute(t, out, pushes=pushes)
-        tick = FullBodyTick(
-            t=t,
-            lip_state=lip,
-            zmp=state.zmp,
-            reference=ref,
-            output=out,
-            body_reference=body,
-            command=command,
-            robot=after,
-            com_offset=body_loop.mapper.offset.copy(),
-            foot_drift=body_loop.drift,
-        )
-        ticks.append(tick)
-        if on_tick is not None:
-            on_tick(tick)
-        if after.fell:
-            break
-    return ticks
 
 
 def settle(
