@@ -56,12 +56,13 @@ def plot_heat_map(
         passed[i, j] += r.passed
     with np.errstate(invalid="ignore"):
         rate = np.where(count > 0, passed / np.maximum(count, 1), np.nan)
-    fig, ax = plt.subplots(figsize=(1.0 + 0.6 * len(x_values), 1.2 + 0.45 * len(y_values)))
+    width = max(4.5, 1.5 + 0.45 * len(x_values))
+    fig, ax = plt.subplots(figsize=(width, max(2.5, 1.4 + 0.4 * len(y_values))))
     image = ax.imshow(rate, vmin=0.0, vmax=1.0, cmap="RdYlGn", origin="lower", aspect="auto")
     for i in range(len(y_values)):
         for j in range(len(x_values)):
             if count[i, j]:
-                ax.text(j, i, f"{rate[i, j]:.2f}", ha="center", va="center", fontsize=7)
+                ax.text(j, i, f"{rate[i, j]:.2f}", ha="center", va="center", fontsize=6)
     ax.set_xticks(range(len(x_values)), [_label(v) for v in x_values], rotation=45)
     ax.set_yticks(range(len(y_values)), [_label(v) for v in y_values])
     ax.set_xlabel(x)
@@ -142,6 +143,8 @@ def campaign_plots(campaign: Campaign, records: Sequence[EpisodeRecord], out: Pa
     varied = [a for a in campaign.grid if len(a.values) > 1]
     if len(varied) >= 2:
         x, y = varied[0], varied[1]
+        if len(y.values) > len(x.values):  # the longer axis across the page
+            x, y = y, x
         written.append(
             plot_heat_map(
                 records,
