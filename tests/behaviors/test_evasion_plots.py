@@ -11,6 +11,7 @@ from coexistence.behaviors.pursuit_evasion import (
     PursuitEvasionParameters,
     simulate_pursuit_evasion,
 )
+from coexistence.robots.nao import NAO
 from coexistence.viz.evasion_plots import (
     plot_evasion_footsteps,
     plot_pursuit_evasion,
@@ -26,7 +27,7 @@ def _saved(fig, path: Path) -> bool:  # type: ignore[no-untyped-def]
 
 
 def test_plots_save_pngs(tmp_path: Path) -> None:
-    params = EvasionParameters.nao_thesis()
+    params = EvasionParameters.thesis(NAO)
     theta_obs = 0.3
     unicycles = [
         EvasionUnicycle(params.v_bar, params.k, theta_obs),

@@ -24,7 +24,7 @@ from coexistence.behaviors.pursuit_evasion import (
     measure_limit_cycle,
     simulate_pursuit_evasion,
 )
-from coexistence.behaviors.pursuit_evasion_humanoids import (
+from coexistence.sim.pursuit_humanoids import (
     HumanoidPursuitEvasionParameters,
     simulate_humanoid_pursuit_evasion,
 )

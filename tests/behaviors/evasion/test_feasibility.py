@@ -14,11 +14,12 @@ from coexistence.behaviors.evasion.maneuver import plan_maneuver
 from coexistence.behaviors.evasion.parameters import EvasionParameters
 from coexistence.behaviors.evasion.strategy import EvasionStrategy
 from coexistence.errors import ParameterError
+from coexistence.robots.nao import NAO
 from coexistence.world.shapes import Disc, Polygon, Segment
 
 from .helpers import aimed_estimate
 
-PARAMS = EvasionParameters.nao_thesis()
+PARAMS = EvasionParameters.thesis(NAO)
 MOVE_BACK = plan_maneuver(aimed_estimate(0.0), strategy=EvasionStrategy.MOVE_BACK, params=PARAMS)
 
 

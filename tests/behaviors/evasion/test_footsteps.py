@@ -21,9 +21,10 @@ from coexistence.gait.closed_form import BoundedComTrajectory
 from coexistence.gait.footsteps import Side
 from coexistence.gait.support import signed_distance, support_polygon
 from coexistence.gait.zmp import zmp_from_plan
+from coexistence.robots.nao import NAO
 from coexistence.world.frames import wrap_angles
 
-PARAMS = EvasionParameters.nao_thesis()
+PARAMS = EvasionParameters.thesis(NAO)
 headings = st.floats(-math.pi, math.pi)
 
 

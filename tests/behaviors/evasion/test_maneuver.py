@@ -10,12 +10,13 @@ from coexistence.behaviors.evasion.direction import ApproachStatus
 from coexistence.behaviors.evasion.maneuver import EvasionManeuver, plan_evasion, plan_maneuver
 from coexistence.behaviors.evasion.parameters import EvasionParameters
 from coexistence.behaviors.evasion.strategy import EvasionStrategy
+from coexistence.robots.nao import NAO
 from coexistence.world.frames import poses_to_world
 from coexistence.world.motion import Motion, StraightLineMotion, Track, observe
 
 from .helpers import PERCEPTION, aimed_estimate
 
-PARAMS = EvasionParameters.nao_thesis()
+PARAMS = EvasionParameters.thesis(NAO)
 #: Footprint radii (m) of the collision cases: NAO and a person.
 ROBOT_RADIUS, PERSON_RADIUS = 0.15, 0.25
 

@@ -6,11 +6,12 @@ import pytest
 
 from coexistence.behaviors.evasion.parameters import EvasionParameters
 from coexistence.errors import ParameterError
+from coexistence.robots.nao import NAO
 
 
-def test_nao_thesis_values() -> None:
+def test_thesis_values_on_nao() -> None:
     """Thesis ch. 7.1: v = 0.04 m/s, k = 0.2, Delta = 0.08 m, DS/SS 0.122 s / 0.425 s."""
-    p = EvasionParameters.nao_thesis()
+    p = EvasionParameters.thesis(NAO)
     assert (p.speed, p.k, p.step_size) == (0.04, 0.2, 0.08)
     assert (p.timing.double_support, p.timing.single_support) == (0.122, 0.425)
     assert p.v_bar == -0.04
@@ -27,4 +28,4 @@ def test_nao_thesis_values() -> None:
 )
 def test_invalid_parameters_are_refused(change: dict[str, float]) -> None:
     with pytest.raises(ParameterError):
-        dataclasses.replace(EvasionParameters.nao_thesis(), **change)
+        dataclasses.replace(EvasionParameters.thesis(NAO), **change)

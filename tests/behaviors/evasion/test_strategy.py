@@ -16,11 +16,12 @@ from coexistence.behaviors.evasion.strategy import (
     predicted_clearance,
 )
 from coexistence.errors import UnknownChoiceError
+from coexistence.robots.nao import NAO
 from coexistence.world.motion import StraightLineMotion, observe
 
 from .helpers import PERCEPTION, aimed_estimate
 
-PARAMS = EvasionParameters.nao_thesis()
+PARAMS = EvasionParameters.thesis(NAO)
 
 
 @given(st.floats(-math.pi + 1e-6, math.pi))

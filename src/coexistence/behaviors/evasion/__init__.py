@@ -4,7 +4,7 @@
 - :mod:`.strategy`: move back / move aside, n_eva and theta_eva.
 - :mod:`.unicycle`: the controlled unicycle in closed form (eq. 5.1-5.11).
 - :mod:`.footsteps`: footsteps every Delta t along it, kinematic limits (Fig. 5.4).
-- :mod:`.parameters`: :class:`EvasionParameters` (``nao_thesis()``: ch. 7.1).
+- :mod:`.parameters`: :class:`EvasionParameters` (``thesis(robot)``: ch. 7.1).
 - :mod:`.maneuver`: :func:`plan_evasion`, detection to footsteps, ZMP and bounded CoM.
 - :mod:`.feasibility`: f_evasion against the known map.
 """

@@ -208,7 +208,7 @@ def plan_evasion(
         track: tracked obstacle positions (world frame).
         robot_pose: robot pose (x, y, theta) at the latest observation (m, rad), shape (3,).
         strategy: move back or move aside.
-        params: the evasion parameters (:meth:`EvasionParameters.nao_thesis` for ch. 7.1).
+        params: the evasion parameters (:meth:`EvasionParameters.thesis` for ch. 7.1).
         robot_velocity: robot velocity (m/s, world), zero when idle.
         start_time: plan start (s); defaults to the latest observation's time.
 

@@ -9,7 +9,7 @@ from coexistence.behaviors.evasion.footsteps import KinematicLimits
 from coexistence.errors import ParameterError, require_non_negative, require_positive
 from coexistence.gait.lipm import LipModel
 from coexistence.gait.timing import FootGeometry, GaitTiming
-from coexistence.robots.nao import NAO
+from coexistence.robots.constants import RobotConstants
 
 
 @dataclass(frozen=True)
@@ -75,19 +75,20 @@ class EvasionParameters:
             )
 
     @classmethod
-    def nao_thesis(cls) -> EvasionParameters:
-        """Thesis ch. 7.1 on NAO: v_bar = 0.04 m/s, k = 0.2 rad/s, Delta = 0.08 m, single/double
-        support 0.425 s / 0.122 s (Delta t = 2 s of unicycle time, 0.4 rad per step). The
-        opening double support (not given in the thesis) is 0.3 s: long enough for the rest
-        start's anticipatory ZMP shift to stay inside the initial stance."""
+    def thesis(cls, robot: RobotConstants) -> EvasionParameters:
+        """Thesis ch. 7.1 (on NAO): v_bar = 0.04 m/s, k = 0.2 rad/s, Delta = 0.08 m, with the
+        robot's evasion timing (NAO: single/double support 0.425 s / 0.122 s, so Delta t = 2 s
+        of unicycle time, 0.4 rad per step), step width, foot and LIP. The opening double
+        support (not given in the thesis) is 0.3 s: long enough for the rest start's
+        anticipatory ZMP shift to stay inside the initial stance."""
         return cls(
             speed=0.04,
             k=0.2,
             step_size=0.08,
-            timing=NAO.evasion_timing,
-            step_width=NAO.step.step_width,
-            foot=NAO.foot,
-            lip=NAO.lip,
+            timing=robot.evasion_timing,
+            step_width=robot.step.step_width,
+            foot=robot.foot,
+            lip=robot.lip,
             initial_double_support=0.3,
         )
 

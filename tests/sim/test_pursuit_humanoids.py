@@ -7,7 +7,10 @@ import math
 import numpy as np
 import pytest
 
-from coexistence.behaviors.pursuit_evasion_humanoids import (
+from coexistence.errors import ParameterError
+from coexistence.gait.locomotion import SolveStatus
+from coexistence.robots.nao import NAO_MPC
+from coexistence.sim.pursuit_humanoids import (
     HumanoidPursuitEvasionParameters,
     HumanoidPursuitEvasionResult,
     PursuitEvasionScenario,
@@ -17,9 +20,6 @@ from coexistence.behaviors.pursuit_evasion_humanoids import (
     pe_wall,
     simulate_humanoid_pursuit_evasion,
 )
-from coexistence.errors import ParameterError
-from coexistence.gait.locomotion import SolveStatus
-from coexistence.robots.nao import NAO_MPC
 
 LAMBDA = HumanoidPursuitEvasionParameters().adaptation.safety_distance
 
