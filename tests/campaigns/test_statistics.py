@@ -57,3 +57,15 @@ def test_criteria():
     missing = Criterion("nope", equals=False).check(metrics)
     assert not missing.passed and "absent" in missing.detail
     assert not Criterion("fell", min=0.0).check(metrics).passed  # a bool is not a number
+
+
+def test_expectation_verdicts_not_evaluated_is_not_a_pass():
+    from coexistence.campaigns.verdicts import expectation_verdicts
+
+    metrics = {"expectations": [
+        {"expectation": "a", "passed": True, "detail": "ok", "status": "passed"},
+        {"expectation": "b", "passed": False, "detail": "late", "status": "not_evaluated"},
+        {"expectation": "c", "passed": False, "detail": "no", "status": "failed"},
+    ]}  # fmt: skip
+    got = [(v.name, v.passed) for v in expectation_verdicts(metrics)]
+    assert got == [("expect: a", True), ("expect: b", False), ("expect: c", False)]

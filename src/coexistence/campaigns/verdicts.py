@@ -83,8 +83,12 @@ class Criterion:
 
 
 def expectation_verdicts(metrics: dict[str, Any]) -> list[Verdict]:
-    """The scenario's own expectation verdicts, from ``metrics["expectations"]``."""
+    """The scenario's own expectation verdicts, from ``metrics["expectations"]``; one that was
+    not evaluated (``status = "not_evaluated"``, e.g. about a time the run did not reach) is
+    not a pass."""
     out = []
     for e in metrics.get("expectations", []) or []:
-        out.append(Verdict(f"expect: {e['expectation']}", bool(e["passed"]), str(e["detail"])))
+        status = e.get("status", "passed" if e["passed"] else "failed")
+        detail = str(e["detail"]) + (" (not evaluated)" if status == "not_evaluated" else "")
+        out.append(Verdict(f"expect: {e['expectation']}", status == "passed", detail))
     return out

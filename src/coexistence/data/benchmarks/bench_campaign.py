@@ -33,6 +33,38 @@ value = ["-0.6 * cos(angle)", "-0.6 * sin(angle)"]
 """
 
 
+def _breakdown(campaign: object) -> dict[str, float]:
+    """One episode in this process, its wall time split: simulation (the run's own
+    ``wall_time_s``), ``write_outputs`` (metrics.json, trajectory.npz and the PNG plots), the
+    rest (scenario file, loading and validation, navigation metrics, clean-up)."""
+    import coexistence.sim.outputs as outputs
+    from coexistence.campaigns.episode_run import EpisodeTask, run_episode
+    from coexistence.campaigns.episodes import build_episode
+
+    episode = build_episode(campaign, 0)  # type: ignore[arg-type]
+    real = outputs.write_outputs
+    spent: dict[str, float] = {}
+
+    def timed(*args: object, **kwargs: object) -> object:
+        start = time.perf_counter()
+        result = real(*args, **kwargs)  # type: ignore[arg-type]
+        spent["outputs"] = time.perf_counter() - start
+        return result
+
+    outputs.write_outputs = timed  # type: ignore[assignment]
+    try:
+        record = run_episode(EpisodeTask(0, episode.seed, episode.params, episode.table))
+    finally:
+        outputs.write_outputs = real
+    simulation = float(record.metrics.get("wall_time_s") or 0.0)
+    return {
+        "serial_episode_wall_time_s": record.wall_time_s,
+        "serial_simulation_s": simulation,
+        "serial_write_outputs_and_plots_s": spent.get("outputs", float("nan")),
+        "serial_rest_s": record.wall_time_s - simulation - spent.get("outputs", 0.0),
+    }
+
+
 def run_benchmark() -> dict[str, object]:
     from coexistence.campaigns.campaign_file import load_campaign
     from coexistence.campaigns.local_executor import default_workers
@@ -50,6 +82,7 @@ def run_benchmark() -> dict[str, object]:
             campaign, Path(tmp) / "out", executor=make_executor("local", workers), progress=False
         )
         total = time.perf_counter() - start
+        serial = _breakdown(campaign)
     episode = [r.wall_time_s for r in result.records]
     simulated = [float(r.metrics.get("wall_time_s") or 0.0) for r in result.records]
     overhead = [e - s for e, s in zip(episode, simulated, strict=True)]
@@ -64,6 +97,7 @@ def run_benchmark() -> dict[str, object]:
         "per_episode_overhead_max_s": max(overhead),
         "campaign_fixed_overhead_s": total - sum(episode) / workers,
         "target_episodes_per_minute": 2000,
+        **serial,
     }
 
 
