@@ -407,6 +407,8 @@ EDGES_BY_BEHAVIOR: dict[Behavior | None, frozenset[tuple[RobotState, RobotState]
 }
 BEHAVIOR_STATES = (("tr", (ID,)), ("fs", (L,)), ("sc", (M, L)), ("ev", (L,)), ("ac", (M,)))
 PROACTIVE = ("tr", "fs", "sc", "ev", "ac")
+NAME = {"tr": "visual tracking", "fs": "footstep adaptation", "sc": "scaling", "ev": "evasion"}
+NAME["ac"] = "add contact"
 REQUEST_OF = {
     TR: HeadTarget,
     FS: FootstepAdaptationRequest,
@@ -488,7 +490,7 @@ def check_edge(
         need(A.count == 1, "no proactive behavior while falling or stopping")
     for name, states in BEHAVIOR_STATES:
         if getattr(A, name):
-            need(q in states, f"{name} only in {sorted(s.value for s in states)}")
+            need(q in states, f"{NAME[name]} only in {sorted(s.value for s in states)}")
 
     # Safe fall: any state, r_fall > r_fall_high; left only by the operator.
     if r > TH.r_fall_high:
@@ -594,11 +596,11 @@ def check_edge(
     )
     for i, name in enumerate(PROACTIVE):
         if getattr(A, name):
-            need(not release_holds[i], f"{name} inactive once released")
+            need(not release_holds[i], f"{NAME[name]} inactive once released")
             if not getattr(P, name):
-                need(trigger[i], f"{name} starts only on its trigger")
+                need(trigger[i], f"{NAME[name]} starts only on its trigger")
         elif getattr(P, name) and q is p and q is not F and q is not S:
-            need(release_holds[i], f"{name} stays active until its release")
+            need(release_holds[i], f"{NAME[name]} stays active until its release")
     if q is ID and TH.d_evasion < d < TH.d_track:
         need(A.tr, "idle in the tracking area: visual tracking")
     if q is L and d < TH.d_footstep and not e.fa:
