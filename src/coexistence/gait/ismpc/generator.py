@@ -179,7 +179,32 @@ class IsMpc:
         self._com_s = np.ascontiguousarray(self.prediction.com_s)
         self._zmp_u = np.ascontiguousarray(self.prediction.zmp_u)
         self._reference_cache: tuple[VelocityReference, FloatArray] | None = None
+        if solver is SolverChoice.FAST:
+            self._prepare_first_cycle()
         self._cycles = CycleRecorder(time.perf_counter() - built)
+
+    def _prepare_first_cycle(self) -> None:
+        """Seed the first cycle's solve with the optimal active set of the first cycle from
+        rest (zero reference, CoM and ZMP at the midpoint of the feet; the same in the
+        planning frame for any standing pose), solved once per parameter set and process:
+        the first cycle then repairs that active set instead of starting DAQP from an empty
+        one. The solution stays the exact optimum whatever the seed."""
+        fast = self._fast
+        if fast.initial_active is None:
+            a, b = self._feet[-1], self._feet[0]
+            rest = LipState.at_rest([0.5 * (a.x + b.x), 0.5 * (a.y + b.y)])
+            solution = self.plan(0, rest, VelocityReference())
+            self._reference_cache = None
+            if solution is None:
+                _log.warning("IS-MPC: the first cycle from rest has no solution")
+                fast.reset()
+                return
+            fast.keep_initial_active()
+            fast.reset()
+        initial = fast.initial_active
+        if initial is not None:
+            fast.seed(initial)
+        fast.cached_solves = fast.daqp_solves = 0
 
     @classmethod
     def standing(

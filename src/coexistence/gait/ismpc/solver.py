@@ -64,6 +64,7 @@ _SENSE_EQUALITY = 5  # DAQP: active + immutable
 _PRIMAL_TOL = 1e-9  # m (or m/s): feasibility tolerance of the active-set checks
 _DUAL_TOL = 1e-10  # sign tolerance of the multipliers
 _REPAIR_ITERATIONS = 10  # primal-dual active-set steps before DAQP (measured: docs/ismpc.md)
+_REPAIR_STALL = 3  # steps in a row that only drop one or two rows: DAQP finishes instead
 _potrf = scipy.linalg.lapack.dpotrf
 _potrs = scipy.linalg.lapack.dpotrs
 
@@ -256,6 +257,17 @@ class SolveResult:
     iterations: int
 
 
+#: Per parameter set (and stability rows), what every generator of this process shares: the
+#: changes of variables (immutable) and the optimal active set of the first cycle from rest.
+_PREPARED: dict[tuple[MpcParameters, bytes], _Prepared] = {}
+
+
+@dataclass
+class _Prepared:
+    transforms: dict[tuple[DecisionLayout, bytes], _Transform]
+    initial_active: tuple[FloatArray, int, int] | None = None
+
+
 class FastSolver:
     """Cached, warm-started solver of the position stage (see the module docstring).
 
@@ -279,11 +291,19 @@ class FastSolver:
         started = time.perf_counter()
         self._params = params
         self._pred = pred
-        self._rows = np.broadcast_to(stability_row, (2, params.n_samples))
+        self._rows = self._rows_of(stability_row, params)
         self._single = params.formulation is Formulation.SINGLE_STAGE
         self._stability = params.formulation is not Formulation.STANDARD
         self._spaces: dict[int, _Workspace] = {}
-        self._transforms: dict[tuple[DecisionLayout, bytes], _Transform] = {}
+        key = (params, np.ascontiguousarray(self._rows_of(stability_row, params)).tobytes())
+        prepared = _PREPARED.get(key)
+        if prepared is None:
+            prepared = _Prepared({})
+            if len(_PREPARED) < 64:  # a bounded cache (parameter sweeps build many sets)
+                _PREPARED[key] = prepared
+        self._prepared = prepared
+        self._transforms = prepared.transforms
+        self._seeded = False
         self._scratch: dict[tuple[int, int], FloatArray] = {}
         self._scratch_owner: dict[tuple[int, int], tuple[int, tuple[float, ...]]] = {}
         #: cycles solved by a cached or shifted active set / by DAQP (diagnostics)
@@ -311,11 +331,34 @@ class FastSolver:
         #: time spent building the solver (s), the prepared patterns included
         self.build_time = time.perf_counter() - started
 
+    @staticmethod
+    def _rows_of(stability_row: FloatArray, params: MpcParameters) -> FloatArray:
+        return np.broadcast_to(stability_row, (2, params.n_samples))
+
+    @property
+    def initial_active(self) -> tuple[FloatArray, int, int] | None:
+        """The optimal active set of the first cycle from rest (pattern, first footstep,
+        number of footsteps), shared by the generators of this parameter set (None until
+        one was computed: :meth:`keep_initial_active`)."""
+        return self._prepared.initial_active
+
+    def keep_initial_active(self) -> None:
+        """Keep the last cycle's active set as :attr:`initial_active` for every generator of
+        this parameter set."""
+        self._prepared.initial_active = self._last_active
+
+    def seed(self, active: tuple[FloatArray, int, int]) -> None:
+        """Start the next cycle's guess from ``active``, taken as that cycle's own (not
+        shifted): the first cycle of a generator starts from :attr:`initial_active`."""
+        self._last_active = active
+        self._seeded = True
+
     def reset(self) -> None:
         """Drop every cached workspace (the prepared changes of variables are kept)."""
         self._spaces.clear()
         self._scratch_owner.clear()
         self._last_active = None
+        self._seeded = False
 
     def prepare(self, clock: GaitClock) -> None:
         """Compute the change of variables of every horizon pattern of ``clock`` (one per
@@ -460,6 +503,12 @@ class FastSolver:
         if last is None:
             return None
         pattern, first_prev, m_prev = last
+        if self._seeded:  # a seed is this cycle's own guess: no shift
+            self._seeded = False
+            if pattern.size == space.n_rows:
+                out = pattern.copy()
+                out[space.equality] = 1.0
+                return out
         n = self._params.n_samples
         out = np.zeros(space.n_rows)
         out[: n - 1] = pattern[1:n]
@@ -523,13 +572,13 @@ class FastSolver:
                     return SolveResult(tr.to_x(v), 1, 0), layout
         shifted = self._shifted_active(inp, space)
         if shifted is not None:  # 2. the previous cycle's active set, shifted and repaired
-            found = self._repair(a, space, shifted, f, lower, upper)
-            if found is not None:
+            v_found, shifted = self._repair(a, space, shifted, f, lower, upper)
+            if v_found is not None:
                 self.cached_solves += 1
                 self.last_path = SolvePath.SHIFTED
-                self._adopt(space, inp, found[1])
-                return SolveResult(tr.to_x(found[0]), 1, 0), layout
-        # 3. DAQP (identity Hessian: the LDP), its working set started from the shifted one
+                self._adopt(space, inp, shifted)
+                return SolveResult(tr.to_x(v_found), 1, 0), layout
+        # 3. DAQP (identity Hessian: the LDP), its working set started from the repaired one
         v_daqp, exitflag, iterations, lam = self._daqp(a, space, f, shifted)
         self.daqp_solves += 1
         if v_daqp is None:
@@ -541,9 +590,9 @@ class FastSolver:
         # DAQP stops at its primal tolerance (rows violated by ~1e-7 may be left out of its
         # active set): the KKT solution of that active set, repaired, is the exact optimum
         # when it passes the same check as the other paths
-        polished = self._repair(a, space, pattern, f, space.lower, space.upper)
-        if polished is not None:
-            v_daqp, pattern = polished
+        v_polished, polished = self._repair(a, space, pattern, f, space.lower, space.upper)
+        if v_polished is not None:
+            v_daqp, pattern = v_polished, polished
         self._adopt(space, inp, pattern)
         return SolveResult(tr.to_x(v_daqp), exitflag, iterations), layout
 
@@ -563,24 +612,31 @@ class FastSolver:
         f: FloatArray,
         lower: FloatArray,
         upper: FloatArray,
-    ) -> tuple[FloatArray, FloatArray] | None:
+    ) -> tuple[FloatArray | None, FloatArray]:
         """Primal-dual active-set steps from ``guess`` (+1/-1/0 per row): solve the
         equality-constrained LDP on the working set, drop the rows whose multipliers have the
-        wrong sign, add the violated rows; at most :data:`_REPAIR_ITERATIONS` times. Returns
-        (v, active set) only when the optimality check passes (exact), else None."""
+        wrong sign, add the violated rows; at most :data:`_REPAIR_ITERATIONS` times, and
+        stopped early when it only drops a row or two per step (DAQP removes those faster).
+        Returns (v, active set) when the optimality check passes (exact), else (None, the
+        last working set: DAQP's start)."""
         pattern = guess.copy()
+        slow = 0
         for _ in range(_REPAIR_ITERATIONS):
             kkt = _factorise(a, space.equality, pattern)
             if kkt is None:
-                return None
+                return None, guess
             v, above, below, wrong = _evaluate(a, kkt, f, lower, upper)
-            if not (above.any() or below.any() or wrong.any()):
+            n_above, n_below, n_wrong = int(above.sum()), int(below.sum()), int(wrong.sum())
+            if n_above + n_below + n_wrong == 0:
                 return v, pattern
             pattern[kkt.rows[wrong]] = 0.0
             pattern[above] = 1.0
             pattern[below] = -1.0
             pattern[space.equality] = 1.0
-        return None
+            slow = slow + 1 if n_above + n_below == 0 and n_wrong <= 2 else 0
+            if slow >= _REPAIR_STALL:
+                break
+        return None, pattern
 
     def _daqp(
         self, a: FloatArray, space: _Workspace, f: FloatArray, start: FloatArray | None
