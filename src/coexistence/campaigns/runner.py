@@ -32,7 +32,7 @@ from coexistence.campaigns.records import (
     write_records,
 )
 from coexistence.campaigns.statistics import CampaignSummary, summarize
-from coexistence.errors import ScenarioError, UnknownChoiceError
+from coexistence.errors import ParameterError, ScenarioError, UnknownChoiceError
 
 
 class Executor(Protocol):
@@ -104,7 +104,13 @@ def run_campaign(
     episodes: :class:`ScenarioError` otherwise).
     """
     folder = Path(out)
-    folder.mkdir(parents=True, exist_ok=True)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise ParameterError(
+            f"--out {folder}: cannot make the output folder ({error.strerror}); expected a new "
+            f"or existing folder"
+        ) from error
     episodes = expand(campaign)
     by_index = {e.index: e for e in episodes}
     stamp = {
