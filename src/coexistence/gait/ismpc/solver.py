@@ -32,9 +32,10 @@ Structure exploited (thesis sec. 3.3, see docs/ismpc.md):
 
 Fallback order of :meth:`FastSolver.solve` (every path returns the exact optimum, checked by
 primal feasibility of every row and the signs of the multipliers): the affine map of the
-workspace's active set; that active set evaluated explicitly (single stage, half-planes); the
-previous cycle's active set shifted by one sample and repaired by a few primal-dual active-set
-steps; DAQP started from that shifted active set. Which path served the last cycle is
+workspace's active set, once confirmed; the previous cycle's active set shifted by one sample
+and repaired by a few primal-dual active-set steps (``cached`` when it ends on the
+workspace's own active set, which confirms it, else ``shifted``); DAQP started from the
+repaired working set. Which path served the last cycle is
 :attr:`FastSolver.last_path` (:class:`SolvePath`).
 """
 
@@ -73,7 +74,7 @@ class SolvePath(Enum):
     """Which path solved a cycle (:attr:`FastSolver.last_path`)."""
 
     AFFINE = "affine"  # cached active set, one product with its affine solution map
-    CACHED = "cached"  # cached active set, explicit KKT evaluation and check
+    CACHED = "cached"  # the shifted/repaired active set is the workspace's cached one
     SHIFTED = "shifted"  # the previous cycle's active set shifted by one sample, repaired
     DAQP = "daqp"  # DAQP, warm-started from the shifted active set
     FAILED = "failed"  # DAQP found the QP infeasible (or failed)
@@ -184,15 +185,19 @@ def _evaluate(
     f: FloatArray,
     lower: FloatArray,
     upper: FloatArray,
-) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, bool]:
     """v of the equality-constrained LDP on ``kkt``, the rows above their upper bound and
-    below their lower one (masks, (m,)), and the active rows with a wrong-sign multiplier."""
-    mf = a @ f
+    below their lower one (masks, (m,)), the active rows with a wrong-sign multiplier, and
+    whether the active rows are tight at v (complementarity; false only if the factorisation
+    is too ill-conditioned to trust)."""
     b_w = np.where(kkt.upper_side, upper[kkt.rows], lower[kkt.rows])
-    lam = -kkt.k(b_w + mf[kkt.rows])
+    lam = -kkt.k(b_w + kkt.m_w @ f)
     v = -f - kkt.m_w.T @ lam
     mv = a @ v
-    return v, mv > upper + _PRIMAL_TOL, mv < lower - _PRIMAL_TOL, lam * kkt.sign < -_DUAL_TOL
+    above, below = mv > upper + _PRIMAL_TOL, mv < lower - _PRIMAL_TOL
+    wrong = lam * kkt.sign < -_DUAL_TOL
+    tight = bool(np.abs(mv[kkt.rows] - b_w).max() <= 1e3 * _PRIMAL_TOL)
+    return v, above, below, wrong, tight
 
 
 @dataclass(frozen=True)
@@ -560,24 +565,24 @@ class FastSolver:
         a = self._matrix(offset, space, inp)
         q, lower, upper = self._data(space, inp)
         f = tr.linear(q)
-        if active is not None:  # 1. the cached active set, evaluated and checked
-            kkt = _factorise(a, space.equality, active)
-            if kkt is not None:
-                v, above, below, wrong = _evaluate(a, kkt, f, lower, upper)
-                if not (above.any() or below.any() or wrong.any()):
-                    self.cached_solves += 1
+        shifted = self._shifted_active(inp, space)
+        guess = shifted if shifted is not None else active
+        if guess is not None:
+            # 1./2. the previous cycle's active set shifted by one sample (or, without a
+            # previous cycle, the workspace's own), repaired and checked; when it ends on the
+            # workspace's cached active set, that set is confirmed (its affine map pays)
+            v_found, pattern = self._repair(a, space, guess, f, lower, upper)
+            if v_found is not None:
+                self.cached_solves += 1
+                if active is not None and np.array_equal(pattern, active):
                     self.last_path = SolvePath.CACHED
                     space.confirmed = True
                     self._remember(inp, space, active)
-                    return SolveResult(tr.to_x(v), 1, 0), layout
-        shifted = self._shifted_active(inp, space)
-        if shifted is not None:  # 2. the previous cycle's active set, shifted and repaired
-            v_found, shifted = self._repair(a, space, shifted, f, lower, upper)
-            if v_found is not None:
-                self.cached_solves += 1
-                self.last_path = SolvePath.SHIFTED
-                self._adopt(space, inp, shifted)
+                else:
+                    self.last_path = SolvePath.SHIFTED
+                    self._adopt(space, inp, pattern)
                 return SolveResult(tr.to_x(v_found), 1, 0), layout
+            shifted = pattern
         # 3. DAQP (identity Hessian: the LDP), its working set started from the repaired one
         v_daqp, exitflag, iterations, lam = self._daqp(a, space, f, shifted)
         self.daqp_solves += 1
@@ -625,7 +630,9 @@ class FastSolver:
             kkt = _factorise(a, space.equality, pattern)
             if kkt is None:
                 return None, guess
-            v, above, below, wrong = _evaluate(a, kkt, f, lower, upper)
+            v, above, below, wrong, tight = _evaluate(a, kkt, f, lower, upper)
+            if not tight:
+                return None, guess
             n_above, n_below, n_wrong = int(above.sum()), int(below.sum()), int(wrong.sum())
             if n_above + n_below + n_wrong == 0:
                 return v, pattern
