@@ -319,6 +319,7 @@ class IsMpc:
                 prev = self._feet[j - 2]
                 planned = Footstep(prev.x, prev.y, prev.yaw, prev.side)
             self._feet[j] = planned
+            self._plan.pop(j, None)  # kept only for footsteps not yet on the ground
             self._last_fixed = j
             j += 1
 
@@ -530,7 +531,7 @@ class IsMpc:
     ) -> LocomotionOutput:
         phase, swing = self._phase(n)
         j_next = self._last_fixed + 1
-        upcoming = tuple(self._plan[j] for j in sorted(self._plan) if j >= j_next)
+        upcoming = tuple(self._plan[j] for j in sorted(self._plan) if j >= j_next)  # a few
         com, zmp = sol.com_plan, sol.zmp_plan
         if shift:
             com = np.vstack([com[shift:], np.repeat(com[-1:], shift, axis=0)])
