@@ -176,8 +176,10 @@ class IsMpc:
         i = np.arange(1, p.n_samples + 1, dtype=float)
         self._sample_index = i
         self._times = i * p.delta
-        self._com_s = np.ascontiguousarray(self.prediction.com_s)
-        self._zmp_u = np.ascontiguousarray(self.prediction.zmp_u)
+        pr = self.prediction
+        #: [[Pc_s, Pc_u], [Pz_s, Pz_u]] (2N, 3 + N): the CoM and ZMP plans in one product
+        self._plans = np.ascontiguousarray(np.block([[pr.com_s, pr.com_u], [pr.zmp_s, pr.zmp_u]]))
+        self._plan_rhs = np.empty((3 + p.n_samples, 2))
         self._reference_cache: tuple[VelocityReference, FloatArray] | None = None
         if solver is SolverChoice.FAST:
             self._prepare_first_cycle()
@@ -457,13 +459,15 @@ class IsMpc:
     def _solution(
         self, n: int, x: FloatArray, layout: DecisionLayout, inp: StageInput, frame: PlanningFrame
     ) -> MpcSolution:
-        zdot = x[: 2 * layout.n_samples].reshape(2, -1).T  # (N, 2), planning frame
-        st = inp.state.T  # (3, 2)
-        com = self._com_s @ st + self.prediction.com_u @ zdot
-        zmp = st[2] + self._zmp_u @ zdot  # the ZMP integrates its velocity
+        n_samples = layout.n_samples
+        zdot = x[: 2 * n_samples].reshape(2, -1).T  # (N, 2), planning frame
+        rhs = self._plan_rhs
+        rhs[:3] = inp.state.T
+        rhs[3:] = zdot
         c, s = math.cos(frame.yaw), math.sin(frame.yaw)
         rot_t = np.array([[c, s], [-s, c]])  # row vectors times rot^T = world
         o = frame.origin
+        plans = self._plans @ rhs @ rot_t + o  # CoM (N rows) then ZMP (N rows), world
         n_fixed = len(inp.structure.fixed)
         yaws = x[layout.footstep_yaw] if layout.with_yaw else inp.yaws[n_fixed:]
         m = layout.n_footsteps
@@ -483,8 +487,8 @@ class IsMpc:
             stage_input=inp,
             frame=frame,
             zmp_velocities=zdot @ rot_t,
-            com_plan=com @ rot_t + o,
-            zmp_plan=zmp @ rot_t + o,
+            com_plan=plans[:n_samples],
+            zmp_plan=plans[n_samples:],
             footsteps=steps,
             first_footstep=j_first,
         )
