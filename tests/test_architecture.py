@@ -27,6 +27,7 @@ LAYERS: tuple[frozenset[str], ...] = (
     frozenset({"manipulation"}),
     frozenset({"control"}),
     frozenset({"framework"}),
+    frozenset({"plants"}),
     frozenset({"viz"}),
     frozenset({"sim"}),
     frozenset({"export", "campaigns"}),
@@ -53,7 +54,6 @@ KNOWN_CYCLES: frozenset[frozenset[str]] = frozenset(
         frozenset({"robots.fullbody", "robots.nao", "robots.jvrc1"}),
         # the cross-table checks and the scenario types they check
         frozenset({"sim.scenario", "sim.validation"}),
-        frozenset({"sim.mujoco", "sim.mujoco.simulation"}),
     }
 )
 

@@ -8,8 +8,8 @@ import pytest
 from coexistence.behaviors.push_recovery import RecoveryCriteria
 from coexistence.errors import ParameterError
 from coexistence.gait.footsteps import PhaseKind
+from coexistence.plants.disturbances import Push
 from coexistence.robots.nao import NAO_MPC
-from coexistence.sim.disturbances import Push
 from coexistence.sim.studies import push_recovery_sweep, push_run, push_time_at
 
 NAO = NAO_MPC

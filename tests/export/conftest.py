@@ -50,7 +50,8 @@ def behaviors_run(framework_run: Path, tmp_path_factory: pytest.TempPathFactory)
     behaviors[:, list(Behavior).index(Behavior.VISUAL_TRACKING)] = np.arange(state.size) % 2
     arrays["humans"] = arrays["humans"].copy()
     arrays["humans"][:ABSENT] = np.nan
-    np.savez_compressed(out / "trajectory.npz", **arrays, behaviors=behaviors)
+    arrays["behaviors"] = behaviors  # a known pattern, replacing the run's own
+    np.savez_compressed(out / "trajectory.npz", **arrays)
     return out
 
 

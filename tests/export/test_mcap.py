@@ -138,7 +138,9 @@ def test_fullbody_joint_states(fullbody_run: Path, tmp_path: Path) -> None:
     z = trajectory(fullbody_run)
     topics, messages = read(write_mcap(load_run(fullbody_run), tmp_path / "fb.mcap"))
     assert topics["/joint_states"] == ("foxglove.JointStates", z["t"].size)
-    assert "/supervisor" not in topics and "/people" not in topics
+    assert "/people" not in topics
+    # a walk is the loop with the supervisor off: always in locomotion, nothing active
+    assert {m[1]["state"] for m in messages["/supervisor"]} == {"locomotion"}
     model = mujoco.MjModel.from_xml_path(str(get_fullbody("nao").model_path))
     hinges = [model.joint(j).name for j in range(1, model.njnt)]
     i = z["t"].size // 2

@@ -40,7 +40,8 @@ def test_page_is_self_contained(framework_run: Path, tmp_path: Path) -> None:
     assert [a["r"] for a in data["meta"]["areas"]] == [0.1, 1.0, 2.5]
     assert data["obstacles"] == [{"kind": "disc", "c": [1.7, -0.25], "r": 0.12}]
     assert len(data["footsteps"]) == z["footsteps"].shape[0]
-    assert data["skeleton"] is None and data["behaviors"] is None
+    assert data["skeleton"] is None
+    assert len(data["behaviors"]) == z["t"].size  # the active behaviors as recorded
 
 
 def test_nan_is_null_and_closing_tags_are_escaped(behaviors_run: Path, tmp_path: Path) -> None:

@@ -12,6 +12,7 @@ import pytest
 
 from coexistence.errors import ScenarioError
 from coexistence.export.run_data import STATE_NAMES, load_run
+from coexistence.safety import Behavior
 from coexistence.sim.scenario import resolve_scenario_path
 from coexistence.world.shapes import Disc, Polygon
 from tests.export.conftest import trajectory
@@ -46,7 +47,12 @@ def test_framework_run_read_as_written(framework_run: Path) -> None:
         (e["time"], e["to"]) for e in metrics["transitions"]
     ]
     assert run.supervisor.state_name(run.n - 1) == STATE_NAMES[int(z["state"][-1])]
-    assert run.supervisor.behaviors is None and run.supervisor.active_behaviors(0) == ()
+    # the active behaviors as recorded (trajectory.npz ``behaviors``)
+    assert run.supervisor.behaviors is not None
+    np.testing.assert_array_equal(run.supervisor.behaviors, z["behaviors"] > 0)
+    names = [b.value for b in Behavior]
+    first = tuple(n for n, on in zip(names, z["behaviors"][0] > 0, strict=True) if on)
+    assert run.supervisor.active_behaviors(0) == first
     # every (n,) array is a scalar series, columns of the (n, m) ones too
     for key in ("d_uo", "scale_factor", "zmp_margin", "r_fall"):
         np.testing.assert_array_equal(run.scalars[key], z[key])
@@ -75,7 +81,9 @@ def test_fullbody_run_has_q(fullbody_run: Path) -> None:
     run = load_run(fullbody_run)
     z = trajectory(fullbody_run)
     assert run.q is not None and run.q.shape == z["q"].shape
-    assert run.supervisor is None and run.people == () and run.obstacles == ()
+    # a walk runs the loop with the supervisor off: always in locomotion, no behavior
+    assert run.supervisor is not None and set(run.supervisor.state) == {2}
+    assert run.people == () and run.obstacles == ()
 
 
 def _copy(run_dir: Path, tmp_path: Path) -> Path:
@@ -158,6 +166,7 @@ def test_a_run_of_an_unknown_scenario_has_no_world(framework_run: Path, tmp_path
     run_dir = _copy(framework_run, tmp_path)
     metrics = json.loads((run_dir / "metrics.json").read_text())
     metrics["scenario"] = "made_up"
+    del metrics["world"]  # as a run written before metrics.json had its world
     (run_dir / "metrics.json").write_text(json.dumps(metrics))
     run = load_run(run_dir)
     assert run.obstacles == () and run.thresholds is None
@@ -172,6 +181,9 @@ def test_the_world_of_a_campaign_episode_is_its_own_scenario_file(
     episode = tmp_path / "episodes" / "00003"
     run_dir = episode / "run"
     shutil.copytree(framework_run, run_dir)
+    metrics = json.loads((run_dir / "metrics.json").read_text())
+    del metrics["world"]  # the scenario files are the fallback for a metrics.json without it
+    (run_dir / "metrics.json").write_text(json.dumps(metrics))
     text = resolve_scenario_path("framework_demo_lipm").read_text()
     assert "center = [1.7, -0.25]" in text
     (episode / "scenario.toml").write_text(

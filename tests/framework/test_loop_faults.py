@@ -21,11 +21,11 @@ from coexistence.framework.loop import (
 from coexistence.gait.footsteps import Footstep, Side
 from coexistence.gait.lipm import LipState
 from coexistence.perception.fall_risk import BalanceSample, FallRiskParameters
+from coexistence.plants.reduced import ReducedModelRobot
 from coexistence.robots import get_robot
 from coexistence.safety import Behavior, RobotState, SafetySupervisor, SupervisorConfig
 from coexistence.sim.build import evasion_parameters
 from coexistence.sim.perception import PerceptionSection, ScenePerception
-from coexistence.sim.reduced_model import ReducedModelRobot
 from coexistence.sim.scenario import EvasionSection
 from coexistence.sim.world_spec import Crowd, HumanSpec
 

@@ -22,16 +22,22 @@ from coexistence.gait.locomotion import VelocityReference
 from coexistence.gait.planned_gait import StandingGenerator
 from coexistence.manipulation.add_contact import TableTop
 from coexistence.manipulation.hand_motion import HandMotion, HandMotionParameters
-from coexistence.robots.fullbody import get_fullbody
-from coexistence.sim.mujoco import BoxSpec, FullBodySimulation, RobotState, SceneSpec, build_scene
-from coexistence.sim.mujoco.fullbody_loop import (
+from coexistence.plants.mujoco import (
+    BoxSpec,
+    FullBodySimulation,
+    RobotState,
+    SceneSpec,
+    build_scene,
+)
+from coexistence.plants.mujoco.fullbody_loop import (
     FullBodyExecutor,
     LoopSettings,
     default_settings,
     settle,
 )
-from coexistence.sim.mujoco.gaits import standing_feet
-from coexistence.sim.mujoco.hand_contact import HandContact, hand_contact_force
+from coexistence.plants.mujoco.gaits import standing_feet
+from coexistence.plants.mujoco.hand_contact import HandContact, hand_contact_force
+from coexistence.robots.fullbody import get_fullbody
 
 DT = 0.01
 TABLE = TableTop(centre=(0.21, 0.0), size=(0.2, 0.2), height=0.30)

@@ -1,4 +1,4 @@
-"""Measured hand contact (sim/mujoco/hand_contact.py): NAO's left hand resting on the table
+"""Measured hand contact (plants/mujoco/hand_contact.py): NAO's left hand resting on the table
 (tests/manipulation/rig.py)."""
 
 from __future__ import annotations
@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from coexistence.errors import UnknownChoiceError
-from coexistence.sim.mujoco.hand_contact import hand_contact_force, subtree_geoms
+from coexistence.plants.mujoco.hand_contact import hand_contact_force, subtree_geoms
 
 from .rig import HAND_OFFSET, TABLE, VIA, contact_settings, make_rig
 

@@ -6,8 +6,8 @@ from scipy.integrate import solve_ivp
 
 from coexistence.errors import ParameterError
 from coexistence.gait.lipm import LipModel, LipState
-from coexistence.sim.disturbances import Push
-from coexistence.sim.reduced_model import step_lip
+from coexistence.plants.disturbances import Push
+from coexistence.plants.reduced import step_lip
 
 MODEL = LipModel(com_height=0.26)
 MASS = 5.3

@@ -8,8 +8,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from coexistence.control import KinematicController, WholeBodyReference
+from coexistence.plants.mujoco import FullBodySimulation, RobotState, SceneSpec, build_scene
 from coexistence.robots.fullbody import get_fullbody
-from coexistence.sim.mujoco import FullBodySimulation, RobotState, SceneSpec, build_scene
 
 
 @dataclass

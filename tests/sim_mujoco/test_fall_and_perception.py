@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from coexistence.errors import ParameterError, UnknownChoiceError
+from coexistence.plants.mujoco import FallReason, PersonSpec, SceneSpec
+from coexistence.plants.mujoco.state import measure_zmp
 from coexistence.robots.fullbody import fullbody_names
-from coexistence.sim.mujoco import FallReason, PersonSpec, SceneSpec
-from coexistence.sim.mujoco.state import measure_zmp
 
 from .loop import make_rig
 

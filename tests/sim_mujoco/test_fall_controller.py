@@ -1,6 +1,6 @@
-"""The safe-fall controller (sim/mujoco/fall_controller.py): the posture per kind from the
+"""The safe-fall controller (plants/mujoco/fall_controller.py): the posture per kind from the
 robots' joint conventions, the lifecycle, compliance at impact; and the balance sample of the
-simulated robot (sim/mujoco/balance.py)."""
+simulated robot (plants/mujoco/balance.py)."""
 
 from __future__ import annotations
 
@@ -13,11 +13,15 @@ import pytest
 from coexistence.behaviors.safe_fall import FallPlan, PostureKind
 from coexistence.errors import LifecycleError
 from coexistence.gait.footsteps import Footstep, Side
+from coexistence.plants.mujoco import FullBodySimulation, build_scene
+from coexistence.plants.mujoco.balance import balance_sample, plan_footstep_to_world
+from coexistence.plants.mujoco.fall_controller import (
+    FallController,
+    FallControllerSettings,
+    FallPhase,
+)
 from coexistence.robots import get_robot
 from coexistence.robots.fullbody import fullbody_names, get_fullbody
-from coexistence.sim.mujoco import FullBodySimulation, build_scene
-from coexistence.sim.mujoco.balance import balance_sample, plan_footstep_to_world
-from coexistence.sim.mujoco.fall_controller import FallController, FallControllerSettings, FallPhase
 
 
 def plan(kind: PostureKind, relative: float) -> FallPlan:
@@ -132,8 +136,8 @@ def test_plan_footsteps_go_to_the_world_by_the_drift() -> None:
 def test_next_touchdown_is_the_swing_target_or_a_planned_foot_in_the_air() -> None:
     from coexistence.gait.footsteps import GaitPhase, PhaseKind
     from coexistence.gait.locomotion import LocomotionOutput, SolveStatus
-    from coexistence.sim.mujoco.balance import next_touchdown
-    from coexistence.sim.mujoco.state import FootContact
+    from coexistence.plants.mujoco.balance import next_touchdown
+    from coexistence.plants.mujoco.state import FootContact
 
     left, right = Footstep(0.0, 0.05, 0.0, Side.LEFT), Footstep(0.0, -0.05, 0.0, Side.RIGHT)
     phase = GaitPhase(PhaseKind.DOUBLE_SUPPORT, 1, (left, right), None, None, 0.0, 1.0)

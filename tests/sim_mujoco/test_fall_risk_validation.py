@@ -1,4 +1,4 @@
-"""Validation of r_fall and of the safe fall on the MuJoCo full body (sim/mujoco/fall_study.py;
+"""Validation of r_fall and of the safe fall on the MuJoCo full body (sim/fall_study.py;
 slow suite). Measured on this machine (numbers in the commit message and bench_safe_fall.py):
 
 - the shipped walks stay below r_fall_low (0.3): max r_fall NAO walk 0.11, estop 0.02, JVRC-1
@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from coexistence.sim.mujoco.fall_study import (
+from coexistence.sim.fall_study import (
     R_FALL_HIGH,
     R_FALL_LOW,
     PushTrial,

@@ -1,5 +1,5 @@
-"""The full body as the framework loop's robot (sim/mujoco/framework_robot.py) and the
-framework video (sim/mujoco/framework_video.py).
+"""The full body as the framework loop's robot (plants/mujoco/framework_robot.py) and the
+framework video (plants/mujoco/framework_video.py).
 
 Default suite, NAO: standing under StandingGenerator outputs; a 4-step planned maneuver with the
 thesis evasion timing (0.425 / 0.122 s, 0.08 m steps as the evasion's Delta); a few seconds of
@@ -27,15 +27,15 @@ from coexistence.gait.ismpc import IsMpc
 from coexistence.gait.locomotion import LocomotionGenerator, VelocityReference
 from coexistence.gait.planned_gait import PlannedGait, PlannedGaitGenerator, StandingGenerator
 from coexistence.gait.timing import GaitTiming
+from coexistence.plants.mujoco import FullBodySimulation, SceneSpec, build_scene
+from coexistence.plants.mujoco.framework_robot import FullBodyRobot
+from coexistence.plants.mujoco.fullbody_loop import settle
+from coexistence.plants.mujoco.render import RenderingUnavailable
+from coexistence.plants.mujoco.world_scene import PARKED
 from coexistence.robots import get_robot
 from coexistence.robots.fullbody import get_fullbody
 from coexistence.safety import KinematicChain
-from coexistence.sim.build import fullbody_parameters
-from coexistence.sim.mujoco import FullBodySimulation, SceneSpec, build_scene
-from coexistence.sim.mujoco.framework_robot import FullBodyRobot, build_framework_robot
-from coexistence.sim.mujoco.fullbody_loop import settle
-from coexistence.sim.mujoco.render import RenderingUnavailable
-from coexistence.sim.mujoco.world_scene import PARKED
+from coexistence.sim.build import build_framework_robot, fullbody_parameters
 from coexistence.sim.scenario import IsMpcSection, parse_scenario
 
 DT = 0.01
@@ -237,7 +237,7 @@ def test_head_target_is_validated_and_kept():
 
 
 def test_framework_video_writes_mp4_and_snapshots(tmp_path):
-    from coexistence.sim.mujoco.framework_video import FrameworkVideo
+    from coexistence.plants.mujoco.framework_video import FrameworkVideo
 
     scenario = parse_scenario(_toml(SCENE), source="<test>")
     robot = build_framework_robot(scenario, get_robot("nao"), settle_time=0.05)

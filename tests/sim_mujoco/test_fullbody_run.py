@@ -20,18 +20,18 @@ import numpy as np
 import pytest
 
 from coexistence.cli import main
+from coexistence.plants.mujoco import build_scene
+from coexistence.plants.mujoco.render import RenderingUnavailable, make_renderer
 from coexistence.robots.fullbody import get_fullbody
 from coexistence.sim.build import final_stop_time
-from coexistence.sim.mujoco import build_scene
-from coexistence.sim.mujoco.render import RenderingUnavailable, make_renderer
-from coexistence.sim.mujoco.walk_recorder import (
+from coexistence.sim.runner import run_scenario
+from coexistence.sim.scenario import SCENARIO_DIR, Scenario, load_scenario
+from coexistence.sim.scene import world_scene_spec
+from coexistence.sim.walk_recorder import (
     EXTRA_ARRAYS,
     ZMP_EXCURSION_TOLERANCE,
     FullBodyMetrics,
 )
-from coexistence.sim.mujoco.world_scene import world_scene_spec
-from coexistence.sim.runner import run_scenario
-from coexistence.sim.scenario import SCENARIO_DIR, Scenario, load_scenario
 
 FULLBODY = sorted(SCENARIO_DIR.glob("fullbody_*.toml"))
 SMOKE_DURATION = {"nao": 1.5, "jvrc1": 1.5}

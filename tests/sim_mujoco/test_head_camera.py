@@ -15,16 +15,16 @@ from coexistence.behaviors.visual_tracking import (
     image_error,
 )
 from coexistence.errors import LifecycleError, ParameterError, UnknownChoiceError
-from coexistence.robots.fullbody import get_fullbody
-from coexistence.sim.mujoco import FullBodySimulation, PersonSpec, SceneSpec, build_scene
-from coexistence.sim.mujoco.head_camera import (
+from coexistence.plants.mujoco import FullBodySimulation, PersonSpec, SceneSpec, build_scene
+from coexistence.plants.mujoco.head_camera import (
     CameraFrame,
     CameraIntrinsics,
     HeadCamera,
     camera_pose,
     scene_candidates,
 )
-from coexistence.sim.mujoco.render import RenderingUnavailable
+from coexistence.plants.mujoco.render import RenderingUnavailable
+from coexistence.robots.fullbody import get_fullbody
 
 PERSON = PersonSpec("p", (2.0, 0.3))
 

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from coexistence.plants.mujoco.scene import build_scene
+from coexistence.plants.mujoco.simulation import FullBodySimulation
 from coexistence.robots.fullbody import get_fullbody
-from coexistence.sim.mujoco.scene import build_scene
-from coexistence.sim.mujoco.simulation import FullBodySimulation
 
 
 def test_the_push_force_ramps_in_then_holds_then_stops() -> None:

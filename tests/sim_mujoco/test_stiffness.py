@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from coexistence.errors import ParameterError
+from coexistence.plants.mujoco.scene import build_scene
+from coexistence.plants.mujoco.simulation import FullBodySimulation
 from coexistence.robots.fullbody import get_fullbody
-from coexistence.sim.mujoco.scene import build_scene
-from coexistence.sim.mujoco.simulation import FullBodySimulation
 
 
 @pytest.fixture(scope="module")

@@ -34,9 +34,9 @@ import numpy as np
 import pytest
 
 from coexistence.gait.footsteps import Side
+from coexistence.plants.mujoco import FullBodySimulation, SceneSpec, build_scene
+from coexistence.plants.mujoco.gaits import standing_feet
 from coexistence.robots.fullbody import get_fullbody
-from coexistence.sim.mujoco import FullBodySimulation, SceneSpec, build_scene
-from coexistence.sim.mujoco.gaits import standing_feet
 from coexistence.sim.runner import RunResult, run_scenario
 from coexistence.sim.scenario import parse_scenario
 

@@ -1,7 +1,7 @@
 """Push reaction of the IS-MPC on the reduced model (thesis sec. 7.2, Fig. 7.11).
 
 The MPC re-plans every cycle from the measured state, so a push (a CoM velocity jump, or a force
-over a duration: :class:`~coexistence.sim.disturbances.Push`) is seen at the next cycle and the
+over a duration: :class:`~coexistence.plants.disturbances.Push`) is seen at the next cycle and the
 footsteps adapt: pushed from behind while stepping in place, the ZMP constraint (eq. 3.13)
 forces the robot to step forward.
 

@@ -1,6 +1,6 @@
 """Safe fall: where and how to fall (thesis sec. 6.1; triggered by r_fall > r_fall_high,
 sec. 4.3.1). Pure: the realisation on the full body is
-:class:`coexistence.sim.mujoco.fall_controller.FallController`.
+:class:`coexistence.plants.mujoco.fall_controller.FallController`.
 
 Where. The *natural* fall direction psi_n is that of the capture-point error from the support
 centre, xi - c_S (xi = c + c'/eta, eq. 5.15; :attr:`FallRisk.fall_direction`). The robot can

@@ -4,7 +4,7 @@ The thesis proposes the behavior (keep the gaze on the closest unexpected object
 of view, "be on the lookout") and casts it as image-space visual servoing; the law below is the
 classical IBVS of a point feature (Chaumette & Hutchinson, "Visual servo control, Part I",
 IEEE RAM 2006), restricted to the two rotations of a humanoid's neck. Pure numpy: the image
-measurement comes from :mod:`coexistence.sim.mujoco.head_camera` (or any detector).
+measurement comes from :mod:`coexistence.plants.mujoco.head_camera` (or any detector).
 
 Frames. ``c``: the vision camera frame, x right, y down, z along the optical axis. A MuJoCo
 camera frame (x right, y up, looking along -z) maps to it by ``R_c = R_mj diag(1, -1, -1)``;

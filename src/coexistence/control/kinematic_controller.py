@@ -103,7 +103,7 @@ class KinematicController:
         robot: full-body constants (frames, joints, standing keyframe).
         model: the robot's MuJoCo model (default: loaded from ``robot.model_path``). A scene
             model holding the robot and other bodies works too, provided the robot's free
-            joint is the first joint (as :mod:`coexistence.sim.mujoco` builds it).
+            joint is the first joint (as :mod:`coexistence.plants.mujoco` builds it).
         weights: task costs.
         solver: a qpsolvers solver name.
     """

@@ -295,8 +295,9 @@ def _world(metrics_path: Path, metrics: Mapping[str, Any], scenario: Path | None
     """Obstacles, thresholds and people from metrics.json (its ``world`` table, written by
     every robot run), else from the scenario file."""
     world = metrics.get("world")
-    if isinstance(world, dict):
-        metrics = world
+    if isinstance(world, dict):  # the run's own world, unless a top-level key overrides it
+        keys = ("obstacles", "thresholds", "humans")
+        metrics = {**world, **{k: metrics[k] for k in keys if k in metrics}}
     from_file = _world_from_scenario(scenario) if scenario is not None else _World()
     obstacles = from_file.obstacles
     if "obstacles" in metrics:

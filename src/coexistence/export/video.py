@@ -1,7 +1,7 @@
 """The run's video (``video.mp4``, ``coexistence run --video``) as time-stamped JPEG frames.
 
 The video of a full-body run is the scene with the safety areas, the state and, when the robot
-has a head camera, the camera's image as an inset (``sim/mujoco/framework_video.py``). The run
+has a head camera, the camera's image as an inset (``plants/mujoco/framework_video.py``). The run
 does not record the frame times; they are the video writer's rule replayed over the run's ticks
 ``t``: a frame at a tick once ``1 / fps`` has passed since the last frame (the first at
 ``t[0]``). When that rule does not give the video's frame count, the times are unknown and the

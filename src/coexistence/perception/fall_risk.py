@@ -224,7 +224,7 @@ class FallRiskParameters:
         """The tuned parameters of robot ``name`` (``nao`` or ``jvrc1``): the capture-point and
         ZMP margins in sole widths w (NAO 0.088 m, JVRC-1 0.12 m): m_safe = 0.25 w,
         m_fall = 0.9 w (r_cp = 0.7 at xi 0.55 w outside), m_zmp = 0.1 w; theta_fall the robot's
-        fall threshold. Tuned on the full body (sim/mujoco/fall_study.py): the capture-point
+        fall threshold. Tuned on the full body (sim/fall_study.py): the capture-point
         excursions of recovered pushes on the standing robots scale with the sole width (NAO
         up to 0.43 w outside, JVRC-1 0.49 w), not with the CoM height."""
         from coexistence.robots import get_robot

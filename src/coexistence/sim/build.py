@@ -10,7 +10,7 @@
   IS-MPC (``generator = "ismpc"``), or the planned walk of ``[zmp_plan]`` (closed-form CoM,
   eq. 3.9), with the scripted ``[emergency_stop]`` and ``[footstep_adaptation]``;
 
-the robot it commands (:class:`~coexistence.sim.reduced_model.ReducedModelRobot`, or the MuJoCo
+the robot it commands (:class:`~coexistence.plants.reduced.ReducedModelRobot`, or the MuJoCo
 full body) and the people (:class:`~coexistence.sim.world_spec.Crowd`) and their perception.
 The run kinds and the tables each accepts are in :mod:`coexistence.sim.run_kind`.
 """
@@ -30,7 +30,9 @@ from coexistence.behaviors.evasion.feasibility import MapClearance
 from coexistence.behaviors.footstep_adaptation import FootstepAdaptationParameters
 from coexistence.behaviors.safe_fall import SafeFallParameters
 from coexistence.behaviors.visual_tracking import VisualServoParameters
+from coexistence.control import KinematicController
 from coexistence.control.heading_hold import HeadingHoldParameters
+from coexistence.errors import ScenarioError
 from coexistence.framework.fixed_task import FixedTask, FixedTaskSupervisor
 from coexistence.framework.goal import GoalReachingParameters
 from coexistence.framework.head import HeadSettings
@@ -50,18 +52,24 @@ from coexistence.gait.locomotion import VelocityReference
 from coexistence.gait.planned_gait import PlannedGait
 from coexistence.gait.timing import GaitTiming
 from coexistence.perception.fall_risk import FallRiskParameters
+from coexistence.plants.mujoco import FullBodySimulation, build_scene
+from coexistence.plants.mujoco.framework_robot import (
+    CONTACT_DCM_GAIN,
+    SETTLE_TIME,
+    CameraSettings,
+    FullBodyRobot,
+)
+from coexistence.plants.mujoco.framework_video import FrameworkVideo
+from coexistence.plants.mujoco.fullbody_loop import LoopSettings, default_settings, settle
+from coexistence.plants.mujoco.world_scene import place_people
+from coexistence.plants.reduced import ReducedModelRobot
 from coexistence.robots import RobotConstants
 from coexistence.robots.fullbody import get_fullbody
 from coexistence.safety import KinematicChain, RobotState, SafetySupervisor, TaskKind
+from coexistence.sim.body_recorder import BodyRecorder
 from coexistence.sim.commands import CommandSchedule, VelocityCommand
 from coexistence.sim.manipulation_task import manipulation_generator
-from coexistence.sim.mpc_metrics import mpc_parameters
-from coexistence.sim.mujoco.body_recorder import BodyRecorder
-from coexistence.sim.mujoco.framework_robot import FullBodyRobot, build_framework_robot
-from coexistence.sim.mujoco.framework_video import FrameworkVideo
-from coexistence.sim.mujoco.walk_recorder import WalkRecorder
 from coexistence.sim.perception import PerceptionSection, ScenePerception
-from coexistence.sim.reduced_model import ReducedModelRobot
 from coexistence.sim.run_kind import RunKind
 from coexistence.sim.scenario import (
     EvasionSection,
@@ -71,9 +79,13 @@ from coexistence.sim.scenario import (
     IsMpcSection,
     SafeFallSection,
     Scenario,
+    StopActionsSection,
     VisualTrackingSection,
     ZmpPlanSection,
 )
+from coexistence.sim.scene import world_scene_spec
+from coexistence.sim.validation import mpc_set
+from coexistence.sim.walk_recorder import WalkRecorder
 from coexistence.sim.world_spec import Crowd
 from coexistence.world.frames import mean_angle
 
@@ -97,9 +109,9 @@ def final_stop_time(commands: tuple[VelocityCommand, ...]) -> float | None:
 
 def fullbody_parameters(section: IsMpcSection, robot: RobotConstants) -> MpcParameters:
     """The IS-MPC parameters of a full-body scenario: the robot's set with every ``[ismpc]``
-    override (:func:`~coexistence.sim.mpc_metrics.mpc_parameters`), at the robot's gait-level
+    override (:func:`~coexistence.sim.validation.mpc_set`), at the robot's gait-level
     LIP height and full-body swing apex (``FullBodyConstants.swing_height``)."""
-    params = mpc_parameters(section, robot)
+    params = mpc_set(section, robot)
     changes: dict[str, object] = {"lip": robot.lip}
     swing = get_fullbody(robot.name).swing_height
     if swing is not None:
@@ -152,6 +164,56 @@ def build_planned_gait(
     )
 
 
+def build_framework_robot(
+    scenario: Scenario,
+    robot: RobotConstants,
+    *,
+    crowd: Crowd | None = None,
+    settings: LoopSettings | None = None,
+    settle_time: float = SETTLE_TIME,
+) -> FullBodyRobot:
+    """The full body of ``robot`` in the scene of ``scenario`` (its ``[[humans]]`` and
+    ``[[obstacles]]``, :func:`~coexistence.sim.scene.world_scene_spec`), settled
+    standing for ``settle_time`` (s), at loop time 0; the people follow ``crowd`` (default: a
+    :class:`Crowd` of the scenario's humans, :attr:`FullBodyRobot.crowd`), the scenario's
+    pushes act in loop time. A scenario with hand tasks (a ``[manipulation]`` table or a
+    contact surface) runs with the capture-point gain :data:`CONTACT_DCM_GAIN`. The head
+    camera renders as ``[visual_tracking]`` says (default: on) with the people and the unmapped
+    obstacles as the detection candidates."""
+    body = get_fullbody(robot.name)
+    period = scenario.scenario.control_period
+    if abs(period - body.control_period) > 1e-12:
+        raise ScenarioError(
+            scenario.source, "scenario.control_period",
+            f"the full body runs at {body.control_period} s, got {period} s",
+        )  # fmt: skip
+    if settings is None and (scenario.manipulation is not None or any(
+            o.surface for o in scenario.obstacles)):  # fmt: skip
+        settings = dataclasses.replace(default_settings(body), dcm_gain=CONTACT_DCM_GAIN)
+    scene = build_scene(body, world_scene_spec(scenario.humans, scenario.obstacles))
+    simulation = FullBodySimulation(scene)
+    controller = KinematicController(body, scene.model)
+    crowd = crowd if crowd is not None else Crowd(scenario.humans)
+    place_people(simulation, crowd, 0.0)
+    settle(simulation, controller, duration=settle_time)
+    tracking = scenario.visual_tracking or VisualTrackingSection()
+    camera = (
+        CameraSettings(tracking.width, tracking.height, tracking.rate, tracking.min_pixels)
+        if tracking.camera else None
+    )  # fmt: skip
+    stops = scenario.stop_actions or StopActionsSection()
+    unexpected = {o.name for o in scenario.obstacles if not o.mapped}
+    candidates = {geom: name for name, geom in scene.person_geoms.items()} | {
+        geom: name for name, geom in scene.obstacle_geoms.items() if name in unexpected
+    }
+    return FullBodyRobot(
+        simulation, controller, settings=settings, crowd=crowd, pushes=scenario.pushes,
+        camera=camera, candidates=candidates,
+        surfaces=frozenset(f"obstacle_{o.name}" for o in scenario.obstacles if o.surface),
+        a2_stiffness=stops.a2_stiffness, a1_fold_arms=stops.a1_fold_arms,
+    )  # fmt: skip
+
+
 def evasion_parameters(section: EvasionSection, robot: RobotConstants) -> EvasionParameters:
     """The evasion parameters of a ``[evasion]`` table on ``robot``."""
     return EvasionParameters(
@@ -171,7 +233,7 @@ def walking_settings(scenario: Scenario, robot: RobotConstants) -> WalkingSettin
     """The IS-MPC set (robot's, with the ``[ismpc]`` overrides), the goal-reaching law, the
     footstep adaptation (``[footstep_adaptation]``) and the emergency stop's tolerances
     (``[emergency_stop]``) of a walking or framework scenario."""
-    params = mpc_parameters(scenario.ismpc or IsMpcSection(), robot)
+    params = mpc_set(scenario.ismpc or IsMpcSection(), robot)
     adaptation_section = scenario.footstep_adaptation or FootstepAdaptationSection()
     adaptation = None
     if adaptation_section.enabled:
@@ -314,7 +376,7 @@ def build_run(scenario: Scenario, robot: RobotConstants, *, video: bool = False)
     section = scenario.scenario
     dt = section.control_period
     kind = scenario.kind
-    crowd = Crowd(scenario.humans)
+    crowd = Crowd(scenario.humans, obstacles=tuple(o.build_shape() for o in scenario.obstacles))
     perception = ScenePerception(scenario.perception or PerceptionSection(), crowd,
                                  scenario.obstacles)  # fmt: skip
     evasion = scenario.evasion or EvasionSection()

@@ -196,7 +196,7 @@ class SupervisionMetrics:
     fall_time_s: float | None
     max_r_fall: float = 0.0
     body: dict[str, object] = field(default_factory=dict)
-    """The full body's chapter 6 metrics (:class:`~coexistence.sim.mujoco.body_recorder.
+    """The full body's chapter 6 metrics (:class:`~coexistence.sim.body_recorder.
     BodyRecorder`), flattened into the JSON."""
 
     def to_json(self) -> dict[str, object]:

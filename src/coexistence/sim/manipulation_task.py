@@ -16,8 +16,8 @@ from coexistence.manipulation.add_contact import ContactReachParameters, TableTo
 from coexistence.manipulation.force_limit import ForceLimitParameters
 from coexistence.manipulation.hand_motion import HandMotionParameters
 from coexistence.robots import RobotConstants
-from coexistence.sim.mujoco.world_scene import polygon_box
 from coexistence.sim.scenario import AddContactSection, Scenario
+from coexistence.sim.scene import polygon_box
 
 
 def manipulation_generator(

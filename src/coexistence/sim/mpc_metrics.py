@@ -1,9 +1,9 @@
-"""The IS-MPC of a scenario (thesis sec. 3.3, 7.2): its parameters and its metrics.
+"""The metrics of the IS-MPC of a run (thesis sec. 3.3, 7.2).
 
-:func:`mpc_parameters` is the robot's set with the ``[ismpc]`` overrides. Every run in which
-the IS-MPC walked gets :class:`MpcMetrics` (SI units): mean tracked velocity against the mean
-reference, in the robot frame (the frame of the support foot), and the turning rate; the
-largest violation of the ZMP constraint (eq. 3.13,
+Every run in which the IS-MPC walked (its parameters: :func:`coexistence.sim.validation.
+mpc_set`, the robot's set with the ``[ismpc]`` overrides) gets :class:`MpcMetrics` (SI units):
+mean tracked velocity against the mean reference, in the robot frame (the frame of the support
+foot), and the turning rate; the largest violation of the ZMP constraint (eq. 3.13,
 :func:`~coexistence.gait.ismpc.checks.zmp_box_violation`), of the kinematic constraint
 (eq. 3.14) and of theta_max; the divergence flag (the run ends once the CoM is farther than
 ``divergence_distance`` from the support feet: the standard MPC at a short horizon,
@@ -24,16 +24,13 @@ import numpy as np
 from coexistence.behaviors.emergency_stop import EmergencyStop
 from coexistence.framework.loop import LoopTick
 from coexistence.gait.footsteps import Footstep
-from coexistence.gait.ismpc import Formulation, MpcParameters, TailKind
+from coexistence.gait.ismpc import MpcParameters
 from coexistence.gait.ismpc.checks import (
     feasibility_violation,
     yaw_step_violation,
     zmp_box_violation,
 )
 from coexistence.gait.locomotion import SolveStatus
-from coexistence.robots import RobotConstants
-from coexistence.robots.jvrc1 import HRP4_MPC
-from coexistence.robots.nao import NAO_MPC
 from coexistence.sim.scenario import IsMpcSection
 
 
@@ -62,26 +59,6 @@ class MpcMetrics:
 
     def to_json(self) -> dict[str, object]:
         return asdict(self)
-
-
-def mpc_parameters(section: IsMpcSection, robot: RobotConstants) -> MpcParameters:
-    """The robot's IS-MPC parameter set with the section's overrides."""
-    name = section.parameter_set or ("hrp4" if robot.name == "jvrc1" else "nao")
-    base = HRP4_MPC if name == "hrp4" else NAO_MPC
-    changes: dict[str, object] = {
-        "formulation": Formulation(section.formulation),
-        "tail": TailKind(section.tail),
-    }
-    for key in ("horizon", "k_x", "k_y", "initial_double_support", "theta_max"):
-        value = getattr(section, key)
-        if value is not None:
-            changes[key] = value
-    if section.single_support is not None or section.double_support is not None:
-        changes["timing"] = type(base.timing)(
-            single_support=section.single_support or base.timing.single_support,
-            double_support=section.double_support or base.timing.double_support,
-        )
-    return base.replace(**changes)
 
 
 def mpc_metrics(

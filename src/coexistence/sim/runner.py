@@ -33,6 +33,7 @@ from coexistence.behaviors.push_recovery import RecoveryCriteria, assess_recover
 from coexistence.errors import ScenarioError
 from coexistence.framework.loop import LoopTick
 from coexistence.framework.recording import Recording
+from coexistence.plants.mujoco.threads import single_threaded_blas
 from coexistence.robots import RobotConstants
 from coexistence.safety import Timeline
 from coexistence.sim.build import RunSetup, build_run
@@ -48,7 +49,6 @@ from coexistence.sim.collect import (
 )
 from coexistence.sim.metrics import GaitMetrics, gait_metrics
 from coexistence.sim.mpc_metrics import MpcMetrics, mpc_metrics
-from coexistence.sim.mujoco.threads import single_threaded_blas
 from coexistence.sim.run_kind import RunKind
 from coexistence.sim.scenario import IsMpcSection, SafeFallSection, Scenario, robot_of
 

@@ -55,12 +55,12 @@ from typing import Any, Literal
 
 from coexistence.data import data_dir
 from coexistence.errors import ParameterError, ScenarioError, UnknownChoiceError
+from coexistence.plants.disturbances import Push
 from coexistence.robots import RobotConstants, get_robot, robot_names
 from coexistence.safety.config import SupervisorConfig
 from coexistence.safety.script import SupervisorScript
 from coexistence.safety.thresholds import Thresholds
 from coexistence.sim.commands import CommandSchedule, VelocityCommand
-from coexistence.sim.disturbances import Push
 from coexistence.sim.expectations import Expectation, validate_expectations
 from coexistence.sim.perception import PerceptionSection
 from coexistence.sim.run_kind import RunKind, check_tables, run_kind

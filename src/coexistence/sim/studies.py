@@ -22,10 +22,10 @@ from coexistence.errors import ParameterError, require_positive
 from coexistence.gait.footsteps import PhaseKind
 from coexistence.gait.ismpc import MpcParameters
 from coexistence.gait.locomotion import SolveStatus, VelocityReference
-from coexistence.sim.disturbances import Push
-from coexistence.sim.mpc_metrics import mpc_parameters
+from coexistence.plants.disturbances import Push
 from coexistence.sim.runner import RunResult, run_scenario
 from coexistence.sim.scenario import Scenario, parse_scenario
+from coexistence.sim.validation import mpc_set
 
 
 def walk_scenario(
@@ -108,7 +108,7 @@ def push_run(
 def _parameters(result: RunResult) -> MpcParameters:
     scenario = result.scenario
     assert scenario.ismpc is not None
-    return mpc_parameters(scenario.ismpc, result.robot)
+    return mpc_set(scenario.ismpc, result.robot)
 
 
 @dataclass(frozen=True)

@@ -223,6 +223,11 @@ class Crowd:
         self._robot_last: FloatArray | None = None
         self._robot_heading = 0.0
 
+    @property
+    def names(self) -> tuple[str, ...]:
+        """The people's names, in order."""
+        return tuple(h.name for h in self.humans)
+
     def step(self, t: float, dt: float, target: FloatArray) -> None:
         """Advance pursuers and social-force pedestrians from ``t`` by ``dt`` (s); ``target``
         is the robot's position (m, (2,)): pursuers steer at it, pedestrians avoid it (its

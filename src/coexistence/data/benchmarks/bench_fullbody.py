@@ -10,8 +10,8 @@ import time
 import numpy as np
 
 from coexistence.control import KinematicController
+from coexistence.plants.mujoco import FullBodySimulation, SceneSpec, build_scene
 from coexistence.robots.fullbody import fullbody_names, get_fullbody
-from coexistence.sim.mujoco import FullBodySimulation, SceneSpec, build_scene
 
 
 def bench(name: str, duration: float) -> dict[str, float]:

@@ -10,9 +10,9 @@ import argparse
 
 import numpy as np
 
+from coexistence.plants.mujoco import FullBodySimulation, PersonSpec, SceneSpec, build_scene
+from coexistence.plants.mujoco.head_camera import HeadCamera, scene_candidates
 from coexistence.robots.fullbody import fullbody_names, get_fullbody
-from coexistence.sim.mujoco import FullBodySimulation, PersonSpec, SceneSpec, build_scene
-from coexistence.sim.mujoco.head_camera import HeadCamera, scene_candidates
 from timing import print_results, timed_samples  # benchmarks/ is on sys.path
 
 SIZES = ((160, 120), (320, 240))

@@ -1,7 +1,7 @@
 """Impact of provoked falls with and without the safe fall (thesis sec. 6.1) on the MuJoCo
 full body: the standing robot pushed in 8 directions (NAO 0.6 m/s, JVRC-1 0.5 m/s of CoM
 velocity, each a fall), then the four axis directions again with a person 20 deg off the push
-direction (:func:`coexistence.sim.mujoco.fall_study.impact_pushes`). Without the behavior the
+direction (:func:`coexistence.sim.fall_study.impact_pushes`). Without the behavior the
 standing controller commands until the fall is detected and the last set points are held; with
 it the fall controller takes over at r_fall > r_fall_high (crouch, arms, compliance, the fall
 direction bent away from the person).
@@ -11,7 +11,7 @@ touched the floor), the planned and achieved fall direction, the person's cleara
 :func:`run_benchmark`: ``<robot>_<body>_<median|mean>_<without|with>_m_s`` (a body that never
 touched counts as 0), ``..._touched_median_...`` (over the falls where it touched),
 ``<robot>_<body>_ratio`` (of the means, with / without), impacts, person contacts, the mean
-direction error (:func:`~coexistence.sim.mujoco.fall_study.compare_impacts`). ``--out`` writes
+direction error (:func:`~coexistence.sim.fall_study.compare_impacts`). ``--out`` writes
 every trial (JSON).
 """
 
@@ -23,7 +23,7 @@ import math
 import time
 from pathlib import Path
 
-from coexistence.sim.mujoco.fall_study import (
+from coexistence.sim.fall_study import (
     ImpactOutcome,
     compare_impacts,
     impact_pushes,

@@ -5,7 +5,7 @@ Conventions of the written models (shared by every robot of the library):
 - a free joint ``root`` on the root body; ``implicitfast`` integrator, 1 ms step;
 - one ``position`` actuator per actuated joint, named like the joint;
 - robot geoms have ``contype=1 conaffinity=2``: they touch the floor, people and obstacles
-  (``contype=2 conaffinity=1``, see :mod:`coexistence.sim.mujoco.scene`) but never each other
+  (``contype=2 conaffinity=1``, see :mod:`coexistence.plants.mujoco.scene`) but never each other
   (self-collision off: JVRC-1 collapses with it on);
 - geoms with a name ending in ``_sole`` are the feet (boxes); every other robot geom touching
   the floor means the robot fell;

@@ -16,7 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from coexistence.errors import UnknownChoiceError
-from coexistence.sim.mujoco.simulation import FullBodySimulation
+from coexistence.plants.mujoco.simulation import FullBodySimulation
 
 FloatArray = NDArray[np.float64]
 

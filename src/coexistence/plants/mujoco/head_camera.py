@@ -25,9 +25,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from coexistence.errors import LifecycleError, ParameterError, UnknownChoiceError, require_finite
-from coexistence.sim.mujoco.render import make_renderer
-from coexistence.sim.mujoco.scene import FullBodyScene
-from coexistence.sim.mujoco.simulation import FullBodySimulation
+from coexistence.plants.mujoco.render import make_renderer
+from coexistence.plants.mujoco.scene import FullBodyScene
+from coexistence.plants.mujoco.simulation import FullBodySimulation
 
 FloatArray = NDArray[np.float64]
 

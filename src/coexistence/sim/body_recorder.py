@@ -45,8 +45,8 @@ from numpy.typing import NDArray
 from coexistence.framework.body import Hand
 from coexistence.framework.head import HeadMode
 from coexistence.framework.loop import LoopStats, LoopTick
+from coexistence.plants.mujoco.framework_robot import FullBodyRobot, chain_joints
 from coexistence.safety import Behavior, RobotState, StopAction
-from coexistence.sim.mujoco.framework_robot import FullBodyRobot, chain_joints
 from coexistence.sim.scenario import Scenario
 
 FloatArray = NDArray[np.float64]

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from coexistence.gait.footsteps import Footstep, Side
-from coexistence.sim.mujoco.simulation import FullBodySimulation
+from coexistence.plants.mujoco.simulation import FullBodySimulation
 
 
 def standing_feet(simulation: FullBodySimulation) -> tuple[Footstep, Footstep]:

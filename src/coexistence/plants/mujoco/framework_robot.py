@@ -2,7 +2,7 @@
 Robot`, thesis Fig. 4.5: task generators -> kinematic control -> robot).
 
 :class:`FullBodyRobot` executes any locomotion output for one control period through the
-full-body closed loop's :class:`~coexistence.sim.mujoco.fullbody_loop.FullBodyExecutor`:
+full-body closed loop's :class:`~coexistence.plants.mujoco.fullbody_loop.FullBodyExecutor`:
 
 - standing (:class:`~coexistence.gait.planned_gait.StandingGenerator`) and the closed-form
   maneuvers (:class:`~coexistence.gait.planned_gait.PlannedGaitGenerator`): the CoM target is
@@ -33,9 +33,9 @@ Chapter 6 (:class:`~coexistence.framework.body.BodyCommand` of the period, from
 (``FullBodyConstants.folded_arms_*`` through the arm posture task), A2 scales the stiffness of
 the touched chain's servos to ``a2_stiffness`` while the rest holds its pose (restored when the
 stop ends); the safe-fall plan hands the body to the :class:`FallController`. Sensing: the head
-camera (:class:`~coexistence.sim.mujoco.head_camera.HeadCamera`, rendered at its rate) with
+camera (:class:`~coexistence.plants.mujoco.head_camera.HeadCamera`, rendered at its rate) with
 the unexpected objects as detection candidates, the balance sample of r_fall
-(:func:`~coexistence.sim.mujoco.balance.balance_sample`: the hand contacts in place count as
+(:func:`~coexistence.plants.mujoco.balance.balance_sample`: the hand contacts in place count as
 extra support) and the arms (shoulders, hands, hand contact forces).
 
 Fallback order of :meth:`apply`: safe fall -> the fall controller's set points (also after the
@@ -62,34 +62,29 @@ from coexistence.control.references import (
     HandTargets,
     WholeBodyReference,
 )
-from coexistence.errors import ParameterError, ScenarioError
+from coexistence.errors import ParameterError
 from coexistence.framework.body import NO_COMMAND, ArmSensing, BodyCommand, Hand
 from coexistence.gait.footsteps import Footstep
 from coexistence.gait.lipm import LipState
 from coexistence.gait.locomotion import LocomotionOutput
 from coexistence.perception.fall_risk import BalanceSample
-from coexistence.robots import RobotConstants, get_robot
-from coexistence.robots.fullbody import FullBodyConstants, get_fullbody
-from coexistence.safety import KinematicChain, StopAction
-from coexistence.sim.disturbances import Push
-from coexistence.sim.mujoco.balance import balance_sample, next_touchdown
-from coexistence.sim.mujoco.fall_controller import FallController
-from coexistence.sim.mujoco.fullbody_loop import (
+from coexistence.plants.disturbances import Push
+from coexistence.plants.mujoco.balance import balance_sample, next_touchdown
+from coexistence.plants.mujoco.fall_controller import FallController
+from coexistence.plants.mujoco.fullbody_loop import (
     FullBodyExecutor,
     LoopSettings,
-    default_settings,
-    settle,
 )
-from coexistence.sim.mujoco.gaits import standing_feet
-from coexistence.sim.mujoco.hand_contact import hand_contact_force
-from coexistence.sim.mujoco.head_camera import CameraFrame, HeadCamera, ImageDetection
-from coexistence.sim.mujoco.perception import UnexpectedContact
-from coexistence.sim.mujoco.scene import build_scene
-from coexistence.sim.mujoco.simulation import FullBodySimulation
-from coexistence.sim.mujoco.state import FallReason, RobotState
-from coexistence.sim.mujoco.world_scene import place_people, world_scene_spec
-from coexistence.sim.scenario import Scenario, StopActionsSection, VisualTrackingSection
-from coexistence.sim.world_spec import Crowd
+from coexistence.plants.mujoco.gaits import standing_feet
+from coexistence.plants.mujoco.hand_contact import hand_contact_force
+from coexistence.plants.mujoco.head_camera import CameraFrame, HeadCamera, ImageDetection
+from coexistence.plants.mujoco.perception import UnexpectedContact
+from coexistence.plants.mujoco.simulation import FullBodySimulation
+from coexistence.plants.mujoco.state import FallReason, RobotState
+from coexistence.plants.mujoco.world_scene import People, place_people
+from coexistence.robots import get_robot
+from coexistence.robots.fullbody import FullBodyConstants
+from coexistence.safety import KinematicChain, StopAction
 from coexistence.world.frames import PlanFrame, mean_angle
 
 FloatArray = NDArray[np.float64]
@@ -216,7 +211,7 @@ class FullBodyRobot:
         controller: KinematicController,
         *,
         settings: LoopSettings | None = None,
-        crowd: Crowd | None = None,
+        crowd: People | None = None,
         pushes: Sequence[Push] = (),
         time_offset: float | None = None,
         camera: CameraSettings | None = None,
@@ -616,53 +611,3 @@ def _arm_reach(model: mujoco.MjModel, robot: FullBodyConstants) -> float:
     shoulder = int(model.jnt_bodyid[model.joint(robot.arm_joints_left[0]).id])
     hand = data.site_xpos[model.site(robot.left_hand_site).id]
     return float(np.linalg.norm(hand - data.xpos[shoulder]))
-
-
-def build_framework_robot(
-    scenario: Scenario,
-    robot: RobotConstants,
-    *,
-    crowd: Crowd | None = None,
-    settings: LoopSettings | None = None,
-    settle_time: float = SETTLE_TIME,
-) -> FullBodyRobot:
-    """The full body of ``robot`` in the scene of ``scenario`` (its ``[[humans]]`` and
-    ``[[obstacles]]``, :func:`~coexistence.sim.mujoco.world_scene.world_scene_spec`), settled
-    standing for ``settle_time`` (s), at loop time 0; the people follow ``crowd`` (default: a
-    :class:`Crowd` of the scenario's humans, :attr:`FullBodyRobot.crowd`), the scenario's
-    pushes act in loop time. A scenario with hand tasks (a ``[manipulation]`` table or a
-    contact surface) runs with the capture-point gain :data:`CONTACT_DCM_GAIN`. The head
-    camera renders as ``[visual_tracking]`` says (default: on) with the people and the unmapped
-    obstacles as the detection candidates."""
-    body = get_fullbody(robot.name)
-    period = scenario.scenario.control_period
-    if abs(period - body.control_period) > 1e-12:
-        raise ScenarioError(
-            scenario.source, "scenario.control_period",
-            f"the full body runs at {body.control_period} s, got {period} s",
-        )  # fmt: skip
-    if settings is None and (scenario.manipulation is not None or any(
-            o.surface for o in scenario.obstacles)):  # fmt: skip
-        settings = dataclasses.replace(default_settings(body), dcm_gain=CONTACT_DCM_GAIN)
-    scene = build_scene(body, world_scene_spec(scenario.humans, scenario.obstacles))
-    simulation = FullBodySimulation(scene)
-    controller = KinematicController(body, scene.model)
-    crowd = crowd if crowd is not None else Crowd(scenario.humans)
-    place_people(simulation, crowd, 0.0)
-    settle(simulation, controller, duration=settle_time)
-    tracking = scenario.visual_tracking or VisualTrackingSection()
-    camera = (
-        CameraSettings(tracking.width, tracking.height, tracking.rate, tracking.min_pixels)
-        if tracking.camera else None
-    )  # fmt: skip
-    stops = scenario.stop_actions or StopActionsSection()
-    unexpected = {o.name for o in scenario.obstacles if not o.mapped}
-    candidates = {geom: name for name, geom in scene.person_geoms.items()} | {
-        geom: name for name, geom in scene.obstacle_geoms.items() if name in unexpected
-    }
-    return FullBodyRobot(
-        simulation, controller, settings=settings, crowd=crowd, pushes=scenario.pushes,
-        camera=camera, candidates=candidates,
-        surfaces=frozenset(f"obstacle_{o.name}" for o in scenario.obstacles if o.surface),
-        a2_stiffness=stops.a2_stiffness, a1_fold_arms=stops.a1_fold_arms,
-    )  # fmt: skip

@@ -16,7 +16,7 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from coexistence.sim.mujoco.scene import FullBodyScene
+from coexistence.plants.mujoco.scene import FullBodyScene
 
 FloatArray = NDArray[np.float64]
 

@@ -32,9 +32,10 @@ from coexistence.gait.footsteps import Footstep, Side
 from coexistence.gait.locomotion import SolveStatus
 from coexistence.gait.support import convex_hull, foot_rectangle, signed_distance
 from coexistence.gait.timing import FootGeometry
+from coexistence.plants.mujoco.framework_robot import FullBodyRobot
+from coexistence.plants.mujoco.simulation import FullBodySimulation
+from coexistence.safety import RobotState
 from coexistence.sim.collect import behavior_flags, touched_down_footsteps
-from coexistence.sim.mujoco.framework_robot import FullBodyRobot
-from coexistence.sim.mujoco.simulation import FullBodySimulation
 from coexistence.world.frames import PlanFrame
 
 FloatArray = NDArray[np.float64]
@@ -60,6 +61,8 @@ EXTRA_ARRAYS = {
     "unexpected_contact": "(n,) 0 none, 1 lower body, 2 upper body (sensed)",
     "r_fall": "(n,) the filtered r_fall the supervisor reads (sec. 6.1)",
     "behaviors": "(n, 7) 0/1, the active behaviors in coexistence.safety.Behavior order",
+    "state": "(n,) the robot state's index in coexistence.safety.RobotState",
+    "scale_factor": "(n,) the supervisor's velocity/force scale factor (1 unless scaling)",
     "r_fall_raw": "(n,) the raw r_fall estimate",
     "capture_risk": "(n,) its capture-point term",
     "zmp_risk": "(n,) its ZMP term",
@@ -225,6 +228,8 @@ class WalkRecorder:
             "unexpected_contact": np.array(r["contact"], dtype=float),
             "r_fall": np.array([k.r_fall for k in ticks]),
             "behaviors": behavior_flags(ticks),
+            "state": np.array([list(RobotState).index(k.supervisor.state) for k in ticks], float),
+            "scale_factor": np.array([k.supervisor.scale_factor for k in ticks]),
         }
         if humans.shape[1]:
             extra["humans"] = humans

@@ -72,7 +72,7 @@ class VideoRecorder:
         camera: str = "tracking",
         width: int = 640,
         height: int = 480,
-        fps: float = 30.0,
+        fps: float = 25.0,
     ) -> None:
         require_positive("fps (Hz)", fps)
         if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, camera) < 0:

@@ -86,11 +86,11 @@ from coexistence.gait.footsteps import Footstep, Side
 from coexistence.gait.lipm import GRAVITY, LipModel, LipState, propagate
 from coexistence.gait.locomotion import LocomotionOutput
 from coexistence.gait.swing import FootPose
+from coexistence.plants.disturbances import Push
+from coexistence.plants.mujoco.sag import SagFeedForward
+from coexistence.plants.mujoco.simulation import FullBodySimulation
+from coexistence.plants.mujoco.state import RobotState
 from coexistence.robots.fullbody import FullBodyConstants
-from coexistence.sim.disturbances import Push
-from coexistence.sim.mujoco.sag import SagFeedForward
-from coexistence.sim.mujoco.simulation import FullBodySimulation
-from coexistence.sim.mujoco.state import RobotState
 from coexistence.world.frames import mean_angle
 
 FloatArray = NDArray[np.float64]
@@ -520,7 +520,7 @@ def _apply_pushes(
 
 class FullBodyExecutor:
     """The full-body side of the closed loop (module docstring, steps 1 and 3-5), inside
-    :class:`~coexistence.sim.mujoco.framework_robot.FullBodyRobot`: it observes the LIP state a
+    :class:`~coexistence.plants.mujoco.framework_robot.FullBodyRobot`: it observes the LIP state a
     generator plans from and executes one :class:`LocomotionOutput` for one control period
     (task mapping with the CoM-offset estimate and capture-point feedback, IK, servo and sag
     feed-forward, physics, footstep-drift update). Mutable.

@@ -8,7 +8,7 @@ for the next control period. Phases (fallback order of :meth:`~FallController.st
 1. ``POSTURE``: from the set points at the start to the protective posture in
    ``posture_time`` (a C1 cubic in time), the servos at ``posture_stiffness`` of their nominal
    stiffness (moderate: fast enough to reach the posture, soft against the first contacts);
-2. ``IMPACT``: once a non-foot body touches the floor (:func:`~coexistence.sim.mujoco.state.
+2. ``IMPACT``: once a non-foot body touches the floor (:func:`~coexistence.plants.mujoco.state.
    robot_floor_contacts`), every servo drops to ``impact_stiffness`` (post-impact compliance,
    the motors as soft spring-dampers [44]) and the posture set points are held.
 
@@ -37,9 +37,9 @@ from numpy.typing import ArrayLike, NDArray
 
 from coexistence.behaviors.safe_fall import FallPlan, PostureKind
 from coexistence.errors import LifecycleError, ParameterError, require_positive
+from coexistence.plants.mujoco.simulation import FullBodySimulation
+from coexistence.plants.mujoco.state import robot_floor_contacts
 from coexistence.robots.fullbody import FallPosture, FullBodyConstants
-from coexistence.sim.mujoco.simulation import FullBodySimulation
-from coexistence.sim.mujoco.state import robot_floor_contacts
 
 FloatArray = NDArray[np.float64]
 

@@ -1,8 +1,8 @@
 """MuJoCo full-body simulation: static scene, mutable simulation, state feedback, perception,
 offscreen rendering."""
 
-from coexistence.sim.mujoco.perception import UnexpectedContact
-from coexistence.sim.mujoco.scene import (
+from coexistence.plants.mujoco.perception import UnexpectedContact
+from coexistence.plants.mujoco.scene import (
     BoxSpec,
     CylinderSpec,
     FullBodyScene,
@@ -11,8 +11,8 @@ from coexistence.sim.mujoco.scene import (
     build_scene,
     wall,
 )
-from coexistence.sim.mujoco.simulation import FullBodySimulation, Push
-from coexistence.sim.mujoco.state import FallReason, FootContact, RobotState
+from coexistence.plants.mujoco.simulation import FullBodySimulation, Push
+from coexistence.plants.mujoco.state import FallReason, FootContact, RobotState
 
 __all__ = [
     "BoxSpec",

@@ -5,7 +5,7 @@ MuJoCo full body.
   does (:func:`~coexistence.sim.runner.run_scenario`: settle, the robot's IS-MPC, the
   emergency stop on a final zero command, the scenario's pushes), r_fall recorded every tick
   (:class:`~coexistence.perception.fall_risk.FallRiskFilter` of the measured
-  :func:`~coexistence.sim.mujoco.balance.balance_sample`, the swing foot's planned touch-down
+  :func:`~coexistence.plants.mujoco.balance.balance_sample`, the swing foot's planned touch-down
   mapped from the frame of the plan to the world by the footstep drift). Normal walking must
   stay below r_fall_low.
 - :func:`push_study`: a standing robot (the standing controller: ``StandingGenerator`` through
@@ -15,7 +15,7 @@ MuJoCo full body.
 - :func:`impact_study`: the same provoked falls continued :data:`AFTER_FALL` s after the fall
   detection, without the safe fall (the standing controller commands until the fall, then the
   last set points are held, as ``FullBodyRobot`` does) or with it (at r_fall > r_fall_high the
-  :class:`~coexistence.sim.mujoco.fall_controller.FallController` takes over with the plan of
+  :class:`~coexistence.plants.mujoco.fall_controller.FallController` takes over with the plan of
   :func:`~coexistence.behaviors.safe_fall.plan_fall`, hazards from a person placed near the
   natural fall direction in some trials). Recorded: the speed of the head and torso bodies at
   their first floor impact (the speed of the body's CoM at the last physics step (1 ms) before
@@ -46,21 +46,21 @@ from coexistence.gait.footsteps import Footstep
 from coexistence.gait.locomotion import VelocityReference
 from coexistence.gait.planned_gait import StandingGenerator
 from coexistence.perception.fall_risk import FallRisk, FallRiskFilter, FallRiskParameters, fall_risk
-from coexistence.robots import get_robot
-from coexistence.robots.fullbody import get_fullbody
-from coexistence.safety.thresholds import Thresholds
-from coexistence.sim.mujoco.balance import balance_sample
-from coexistence.sim.mujoco.fall_controller import FallController
-from coexistence.sim.mujoco.framework_robot import SETTLE_TIME
-from coexistence.sim.mujoco.fullbody_loop import (
+from coexistence.plants.mujoco.balance import balance_sample
+from coexistence.plants.mujoco.fall_controller import FallController
+from coexistence.plants.mujoco.framework_robot import SETTLE_TIME
+from coexistence.plants.mujoco.fullbody_loop import (
     FullBodyExecutor,
     settle,
 )
-from coexistence.sim.mujoco.gaits import standing_feet as measured_feet
-from coexistence.sim.mujoco.scene import FullBodyScene, PersonSpec, SceneSpec, build_scene
-from coexistence.sim.mujoco.simulation import FullBodySimulation
-from coexistence.sim.mujoco.state import RobotState, detect_fall, robot_floor_contacts
-from coexistence.sim.mujoco.threads import single_threaded_blas
+from coexistence.plants.mujoco.gaits import standing_feet as measured_feet
+from coexistence.plants.mujoco.scene import FullBodyScene, PersonSpec, SceneSpec, build_scene
+from coexistence.plants.mujoco.simulation import FullBodySimulation
+from coexistence.plants.mujoco.state import RobotState, detect_fall, robot_floor_contacts
+from coexistence.plants.mujoco.threads import single_threaded_blas
+from coexistence.robots import get_robot
+from coexistence.robots.fullbody import get_fullbody
+from coexistence.safety.thresholds import Thresholds
 from coexistence.sim.scenario import (
     load_scenario,
     resolve_scenario_path,

@@ -29,8 +29,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from coexistence.errors import ParameterError, require_positive
-from coexistence.sim.mujoco.render import label, make_renderer
-from coexistence.sim.mujoco.simulation import FullBodySimulation
+from coexistence.plants.mujoco.render import label, make_renderer
+from coexistence.plants.mujoco.simulation import FullBodySimulation
 
 FloatArray = NDArray[np.float64]
 
@@ -128,7 +128,10 @@ class FrameworkVideo:
 
     Args:
         robot: the robot (its model is rendered).
-        fps: video frame rate (Hz); width, height: frame size (pixels).
+        fps: video frame rate (Hz), captured and written at that rate: it should divide the
+            control rate (25 Hz: every 4th 10 ms period; 30 Hz would be captured at 25 Hz, the
+            first tick 1/30 s after the last frame, and play 1.2x fast); width, height: frame
+            size (pixels).
         ring_width: width of the area rings (m).
     """
 
@@ -136,7 +139,7 @@ class FrameworkVideo:
         self,
         robot: _Robot,
         *,
-        fps: float = 30.0,
+        fps: float = 25.0,
         width: int = 640,
         height: int = 480,
         ring_width: float = 0.012,

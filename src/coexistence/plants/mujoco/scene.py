@@ -1,7 +1,7 @@
 """The static MuJoCo scene: one robot, a floor, people (mocap capsules) and static obstacles.
 
 Built once with :func:`build_scene` (MjSpec), then never modified while the loop runs: the
-mutable state lives in :class:`coexistence.sim.mujoco.simulation.FullBodySimulation`.
+mutable state lives in :class:`coexistence.plants.mujoco.simulation.FullBodySimulation`.
 
 Collision bits: robot geoms ``contype=1 conaffinity=2`` (from the robot MJCF), the floor,
 people and obstacles ``contype=2 conaffinity=1``. The robot touches everything in the scene

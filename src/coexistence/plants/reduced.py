@@ -4,7 +4,7 @@ At every control period the loop's generator plans from the *measured* LIP state
 model errors are fed back); :meth:`ReducedModelRobot.apply` holds its ZMP velocity over the
 period and advances the state by the exact LIP motion (eq. 3.10,
 :func:`coexistence.gait.lipm.propagate`), with pushes as exact ZMP shifts / velocity jumps
-(:mod:`coexistence.sim.disturbances`); a planned output is followed exactly.
+(:mod:`coexistence.plants.disturbances`); a planned output is followed exactly.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ from numpy.typing import NDArray
 
 from coexistence.gait.lipm import LipModel, LipState, propagate
 from coexistence.gait.locomotion import LocomotionOutput
-from coexistence.sim.disturbances import Push
+from coexistence.plants.disturbances import Push
 from coexistence.world.frames import PlanFrame
 
 IDENTITY = PlanFrame()

@@ -1,9 +1,7 @@
 """The MuJoCo scene of a scenario's world: ``[[humans]]`` and ``[[obstacles]]``
-(:mod:`coexistence.sim.world_spec`) as scene objects, and the people moved to their
-:class:`~coexistence.sim.world_spec.Crowd` positions.
+(:mod:`coexistence.sim.world_spec`) as scene objects of the full-body plant.
 
-- a person is a vertical capsule of its ``radius`` and ``height`` (at least 2 radius + 1 mm),
-  moved kinematically (mocap); one not present (NaN position) waits at :data:`PARKED`;
+- a person is a vertical capsule of its ``radius`` and ``height`` (at least 2 radius + 1 mm);
 - a disc obstacle is a cylinder, a segment a wall (thickness 2 ``radius``, at least 1 cm), a
   polygon the box spanned by its vertices along its longest edge (exact for rectangles), all of
   their ``height``.
@@ -15,16 +13,9 @@ import math
 from collections.abc import Sequence
 
 import numpy as np
-from numpy.typing import NDArray
 
-from coexistence.sim.mujoco.scene import BoxSpec, CylinderSpec, PersonSpec, SceneSpec, wall
-from coexistence.sim.mujoco.simulation import FullBodySimulation
-from coexistence.sim.world_spec import Crowd, HumanSpec, ObstacleSpec
-
-FloatArray = NDArray[np.float64]
-
-PARKED = (1.0e3, 1.0e3)
-"""Where a person who is not present waits (m, world): out of every distance and view."""
+from coexistence.plants.mujoco.scene import BoxSpec, CylinderSpec, PersonSpec, SceneSpec, wall
+from coexistence.sim.world_spec import HumanSpec, ObstacleSpec
 
 
 def world_scene_spec(humans: Sequence[HumanSpec], obstacles: Sequence[ObstacleSpec]) -> SceneSpec:
@@ -62,12 +53,3 @@ def polygon_box(o: ObstacleSpec) -> BoxSpec:
     centre = (c * mid[0] - s * mid[1], s * mid[0] + c * mid[1])
     size = (max(hi[0] - lo[0], 1e-3), max(hi[1] - lo[1], 1e-3), o.height)
     return BoxSpec(o.name, (float(centre[0]), float(centre[1])), size, yaw)
-
-
-def place_people(simulation: FullBodySimulation, crowd: Crowd, t: float) -> FloatArray:
-    """Move every person's capsule to ``crowd.positions(t)`` (absent ones to :data:`PARKED`);
-    returns the positions (h, 2) (m, world; NaN rows for absent people)."""
-    positions = crowd.positions(t)
-    for human, p in zip(crowd.humans, positions, strict=True):
-        simulation.set_person_position(human.name, np.array(PARKED if np.isnan(p[0]) else p))
-    return positions

@@ -15,11 +15,12 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
+import coexistence.plants.mujoco.perception as perception
+import coexistence.plants.mujoco.state as state
 from coexistence.control.references import JointCommand
 from coexistence.errors import ParameterError, require_finite, require_positive
-from coexistence.sim.disturbances import ramp
-from coexistence.sim.mujoco import perception, state
-from coexistence.sim.mujoco.scene import FullBodyScene
+from coexistence.plants.disturbances import ramp
+from coexistence.plants.mujoco.scene import FullBodyScene
 
 FloatArray = NDArray[np.float64]
 

@@ -12,7 +12,7 @@ for those periods made r_fall jump to 1 at every second touch-down of a normal w
 
 Frames: the locomotion generators plan in the *frame of the plan*; a planned footstep goes to
 the world by the footstep drift of the executor (``FullBodyExecutor.drift``,
-:func:`~coexistence.sim.mujoco.fullbody_loop.to_world`): :func:`plan_footstep_to_world`.
+:func:`~coexistence.plants.mujoco.fullbody_loop.to_world`): :func:`plan_footstep_to_world`.
 The LIP height is the measured CoM height above the floor (z = 0). The torso tilt rate is
 d/dt acos(z_z) of the torso's z axis z, from its angular velocity w (z' = w x z): with the
 horizontal part t = (z_x, z_y) (|t| = sin theta), theta = atan2(|t|, z_z) and
@@ -33,10 +33,10 @@ from coexistence.gait.locomotion import LocomotionOutput
 from coexistence.gait.support import foot_rectangle
 from coexistence.gait.timing import FootGeometry
 from coexistence.perception.fall_risk import BalanceSample
+from coexistence.plants.mujoco.fullbody_loop import to_world
+from coexistence.plants.mujoco.scene import FullBodyScene
+from coexistence.plants.mujoco.state import FootContact, RobotState
 from coexistence.robots import get_robot
-from coexistence.sim.mujoco.fullbody_loop import to_world
-from coexistence.sim.mujoco.scene import FullBodyScene
-from coexistence.sim.mujoco.state import FootContact, RobotState
 
 FloatArray = NDArray[np.float64]
 

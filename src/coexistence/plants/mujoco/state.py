@@ -24,7 +24,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from coexistence.gait.lipm import LipState
-from coexistence.sim.mujoco.scene import FullBodyScene
+from coexistence.plants.mujoco.scene import FullBodyScene
 
 FloatArray = NDArray[np.float64]
 
