@@ -5,15 +5,19 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import numpy as np
+
 from coexistence.behaviors.evasion import (
     EvasionManeuver,
     EvasionStrategy,
     EvasionUnicycle,
     choose_evasion,
 )
+from coexistence.gait.support import foot_rectangle
 from coexistence.sim.runner import RunResult
 from coexistence.viz.evasion_plots import plot_evasion_footsteps, plot_unicycle_paths
 from coexistence.viz.gait_plots import plot_com_zmp_time, plot_top_view
+from coexistence.viz.stop_plot import plot_emergency_stop
 from coexistence.viz.timeline_plot import plot_timeline
 
 
@@ -42,8 +46,37 @@ def write_outputs(
         written.append(plot_timeline(result.timeline, folder / "timeline.png"))
     if result.maneuvers:
         written.extend(_evasion_plots(result.maneuvers[0], folder))
+    if result.stops or result.scenario.emergency_stop is not None:
+        written.append(_stop_plot(result, folder / "estop.png"))
     written.extend(result.videos)
     return written
+
+
+def _stop_plot(result: RunResult, path: Path) -> Path:
+    """Fig. 7.12-7.14 of the run's first emergency stop (the requested one if it never
+    reached static balance)."""
+    rec = result.recording
+    foot = result.robot.foot
+    support = np.array(
+        [
+            [(c.min(axis=0)[a], c.max(axis=0)[a]) for a in (0, 1)]
+            for c in (
+                np.vstack([foot_rectangle(f, foot) for f in tick.support]) for tick in result.ticks
+            )
+        ]
+    )
+    if result.stops:
+        trigger, standstill = result.stops[0].trigger_time, result.stops[0].static_time
+    else:
+        section = result.scenario.emergency_stop
+        assert section is not None
+        trigger, standstill = section.time, None
+    n = min(len(result.ticks), len(rec.t))
+    return plot_emergency_stop(
+        rec.t[:n], rec.com[:n, :2], rec.com_vel[:n, :2], rec.zmp[:n], support[:n],
+        eta=result.robot.lip.eta, trigger=trigger, standstill=standstill, path=path,
+        title=f"{result.scenario.scenario.name}: emergency stop (Fig. 7.12-7.14)",
+    )  # fmt: skip
 
 
 def _evasion_plots(maneuver: EvasionManeuver, folder: Path) -> list[Path]:

@@ -81,6 +81,8 @@ def run_pursuit_evasion(
         "pursuer_radius_m": cycle.pursuer_circle.radius,
         "evader_radius_m": cycle.evader_circle.radius,
         "turning_radius_m": section.speed / section.k,
+        "tail_s": section.tail,
+        "revolution_s": 2.0 * math.pi / section.k,
         "final_separation_m": cycle.separation,
         "min_separation_m": float(np.min(result.separation)),
         **extra,

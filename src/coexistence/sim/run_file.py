@@ -8,6 +8,7 @@ planned gait, IS-MPC or the whole framework).
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -62,13 +63,17 @@ def run_scenario_file(
 
         metrics, written = run_pursuit_evasion(scenario, out)
         verdicts = check_expectations(scenario.expect, metrics, None, end_time=end_time)
+        if not limit_cycle_judged(metrics):  # a start value would look converged
+            verdicts = [
+                dataclasses.replace(
+                    v, passed=False, status="not_evaluated",
+                    detail=f"not evaluated: {limit_cycle_line(metrics)}",
+                )
+                for v in verdicts
+            ]  # fmt: skip
         _add_verdicts(metrics, verdicts)
         (out / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n", encoding="utf-8")
-        line = (
-            f"{metrics['scenario']} (pursuit-evasion): relative orientation "
-            f"{metrics['final_relative_orientation_rad']:.3f} rad, "
-            f"radius {metrics['final_radius_m']:.3f} m"
-        )
+        line = f"{metrics['scenario']} (pursuit-evasion): {limit_cycle_line(metrics)}"
         return RunSummary(metrics, tuple(written), (line, *_verdict_lines(verdicts)),
                           not _failed(verdicts))  # fmt: skip
     from coexistence.sim.outputs import write_outputs
@@ -89,9 +94,70 @@ def run_scenario_file(
         f"(min margin {1000 * float(m['min_zmp_margin_m']):.2f} mm), "  # type: ignore[arg-type]
         f"CoM bounded: {m['com_bounded']}, final at rest: {m['final_at_rest']}, "
         f"{m['n_footsteps']} footsteps",
+        *kind_lines(m),
         *_verdict_lines(verdicts),
     )
     return RunSummary(m, tuple(files), lines, not _failed(verdicts))
+
+
+LIMIT_CYCLE_TOLERANCE = 0.05
+"""|relative orientation - pi/2| (rad) under which the pi/2 limit cycle counts as reached."""
+
+
+def limit_cycle_judged(m: dict[str, object]) -> bool:
+    """The run lasted one revolution on the cycle (2 pi / k) plus the measuring tail."""
+    return float(m["duration_s"]) >= float(m["revolution_s"]) + float(m["tail_s"])  # type: ignore[arg-type]
+
+
+def limit_cycle_line(m: dict[str, object]) -> str:
+    """Whether the pi/2 limit cycle (Fig. 5.5) was reached, with the figures measured over the
+    run's tail."""
+    error = float(m["relative_orientation_error_rad"])  # type: ignore[arg-type]
+    duration, revolution = float(m["duration_s"]), float(m["revolution_s"])  # type: ignore[arg-type]
+    if not limit_cycle_judged(m):
+        return (
+            f"limit cycle not judged: {duration:g} s is shorter than one revolution on the "
+            f"cycle (2 pi / k = {revolution:.1f} s) plus the measuring tail"
+        )
+    reached = error <= LIMIT_CYCLE_TOLERANCE
+    verdict = "limit cycle reached" if reached else "limit cycle NOT reached"
+    return (
+        f"{verdict} (relative orientation {float(m['final_relative_orientation_rad']):.3f} rad, "  # type: ignore[arg-type]
+        f"pi/2 within {LIMIT_CYCLE_TOLERANCE} rad: {reached}; radius "
+        f"{float(m['final_radius_m']):.3f} m against v/k = {float(m['turning_radius_m']):.3f} m; "  # type: ignore[arg-type]
+        f"over the last {float(m['tail_s']):g} s)"  # type: ignore[arg-type]
+    )
+
+
+def kind_lines(m: dict[str, object]) -> tuple[str, ...]:
+    """The figures of the run's kind: people (separation per person, collisions), the
+    emergency stops (steps and time to stop), a divergence, a fall."""
+    lines = []
+    separation = m.get("min_separation_m")
+    if isinstance(separation, dict) and separation:
+        each = ", ".join(f"{name} {d:.3f} m" for name, d in separation.items())
+        lines.append(f"  people: collision {m.get('collision')}; minimum separation {each}")
+    stops = m.get("stops")
+    single = m.get("stop")
+    reports = list(stops) if isinstance(stops, list) else []
+    if isinstance(single, dict):
+        reports.append(single)
+    for r in reports:
+        if not isinstance(r, dict):
+            continue
+        if not r.get("reached_static_balance"):
+            lines.append(f"  emergency stop: static balance NOT reached ({r.get('mode', '')})")
+            continue
+        lines.append(
+            f"  emergency stop at {float(r['trigger_time_s']):.2f} s: "  # type: ignore[arg-type]
+            f"{r['steps_to_stop']} step(s), at rest after "
+            f"{float(r['time_to_stop_s']):.2f} s"  # type: ignore[arg-type]
+        )
+    if m.get("diverged"):
+        lines.append(f"  DIVERGED at {m.get('diverged_at_s')} s")
+    if m.get("fell"):
+        lines.append(f"  FELL at {m.get('fall_time_s')} s ({m.get('fall_reason', '')})")
+    return tuple(lines)
 
 
 def _add_verdicts(metrics: dict[str, object], verdicts: list[ExpectationResult]) -> None:

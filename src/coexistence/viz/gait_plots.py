@@ -10,6 +10,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.figure import Figure
 from matplotlib.patches import Circle
 from matplotlib.patches import Polygon as PolygonPatch
 
@@ -52,6 +53,10 @@ def draw_obstacles(ax: plt.Axes, shapes: Sequence[Shape]) -> None:
             ax.add_patch(PolygonPatch(shape.vertices, closed=True, color="0.6", alpha=0.7))
 
 
+TIME_MARK_PERIOD = 5.0
+"""People's paths are marked every this many seconds (s) in the top view."""
+
+
 def plot_top_view(
     recording: Recording,
     foot: FootGeometry,
@@ -60,36 +65,87 @@ def plot_top_view(
     title: str = "",
     obstacles: Sequence[Shape] = (),
 ) -> None:
-    """Top view: footprints, CoM and ZMP paths, people's paths and obstacles (m)."""
+    """Write :func:`top_view_figure` to ``path``."""
+    fig = top_view_figure(recording, foot, title=title, obstacles=obstacles)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def top_view_figure(
+    recording: Recording, foot: FootGeometry, *, title: str = "", obstacles: Sequence[Shape] = ()
+) -> Figure:
+    """Top view: footprints (left green, right grey), CoM and ZMP paths, people's paths with
+    time marks every :data:`TIME_MARK_PERIOD`, obstacles (m); the extent fits what is drawn
+    (people out of the scene, NaN, are left out)."""
     fig, ax = plt.subplots(figsize=(8, 4.5))
     draw_obstacles(ax, obstacles)
     draw_footprints(ax, recording.footsteps, foot)
     ax.plot(recording.zmp[:, 0], recording.zmp[:, 1], color=ZMP_COLOR, lw=1.0, label="ZMP")
     ax.plot(recording.com[:, 0], recording.com[:, 1], color=COM_COLOR, lw=1.5, label="CoM")
+    points = [recording.com[:, :2], recording.zmp, recording.footsteps[:, 1:3]]
     humans = recording.extra.get("humans")
     if humans is not None:
         for i in range(humans.shape[1]):
             walked = humans[:, i]
-            ax.plot(
-                walked[:, 0],
-                walked[:, 1],
-                color="tab:orange",
-                lw=1.0,
-                ls="--",
-                label="people" if i == 0 else None,
-            )
+            ax.plot(walked[:, 0], walked[:, 1], color="tab:orange", lw=1.0, ls="--",
+                    label="people" if i == 0 else None)  # fmt: skip
             seen = np.flatnonzero(np.isfinite(walked[:, 0]))
-            if seen.size:
-                ax.plot(*walked[seen[-1]], marker="o", color="tab:orange")
-    ax.set_aspect("equal", adjustable="datalim")
+            if not seen.size:
+                continue
+            points.append(walked[seen])
+            ax.plot(*walked[seen[-1]], marker="o", color="tab:orange")
+            _time_marks(ax, recording.t[seen], walked[seen])
+    handles, _ = ax.get_legend_handles_labels()
+    handles += [
+        PolygonPatch(np.zeros((3, 2)), fill=False, edgecolor="tab:green", label="left foot"),
+        PolygonPatch(np.zeros((3, 2)), fill=False, edgecolor="tab:gray", label="right foot"),
+    ]
+    if obstacles:
+        handles.append(PolygonPatch(np.zeros((3, 2)), color="0.6", alpha=0.7, label="obstacles"))
+        points += [_shape_points(shape) for shape in obstacles]
+    _fit(ax, np.vstack([p.reshape(-1, 2) for p in points]), margin=0.25)
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.set_title(title or "top view")
-    ax.legend(loc="best")
+    ax.legend(handles=handles, loc="best", fontsize=8)
     ax.grid(True, alpha=0.3)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    return fig
+
+
+def _time_marks(ax: plt.Axes, t: np.ndarray, xy: np.ndarray) -> None:
+    """Dots with their time (s) along a path, every :data:`TIME_MARK_PERIOD`."""
+    marks = np.arange(np.ceil(t[0] / TIME_MARK_PERIOD), np.floor(t[-1] / TIME_MARK_PERIOD) + 1)
+    for mark in marks * TIME_MARK_PERIOD:
+        k = int(np.clip(np.searchsorted(t, mark), 0, len(t) - 1))
+        ax.plot(*xy[k], marker=".", color="tab:orange", ms=5)
+        ax.annotate(f"{mark:g} s", xy[k], fontsize=6, color="tab:orange",
+                    xytext=(3, 3), textcoords="offset points")  # fmt: skip
+
+
+def _shape_points(shape: Shape) -> np.ndarray:
+    """Points (k, 2) (m) bounding a planar shape."""
+    if isinstance(shape, Disc):
+        r = shape.radius
+        return np.asarray(shape.center) + np.array([[-r, -r], [r, r]])
+    if isinstance(shape, Segment):
+        r = shape.radius
+        ends = np.vstack([shape.a, shape.b])
+        return np.vstack([ends - r, ends + r])
+    if isinstance(shape, Polygon):
+        return np.asarray(shape.vertices, dtype=float)
+    return np.zeros((0, 2))
+
+
+def _fit(ax: plt.Axes, points: np.ndarray, *, margin: float) -> None:
+    """Equal-aspect limits around ``points`` (k, 2) (m) with ``margin`` (m)."""
+    finite = points[np.all(np.isfinite(points), axis=1)]
+    if not finite.size:
+        return
+    lo, hi = finite.min(axis=0) - margin, finite.max(axis=0) + margin
+    ax.set_xlim(lo[0], hi[0])
+    ax.set_ylim(lo[1], hi[1])
+    ax.set_aspect("equal", adjustable="datalim")
 
 
 def plot_com_zmp_time(recording: Recording, path: str | Path, *, title: str = "") -> None:
