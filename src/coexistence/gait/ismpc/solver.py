@@ -59,6 +59,7 @@ from coexistence.gait.ismpc.problem import StageInput
 from coexistence.gait.ismpc.qp import cost_hessian, regularisation_target
 
 FloatArray = NDArray[np.float64]
+BoolArray = NDArray[np.bool_]
 
 _INF = 1e30
 _SENSE_EQUALITY = 5  # DAQP: active + immutable
@@ -124,13 +125,6 @@ def _inverse_factor(h: FloatArray) -> FloatArray:
     return np.ascontiguousarray(inv_l.T)
 
 
-def _inverse_factor(h: FloatArray) -> FloatArray:
-    """T = R^-1 for H = R^T R (R upper triangular; T upper triangular)."""
-    lower = np.linalg.cholesky(h)  # H = L L^T, R = L^T
-    inv_l = scipy.linalg.solve_triangular(lower, np.eye(len(h)), lower=True)
-    return np.ascontiguousarray(inv_l.T)
-
-
 @dataclass(frozen=True)
 class _ActiveSetKkt:
     """KKT system of one active set W of the LDP.
@@ -185,7 +179,7 @@ def _evaluate(
     f: FloatArray,
     lower: FloatArray,
     upper: FloatArray,
-) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, bool]:
+) -> tuple[FloatArray, BoolArray, BoolArray, BoolArray, bool]:
     """v of the equality-constrained LDP on ``kkt``, the rows above their upper bound and
     below their lower one (masks, (m,)), the active rows with a wrong-sign multiplier, and
     whether the active rows are tight at v (complementarity; false only if the factorisation
