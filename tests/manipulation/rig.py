@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from coexistence.control import HandTarget, HandTargets, KinematicController
+from coexistence.control.loop_settings import LoopSettings, default_settings
 from coexistence.gait.locomotion import VelocityReference
 from coexistence.gait.planned_gait import StandingGenerator
 from coexistence.manipulation.add_contact import TableTop
@@ -29,12 +30,7 @@ from coexistence.plants.mujoco import (
     SceneSpec,
     build_scene,
 )
-from coexistence.plants.mujoco.fullbody_loop import (
-    FullBodyExecutor,
-    LoopSettings,
-    default_settings,
-    settle,
-)
+from coexistence.plants.mujoco.fullbody_loop import FullBodyExecutor, settle
 from coexistence.plants.mujoco.gaits import standing_feet
 from coexistence.plants.mujoco.hand_contact import HandContact, hand_contact_force
 from coexistence.robots.fullbody import get_fullbody

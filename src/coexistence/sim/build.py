@@ -32,6 +32,7 @@ from coexistence.behaviors.safe_fall import SafeFallParameters
 from coexistence.behaviors.visual_tracking import VisualServoParameters
 from coexistence.control import KinematicController
 from coexistence.control.heading_hold import HeadingHoldParameters
+from coexistence.control.loop_settings import LoopSettings, default_settings
 from coexistence.errors import ScenarioError
 from coexistence.framework.fixed_task import FixedTask, FixedTaskSupervisor
 from coexistence.framework.goal import GoalReachingParameters
@@ -60,7 +61,7 @@ from coexistence.plants.mujoco.framework_robot import (
     FullBodyRobot,
 )
 from coexistence.plants.mujoco.framework_video import FrameworkVideo
-from coexistence.plants.mujoco.fullbody_loop import LoopSettings, default_settings, settle
+from coexistence.plants.mujoco.fullbody_loop import settle
 from coexistence.plants.mujoco.world_scene import place_people
 from coexistence.plants.reduced import ReducedModelRobot
 from coexistence.robots import RobotConstants

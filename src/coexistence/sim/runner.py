@@ -193,6 +193,10 @@ def run_scenario(
                 else {"reached_static_balance": False, "mode": walk.mode.value}
             )
         sections.append(dataclasses.replace(mpc, **extra))  # type: ignore[arg-type]
+    if walks:
+        # per walk: median, p99, max and first IS-MPC cycle, build time, solve-path shares
+        timing = [w.mpc.cycle_stats.to_json() for w in walks]
+        sections.append(_Extra({"mpc_cycle_timing": timing}))
     if setup.supervised:
         events = setup.loop.supervisor.event_log
         supervision = supervision_metrics(ticks, stats, events, fall_time)
@@ -313,7 +317,7 @@ def metric_names(scenario: Scenario) -> frozenset[str] | None:
     kind = scenario.kind
     if kind is RunKind.PURSUIT_EVASION or scenario.scenario.model == "fullbody":
         return None
-    names = set(HEADER_METRICS) | {"world"} | _fields(GaitMetrics)
+    names = set(HEADER_METRICS) | {"world", "mpc_cycle_timing"} | _fields(GaitMetrics)
     if scenario.humans or scenario.obstacles or kind is RunKind.FRAMEWORK:
         names |= _fields(WorldMetrics)
     if kind is RunKind.WALK:

@@ -145,7 +145,7 @@ def _fit(ax: plt.Axes, points: np.ndarray, *, margin: float) -> None:
     lo, hi = finite.min(axis=0) - margin, finite.max(axis=0) + margin
     ax.set_xlim(lo[0], hi[0])
     ax.set_ylim(lo[1], hi[1])
-    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_aspect("equal", adjustable="box")
 
 
 def plot_com_zmp_time(recording: Recording, path: str | Path, *, title: str = "") -> None:

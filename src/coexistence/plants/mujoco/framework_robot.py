@@ -56,6 +56,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from coexistence.control import KinematicController
+from coexistence.control.loop_settings import LoopSettings
 from coexistence.control.references import (
     ArmPosture,
     HandTarget,
@@ -71,10 +72,7 @@ from coexistence.perception.fall_risk import BalanceSample
 from coexistence.plants.disturbances import Push
 from coexistence.plants.mujoco.balance import balance_sample, next_touchdown
 from coexistence.plants.mujoco.fall_controller import FallController
-from coexistence.plants.mujoco.fullbody_loop import (
-    FullBodyExecutor,
-    LoopSettings,
-)
+from coexistence.plants.mujoco.fullbody_loop import FullBodyExecutor
 from coexistence.plants.mujoco.gaits import standing_feet
 from coexistence.plants.mujoco.hand_contact import hand_contact_force
 from coexistence.plants.mujoco.head_camera import CameraFrame, HeadCamera, ImageDetection

@@ -68,173 +68,34 @@ from __future__ import annotations
 import dataclasses
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
+from coexistence.control.drift import FootDrift, MeasuredSole
 from coexistence.control.kinematic_controller import KinematicController
+from coexistence.control.loop_settings import LoopSettings, default_settings
+from coexistence.control.observer import LipObserver
 from coexistence.control.references import (
     ArmPosture,
     HandTargets,
     JointCommand,
     WholeBodyReference,
 )
-from coexistence.errors import ParameterError, require_non_negative, require_positive
-from coexistence.gait.footsteps import Footstep, Side
-from coexistence.gait.lipm import GRAVITY, LipModel, LipState, propagate
+from coexistence.control.task_mapping import TaskMapper
+from coexistence.errors import ParameterError, require_positive
+from coexistence.gait.footsteps import Side
+from coexistence.gait.lipm import GRAVITY, LipState
 from coexistence.gait.locomotion import LocomotionOutput
-from coexistence.gait.swing import FootPose
 from coexistence.plants.disturbances import Push
 from coexistence.plants.mujoco.sag import SagFeedForward
 from coexistence.plants.mujoco.simulation import FullBodySimulation
 from coexistence.plants.mujoco.state import RobotState
-from coexistence.robots.fullbody import FullBodyConstants
-from coexistence.world.frames import mean_angle
 
 FloatArray = NDArray[np.float64]
 _ZERO3 = np.zeros(3)
 _ZERO3.setflags(write=False)
-
-
-@dataclass(frozen=True)
-class LoopSettings:
-    """Parameters of the task mapping (SI units).
-
-    Attributes:
-        com_height: CoM height above the floor kept while walking (m), the LIP height.
-        offset_time_constant: time constant of the CoM-offset estimate (s); 0 takes the offset
-            as it is measured (incremental mapping: the IK CoM moves by the plan's increment
-            from the measured CoM; the right choice for a generator fed the measured state).
-        dcm_gain: capture-point feedback gain k (dimensionless, 0 = off); for open-loop
-            generators only (see the module docstring).
-        gaze_distance: the head looks at a point this far ahead of the CoM (m), at gaze height.
-        touchdown_depth: the swing sole is aimed this far below the floor at touch-down (m),
-            ramped in over the last quarter of the swing, so that the foot lands firmly
-            despite the servo lag instead of hovering.
-        impulse_duration: an impulse push J (N s) is applied as the force J / this (s).
-        velocity_feedforward: add the servo velocity feed-forward (:class:`ServoFeedForward`).
-        sag_feedforward: add the gravity-sag feed-forward (:mod:`.sag`) to the set points.
-        observer_com_gain, observer_velocity_gain, observer_zmp_gain: per-period gains L
-            (0..1) of the :class:`LipObserver` on the measured CoM, CoM velocity and ZMP (1 =
-            feed the measurement as it is, 0 = the generator's own prediction).
-        drift_time_constant: time constant (s) of the :class:`FootDrift` estimate; ``None``
-            turns the footstep-drift compensation off (the measured state is fed as it is).
-        heading_gain: k_psi (1/s) of the heading hold (module docstring): the turning rate
-            asked of the generator is omega + k_psi (psi_goal - psi_measured); 0 = off (also
-            off without the drift estimate).
-        heading_deadband: the hold acts once the heading error exceeds this (rad) and until it
-            is below a quarter of it: in between the generator's footstep yaws stay constant,
-            which keeps the IS-MPC on its cached workspaces (a correction every tick would
-            change every yaw of the horizon and triple NAO's MPC time).
-    """
-
-    com_height: float
-    offset_time_constant: float = 0.2
-    dcm_gain: float = 0.0
-    gaze_distance: float = 2.0
-    touchdown_depth: float = 0.0
-    impulse_duration: float = 0.01
-    velocity_feedforward: bool = True
-    sag_feedforward: bool = True
-    observer_com_gain: float = 0.05
-    observer_velocity_gain: float = 0.05
-    observer_zmp_gain: float = 0.0
-    drift_time_constant: float | None = 0.3
-    heading_gain: float = 0.5
-    heading_deadband: float = 0.02
-
-    def __post_init__(self) -> None:
-        require_positive("com_height (m)", self.com_height)
-        require_non_negative("offset_time_constant (s)", self.offset_time_constant)
-        require_non_negative("dcm_gain", self.dcm_gain)
-        require_positive("gaze_distance (m)", self.gaze_distance)
-        require_non_negative("touchdown_depth (m)", self.touchdown_depth)
-        require_positive("impulse_duration (s)", self.impulse_duration)
-        if self.drift_time_constant is not None:
-            require_positive("drift_time_constant (s)", self.drift_time_constant)
-        require_non_negative("heading_gain (1/s)", self.heading_gain)
-        require_non_negative("heading_deadband (rad)", self.heading_deadband)
-        for name in ("observer_com_gain", "observer_velocity_gain", "observer_zmp_gain"):
-            value = getattr(self, name)
-            if not 0.0 <= value <= 1.0:
-                raise ParameterError(f"{name} must be in [0, 1], got {value!r}")
-
-
-def foot_pose(step: Footstep, z: float = 0.0) -> FootPose:
-    """The sole pose of a footstep on the floor (z in m)."""
-    return FootPose(np.array([step.x, step.y, z]), float(step.yaw))
-
-
-class LipObserver:
-    """Observer of the LIP state fed to the generator (module docstring).
-
-    ``update(measured, zmp_velocity)``: predict the previous estimate over ``dt`` with the
-    ZMP velocity the generator commanded (exact LIP motion, :func:`propagate`), then correct
-    each component by its gain towards the measurement. The first call returns the measurement.
-
-    Args:
-        settings: the observer gains.
-        com_height: LIP height (m).
-        dt: control period (s).
-    """
-
-    def __init__(self, settings: LoopSettings, *, com_height: float, dt: float) -> None:
-        require_positive("dt (s)", dt)
-        self._model = LipModel(com_height=com_height)
-        self._dt = dt
-        self._gains = (
-            settings.observer_com_gain,
-            settings.observer_velocity_gain,
-            settings.observer_zmp_gain,
-        )
-        self.estimate: LipState | None = None
-        self._plan: LipState | None = None
-
-    def update(
-        self,
-        measured: LipState,
-        zmp_velocity: FloatArray | None,
-        *,
-        planned: LipState | None = None,
-    ) -> LipState:
-        """The state (m, m/s, world) to feed the generator now.
-
-        ``planned``: for a generator that plans the CoM ahead (its last output's
-        ``planned_state``, the plan for now), the prediction is the plan plus the last estimated
-        deviation from it, and the ZMP state is the plan's: the open-loop LIP prediction of an
-        error would diverge (eta > the correction rate), while the full body tracks the plan.
-        """
-        if self.estimate is None or (zmp_velocity is None and planned is None):
-            self.estimate = measured
-            self._plan = planned
-            return measured
-        if planned is not None:
-            before = self._plan
-            if before is None:  # switching to a plan: keep the current deviation from it
-                before = planned
-                deviation = (self.estimate.com - planned.com, 0.0 * planned.com_velocity)
-            else:
-                deviation = (
-                    self.estimate.com - before.com,
-                    self.estimate.com_velocity - before.com_velocity,
-                )
-            p = LipState(
-                planned.com + deviation[0], planned.com_velocity + deviation[1], planned.zmp
-            )
-        else:
-            assert zmp_velocity is not None
-            p = propagate(self.estimate, self._model, zmp_velocity, self._dt)
-        self._plan = planned
-        lc, lv, lz = self._gains
-        zmp = p.zmp + lz * (measured.zmp - p.zmp) if planned is None else p.zmp
-        self.estimate = LipState(
-            p.com + lc * (measured.com - p.com),
-            p.com_velocity + lv * (measured.com_velocity - p.com_velocity),
-            np.array(zmp, dtype=float),
-        )
-        return self.estimate
 
 
 def _rotation(yaw: float) -> FloatArray:
@@ -242,71 +103,18 @@ def _rotation(yaw: float) -> FloatArray:
     return np.array([[c, -s], [s, c]])
 
 
-def _wrap(angle: float) -> float:
-    return (angle + math.pi) % (2.0 * math.pi) - math.pi
-
-
-class FootDrift:
-    """Low-pass estimate of the drift of the real support soles from their planned footsteps
-    (module docstring, "Footstep drift"): the planar rigid motion (x, y, yaw) (m, m, rad)
-    taking the plan to the world, world = R(yaw) plan + (x, y).
-
-    Each period the sample is taken over the plan's support feet that are measured in
-    contact: yaw = mean(measured sole yaw - footstep yaw), (x, y) = mean(measured sole
-    position - R(yaw) footstep position); both are filtered to first order with
-    ``time_constant`` (s) (consistent to first order in the small yaw). Without such a foot
-    the estimate is held.
-
-    Args:
-        simulation: gives the measured sole sites (its data after the last physics step).
-        time_constant: filter time constant (s).
-    """
-
-    def __init__(self, simulation: FullBodySimulation, *, time_constant: float) -> None:
-        require_positive("time_constant (s)", time_constant)
-        robot = simulation.scene.robot
-        self._data = simulation.data
-        self._sites = {
-            Side.LEFT: simulation.model.site(robot.left_foot.sole_site).id,
-            Side.RIGHT: simulation.model.site(robot.right_foot.sole_site).id,
-        }
-        self._tau = time_constant
-        self.value = np.zeros(3)
-        """(x, y, yaw) (m, m, rad), shape (3,)."""
-
-    def update(self, state: RobotState, output: LocomotionOutput, dt: float) -> FloatArray:
-        """Fold in the support feet of ``output`` measured in contact in ``state``; returns
-        the estimate (3,)."""
-        feet = [
-            f
-            for f in output.phase.support
-            if (state.feet.left if f.side is Side.LEFT else state.feet.right)
-        ]
-        if not feet:
-            return self.value
-        yaws, positions = [], []
-        for f in feet:
-            site = self._sites[f.side]
-            rot = self._data.site_xmat[site].reshape(3, 3)
-            yaws.append(_wrap(math.atan2(rot[1, 0], rot[0, 0]) - f.yaw))
-            positions.append((f, self._data.site_xpos[site, :2].copy()))
-        yaw = float(np.mean(yaws))
-        r = _rotation(yaw)
-        xy = np.mean([p - r @ f.position for f, p in positions], axis=0)
-        sample = np.array([xy[0], xy[1], yaw])
-        self.value = self.value + (1.0 - math.exp(-dt / self._tau)) * (sample - self.value)
-        return self.value
-
-
-def _standing_feet(simulation: FullBodySimulation) -> list[Footstep]:
-    """The sole sites where the robot stands, as footsteps (m, rad, world)."""
+def measured_soles(simulation: FullBodySimulation, state: RobotState) -> dict[Side, MeasuredSole]:
+    """The sole sites now (m, rad, world) with the feet's measured contact in ``state``."""
     robot = simulation.scene.robot
-    out = []
-    for frames, side in ((robot.left_foot, Side.LEFT), (robot.right_foot, Side.RIGHT)):
+    out = {}
+    for frames, side, down in (
+        (robot.left_foot, Side.LEFT, state.feet.left),
+        (robot.right_foot, Side.RIGHT, state.feet.right),
+    ):
         site = simulation.data.site(frames.sole_site)
         rot = site.xmat.reshape(3, 3)
         yaw = math.atan2(rot[1, 0], rot[0, 0])
-        out.append(Footstep(float(site.xpos[0]), float(site.xpos[1]), yaw, side))
+        out[side] = MeasuredSole(site.xpos[:2].copy(), yaw, bool(down))
     return out
 
 
@@ -327,121 +135,6 @@ def shifted(state: RobotState, drift: FloatArray) -> RobotState:
     velocity[:2] = back @ state.com_velocity[:2]
     zmp = None if state.zmp is None else back @ (state.zmp - drift[:2])
     return dataclasses.replace(state, com=com, com_velocity=velocity, zmp=zmp)
-
-
-class TaskMapper:
-    """Maps a :class:`LocomotionOutput` and the measured state to a
-    :class:`WholeBodyReference` (module docstring, step 3); owns the CoM-offset estimate.
-
-    Args:
-        controller: the IK (its model and robot give the CoM of a commanded configuration).
-        settings: mapping parameters.
-        eta: LIP eta (1/s), for the capture-point feedback.
-    """
-
-    def __init__(
-        self, controller: KinematicController, settings: LoopSettings, *, eta: float
-    ) -> None:
-        require_positive("eta (1/s)", eta)
-        self.settings = settings
-        self.eta = eta
-        self._model = controller.model
-        self._data = mujoco.MjData(controller.model)
-        self._root = controller.model.body(controller.robot.root_body).id
-        self._gaze = controller.model.site(controller.robot.gaze_site).id
-        self.offset = np.zeros(3)
-        self._last_support: tuple[FootPose, FootPose] | None = None
-
-    def model_com(self, q: FloatArray) -> FloatArray:
-        """CoM (3,) (m, world) of configuration ``q`` (nq,) in the IK model."""
-        self._data.qpos[:] = q
-        mujoco.mj_kinematics(self._model, self._data)
-        mujoco.mj_comPos(self._model, self._data)
-        return np.array(self._data.subtree_com[self._root])
-
-    def update_offset(self, measured_com: FloatArray, q_command: FloatArray, dt: float) -> None:
-        """Low-pass the offset between the measured CoM and the commanded one (first order,
-        time constant ``offset_time_constant``)."""
-        model_com = self.model_com(q_command)  # also places the gaze site for reference()
-        tau = self.settings.offset_time_constant
-        error = measured_com - model_com
-        if tau == 0.0:  # incremental mapping: the IK CoM moves by the plan's increment
-            self.offset = error
-            return
-        self.offset += (1.0 - math.exp(-dt / tau)) * (error - self.offset)
-
-    def reference(
-        self,
-        t: float,
-        dt: float,
-        state: RobotState,
-        output: LocomotionOutput,
-        *,
-        head_target: FloatArray | None = None,
-        hands: HandTargets | None = None,
-        arm_posture: ArmPosture | None = None,
-    ) -> WholeBodyReference:
-        """The IK reference for the end of the period ``[t, t + dt]``.
-
-        The CoM target is ``output.planned_state`` (a planned gait or standing: the plan's CoM
-        one period later, its velocity for the capture-point feedback) or else
-        ``com_plan[0]`` (the MPC; velocity from ``com_plan[1]``); without either, the measured
-        CoM is held. ``head_target`` (3,) (m, world) overrides the default gaze
-        (``gaze_distance`` ahead at gaze height); ``hands`` (same frame) are passed on as the
-        hand-position targets of the IK (none by default).
-        """
-        s = self.settings
-        plan_velocity: FloatArray | None = None
-        if output.planned_state is not None:
-            com_xy = np.array(output.planned_state.com, dtype=float)
-            plan_velocity = np.asarray(output.planned_state.com_velocity, dtype=float)
-        elif len(output.com_plan):
-            com_xy = np.array(output.com_plan[0], dtype=float)
-            if len(output.com_plan) >= 2:
-                plan_velocity = (output.com_plan[1] - output.com_plan[0]) / dt
-        else:  # no plan (generator FAILED): hold the measured CoM
-            com_xy = state.com[:2].copy()
-        if s.dcm_gain > 0.0 and plan_velocity is not None:
-            xi_plan = com_xy + plan_velocity / self.eta
-            xi_measured = state.com[:2] + state.com_velocity[:2] / self.eta
-            com_xy = com_xy + s.dcm_gain * (xi_plan - xi_measured) / self.eta
-        com = np.array([com_xy[0], com_xy[1], s.com_height]) - self.offset
-        feet = self._feet(t + dt, output)
-        heading = mean_angle([feet[0].yaw, feet[1].yaw])
-        if head_target is None:
-            gaze_height = float(self._data.site_xpos[self._gaze][2])
-            ahead = s.gaze_distance * np.array([math.cos(heading), math.sin(heading), 0.0])
-            head_target = np.array([com[0], com[1], gaze_height]) + ahead
-        return WholeBodyReference(
-            com=com,
-            com_velocity=np.zeros(3),
-            left_foot=feet[0],
-            right_foot=feet[1],
-            head_target=head_target,
-            torso_yaw=heading,
-            hands=hands,
-            arm_posture=arm_posture,
-        )
-
-    def _feet(self, t: float, output: LocomotionOutput) -> tuple[FootPose, FootPose]:
-        """(left, right) sole targets at ``t``: support feet on the floor, swing on its
-        trajectory (aimed ``touchdown_depth`` below the floor near touch-down)."""
-        poses: dict[int, FootPose] = {int(f.side): foot_pose(f) for f in output.phase.support}
-        swing = output.swing
-        if swing is not None:
-            position, yaw = swing.evaluate(t)
-            tau = (t - swing.t_lift) / (swing.t_touch - swing.t_lift)
-            depth = self.settings.touchdown_depth * min(1.0, max(0.0, 4.0 * tau - 3.0))
-            position = np.array(position, dtype=float)
-            position[2] -= depth
-            poses[int(swing.touch_down.side)] = FootPose(position, float(yaw))
-        if len(poses) != 2:
-            raise ParameterError(
-                f"the gait phase must place both feet (support + swing), got sides {list(poses)}"
-            )
-        left = poses[1]
-        right = poses[-1]
-        return left, right
 
 
 class ServoFeedForward:
@@ -487,15 +180,6 @@ def sag_offsets(
     length2 = max(float(axis @ axis), 1e-12)
     share = float(np.clip(float((zmp - feet[Side.RIGHT]) @ axis) / length2, 0.0, 1.0))
     return sag.offsets(q, zmp, share, True, True)
-
-
-def default_settings(robot: FullBodyConstants) -> LoopSettings:
-    """The tuned loop settings of a robot: its gait-level LIP height (see
-    :mod:`coexistence.robots.jvrc1` for why JVRC-1 walks at its standing height), capture-point
-    gain 0.5 and the observer gains 0.05 (0.2 s) on the CoM and its velocity."""
-    from coexistence.robots import get_robot
-
-    return LoopSettings(com_height=get_robot(robot.name).lip.com_height, dcm_gain=0.5)
 
 
 def _apply_pushes(
@@ -552,7 +236,7 @@ class FullBodyExecutor:
         )
         self.observer = LipObserver(s, com_height=s.com_height, dt=self.dt)
         tau = s.drift_time_constant
-        self._drift = None if tau is None else FootDrift(simulation, time_constant=tau)
+        self._drift = None if tau is None else FootDrift(time_constant=tau)
         self.q = simulation.data.qpos.copy()
         """The IK's configuration (nq,): the last command (the kinematic loop's state)."""
         self.state = simulation.state()
@@ -619,7 +303,7 @@ class FullBodyExecutor:
         self.targets = targets
         after = sim.state()
         if self._drift is not None:
-            self.drift = self._drift.update(after, output, dt).copy()
+            self.drift = self._drift.update(measured_soles(sim, after), output, dt).copy()
         self.state = after
         return body, command, after
 
