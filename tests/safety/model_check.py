@@ -25,8 +25,9 @@ battery 0.05, 0.15, 0.9 (l_battery_low 0.15), contact none / upper body / lower 
 unknown, every task, every operator release, f_cs, f_evasion, contact established, footsteps
 adapted, robot speed below / at / above the standstill speed, and the faults of
 :data:`FAULTS`. The product is taken over the inputs the thesis makes relevant in the state
-the memory is in (:data:`RELEVANT`); every other input is varied one at a time around its
-default, so that an input that must not matter is still seen to change nothing unsafe.
+the memory is in (:data:`RELEVANT`); every other input is varied one at a time, at every
+distance and with every task, the rest at their defaults, so that an input that must not
+matter is still seen to change nothing unsafe.
 """
 
 from __future__ import annotations
@@ -339,8 +340,8 @@ def inputs_for(memory: SupervisorState, reduced: bool = False) -> list[Input]:
     for name in DOMAINS:
         if name in relevant:
             continue
-        for value in DOMAINS[name]:
-            add({**base, name: value})
+        for value, d, task in itertools.product(DOMAINS[name], DOMAINS["d"], DOMAINS["task"]):
+            add({**base, name: value, "d": d, "task": task})
     # Faults: the held values are those of the last valid sample, taken equal to the values
     # given in this one (so the effective d_uo, r_fall, l_battery are the same whichever
     # channel is corrupted), over the inputs a stop reads.
@@ -507,15 +508,19 @@ def check_edge(
             "or to stopping if a stop condition is present",
         )
 
+    add_contact_trigger = p in (ID, M) and TH.r_fall_low < r < TH.r_fall_high and f_cs
+
     # Emergency stop: E1/E2/E3 (and faults) imply stopping or falling in the same tick.
     if present:
         need(q in (S, F), "a stop condition present leads to stopping or falling, same tick")
-    holding_ev = P.ev
+    evasion_trigger = p is ID and TH.d_stop < d < TH.d_evasion and e.rate_negative
+    # Add contact is tried first (docs/supervisor.md); it is not re-triggered once established.
+    add_contact_first = add_contact_trigger and not e.ce
+    infeasible = not f_ev and (P.ev or (evasion_trigger and not add_contact_first))
     if q is S and p is not S:
-        cause = bool(present) or (holding_ev and not f_ev)
-        need(cause, "no stop without a stop condition")
+        need(bool(present) or infeasible, "no stop without a stop condition")
         expected = set(present)
-        if holding_ev and not f_ev:
+        if infeasible:
             expected.add(EI)
         assert post.stop is not None
         need(post.stop.events == expected, "a new stop latches exactly the events present")
@@ -591,8 +596,8 @@ def check_edge(
         TH.d_evasion < d < TH.d_track,
         d < TH.d_footstep,
         d < TH.scale_distance,
-        (p is ID and TH.d_stop < d < TH.d_evasion and e.rate_negative) or resumed is EV,
-        (p in (ID, M) and TH.r_fall_low < r < TH.r_fall_high and f_cs) or resumed is AC,
+        evasion_trigger or resumed is EV,
+        add_contact_trigger or resumed is AC,
     )
     for i, name in enumerate(PROACTIVE):
         if getattr(A, name):

@@ -101,6 +101,11 @@ MUTANTS: tuple[Mutant, ...] = (
         "            if False:\n                self._latch(",
     ),
     Mutant(
+        "evasion started although already infeasible",
+        "                if x.f_evasion:\n                    self._start_holding(Behavior.EVASION",
+        "                if True:\n                    self._start_holding(Behavior.EVASION",
+    ),
+    Mutant(
         "evasion without a negative rate",
         "if rate is not None and rate < -self._approach_rate:",
         "if rate is not None:",

@@ -329,6 +329,19 @@ def test_evasion_not_resumed_after_e1_release_when_infeasible(drv: Driver) -> No
     assert drv.tick(d_uo=1.3).state is IDLE
 
 
+def test_evasion_not_started_when_already_infeasible(drv: Driver) -> None:
+    """Regression (found by the property streams after the model check widened its inputs):
+    the evasion trigger with f_evasion = FALSE in the same tick started an evasion whose
+    release already held. Its release state, stopping, comes instead."""
+    out = drv.tick(d_uo=1.0, d_uo_rate=-1.0, f_evasion=False)
+    assert out.state is STOPPING and Behavior.EVASION not in out.behaviors
+    request = out.request(StopRequest)
+    assert request is not None and request.events == {StopEvent.EVASION_INFEASIBLE}
+    assert request.action is StopAction.A1
+    assert drv.tick(d_uo=1.1).state is STOPPING
+    assert drv.tick(d_uo=1.3).state is IDLE, "released like the evasion: d_uo > d_evasion"
+
+
 def test_add_contact_not_resumed_after_e1_release_when_established(drv: Driver) -> None:
     """The add-contact resumption reads its release: with the contact in place, back to the
     initial state."""

@@ -22,6 +22,7 @@ from coexistence.safety import (
     SafetySupervisor,
     StopEvent,
     SupervisorConfig,
+    TaskKind,
     Thresholds,
 )
 
@@ -29,12 +30,26 @@ from .model_check import CONFIG, DOMAINS, DT, FAULTS, Effective, Input, check_ed
 
 TH = Thresholds(d_stop=0.5, d_evasion=1.2, d_footstep=1.5, d_track=3.0)
 NAMES = tuple(DOMAINS)
+#: The model check's domains, weighted toward the values that keep the robot operational
+#: (a stop needing the operator otherwise ends most streams early).
+WEIGHTED = {
+    **DOMAINS,
+    "d": (5.0,) * 3 + DOMAINS["d"],
+    "task": (TaskKind.NONE,) * 3 + DOMAINS["task"],
+    "r": (0.1,) * 6 + DOMAINS["r"],
+    "b": (0.9,) * 6 + DOMAINS["b"],
+    "contact": ((False, None),) * 9 + DOMAINS["contact"],
+    "release": (None,) * 3 + DOMAINS["release"],
+    "f_ev": (True,) * 5 + DOMAINS["f_ev"],
+    "ce": (False,) * 3 + DOMAINS["ce"],
+    "speed": (0.0,) * 4 + DOMAINS["speed"],
+}
 segment = st.tuples(
-    *(st.sampled_from(DOMAINS[name]) for name in NAMES),
-    st.sampled_from((None,) * 30 + tuple(FAULTS)),
-    st.integers(min_value=1, max_value=60),
+    *(st.sampled_from(WEIGHTED[name]) for name in NAMES),
+    st.sampled_from((None,) * 60 + tuple(FAULTS)),
+    st.integers(min_value=1, max_value=40),
 )
-streams = st.lists(segment, min_size=40, max_size=60)
+streams = st.lists(segment, min_size=60, max_size=90)
 
 
 @settings(max_examples=30, deadline=None)

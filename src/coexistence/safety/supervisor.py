@@ -27,7 +27,8 @@ at most one transition happens per tick):
    ``d_uo > d_evasion``; while add contact is active it is released to its initial state when
    the contact is established. Otherwise add contact (idle or manipulation:
    ``r_fall_low < r_fall < r_fall_high`` and ``f_cs`` and the contact is not already in place)
-   and then evasion (idle: ``d_stop < d_uo < d_evasion`` and ``d_uo_rate < 0``) may start;
+   and then evasion (idle: ``d_stop < d_uo < d_evasion`` and ``d_uo_rate < 0``) may start
+   (with ``f_evasion = FALSE`` already, its release holds: the stop, evasion-infeasible);
 5. nominal task: with no behavior holding the state, the state follows the task (none ->
    idle, manipulation -> manipulation, walking goal / reference velocity -> locomotion);
 6. self-loop proactive behaviors, on the state reached this tick: visual tracking (idle only),
@@ -576,7 +577,10 @@ class SafetySupervisor:
         if state is _IDLE and d_stop < d < self._d_evasion:
             rate = self._monitor.d_uo_rate
             if rate is not None and rate < -self._approach_rate:
-                self._start_holding(Behavior.EVASION, _LOCO, _IDLE, Cause.APPROACHING)
+                if x.f_evasion:
+                    self._start_holding(Behavior.EVASION, _LOCO, _IDLE, Cause.APPROACHING)
+                else:  # the maneuver is already known to be infeasible: its release, a stop
+                    self._enter_stopping({_EVASION_INFEASIBLE}, x, ())
                 return
         nominal = _NOMINAL.get(x.task, state)
         if nominal is not state:
