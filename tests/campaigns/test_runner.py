@@ -17,7 +17,7 @@ from coexistence.sim.run_file import run_scenario_file
 from .conftest import write_campaign
 
 TIMING = ("wall_time_s", "mpc_iteration_median_us", "mpc_iteration_p99_us",
-          "response_time_median_ms", "response_time_max_ms")  # fmt: skip
+          "response_time_median_ms", "response_time_max_ms", "mpc_cycle_timing")  # fmt: skip
 
 
 def _strip(obj):

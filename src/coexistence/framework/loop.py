@@ -77,10 +77,10 @@ from coexistence.framework.head import HeadSettings, HeadStep, HeadTaskGenerator
 from coexistence.framework.manipulation import ContactInputs, ManipulationTaskGenerator
 from coexistence.framework.tracking import ClosestObjectTracker
 from coexistence.gait.footsteps import Footstep, Side
-from coexistence.gait.ismpc import IsMpc, MpcParameters, OrientationCost
+from coexistence.gait.ismpc import IsMpc, MpcParameters, OrientationCost, SolverChoice
 from coexistence.gait.ismpc.problem import FootstepHalfPlane
 from coexistence.gait.lipm import LipState
-from coexistence.gait.locomotion import LocomotionOutput, VelocityReference
+from coexistence.gait.locomotion import LocomotionOutput, SolveStatus, VelocityReference
 from coexistence.gait.multirate import MultiRateGenerator, WalkingGenerator
 from coexistence.gait.planned_gait import PlannedGait, PlannedGaitGenerator, StandingGenerator
 from coexistence.perception.fall_risk import (
@@ -239,6 +239,12 @@ class WalkingSettings:
     heading_hold: HeadingHoldParameters | None = None
     """The heading hold of reference-velocity walks on a robot whose plan frame drifts
     (:mod:`coexistence.control.heading_hold`; None: off)."""
+    map_obstacles: tuple[Shape, ...] = ()
+    """Known obstacles (world) the footstep adaptation always plans around, besides the
+    unexpected objects the supervisor reports (eq. 5.13/5.14)."""
+    solver: SolverChoice = SolverChoice.FAST
+    """The IS-MPC's solver path (the dense reference is quicker when the obstacle terms change
+    every cycle)."""
 
 
 @dataclass(frozen=True)
@@ -307,6 +313,9 @@ class LoopStats:
     goals_reached: list[float] = field(default_factory=list)
     fall_plan: FallPlan | None = None
     fall_plan_time: float | None = None
+    min_half_plane_margin: float = math.inf
+    """The smallest n_obs^T (p_f - B) (m) of eq. 5.14 over every cycle's planned footsteps
+    and half-planes (inf: never constrained); >= 0 means no footstep in a forbidden region."""
     walk_generators: list[EmergencyStop] = field(default_factory=list)
     """The generator of every walk (an IS-MPC inside its emergency stop), in start order:
     footsteps, solve statistics, stop mode and report."""
@@ -376,6 +385,12 @@ class FrameworkLoop:
     @property
     def feet(self) -> tuple[Footstep, Footstep]:
         return self._standing.feet
+
+    @property
+    def heading(self) -> float:
+        """The walking direction (rad, plan frame): the yaw of the most recently touched-down
+        support foot of the last walking cycle (the standing feet's before the first)."""
+        return self._walking_support()[-1].yaw
 
     def tick(self, t: float) -> LoopTick:
         """One control period at time ``t`` (s)."""
@@ -563,7 +578,13 @@ class FrameworkLoop:
     def _start_walking(self, t: float) -> None:
         assert self.walking is not None
         left, right = self.feet
-        mpc = IsMpc(self.walking.mpc, initial_swing=left, initial_support=right, start_time=t)
+        mpc = IsMpc(
+            self.walking.mpc,
+            initial_swing=left,
+            initial_support=right,
+            start_time=t,
+            solver=self.walking.solver,
+        )
         self._walk = EmergencyStop(mpc, self.walking.stop)
         every = self.walking.replan_every
         self._walk_generator = (
@@ -633,17 +654,24 @@ class FrameworkLoop:
         costs: tuple[OrientationCost, ...] = ()
         planes: tuple[FootstepHalfPlane, ...] = ()
         request = out.request(FootstepAdaptationRequest)
-        if self._adaptation is not None and request is not None and request.obstacles:
-            shapes = [
+        shapes: list[Shape] = list(self.walking.map_obstacles)
+        if request is not None:
+            shapes += [
                 Disc(np.array(o.position[:2]), self.walking.obstacle_radius)
                 for o in request.obstacles
             ]
+        hooks = None
+        if self._adaptation is not None and shapes:
             hooks = self._adaptation.hooks_for(walk.mpc, t, state.com, heading, shapes)
             costs, planes = hooks.orientation_costs, hooks.half_planes
         assert self._walk_generator is not None
         output = self._walk_generator.step(
             t, state, reference, orientation_costs=costs, half_planes=planes
         )
+        solution = walk.mpc.last_solution
+        if hooks is not None and hooks.terms and output.status is SolveStatus.OK and solution:
+            margin = min(t.margin(f.position) for t in hooks.terms for f in solution.footsteps)
+            self.stats.min_half_plane_margin = min(self.stats.min_half_plane_margin, margin)
         self._last_walk_output = output
         return output, reference
 

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import bisect
 import dataclasses
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -28,6 +29,7 @@ from coexistence.behaviors.emergency_stop import EmergencyStopParameters
 from coexistence.behaviors.evasion import EvasionParameters, EvasionStrategy
 from coexistence.behaviors.evasion.feasibility import MapClearance
 from coexistence.behaviors.footstep_adaptation import FootstepAdaptationParameters
+from coexistence.behaviors.pursuit_evasion import PursuitEvasionParameters
 from coexistence.behaviors.safe_fall import SafeFallParameters
 from coexistence.behaviors.visual_tracking import VisualServoParameters
 from coexistence.control import KinematicController
@@ -47,7 +49,7 @@ from coexistence.framework.loop import (
     WalkingSettings,
 )
 from coexistence.gait.footsteps import Footstep, Side, plan_along_poses, straight_walk_poses
-from coexistence.gait.ismpc import MpcParameters
+from coexistence.gait.ismpc import MpcParameters, SolverChoice
 from coexistence.gait.lipm import LipState
 from coexistence.gait.locomotion import VelocityReference
 from coexistence.gait.planned_gait import PlannedGait
@@ -71,6 +73,7 @@ from coexistence.sim.body_recorder import BodyRecorder
 from coexistence.sim.commands import CommandSchedule, VelocityCommand
 from coexistence.sim.manipulation_task import manipulation_generator
 from coexistence.sim.perception import PerceptionSection, ScenePerception
+from coexistence.sim.pursuit_agents import EvaderTask, HumanoidPursuer
 from coexistence.sim.run_kind import RunKind
 from coexistence.sim.scenario import (
     EvasionSection,
@@ -353,6 +356,9 @@ class RunSetup:
     areas: tuple[float, ...] = ()
     render_time: float = 0.0
     """Wall time (s) spent rendering video frames during the loop (updated by the runner)."""
+    agents: tuple[HumanoidPursuer, ...] = ()
+    """Other humanoids of the world (the pursuer of a pursuit-evasion game), stepped by the
+    runner after each tick towards the robot."""
 
 
 class CommandOperator:
@@ -364,6 +370,14 @@ class CommandOperator:
 
     def __call__(self, t: float) -> OperatorInputs:
         return OperatorInputs(task=TaskKind.REFERENCE_VELOCITY, velocity=self._schedule.at(t))
+
+
+def _standing(pose: tuple[float, float, float], width: float) -> tuple[Footstep, Footstep]:
+    """(left, right) feet ``width`` (m) apart, standing at ``pose`` (x, y, yaw) (m, rad)."""
+    x, y, yaw = pose
+    half = 0.5 * width
+    dx, dy = -math.sin(yaw) * half, math.cos(yaw) * half
+    return Footstep(x + dx, y + dy, yaw, Side.LEFT), Footstep(x - dx, y - dy, yaw, Side.RIGHT)
 
 
 def _idle_operator(t: float) -> OperatorInputs:
@@ -388,7 +402,33 @@ def build_run(scenario: Scenario, robot: RobotConstants, *, video: bool = False)
     operator: Callable[[float], OperatorInputs]
     planned = None
     areas: tuple[float, ...] = ()
-    if kind is RunKind.FRAMEWORK:
+    agents: tuple[HumanoidPursuer, ...] = ()
+    pose = (0.0, 0.0, 0.0)
+    game_task: EvaderTask | None = None
+    if kind is RunKind.PURSUIT_EVASION:
+        pe = scenario.pursuit_evasion
+        assert pe is not None
+        if pe.model != "humanoid":
+            raise ScenarioError(
+                scenario.source, "pursuit_evasion.model",
+                "the loop walks a humanoid; the unicycle game (Fig. 5.5) is played by "
+                "sim.pursuit_run",
+            )  # fmt: skip
+        game = PursuitEvasionParameters.identical(pe.speed, pe.k, control_period=dt)
+        shapes = tuple(o.build_shape() for o in scenario.obstacles)
+        solver = SolverChoice.REFERENCE if shapes else SolverChoice.FAST
+        assert walking.adaptation is not None
+        walking = dataclasses.replace(walking, map_obstacles=shapes, solver=solver)
+        pursuer = HumanoidPursuer(
+            (pe.pursuer[0], pe.pursuer[1], pe.pursuer[2]), mpc=walking.mpc, game=game,
+            adaptation=walking.adaptation, obstacles=shapes, solver=solver,
+        )  # fmt: skip
+        agents = (pursuer,)
+        supervisor = FixedTaskSupervisor(FixedTask())
+        game_task = EvaderTask(pursuer, game)
+        operator = game_task
+        pose = (pe.evader[0], pe.evader[1], pe.evader[2])
+    elif kind is RunKind.FRAMEWORK:
         config = scenario.supervisor_config()
         supervisor = SafetySupervisor(config)
         operator = ScriptedOperator(scenario.events, dt)
@@ -432,12 +472,11 @@ def build_run(scenario: Scenario, robot: RobotConstants, *, video: bool = False)
         if video:
             frames = FrameworkVideo(full)
     else:
-        half = 0.5 * (
-            walking.mpc.lateral_distance if kind is RunKind.WALK else robot.step.step_width
-        )
-        feet = (Footstep(0.0, half, 0.0, Side.LEFT), Footstep(0.0, -half, 0.0, Side.RIGHT))
+        walks = kind in (RunKind.WALK, RunKind.PURSUIT_EVASION)
+        width = walking.mpc.lateral_distance if walks else robot.step.step_width
+        feet = _standing(pose, width)
         plant = ReducedModelRobot(
-            robot.lip, robot.mass, LipState.at_rest([0.0, 0.0]), scenario.pushes
+            robot.lip, robot.mass, LipState.at_rest([pose[0], pose[1]]), scenario.pushes
         )
     if kind is RunKind.PLANNED_WALK:
         assert scenario.zmp_plan is not None  # Scenario.__post_init__
@@ -462,6 +501,8 @@ def build_run(scenario: Scenario, robot: RobotConstants, *, video: bool = False)
         body=body_settings(scenario, robot, full is not None),
         planned=planned,
     )
+    if game_task is not None:
+        game_task.bind(lambda: plant.world_com[:2], lambda: loop.heading)
     return RunSetup(
         loop=loop,
         plant=plant,
@@ -475,6 +516,7 @@ def build_run(scenario: Scenario, robot: RobotConstants, *, video: bool = False)
         walk_recorder=walk_recorder,
         video=frames,
         areas=areas,
+        agents=agents,
     )
 
 

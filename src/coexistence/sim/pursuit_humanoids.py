@@ -1,19 +1,9 @@
 """Pursuit-evasion with two IS-MPC humanoids among obstacles (thesis ch. 7.1-7.2, Fig. 7.5,
-7.7-7.10).
-
-Each robot is a reduced-model (LIP) humanoid driven by its own :class:`IsMpc`. Every control
-cycle both decide from the same sampled poses with the unicycle laws of
-:mod:`coexistence.behaviors.pursuit_evasion` (pursuer eq. 5.12, evader eq. 5.5, constant speed
-eq. 5.4), turned into the robot-frame reference ``VelocityReference(vx=v, vy=0, omega)``; each
-adapts its footsteps to the obstacles (eq. 5.13/5.14, :mod:`.footstep_adaptation`).
-
-Pose of a robot for the laws: position = CoM (m, world), heading = yaw of its most recently
-touched-down footstep (the walking direction; the CoM itself sways laterally).
-
-The other robot is *not* an obstacle by default: the pursuer's task is to reach the evader, and
-a forbidden half-plane towards it would contradict the game; on the limit cycle the robots stay
-sqrt(2) v / k apart (0.71 m with the thesis values). ``avoid_other_robot`` adds it as a disc of
-``robot_radius`` for both (a safety option).
+7.7-7.10), played through the one loop: the robot is the evader, walked by the framework loop
+with the evader law as its task; the pursuer is a second humanoid of the world
+(:mod:`coexistence.sim.pursuit_agents`). :func:`simulate_humanoid_pursuit_evasion` writes the
+game as the scenario a user would (``[pursuit_evasion] model = "humanoid"``, the obstacles)
+and runs it with :func:`coexistence.sim.runner.run_scenario`.
 """
 
 from __future__ import annotations
@@ -25,7 +15,6 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from coexistence.behaviors.footstep_adaptation import (
-    FootstepAdaptation,
     FootstepAdaptationParameters,
     sole_clearance,
 )
@@ -33,17 +22,15 @@ from coexistence.behaviors.pursuit_evasion import (
     LimitCycle,
     PursuitEvasionParameters,
     PursuitEvasionResult,
-    evader_command,
     measure_limit_cycle,
-    pursuer_command,
 )
 from coexistence.errors import ParameterError, require_positive
-from coexistence.gait.footsteps import Footstep
-from coexistence.gait.ismpc import IsMpc, MpcParameters, SolverChoice
-from coexistence.gait.lipm import LipState, propagate
-from coexistence.gait.locomotion import LocomotionOutput, SolveStatus, VelocityReference
+from coexistence.gait.ismpc import MpcParameters
+from coexistence.gait.locomotion import SolveStatus
 from coexistence.robots.nao import NAO_MPC
-from coexistence.world.shapes import Disc, Segment, Shape
+from coexistence.sim.runner import RunResult, run_scenario
+from coexistence.sim.scenario import parse_scenario
+from coexistence.world.shapes import Disc, Polygon, Segment, Shape
 
 FloatArray = NDArray[np.float64]
 
@@ -60,15 +47,11 @@ class HumanoidPursuitEvasionParameters:
     """Parameters of the humanoid game.
 
     Attributes:
-        mpc: IS-MPC set of both robots (NAO-class of ch. 7.2 by default); its ``delta`` must
-            equal the game's control period.
+        mpc: IS-MPC set of both robots (NAO-class of ch. 7.2, the NAO's set); its ``delta``
+            must equal the game's control period.
         game: speeds and gains of the unicycle laws (thesis: v = 0.1 m/s, k = 0.2 rad/s).
         adaptation: footstep adaptation (thesis k_obs = 0.05; lambda, range).
-        obstacles: static obstacles (world).
-        avoid_other_robot: also treat the other robot as a disc obstacle.
-        robot_radius: that disc's radius (m).
-        solver: IS-MPC solver path (REFERENCE is the faster one when the obstacle hooks change
-            every cycle, FAST without obstacles).
+        obstacles: static obstacles (world), known to both robots.
     """
 
     mpc: MpcParameters = field(default_factory=_nao)
@@ -77,9 +60,6 @@ class HumanoidPursuitEvasionParameters:
         default_factory=lambda: FootstepAdaptationParameters.for_mpc(NAO_MPC)
     )
     obstacles: tuple[Shape, ...] = ()
-    avoid_other_robot: bool = False
-    robot_radius: float = 0.15
-    solver: SolverChoice | None = None
 
     def __post_init__(self) -> None:
         if abs(self.mpc.delta - self.game.control_period) > 1e-12:
@@ -87,17 +67,7 @@ class HumanoidPursuitEvasionParameters:
                 f"the game's control period {self.game.control_period} s must equal the "
                 f"IS-MPC delta {self.mpc.delta} s"
             )
-        require_positive("robot_radius (m)", self.robot_radius)
         object.__setattr__(self, "obstacles", tuple(self.obstacles))
-
-    @property
-    def solver_choice(self) -> SolverChoice:
-        """The solver used: ``solver`` or, if None, REFERENCE with obstacles, else FAST."""
-        if self.solver is not None:
-            return self.solver
-        if self.obstacles or self.avoid_other_robot:
-            return SolverChoice.REFERENCE
-        return SolverChoice.FAST
 
 
 @dataclass(frozen=True)
@@ -153,12 +123,6 @@ class HumanoidPursuitEvasionResult:
         return float(m.min()) if m.size else math.inf
 
 
-def _heading(out: LocomotionOutput | None, initial: float) -> float:
-    if out is None:
-        return initial
-    return out.phase.support[-1].yaw
-
-
 def simulate_humanoid_pursuit_evasion(
     pursuer_pose: ArrayLike,
     evader_pose: ArrayLike,
@@ -166,81 +130,77 @@ def simulate_humanoid_pursuit_evasion(
     *,
     duration: float,
 ) -> HumanoidPursuitEvasionResult:
-    """Run the coupled game for ``duration`` (s) from standing poses (x, y, theta) (m, rad):
-    each robot starts at rest with its feet ell apart around the pose."""
+    """Run the game for ``duration`` (s) from standing poses (x, y, theta) (m, rad) through
+    the one loop (module docstring); each robot starts at rest with its feet ell apart."""
     require_positive("duration (s)", duration)
-    prm = parameters
-    p = prm.mpc
     poses = [np.asarray(pose, dtype=float) for pose in (pursuer_pose, evader_pose)]
     for name, pose in zip(("pursuer_pose", "evader_pose"), poses, strict=True):
         if pose.shape != (3,) or not np.all(np.isfinite(pose)):
             raise ParameterError(f"{name} must be a finite (x, y, theta), got {pose}")
-    mpcs = [
-        IsMpc.standing(p, x=float(q[0]), y=float(q[1]), yaw=float(q[2]), solver=prm.solver_choice)
-        for q in poses
-    ]
-    states = [LipState.at_rest(q[:2]) for q in poses]
-    adaptation = FootstepAdaptation(prm.adaptation)
-    n = math.ceil(duration / p.delta - 1e-9) + 1
-    com = np.empty((2, n, 2))
-    zmp = np.empty((2, n, 2))
-    heading = np.empty((2, n))
-    omega = np.empty((2, n))
+    prm = parameters
+    adaptation = prm.adaptation
+    table: dict[str, object] = {
+        "scenario": {"name": "pursuit_evasion_humanoids", "robot": "nao", "duration": duration,
+                     "control_period": prm.game.control_period},
+        "pursuit_evasion": {"model": "humanoid", "pursuer": poses[0].tolist(),
+                            "evader": poses[1].tolist(), "speed": prm.game.evader.speed,
+                            "k": prm.game.evader.k, "tail": 0.5 * duration},
+        "footstep_adaptation": {"k_obs": adaptation.k_obs,
+                                "safety_distance": adaptation.safety_distance,
+                                "activation_distance": adaptation.activation_distance},
+        "obstacles": [_obstacle_table(f"obstacle_{i}", o) for i, o in enumerate(prm.obstacles)],
+    }  # fmt: skip
+    return game_result(run_scenario(parse_scenario(table, source="<pursuit-evasion game>")), prm)
+
+
+def game_result(
+    result: RunResult, parameters: HumanoidPursuitEvasionParameters
+) -> HumanoidPursuitEvasionResult:
+    """The two agents of a pursuit-evasion run of the loop, stacked (0 = pursuer, 1 = evader)."""
+    (pursuer,) = result.agents
+    history = np.array(pursuer.history, dtype=float).reshape(-1, 7)
+    ticks = result.ticks
+    n = min(len(ticks), history.shape[0])
+    evader_com = np.array([k.state.com for k in ticks[:n]])
+    evader_zmp = np.array([k.state.zmp for k in ticks[:n]])
+    evader_heading = np.array([k.support[-1].yaw for k in ticks[:n]])
+    evader_omega = np.array([k.reference.omega for k in ticks[:n]])
+    steps = result.recording.footsteps
+    evader_steps = steps[:, 1:5].copy()
     margin = np.full((2, n), np.nan)
-    status: list[list[SolveStatus]] = [[], []]
-    last: list[LocomotionOutput | None] = [None, None]
-    for k in range(n):
-        t = k * p.delta
-        h = [_heading(last[r], float(poses[r][2])) for r in (0, 1)]
-        c = [states[r].com for r in (0, 1)]
-        commands = (
-            pursuer_command((c[0][0], c[0][1], h[0]), c[1], prm.game),
-            evader_command((c[1][0], c[1][1], h[1]), c[0], prm.game),
-        )
-        for r in (0, 1):
-            obstacles: tuple[Shape, ...] = prm.obstacles
-            if prm.avoid_other_robot:
-                obstacles = (*obstacles, Disc(c[1 - r].copy(), prm.robot_radius))
-            hooks = adaptation.hooks_for(mpcs[r], t, c[r], h[r], obstacles)
-            v, w = commands[r]
-            out = mpcs[r].step(
-                t,
-                states[r],
-                VelocityReference(v, 0.0, w),
-                orientation_costs=hooks.orientation_costs,
-                half_planes=hooks.half_planes,
-            )
-            sol = mpcs[r].last_solution
-            if hooks.terms and out.status is SolveStatus.OK and sol is not None:
-                margin[r, k] = min(
-                    term.margin(f.position) for term in hooks.terms for f in sol.footsteps
-                )
-            com[r, k], zmp[r, k] = states[r].com, states[r].zmp
-            heading[r, k], omega[r, k] = h[r], w
-            status[r].append(out.status)
-            last[r] = out
-        states = [propagate(states[r], p.lip, last[r].zmp_velocity, p.delta) for r in (0, 1)]  # type: ignore[union-attr]
-
-    def feet(mpc: IsMpc) -> FloatArray:
-        fixed = mpc.fixed_footsteps
-        rows = [_row(fixed[j]) for j in sorted(fixed)]
-        return np.array(rows, dtype=float).reshape(-1, 4)
-
+    margin[0, :] = pursuer.min_half_plane_margin
+    margin[1, :] = result_margin(result)
     return HumanoidPursuitEvasionResult(
-        t=np.arange(n, dtype=float) * p.delta,
-        com=com,
-        heading=heading,
-        omega=omega,
-        zmp=zmp,
-        footsteps=(feet(mpcs[0]), feet(mpcs[1])),
+        t=history[:n, 0],
+        com=np.stack([history[:n, 1:3], evader_com]),
+        heading=np.stack([history[:n, 3], evader_heading]),
+        omega=np.stack([history[:n, 4], evader_omega]),
+        zmp=np.stack([history[:n, 5:7], evader_zmp]),
+        footsteps=(pursuer.footsteps(), evader_steps),
         half_plane_margin=margin,
-        status=(tuple(status[0]), tuple(status[1])),
-        parameters=prm,
+        status=(tuple(pursuer.statuses[:n]), tuple(k.output.status for k in ticks[:n])),
+        parameters=parameters,
     )
 
 
-def _row(f: Footstep) -> tuple[float, float, float, float]:
-    return (f.x, f.y, f.yaw, float(f.side))
+def result_margin(result: RunResult) -> float:
+    """The evader's smallest half-plane margin (m) of eq. 5.14 over the run (inf: never)."""
+    value = result.metrics_json().get("min_half_plane_margin_m")
+    return float(value) if isinstance(value, float) else math.inf
+
+
+def _obstacle_table(name: str, shape: Shape) -> dict[str, object]:
+    """An ``[[obstacles]]`` table of a planar shape (mapped: known to both robots)."""
+    if isinstance(shape, Disc):
+        return {"name": name, "shape": "disc", "center": list(map(float, shape.center)),
+                "radius": shape.radius}  # fmt: skip
+    if isinstance(shape, Segment):
+        return {"name": name, "shape": "segment", "a": list(map(float, shape.a)),
+                "b": list(map(float, shape.b)), "radius": shape.radius}  # fmt: skip
+    if isinstance(shape, Polygon):
+        return {"name": name, "shape": "polygon",
+                "vertices": [list(map(float, v)) for v in shape.vertices]}  # fmt: skip
+    raise ParameterError(f"an obstacle must be a Disc, Segment or Polygon, got {shape!r}")
 
 
 # ------------------------------------------------------------------------------------------
@@ -303,8 +263,6 @@ def pe_wall(duration: float = 60.0) -> PursuitEvasionScenario:
 
 def pe_complex(duration: float = 60.0) -> PursuitEvasionScenario:
     """Fig. 7.10: several obstacles (two cylinders, a wall, a box)."""
-    from coexistence.world.shapes import Polygon
-
     obstacles: tuple[Shape, ...] = (
         Disc(np.array([0.6, 0.6]), 0.12),
         Disc(np.array([-0.5, 0.8]), 0.1),

@@ -26,8 +26,9 @@ from coexistence.behaviors.pursuit_evasion import (
 )
 from coexistence.sim.pursuit_humanoids import (
     HumanoidPursuitEvasionParameters,
-    simulate_humanoid_pursuit_evasion,
+    game_result,
 )
+from coexistence.sim.runner import run_scenario
 from coexistence.sim.scenario import Scenario
 from coexistence.viz.evasion_plots import plot_pursuit_evasion
 from coexistence.viz.gait_plots import draw_obstacles
@@ -49,11 +50,9 @@ def run_pursuit_evasion(
     extra: dict[str, object] = {}
     obstacles = tuple(o.build_shape() for o in scenario.obstacles)
     if section.model == "humanoid":
-        humanoids = simulate_humanoid_pursuit_evasion(
-            section.pursuer,
-            section.evader,
+        humanoids = game_result(
+            run_scenario(scenario),
             HumanoidPursuitEvasionParameters(game=params, obstacles=obstacles),
-            duration=scenario.scenario.duration,
         )
         result = humanoids.as_unicycle_result()
         arrays = {

@@ -105,8 +105,9 @@ LIMIT_CYCLE_TOLERANCE = 0.05
 
 
 def limit_cycle_judged(m: dict[str, object]) -> bool:
-    """The run lasted one revolution on the cycle (2 pi / k) plus the measuring tail."""
-    return float(m["duration_s"]) >= float(m["revolution_s"]) + float(m["tail_s"])  # type: ignore[arg-type]
+    """The run lasted at least one revolution on the cycle (2 pi / k): a shorter one shows the
+    start, which can look converged."""
+    return float(m["duration_s"]) >= float(m["revolution_s"])  # type: ignore[arg-type]
 
 
 def limit_cycle_line(m: dict[str, object]) -> str:
@@ -117,7 +118,7 @@ def limit_cycle_line(m: dict[str, object]) -> str:
     if not limit_cycle_judged(m):
         return (
             f"limit cycle not judged: {duration:g} s is shorter than one revolution on the "
-            f"cycle (2 pi / k = {revolution:.1f} s) plus the measuring tail"
+            f"cycle (2 pi / k = {revolution:.1f} s)"
         )
     reached = error <= LIMIT_CYCLE_TOLERANCE
     verdict = "limit cycle reached" if reached else "limit cycle NOT reached"

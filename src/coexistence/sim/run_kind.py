@@ -12,8 +12,11 @@ must then agree):
 - ``planned_walk``: ``[gait] generator = "zmp_plan"``: the footstep plan of ``[zmp_plan]``, its
   ZMP interpolated and the CoM in closed form (sec. 3.2), the supervisor switched off.
 
-Every kind runs the one loop of Fig. 4.5 (:mod:`coexistence.sim.build`) except
-``pursuit_evasion``, whose two agents are played by :mod:`coexistence.sim.pursuit_run`. A table
+Every kind runs the one loop of Fig. 4.5 (:mod:`coexistence.sim.build`); in a humanoid
+``pursuit_evasion`` the robot is the evader and the pursuer a second humanoid of the world
+(:mod:`coexistence.sim.pursuit_agents`). Only the unicycle game (``model = "unicycle"``, the
+kinematic template of Fig. 5.5, no robot) is integrated by
+:func:`coexistence.behaviors.pursuit_evasion.simulate_pursuit_evasion`. A table
 a kind does not accept is an error naming the table and why (:func:`check_tables`): nothing
 in a scenario file is silently ignored.
 """
@@ -47,7 +50,7 @@ FULL_BODY_ONLY = frozenset(
 """Chapter 6 behaviors that need the MuJoCo full body (head, hands, falls)."""
 
 ACCEPTED: dict[RunKind, frozenset[str]] = {
-    RunKind.PURSUIT_EVASION: frozenset({"pursuit_evasion", "obstacles"}),
+    RunKind.PURSUIT_EVASION: frozenset({"pursuit_evasion", "obstacles", "footstep_adaptation"}),
     RunKind.FRAMEWORK: WORLD
     | FULL_BODY_ONLY
     | frozenset(

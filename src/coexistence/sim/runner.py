@@ -49,6 +49,7 @@ from coexistence.sim.collect import (
 )
 from coexistence.sim.metrics import GaitMetrics, gait_metrics
 from coexistence.sim.mpc_metrics import MpcMetrics, mpc_metrics
+from coexistence.sim.pursuit_agents import HumanoidPursuer
 from coexistence.sim.run_kind import RunKind
 from coexistence.sim.scenario import IsMpcSection, SafeFallSection, Scenario, robot_of
 
@@ -77,6 +78,8 @@ class RunResult:
     maneuvers: tuple[EvasionManeuver, ...] = ()
     ticks: tuple[LoopTick, ...] = ()
     """Every period of the loop: measured state, supervisor output, generator output."""
+    agents: tuple[HumanoidPursuer, ...] = ()
+    """The other humanoids of the world, with their histories (pursuit-evasion)."""
     stops: tuple[StopReport, ...] = ()
     """The emergency stops that reached static balance, in order (sec. 5.3)."""
 
@@ -147,10 +150,6 @@ def run_scenario(
             "scenario.model",
             '--video renders the MuJoCo full body: set model = "fullbody"',
         )
-    if kind is RunKind.PURSUIT_EVASION:
-        raise ScenarioError(
-            scenario.source, "pursuit_evasion", "a pursuit-evasion run is played by sim.pursuit_run"
-        )
     setup = build_run(scenario, robot, video=video_dir is not None)
     wall, cpu = time.perf_counter(), time.process_time()
     ticks, humans, fall_time, diverged_at = _tick(setup, scenario, progress)
@@ -193,6 +192,9 @@ def run_scenario(
                 else {"reached_static_balance": False, "mode": walk.mode.value}
             )
         sections.append(dataclasses.replace(mpc, **extra))  # type: ignore[arg-type]
+    if kind is RunKind.PURSUIT_EVASION:
+        margin = stats.min_half_plane_margin
+        sections.append(_Extra({"min_half_plane_margin_m": margin if margin < 1e300 else None}))
     if walks:
         # per walk: median, p99, max and first IS-MPC cycle, build time, solve-path shares
         timing = [w.mpc.cycle_stats.to_json() for w in walks]
@@ -224,6 +226,7 @@ def run_scenario(
         maneuvers=tuple(stats.executed),
         ticks=tuple(ticks),
         stops=tuple(stats.stops),
+        agents=setup.agents,
     )  # fmt: skip
 
 
@@ -243,7 +246,10 @@ def _tick(
     with single_threaded_blas():
         for k in range(n):
             t = setup.start_time + k * dt
+            robot_xy = setup.plant.world_com[:2].copy()
             tick = loop.tick(t)
+            for agent in setup.agents:  # the other humanoids see the robot where it was at t
+                agent.step(t, robot_xy)
             ticks.append(tick)
             humans[k] = crowd.positions(t)
             crowd.step(t, dt, setup.plant.world_com[:2])
