@@ -417,11 +417,12 @@ def build_run(scenario: Scenario, robot: RobotConstants, *, video: bool = False)
         game = PursuitEvasionParameters.identical(pe.speed, pe.k, control_period=dt)
         shapes = tuple(o.build_shape() for o in scenario.obstacles)
         solver = SolverChoice.REFERENCE if shapes else SolverChoice.FAST
-        assert walking.adaptation is not None
+        adaptation = walking.adaptation
+        assert adaptation is not None  # [footstep_adaptation] enabled by default
         walking = dataclasses.replace(walking, map_obstacles=shapes, solver=solver)
         pursuer = HumanoidPursuer(
             (pe.pursuer[0], pe.pursuer[1], pe.pursuer[2]), mpc=walking.mpc, game=game,
-            adaptation=walking.adaptation, obstacles=shapes, solver=solver,
+            adaptation=adaptation, obstacles=shapes, solver=solver,
         )  # fmt: skip
         agents = (pursuer,)
         supervisor = FixedTaskSupervisor(FixedTask())

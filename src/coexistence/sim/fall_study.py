@@ -62,6 +62,7 @@ from coexistence.robots import get_robot
 from coexistence.robots.fullbody import get_fullbody
 from coexistence.safety.thresholds import Thresholds
 from coexistence.sim.scenario import (
+    Scenario,
     load_scenario,
     resolve_scenario_path,
     with_duration,
@@ -186,7 +187,9 @@ def scenario_fall_risk(name_or_path: str | Path, *, duration: float | None = Non
 
     scenario = load_scenario(resolve_scenario_path(str(name_or_path)))
     if duration is not None:
-        scenario = with_duration(scenario, duration)
+        cut = with_duration(scenario, duration)
+        assert isinstance(cut, Scenario)
+        scenario = cut
     result = run_scenario(scenario)
     rec, m = result.recording, result.metrics_json()
     e = rec.extra

@@ -150,9 +150,9 @@ def kind_lines(m: dict[str, object]) -> tuple[str, ...]:
             lines.append(f"  emergency stop: static balance NOT reached ({r.get('mode', '')})")
             continue
         lines.append(
-            f"  emergency stop at {float(r['trigger_time_s']):.2f} s: "  # type: ignore[arg-type]
+            f"  emergency stop at {float(r['trigger_time_s']):.2f} s: "
             f"{r['steps_to_stop']} step(s), at rest after "
-            f"{float(r['time_to_stop_s']):.2f} s"  # type: ignore[arg-type]
+            f"{float(r['time_to_stop_s']):.2f} s"
         )
     if m.get("diverged"):
         lines.append(f"  DIVERGED at {m.get('diverged_at_s')} s")

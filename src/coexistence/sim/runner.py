@@ -158,7 +158,7 @@ def run_scenario(
     sections: list[MetricsSection] = []
     if setup.walk_recorder is not None:
         recording = setup.walk_recorder.recording(ticks, humans)
-        stop = (None, None, None)
+        stop: tuple[float | None, str | None, float | None] = (None, None, None)
         if walks and walks[0].requested_time is not None:
             report = walks[0].report
             stop = (

@@ -298,7 +298,7 @@ class WalkRecorder:
             cpu_real_time_factor=simulated / cpu if cpu > 0 else math.inf,
             min_true_distance_m={n: float(true[:, i].min()) for i, n in enumerate(self.objects)},
             min_d_uo_m=float(np.min(recording.extra["d_uo"])) if has_unexpected else None,
-            unexpected_contacts=sum(1 for x in r["contact"] if x),  # type: ignore[misc]
+            unexpected_contacts=sum(1 for x in r["contact"] if x),
             first_contact=str(texts[0]) if texts else None,
             stop_requested_s=requested,
             stop_mode=mode,

@@ -115,7 +115,7 @@ class HumanSpec:
             raise ParameterError(
                 f"human {self.name!r}: motion 'social_force' needs goal = [x, y] and speed > 0"
             )
-        speed = float(np.hypot(*self.velocity[:2])) if self.motion == "line" else self.speed
+        speed = math.hypot(*self.velocity[:2]) if self.motion == "line" else self.speed
         if speed > MAX_PERSON_SPEED:
             key = "velocity" if self.motion == "line" else "speed"
             raise ParameterError(
