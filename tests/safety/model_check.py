@@ -516,7 +516,8 @@ def check_edge(
     evasion_trigger = p is ID and TH.d_stop < d < TH.d_evasion and e.rate_negative
     # Add contact is tried first (docs/supervisor.md); it is not re-triggered once established.
     add_contact_first = add_contact_trigger and not e.ce
-    infeasible = not f_ev and (P.ev or (evasion_trigger and not add_contact_first))
+    # An evasion known to be infeasible: active, or about to start (no stop condition first).
+    infeasible = not f_ev and (P.ev or (evasion_trigger and not add_contact_first and not present))
     if q is S and p is not S:
         need(bool(present) or infeasible, "no stop without a stop condition")
         expected = set(present)
