@@ -33,6 +33,7 @@ import math
 import numbers
 from dataclasses import dataclass, replace
 from enum import Enum
+from typing import Any
 
 import numpy as np
 
@@ -218,17 +219,18 @@ class InputMonitor:
     def check(self, x: SafetyInputs) -> tuple[InputFault, ...]:
         """Check one sample, update the held values, return the faults found (often ``()``)."""
         faults: list[InputFault] | None = None
-        t = x.timestamp
+        stamp: float | None = x.timestamp
         last_t = self._last_t
         timeout = self._timeout
-        if t.__class__ is not float:
-            t = _real(t)
-            if t is None:
+        if stamp.__class__ is not float:
+            stamp = _real(stamp)
+            if stamp is None:
                 return (
                     InputFault(
                         InputChannel.TIMESTAMP, FaultKind.WRONG_TYPE, x.timestamp, "a number, s"
                     ),
                 )
+        t: float = stamp
         if not math.isfinite(t):
             return (InputFault(InputChannel.TIMESTAMP, FaultKind.NOT_FINITE, t, "a finite time"),)
         if last_t is not None:
@@ -479,7 +481,7 @@ def _type_fault(channel: InputChannel, value: object, expected: str) -> InputFau
 def _valid_object(obj: object) -> bool:
     if obj.__class__ is not UnexpectedObject:
         return False
-    distance = _real(obj.distance)  # type: ignore[attr-defined]
+    distance = _real(obj.distance)
     return distance is not None and math.isfinite(distance)
 
 
@@ -512,7 +514,7 @@ def sanitized(x: SafetyInputs, faults: tuple[InputFault, ...], time: float) -> S
     from the monitor's held values, never from here."""
     if faults[0].channel is InputChannel.TIMESTAMP and faults[0].kind in _DISCARDED:
         return SafetyInputs(timestamp=time, d_uo=None, r_fall=None, l_battery=None)
-    changes = {}
+    changes: dict[str, Any] = {}
     for fault in faults:
         neutral = _NEUTRAL.get(fault.channel)
         if neutral is not None:
