@@ -97,7 +97,11 @@ class SafetyInputs:
     """One sample of the supervisor inputs (sec. 4.3 assumptions, Fig. 4.1).
 
     A quantity set to ``None`` is *missing* in this sample: the supervisor holds its last valid
-    value until it is older than the input timeout, then treats it as stale (a fault).
+    value until it is older than the input timeout, then treats it as stale (a fault). A flag
+    set to ``None`` is missing too, and a fault at once (never read as false). A value of the
+    wrong type (a string, list, dict for a number; a ``bool`` for a distance or a level;
+    anything but a ``bool`` for a flag) is a fault like NaN: the supervisor stops, it never
+    raises (``input_monitor`` lists the checks).
 
     Attributes:
         timestamp: time of the sample, s; must strictly increase from tick to tick.
