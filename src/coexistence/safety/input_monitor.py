@@ -481,7 +481,9 @@ def _type_fault(channel: InputChannel, value: object, expected: str) -> InputFau
 def _valid_object(obj: object) -> bool:
     if obj.__class__ is not UnexpectedObject:
         return False
-    distance = _real(obj.distance)
+    distance: float | None = obj.distance
+    if distance.__class__ is not float:
+        distance = _real(distance)
     return distance is not None and math.isfinite(distance)
 
 
