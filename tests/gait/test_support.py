@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
+from scipy.spatial import ConvexHull, QhullError
 
 from coexistence.gait.footsteps import Footstep, GaitPhase, PhaseKind, Side
 from coexistence.gait.support import convex_hull, foot_rectangle, signed_distance, support_polygon
@@ -67,3 +68,24 @@ def test_regression_tiny_edge_gave_nan() -> None:
         d = signed_distance(p, hull)
         assert math.isfinite(d) and d >= -1e-9
     assert signed_distance((0.5, 0.5), np.array([[0.0, 0.0]])) == pytest.approx(-math.sqrt(0.5))
+
+
+@given(
+    st.lists(
+        st.tuples(st.floats(-1.0, 1.0, allow_nan=False), st.floats(-1.0, 1.0, allow_nan=False)),
+        min_size=3,
+        max_size=12,
+    )
+)
+def test_hull_matches_qhull(points: list[tuple[float, float]]) -> None:
+    """The monotone chain against an independent implementation (scipy's Qhull): same area,
+    counter-clockwise, with duplicates in the input."""
+    pts = np.array(points + points[:2], dtype=float)
+    try:
+        reference = ConvexHull(pts)
+    except QhullError:  # degenerate (collinear) input
+        return
+    hull = convex_hull(pts)
+    x, y = hull[:, 0], hull[:, 1]
+    area = 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
+    assert area == pytest.approx(reference.volume, rel=1e-9, abs=1e-12)  # > 0: CCW

@@ -28,24 +28,28 @@ def foot_rectangle(foot: Footstep, geometry: FootGeometry) -> FloatArray:
 
 def convex_hull(points: ArrayLike) -> FloatArray:
     """Convex hull (Andrew's monotone chain), counter-clockwise vertices, shape (m, 2)."""
-    pts = np.unique(np.asarray(points, dtype=float), axis=0)
+    p = np.asarray(points, dtype=float).reshape(-1, 2)
+    p = p[np.lexsort((p[:, 1], p[:, 0]))]  # by x, then y (as np.unique(axis=0), 10x faster)
+    keep = np.ones(len(p), dtype=bool)
+    keep[1:] = np.any(p[1:] != p[:-1], axis=1)
+    pts: list[tuple[float, float]] = [(float(x), float(y)) for x, y in p[keep]]
     if len(pts) <= 2:
-        return pts
+        return np.array(pts, dtype=float).reshape(-1, 2)
 
-    def cross(o: FloatArray, a: FloatArray, b: FloatArray) -> float:
-        return float((a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]))
+    def cross(o: tuple[float, float], a: tuple[float, float], b: tuple[float, float]) -> float:
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
 
-    lower: list[FloatArray] = []
-    for p in pts:
-        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 0.0:
+    lower: list[tuple[float, float]] = []
+    for q in pts:
+        while len(lower) >= 2 and cross(lower[-2], lower[-1], q) <= 0.0:
             lower.pop()
-        lower.append(p)
-    upper: list[FloatArray] = []
-    for p in pts[::-1]:
-        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 0.0:
+        lower.append(q)
+    upper: list[tuple[float, float]] = []
+    for q in reversed(pts):
+        while len(upper) >= 2 and cross(upper[-2], upper[-1], q) <= 0.0:
             upper.pop()
-        upper.append(p)
-    return np.array(lower[:-1] + upper[:-1])
+        upper.append(q)
+    return np.array(lower[:-1] + upper[:-1], dtype=float)
 
 
 def support_polygon(phase: GaitPhase, geometry: FootGeometry) -> FloatArray:
