@@ -159,7 +159,8 @@ def test_summary_states_people_and_stops(tmp_path, capsys):
     (name,) = metrics["min_separation_m"]
     assert f"minimum separation {name} {metrics['min_separation_m'][name]:.3f} m" in out
     stop = metrics["stops"][0]
-    assert f"emergency stop at {stop['trigger_time_s']:.2f} s: {stop['steps_to_stop']} step" in out
+    stopped = f"stop (sec. 5.3) at {stop['trigger_time_s']:.2f} s: {stop['steps_to_stop']} step"
+    assert stopped in out
     assert (tmp_path / "o" / "estop.png").stat().st_size > 0
 
 

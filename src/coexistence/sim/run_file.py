@@ -132,7 +132,7 @@ def limit_cycle_line(m: dict[str, object]) -> str:
 
 def kind_lines(m: dict[str, object]) -> tuple[str, ...]:
     """The figures of the run's kind: people (separation per person, collisions), the
-    emergency stops (steps and time to stop), a divergence, a fall."""
+    capture-point stops of its walks (steps and time to stop), a divergence, a fall."""
     lines = []
     separation = m.get("min_separation_m")
     if isinstance(separation, dict) and separation:
@@ -147,10 +147,10 @@ def kind_lines(m: dict[str, object]) -> tuple[str, ...]:
         if not isinstance(r, dict):
             continue
         if not r.get("reached_static_balance"):
-            lines.append(f"  emergency stop: static balance NOT reached ({r.get('mode', '')})")
+            lines.append(f"  stop: static balance NOT reached ({r.get('mode', '')})")
             continue
         lines.append(
-            f"  emergency stop at {float(r['trigger_time_s']):.2f} s: "
+            f"  capture-point stop (sec. 5.3) at {float(r['trigger_time_s']):.2f} s: "
             f"{r['steps_to_stop']} step(s), at rest after "
             f"{float(r['time_to_stop_s']):.2f} s"
         )
