@@ -248,4 +248,7 @@ def test_full_person_walks_past_recorded(full_runs):
     # the robot walks on while the person crosses 1.4 m ahead (no evasion in this scenario)
     assert 0.1 < m.min_true_distance_m["walker"] < 1.0
     assert m.unexpected_contacts == 0
-    assert np.min(rec.extra["d_uo_rate"]) < -0.1  # the person approached
+    # the person approached: its true distance shrank faster than 0.1 m/s at some time (d_uo
+    # itself is held by the crate, the nearer unexpected object)
+    walker = rec.extra["object_distance"][:, 0]
+    assert np.min(np.gradient(walker, rec.t)) < -0.1
