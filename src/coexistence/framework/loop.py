@@ -275,8 +275,6 @@ class LoopTick:
     task: TaskKind
     r_fall: float = 0.0
     """The r_fall estimate given to the supervisor (NaN: missing, a sensor fault)."""
-    planned: bool = False
-    """The robot executes a planned gait (an evasion maneuver or the scripted planned walk)."""
     fall_risk: FallRisk | None = None
     """The raw r_fall estimate of the period with its terms (None: no estimate)."""
     head: HeadStep | None = None
@@ -445,7 +443,6 @@ class FrameworkLoop:
         self.robot.command_body(body)
         started = self._behaviors(t, state, out)
         reference = self._zero
-        planned = self._maneuver is not None
         if self._maneuver is not None:
             output = self._maneuver.generator.step(t, state, self._zero)
         elif self._walk is not None:
@@ -470,7 +467,6 @@ class FrameworkLoop:
             reference,
             task,
             math.nan if r_fall is None else r_fall,
-            planned,
             self._risk,
             head,
             body,
