@@ -19,6 +19,7 @@ sections of the run's kind; :meth:`RunResult.metrics_json` is the one content of
 from __future__ import annotations
 
 import dataclasses
+import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -194,7 +195,8 @@ def run_scenario(
         sections.append(dataclasses.replace(mpc, **extra))  # type: ignore[arg-type]
     if kind is RunKind.PURSUIT_EVASION:
         margin = stats.min_half_plane_margin
-        sections.append(_Extra({"min_half_plane_margin_m": margin if margin < 1e300 else None}))
+        finite = margin if math.isfinite(margin) else None  # None: never constrained
+        sections.append(_Extra({"min_half_plane_margin_m": finite}))
     if walks:
         # per walk: median, p99, max and first IS-MPC cycle, build time, solve-path shares
         timing = [w.mpc.cycle_stats.to_json() for w in walks]
