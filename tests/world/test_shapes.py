@@ -32,7 +32,9 @@ def _boundary(shape: Shape) -> np.ndarray:
     if isinstance(shape, Segment):
         u = np.linspace(0.0, 1.0, 800)[:, None]
         axis = shape.a + u * (shape.b - shape.a)
-        a = np.linspace(0.0, 2.0 * math.pi, 60)
+        # the ring fine enough (0.5 deg) that a point just outside a cap is sampled within
+        # the tolerance: 60 points (6 deg) gave 9 mm at 1.7 mm outside (found by hypothesis)
+        a = np.linspace(0.0, 2.0 * math.pi, 720)
         ring = shape.radius * np.stack([np.cos(a), np.sin(a)], axis=1)
         return (axis[:, None, :] + ring[None, :, :]).reshape(-1, 2)
     assert isinstance(shape, Polygon)
