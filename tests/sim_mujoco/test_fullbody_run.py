@@ -163,6 +163,7 @@ def test_cli_video_writes_mp4_and_snapshot_strip(tmp_path):
         pytest.skip(f"no offscreen GL back end (MUJOCO_GL=egl or osmesa): {reason}")
     text = (SCENARIO_DIR / "fullbody_estop_nao.toml").read_text()
     text = re.sub(r"(?m)^duration = 6\.0", "duration = 0.5", text)
+    text = text.split("\n[[expect]]")[0]  # the claims are about the whole 6 s run
     scenario = tmp_path / "short.toml"
     scenario.write_text(text)
     out = tmp_path / "out"
