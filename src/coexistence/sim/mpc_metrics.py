@@ -7,7 +7,8 @@ foot), and the turning rate; the largest violation of the ZMP constraint (eq. 3.
 :func:`~coexistence.gait.ismpc.checks.zmp_box_violation`), of the kinematic constraint
 (eq. 3.14) and of theta_max; the divergence flag (the run ends once the CoM is farther than
 ``divergence_distance`` from the support feet: the standard MPC at a short horizon,
-Fig. 3.5); solver fallbacks and failures; the MPC iteration time (median, p99); whether a push
+Fig. 3.5); solver fallbacks and failures (the cycle times are the run's ``mpc_cycle_timing``:
+median, p99, max and the first cycle, from :attr:`IsMpc.cycle_stats`); whether a push
 was recovered (:func:`~coexistence.behaviors.push_recovery.assess_recovery`) and the emergency
 stop's outcome (sec. 5.3).
 """
@@ -52,8 +53,6 @@ class MpcMetrics:
     diverged_at_s: float | None
     solver_fallbacks: int
     solver_failures: int
-    mpc_iteration_median_us: float
-    mpc_iteration_p99_us: float
     push_recovered: bool | None = None
     stop: dict[str, object] | None = None
 
@@ -86,7 +85,6 @@ def mpc_metrics(
         feet += steps
     duration = ticks[-1].t - ticks[0].t if len(ticks) > 1 else 0.0
     turn = (feet[-1].yaw - feet[1].yaw) / duration if len(feet) > 2 and duration > 0 else 0.0
-    times = np.array([k.output.solve_time for k in ticks]) * 1e6
     statuses = [k.output.status for k in ticks]
     return MpcMetrics(
         formulation=section.formulation,
@@ -108,6 +106,4 @@ def mpc_metrics(
         diverged_at_s=diverged_at,
         solver_fallbacks=statuses.count(SolveStatus.FALLBACK),
         solver_failures=statuses.count(SolveStatus.FAILED),
-        mpc_iteration_median_us=float(np.median(times)),
-        mpc_iteration_p99_us=float(np.percentile(times, 99)),
     )
