@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import example, given
 from hypothesis import strategies as st
 
 from coexistence.behaviors.evasion.direction import (
@@ -47,12 +47,15 @@ def test_least_squares_fit_is_exact_on_a_straight_line() -> None:
     distance=st.floats(1.5, 4.0),
     seed=st.integers(0, 2**16),
 )
+@example(bearing=1.0, speed=0.5, distance=2.0, seed=309)  # 0.435 m/s: 3.6 sigma, not 10 %
 def test_direction_is_right_on_noisy_tracks(
     bearing: float, speed: float, distance: float, seed: int
 ) -> None:
     """An obstacle aimed at the robot, tracked at 30 Hz over 0.5 s with 1 cm noise: n_obs is
     within 0.15 rad of the true approach side (4 sigma of the fit's angle error is ~0.14 rad at
-    0.5 m/s) and the obstacle is approaching."""
+    0.5 m/s) and the obstacle is approaching, its speed within 4 sigma of the fit: 1 cm noise
+    on 15 samples over 0.5 s gives sigma_v = 0.01 / sqrt(sum (t - t_mean)^2) = 0.018 m/s, so
+    0.08 m/s (a 10 % tolerance was 2.8 sigma at 0.5 m/s and failed on seed 309)."""
     start = distance * np.array([math.cos(bearing), math.sin(bearing)])
     m = StraightLineMotion.towards(start, (0.0, 0.0), speed)
     track = observe(m, PERCEPTION, noise_std=0.01, rng=np.random.default_rng(seed))
@@ -60,7 +63,7 @@ def test_direction_is_right_on_noisy_tracks(
     error = math.remainder(e.theta_obs - bearing, 2 * math.pi)
     assert abs(error) < 0.15
     assert e.status is ApproachStatus.APPROACHING and e.approaching
-    assert e.closing_speed == pytest.approx(speed, rel=0.1)
+    assert e.closing_speed == pytest.approx(speed, abs=0.08)
     assert np.linalg.norm(e.n_obs) == pytest.approx(1.0)
 
 
