@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from coexistence.gait.ismpc import Formulation, IsMpc, SolverChoice, TailKind
@@ -29,6 +29,10 @@ def _generator(formulation: Formulation, tail: TailKind) -> IsMpc:
 
 
 @settings(max_examples=30, deadline=None)
+@example(  # the reference 6.6e-7 infeasible (DAQP's tolerance), 6.6e-5 from the optimum
+    formulation=Formulation.STANDARD, tail=TailKind.TRUNCATED, offset=50,
+    dcom=(0.0, 0.009765625), dvel=(0.03125, 0.0390625), vx=0.0, vy=0.0, omega=0.1875,
+)
 @given(
     formulation=st.sampled_from(list(Formulation)),
     tail=st.sampled_from(list(TailKind)),
@@ -57,7 +61,23 @@ def test_fast_path_matches_dense_reference(formulation, tail, offset, dcom, dvel
     assert (result.x is None) == (x_ref is None)
     if x_ref is not None:
         assert result.x is not None and layout == qp.layout
-        np.testing.assert_allclose(result.x, x_ref, atol=1e-6)
+        assert _violation(qp, result.x) <= 1e-9  # the fast path is feasible
+        if _violation(qp, x_ref) <= 1e-9:  # an exact reference: the same (unique) optimum
+            np.testing.assert_allclose(result.x, x_ref, atol=1e-6)
+        else:  # DAQP's own tolerance (~1e-6) left the reference slightly infeasible, so its
+            # point is not the optimum (found: 6.6e-7 infeasible, 6.6e-5 away); the fast
+            # solution must then cost no more than that relaxed point, up to round-off
+            assert _cost(qp, result.x) <= _cost(qp, x_ref) + 1e-7 * (1.0 + abs(_cost(qp, x_ref)))
+
+
+def _cost(qp, x) -> float:
+    return float(0.5 * x @ qp.hessian @ x + qp.linear @ x)
+
+
+def _violation(qp, x) -> float:
+    """Largest bound violation of ``x`` (0 when feasible)."""
+    a = qp.matrix @ x
+    return float(max(np.max(qp.lower - a, initial=0.0), np.max(a - qp.upper, initial=0.0)))
 
 
 def test_reference_generator_solves_a_first_cycle():
