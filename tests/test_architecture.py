@@ -38,18 +38,6 @@ KNOWN_LAYER_DEBT: frozenset[tuple[str, str]] = frozenset()
 
 KNOWN_CYCLES: frozenset[frozenset[str]] = frozenset(
     {
-        # qp.py <-> single_stage.py through local imports, and submodules importing the
-        # package that re-exports them
-        frozenset(
-            {
-                "gait.ismpc",
-                "gait.ismpc.generator",
-                "gait.ismpc.qp",
-                "gait.ismpc.reference_solver",
-                "gait.ismpc.single_stage",
-                "gait.ismpc.solver",
-            }
-        ),
         # the registry get_fullbody() and the robot modules that use its types
         frozenset({"robots.fullbody", "robots.nao", "robots.jvrc1"}),
         # the cross-table checks and the scenario types they check

@@ -7,7 +7,7 @@ from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from coexistence.gait.ismpc import Formulation, IsMpc, SolverChoice, TailKind
-from coexistence.gait.ismpc.qp import assemble_qp
+from coexistence.gait.ismpc.assembly import assemble_qp
 from coexistence.gait.ismpc.reference_solver import solve_dense
 from coexistence.gait.ismpc.solver import SolvePath
 from coexistence.gait.lipm import LipState, propagate
@@ -30,8 +30,14 @@ def _generator(formulation: Formulation, tail: TailKind) -> IsMpc:
 
 @settings(max_examples=30, deadline=None)
 @example(  # the reference 6.6e-7 infeasible (DAQP's tolerance), 6.6e-5 from the optimum
-    formulation=Formulation.STANDARD, tail=TailKind.TRUNCATED, offset=50,
-    dcom=(0.0, 0.009765625), dvel=(0.03125, 0.0390625), vx=0.0, vy=0.0, omega=0.1875,
+    formulation=Formulation.STANDARD,
+    tail=TailKind.TRUNCATED,
+    offset=50,
+    dcom=(0.0, 0.009765625),
+    dvel=(0.03125, 0.0390625),
+    vx=0.0,
+    vy=0.0,
+    omega=0.1875,
 )
 @given(
     formulation=st.sampled_from(list(Formulation)),

@@ -34,7 +34,7 @@ from typing import NamedTuple
 import numpy as np
 
 from coexistence.gait.ismpc import IsMpc, MpcParameters
-from coexistence.gait.ismpc.qp import assemble_qp
+from coexistence.gait.ismpc.assembly import assemble_qp
 from coexistence.gait.ismpc.reference_solver import solve_dense
 from coexistence.gait.lipm import LipState, propagate
 from coexistence.gait.locomotion import VelocityReference

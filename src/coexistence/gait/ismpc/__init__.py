@@ -3,8 +3,9 @@
 Data flow: :mod:`.parameters` -> :mod:`.footstep_timing` (which footsteps are in the horizon)
 -> :mod:`.orientation_stage` (first stage, eq. 3.11) -> :mod:`.problem` (the cycle's data) ->
 :mod:`.constraints` / :mod:`.single_stage` / :mod:`.stability` (eq. 3.13-3.15) -> :mod:`.qp`
-(cost eq. 3.12, dense assembly) -> :mod:`.solver` (fast path) or :mod:`.reference_solver`
-(dense reference) -> :mod:`.generator` (:class:`IsMpc`, the locomotion generator).
+(cost eq. 3.12) -> :mod:`.assembly` (dense QP) -> :mod:`.solver` (fast path) or
+:mod:`.reference_solver` (dense reference) -> :mod:`.generator` (:class:`IsMpc`, the
+locomotion generator).
 """
 
 from coexistence.gait.ismpc.cycle_timing import CycleTiming

@@ -33,7 +33,9 @@ from enum import Enum
 import numpy as np
 from numpy.typing import NDArray
 
+from coexistence.errors import ParameterError
 from coexistence.gait.footsteps import Footstep, GaitPhase, PhaseKind, Side
+from coexistence.gait.ismpc.assembly import assemble_qp
 from coexistence.gait.ismpc.cycle_timing import (
     ERROR_PATH,
     REFERENCE_PATH,
@@ -50,7 +52,6 @@ from coexistence.gait.ismpc.orientation_stage import OrientationCost, plan_orien
 from coexistence.gait.ismpc.parameters import Formulation, MpcParameters, TailKind
 from coexistence.gait.ismpc.prediction import Prediction, prediction_matrices
 from coexistence.gait.ismpc.problem import FootstepHalfPlane, StageInput
-from coexistence.gait.ismpc.qp import assemble_qp
 from coexistence.gait.ismpc.reference_solver import solve_dense
 from coexistence.gait.ismpc.solver import FastSolver
 from coexistence.gait.ismpc.stability import anticipative_tail, stability_rows
@@ -151,8 +152,6 @@ class IsMpc:
         start_time: float = 0.0,
         solver: SolverChoice = SolverChoice.FAST,
     ) -> None:
-        from coexistence.errors import ParameterError
-
         built = time.perf_counter()
         if initial_swing.side == initial_support.side:
             raise ParameterError("initial_swing and initial_support must be different feet")

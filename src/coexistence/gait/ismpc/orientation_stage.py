@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
+from qpsolvers import solve_qp
 
 from coexistence.errors import PlanningError, require_finite, require_non_negative
 
@@ -79,8 +80,6 @@ def _solve_with_extra_costs(
     extra: Sequence[OrientationCost],
     initial: FloatArray,
 ) -> FloatArray:
-    from qpsolvers import solve_qp
-
     # differences D theta - e0 theta_fixed; cost sum ((D theta - e0 theta_0)/T_s - omega)^2
     d = np.eye(m) - np.eye(m, k=-1)
     e0 = np.zeros(m)

@@ -1,4 +1,5 @@
-"""The position-stage QP (eq. 3.12-3.15) assembled densely, and its cost.
+"""The dense position-stage QP (eq. 3.12-3.15): its type, its cost and the final assembly
+step shared by both formulations (:mod:`.assembly` builds the constraint rows).
 
 ``minimize 1/2 x^T H x + q^T x  subject to  lower <= A x <= upper`` over the
 :class:`DecisionLayout` vector; rows with ``lower == upper`` are equalities.
@@ -24,9 +25,9 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from coexistence.gait.ismpc import constraints
+from coexistence.gait.ismpc.constraints import half_plane_rows
 from coexistence.gait.ismpc.layout import DecisionLayout
-from coexistence.gait.ismpc.parameters import Formulation, MpcParameters
+from coexistence.gait.ismpc.parameters import MpcParameters
 from coexistence.gait.ismpc.prediction import Prediction
 from coexistence.gait.ismpc.problem import StageInput
 
@@ -125,33 +126,6 @@ def cost_linear(
     return q
 
 
-def assemble_qp(
-    params: MpcParameters, pred: Prediction, inp: StageInput, stability_row: FloatArray
-) -> DenseQp:
-    """Assemble the whole QP densely (the obvious path; used by the reference and generic
-    solvers). ``stability_row`` is :func:`.stability.stability_row` for the parameters' tail."""
-    if params.formulation is Formulation.SINGLE_STAGE:
-        from coexistence.gait.ismpc.single_stage import assemble_single_stage
-
-        return assemble_single_stage(params, pred, inp, stability_row)
-    m = inp.structure.n_free
-    layout = DecisionLayout(params.n_samples, m)
-    d, _ = difference_operator(inp, len(inp.structure.fixed))
-    theta = constraints.box_yaws(inp)
-    blocks = [constraints.zmp_matrix(layout, pred, inp.structure.weight_free, theta)]
-    zl, zu = constraints.zmp_bounds(params, inp, theta)
-    kl, ku = constraints.kinematic_bounds(params, inp, layout)
-    blocks.append(constraints.kinematic_matrix(layout, inp))
-    lower = [zl, kl]
-    upper = [zu, ku]
-    if params.formulation is not Formulation.STANDARD:
-        rhs = constraints.stability_rhs(params.eta, inp)
-        blocks.append(constraints.stability_matrix(layout, stability_row))
-        lower.append(rhs)
-        upper.append(rhs)
-    return finish_qp(params, pred, layout, inp, d, blocks, lower, upper)
-
-
 def finish_qp(
     params: MpcParameters,
     pred: Prediction,
@@ -165,7 +139,7 @@ def finish_qp(
     """The dense QP from its constraint row blocks (and bounds), adding the forbidden
     half-planes of eq. 5.14 and the cost of eq. 3.12 (shared by both formulations)."""
     if inp.half_planes:
-        a, lo, up = constraints.half_plane_rows(layout, inp.half_planes)
+        a, lo, up = half_plane_rows(layout, inp.half_planes)
         blocks.append(a)
         lower.append(lo)
         upper.append(up)

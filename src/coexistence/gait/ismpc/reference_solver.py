@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 from numpy.typing import NDArray
+from qpsolvers import solve_qp
 
 from coexistence.gait.ismpc.qp import DenseQp
 
@@ -22,8 +23,6 @@ def solve_dense(qp: DenseQp, *, solver: str = "daqp", polish: bool = True) -> Fl
     becomes a row of ``G x <= h``. ``polish`` refines the result on its active set
     (:func:`polish`); off, this is the plain generic path (the benchmark's baseline).
     """
-    from qpsolvers import solve_qp
-
     eq = qp.equality
     ineq = ~eq
     a_in, lo, up = qp.matrix[ineq], qp.lower[ineq], qp.upper[ineq]

@@ -20,19 +20,21 @@ To keep every constraint linear while theta_j is optimised together with the pos
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
 
-from coexistence.gait.ismpc import constraints
+from coexistence.gait.ismpc.constraints import (
+    stability_matrix,
+    stability_rhs,
+    zmp_bounds,
+    zmp_matrix,
+)
 from coexistence.gait.ismpc.layout import DecisionLayout
 from coexistence.gait.ismpc.parameters import Formulation, MpcParameters
 from coexistence.gait.ismpc.prediction import Prediction
 from coexistence.gait.ismpc.problem import StageInput
-
-if TYPE_CHECKING:
-    from coexistence.gait.ismpc.qp import DenseQp
+from coexistence.gait.ismpc.qp import DenseQp, difference_operator, finish_qp
 
 FloatArray = NDArray[np.float64]
 
@@ -93,19 +95,17 @@ def assemble_single_stage(
     params: MpcParameters, pred: Prediction, inp: StageInput, stability_row: FloatArray
 ) -> DenseQp:
     """The single-stage QP, densely."""
-    from coexistence.gait.ismpc.qp import difference_operator, finish_qp
-
     assert params.formulation is Formulation.SINGLE_STAGE
     m = inp.structure.n_free
     layout = DecisionLayout(params.n_samples, m, with_yaw=True)
     d, _ = difference_operator(inp, len(inp.structure.fixed))
     zero = np.zeros(params.n_samples)
-    zl, zu = constraints.zmp_bounds(params, inp, zero, reduced_zmp_half_sides(params))
+    zl, zu = zmp_bounds(params, inp, zero, reduced_zmp_half_sides(params))
     kl, ku = kinematic_bounds(params, layout, inp)
-    rhs = constraints.stability_rhs(params.eta, inp)
+    rhs = stability_rhs(params.eta, inp)
     blocks = [
-        constraints.zmp_matrix(layout, pred, inp.structure.weight_free, zero),
+        zmp_matrix(layout, pred, inp.structure.weight_free, zero),
         kinematic_matrix(params, layout, inp),
-        constraints.stability_matrix(layout, stability_row),
+        stability_matrix(layout, stability_row),
     ]
     return finish_qp(params, pred, layout, inp, d, blocks, [zl, kl, rhs], [zu, ku, rhs])

@@ -45,18 +45,29 @@ import time
 from dataclasses import dataclass, field, replace
 from enum import Enum
 
+import daqp
 import numpy as np
 import scipy.linalg
 import scipy.linalg.lapack
 from numpy.typing import NDArray
 
-from coexistence.gait.ismpc import constraints, single_stage
+from coexistence.gait.ismpc.constraints import (
+    box_yaws,
+    half_plane_rows,
+    kinematic_bounds,
+    kinematic_matrix,
+    stability_rhs,
+    zmp_rows,
+)
 from coexistence.gait.ismpc.footstep_timing import GaitClock, HorizonStructure, horizon_structure
 from coexistence.gait.ismpc.layout import DecisionLayout
 from coexistence.gait.ismpc.parameters import Formulation, MpcParameters
 from coexistence.gait.ismpc.prediction import Prediction
 from coexistence.gait.ismpc.problem import StageInput
 from coexistence.gait.ismpc.qp import cost_hessian, regularisation_target
+from coexistence.gait.ismpc.single_stage import kinematic_bounds as single_kinematic_bounds
+from coexistence.gait.ismpc.single_stage import kinematic_matrix as single_kinematic_matrix
+from coexistence.gait.ismpc.single_stage import reduced_zmp_half_sides
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -321,7 +332,7 @@ class FastSolver:
         self._times = np.arange(1, n + 1, dtype=float) * params.delta
         self._same_k = params.k_x == params.k_y
         self._zmp_half = (
-            single_stage.reduced_zmp_half_sides(params)
+            reduced_zmp_half_sides(params)
             if self._single
             else (0.5 * params.zmp_box_x, 0.5 * params.zmp_box_y)
         )
@@ -433,13 +444,13 @@ class FastSolver:
         layout, tr = space.layout, space.transform
         n = layout.n_samples
         if self._single:
-            kin = single_stage.kinematic_matrix(self._params, layout, inp)
+            kin = single_kinematic_matrix(self._params, layout, inp)
         else:
-            kin = constraints.kinematic_matrix(layout, inp)
+            kin = kinematic_matrix(layout, inp)
         n_kin = kin.shape[0]
         w = inp.structure.weight_free @ tr.foot
         theta = np.arctan2(space.sin, space.cos)
-        constraints.zmp_rows(layout, tr.zmp_x, tr.zmp_y, w, theta, out=out[: 2 * n])
+        zmp_rows(layout, tr.zmp_x, tr.zmp_y, w, theta, out=out[: 2 * n])
         r = 2 * n
         out[r : r + n_kin] = tr.right(kin)
         r += n_kin
@@ -449,7 +460,7 @@ class FastSolver:
             out[r + 1, layout.zmp_velocity_y] = tr.row_y
             r += 2
         if inp.half_planes:
-            out[r:] = tr.right(constraints.half_plane_rows(layout, inp.half_planes)[0])
+            out[r:] = tr.right(half_plane_rows(layout, inp.half_planes)[0])
         self._scratch_owner[shape] = owner
         return out
 
@@ -467,7 +478,7 @@ class FastSolver:
         space = self._spaces.get(offset)
         if space is not None and space.key == key:
             return space
-        theta = self._zero_theta if self._single else constraints.box_yaws(inp)
+        theta = self._zero_theta if self._single else box_yaws(inp)
         tr, d = self._transform_for(inp.structure)
         layout = tr.layout
         n_rows = self._row_count(layout, inp.structure.n_free, len(inp.half_planes))
@@ -643,8 +654,6 @@ class FastSolver:
         self, a: FloatArray, space: _Workspace, f: FloatArray, start: FloatArray | None
     ) -> tuple[FloatArray | None, int, int, FloatArray]:
         """Solve the LDP with DAQP (identity Hessian), from the working set ``start``."""
-        import daqp
-
         model = daqp.Model()
         tr = space.transform
         args = (tr.identity, f, a, space.upper, space.lower, space.sense)
@@ -825,14 +834,14 @@ class FastSolver:
             np.subtract(-hy, ly, out=lower[n : 2 * n])
         r = 2 * n
         if self._single:
-            kl, ku = single_stage.kinematic_bounds(params, layout, inp)
+            kl, ku = single_kinematic_bounds(params, layout, inp)
         else:
-            kl, ku = constraints.kinematic_bounds(params, inp, layout)
+            kl, ku = kinematic_bounds(params, inp, layout)
         lower[r : r + kl.size] = kl
         upper[r : r + kl.size] = ku
         r += kl.size
         if self._stability:
-            rhs = constraints.stability_rhs(params.eta, inp)
+            rhs = stability_rhs(params.eta, inp)
             lower[r : r + 2] = rhs
             upper[r : r + 2] = rhs
             r += 2

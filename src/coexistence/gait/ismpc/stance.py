@@ -27,6 +27,7 @@ from enum import Enum
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from qpsolvers import solve_qp
 
 from coexistence.errors import ParameterError, require_finite
 from coexistence.gait.footsteps import Footstep
@@ -149,8 +150,6 @@ class StanceStage:
     def solve(self, state: LipState, region: ArrayLike) -> StancePlan | None:
         """Plan from the measured ``state`` with the ZMP kept in ``region`` (convex CCW, (m, 2),
         m, world); None if infeasible."""
-        from qpsolvers import solve_qp
-
         p, pr = self.parameters, self.prediction
         n = p.n_samples
         v = np.asarray(region, dtype=float)
