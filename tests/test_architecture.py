@@ -38,10 +38,6 @@ KNOWN_LAYER_DEBT: frozenset[tuple[str, str]] = frozenset()
 
 KNOWN_CYCLES: frozenset[frozenset[str]] = frozenset(
     {
-        # the registry get_fullbody() and the robot modules that use its types
-        frozenset({"robots.fullbody", "robots.nao", "robots.jvrc1"}),
-        # the cross-table checks and the scenario types they check
-        frozenset({"sim.scenario", "sim.validation"}),
     }
 )
 

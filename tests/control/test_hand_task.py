@@ -20,7 +20,7 @@ from coexistence.control import (
 )
 from coexistence.errors import ParameterError
 from coexistence.manipulation.hand_motion import HandMotion, HandMotionParameters
-from coexistence.robots.fullbody import get_fullbody
+from coexistence.robots import get_fullbody
 
 DT = 0.01
 _CONTROLLERS: dict[str, KinematicController] = {}

@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 from coexistence.control import ArmPosture, KinematicController, WholeBodyReference
 from coexistence.errors import ParameterError
 from coexistence.gait.swing import FootPose
-from coexistence.robots.fullbody import fullbody_names, get_fullbody
+from coexistence.robots import fullbody_names, get_fullbody
 
 DT = 0.01
 

@@ -16,7 +16,7 @@ from mcap_protobuf.decoder import DecoderFactory
 
 from coexistence.export.mcap_writer import LAYOUT, write_mcap
 from coexistence.export.run_data import load_run
-from coexistence.robots.fullbody import get_fullbody
+from coexistence.robots import get_fullbody
 from coexistence.safety.states import Behavior, RobotState
 from tests.export.conftest import ABSENT, trajectory
 

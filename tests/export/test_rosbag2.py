@@ -15,7 +15,7 @@ from rosbags.typesys import Stores, get_typestore
 
 from coexistence.export.rosbag2_writer import TOPICS, scalar_topic, write_rosbag2
 from coexistence.export.run_data import load_run
-from coexistence.robots.fullbody import get_fullbody
+from coexistence.robots import get_fullbody
 from coexistence.safety.states import RobotState
 from tests.export.conftest import trajectory
 

@@ -33,7 +33,7 @@ from coexistence.plants.mujoco import (
 from coexistence.plants.mujoco.fullbody_loop import FullBodyExecutor, settle
 from coexistence.plants.mujoco.gaits import standing_feet
 from coexistence.plants.mujoco.hand_contact import HandContact, hand_contact_force
-from coexistence.robots.fullbody import get_fullbody
+from coexistence.robots import get_fullbody
 
 DT = 0.01
 TABLE = TableTop(centre=(0.21, 0.0), size=(0.2, 0.2), height=0.30)

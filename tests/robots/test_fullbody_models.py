@@ -7,8 +7,7 @@ import numpy as np
 import pytest
 
 from coexistence.errors import UnknownChoiceError
-from coexistence.robots import get_robot
-from coexistence.robots.fullbody import fullbody_names, get_fullbody
+from coexistence.robots import fullbody_names, get_fullbody, get_robot
 
 MASS_RANGE = {"nao": (5.0, 5.6), "jvrc1": (60.0, 64.0)}
 

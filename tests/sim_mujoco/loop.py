@@ -9,7 +9,7 @@ import numpy as np
 
 from coexistence.control import KinematicController, WholeBodyReference
 from coexistence.plants.mujoco import FullBodySimulation, RobotState, SceneSpec, build_scene
-from coexistence.robots.fullbody import get_fullbody
+from coexistence.robots import get_fullbody
 
 
 @dataclass

@@ -8,7 +8,7 @@ import pytest
 from coexistence.errors import ParameterError, UnknownChoiceError
 from coexistence.plants.mujoco import FallReason, PersonSpec, SceneSpec
 from coexistence.plants.mujoco.state import measure_zmp
-from coexistence.robots.fullbody import fullbody_names
+from coexistence.robots import fullbody_names
 
 from .loop import make_rig
 

@@ -20,8 +20,7 @@ from coexistence.plants.mujoco.fall_controller import (
     FallControllerSettings,
     FallPhase,
 )
-from coexistence.robots import get_robot
-from coexistence.robots.fullbody import fullbody_names, get_fullbody
+from coexistence.robots import fullbody_names, get_fullbody, get_robot
 
 
 def plan(kind: PostureKind, relative: float) -> FallPlan:

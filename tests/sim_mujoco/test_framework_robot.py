@@ -32,8 +32,7 @@ from coexistence.plants.mujoco.framework_robot import FullBodyRobot
 from coexistence.plants.mujoco.fullbody_loop import settle
 from coexistence.plants.mujoco.render import RenderingUnavailable
 from coexistence.plants.mujoco.world_scene import PARKED
-from coexistence.robots import get_robot
-from coexistence.robots.fullbody import get_fullbody
+from coexistence.robots import get_fullbody, get_robot
 from coexistence.safety import KinematicChain
 from coexistence.sim.build import build_framework_robot, fullbody_parameters
 from coexistence.sim.scenario import IsMpcSection, parse_scenario

@@ -22,7 +22,7 @@ import pytest
 from coexistence.cli import main
 from coexistence.plants.mujoco import build_scene
 from coexistence.plants.mujoco.render import RenderingUnavailable, make_renderer
-from coexistence.robots.fullbody import get_fullbody
+from coexistence.robots import get_fullbody
 from coexistence.sim.build import final_stop_time
 from coexistence.sim.runner import run_scenario
 from coexistence.sim.scenario import SCENARIO_DIR, Scenario, load_scenario

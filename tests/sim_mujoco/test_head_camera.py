@@ -24,7 +24,7 @@ from coexistence.plants.mujoco.head_camera import (
     scene_candidates,
 )
 from coexistence.plants.mujoco.render import RenderingUnavailable
-from coexistence.robots.fullbody import get_fullbody
+from coexistence.robots import get_fullbody
 
 PERSON = PersonSpec("p", (2.0, 0.3))
 

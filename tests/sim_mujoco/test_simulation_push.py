@@ -7,7 +7,7 @@ import pytest
 
 from coexistence.plants.mujoco.scene import build_scene
 from coexistence.plants.mujoco.simulation import FullBodySimulation
-from coexistence.robots.fullbody import get_fullbody
+from coexistence.robots import get_fullbody
 
 
 def test_the_push_force_ramps_in_then_holds_then_stops() -> None:

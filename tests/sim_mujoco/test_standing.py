@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from coexistence.robots.fullbody import fullbody_names
+from coexistence.robots import fullbody_names
 
 from .loop import make_rig
 

@@ -8,7 +8,7 @@ import pytest
 from coexistence.errors import ParameterError
 from coexistence.plants.mujoco.scene import build_scene
 from coexistence.plants.mujoco.simulation import FullBodySimulation
-from coexistence.robots.fullbody import get_fullbody
+from coexistence.robots import get_fullbody
 
 
 @pytest.fixture(scope="module")

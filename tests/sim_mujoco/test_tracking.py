@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from coexistence.gait.swing import FootPose
-from coexistence.robots.fullbody import fullbody_names
+from coexistence.robots import fullbody_names
 
 from .loop import make_rig, smooth
 

@@ -36,7 +36,7 @@ import pytest
 from coexistence.gait.footsteps import Side
 from coexistence.plants.mujoco import FullBodySimulation, SceneSpec, build_scene
 from coexistence.plants.mujoco.gaits import standing_feet
-from coexistence.robots.fullbody import get_fullbody
+from coexistence.robots import get_fullbody
 from coexistence.sim.runner import RunResult, run_scenario
 from coexistence.sim.scenario import parse_scenario
 

@@ -92,7 +92,7 @@ class SafeFallParameters:
     def for_robot(cls, name: str) -> SafeFallParameters:
         """Landing length and body width of robot ``name`` from its standing CoM height
         (NAO 0.57 m tall, JVRC-1 1.7 m: about 2.2 times the standing CoM height)."""
-        from coexistence.robots.fullbody import get_fullbody
+        from coexistence.robots import get_fullbody
 
         h = get_fullbody(name).standing_com_height
         return cls(fall_length=2.2 * h, body_half_width=0.4 * h)

@@ -75,6 +75,6 @@ def _hinges(model: mujoco.MjModel) -> tuple[str, ...]:
 
 
 def _model(robot: str) -> mujoco.MjModel:
-    from coexistence.robots.fullbody import get_fullbody
+    from coexistence.robots import get_fullbody
 
     return mujoco.MjModel.from_xml_path(str(get_fullbody(robot).model_path))

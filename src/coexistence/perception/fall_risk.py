@@ -227,8 +227,7 @@ class FallRiskParameters:
         fall threshold. Tuned on the full body (sim/fall_study.py): the capture-point
         excursions of recovered pushes on the standing robots scale with the sole width (NAO
         up to 0.43 w outside, JVRC-1 0.49 w), not with the CoM height."""
-        from coexistence.robots import get_robot
-        from coexistence.robots.fullbody import get_fullbody
+        from coexistence.robots import get_fullbody, get_robot
 
         w = get_robot(name).foot.width
         return cls(

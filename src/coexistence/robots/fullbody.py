@@ -16,7 +16,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
-from coexistence.errors import ParameterError, UnknownChoiceError, require_positive
+from coexistence.errors import ParameterError, require_positive
 
 ASSETS = Path(__file__).resolve().parent / "assets"
 """Directory of the committed robot models."""
@@ -196,21 +196,3 @@ class FullBodyConstants:
     def arm_joints(self) -> tuple[str, ...]:
         """Both arms' joints, left then right."""
         return self.arm_joints_left + self.arm_joints_right
-
-
-def fullbody_names() -> tuple[str, ...]:
-    """Robot names with a full-body model."""
-    return ("nao", "jvrc1")
-
-
-def get_fullbody(name: str) -> FullBodyConstants:
-    """The full-body constants of robot ``name`` (one of :func:`fullbody_names`)."""
-    if name == "nao":
-        from coexistence.robots.nao import NAO_FULLBODY
-
-        return NAO_FULLBODY
-    if name == "jvrc1":
-        from coexistence.robots.jvrc1 import JVRC1_FULLBODY
-
-        return JVRC1_FULLBODY
-    raise UnknownChoiceError("full-body robot", name, fullbody_names())

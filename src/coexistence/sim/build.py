@@ -64,14 +64,15 @@ from coexistence.plants.mujoco.framework_robot import (
 )
 from coexistence.plants.mujoco.framework_video import FrameworkVideo
 from coexistence.plants.mujoco.fullbody_loop import settle
+from coexistence.plants.mujoco.sensors import SensorEstimation
 from coexistence.plants.mujoco.world_scene import place_people
 from coexistence.plants.reduced import ReducedModelRobot
-from coexistence.robots import RobotConstants
-from coexistence.robots.fullbody import get_fullbody
+from coexistence.robots import RobotConstants, get_fullbody
 from coexistence.safety import KinematicChain, RobotState, SafetySupervisor, TaskKind
 from coexistence.sim.body_recorder import BodyRecorder
 from coexistence.sim.commands import CommandSchedule, VelocityCommand
 from coexistence.sim.manipulation_task import manipulation_generator
+from coexistence.sim.estimation_section import EstimationSection
 from coexistence.sim.perception import PerceptionSection, ScenePerception
 from coexistence.sim.pursuit_agents import EvaderTask, HumanoidPursuer
 from coexistence.sim.run_kind import RunKind
@@ -194,12 +195,19 @@ def build_framework_robot(
     if settings is None and (scenario.manipulation is not None or any(
             o.surface for o in scenario.obstacles)):  # fmt: skip
         settings = dataclasses.replace(default_settings(body), dcm_gain=CONTACT_DCM_GAIN)
-    scene = build_scene(body, world_scene_spec(scenario.humans, scenario.obstacles))
+    estimation = scenario.estimation or EstimationSection()
+    sensing = estimation.source == "sensors"
+    scene = build_scene(body, dataclasses.replace(
+        world_scene_spec(scenario.humans, scenario.obstacles), sensors=sensing))  # fmt: skip
     simulation = FullBodySimulation(scene)
     controller = KinematicController(body, scene.model)
     crowd = crowd if crowd is not None else Crowd(scenario.humans)
     place_people(simulation, crowd, 0.0)
     settle(simulation, controller, duration=settle_time)
+    sensors = SensorEstimation(
+        simulation.model, simulation.data, body, noise=estimation.noise(),
+        parameters=estimation.parameters(),
+    ) if sensing else None  # fmt: skip
     tracking = scenario.visual_tracking or VisualTrackingSection()
     camera = (
         CameraSettings(tracking.width, tracking.height, tracking.rate, tracking.min_pixels)
@@ -214,7 +222,7 @@ def build_framework_robot(
         simulation, controller, settings=settings, crowd=crowd, pushes=scenario.pushes,
         camera=camera, candidates=candidates,
         surfaces=frozenset(f"obstacle_{o.name}" for o in scenario.obstacles if o.surface),
-        a2_stiffness=stops.a2_stiffness, a1_fold_arms=stops.a1_fold_arms,
+        a2_stiffness=stops.a2_stiffness, a1_fold_arms=stops.a1_fold_arms, estimation=sensors,
     )  # fmt: skip
 
 

@@ -58,8 +58,7 @@ from coexistence.plants.mujoco.scene import FullBodyScene, PersonSpec, SceneSpec
 from coexistence.plants.mujoco.simulation import FullBodySimulation
 from coexistence.plants.mujoco.state import RobotState, detect_fall, robot_floor_contacts
 from coexistence.plants.mujoco.threads import single_threaded_blas
-from coexistence.robots import get_robot
-from coexistence.robots.fullbody import get_fullbody
+from coexistence.robots import get_fullbody, get_robot
 from coexistence.safety.thresholds import Thresholds
 from coexistence.sim.scenario import (
     Scenario,

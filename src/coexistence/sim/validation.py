@@ -23,21 +23,17 @@ import dataclasses
 import math
 from collections import Counter
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from coexistence.errors import ParameterError, ScenarioError
 from coexistence.gait.ismpc.parameters import Formulation, MpcParameters, TailKind
-from coexistence.robots import get_robot
+from coexistence.robots import get_fullbody, get_robot
 from coexistence.robots.constants import RobotConstants
-from coexistence.robots.fullbody import get_fullbody
 from coexistence.robots.jvrc1 import HRP4_MPC
 from coexistence.robots.nao import NAO_MPC
 from coexistence.sim.perception import PerceptionSection
-
-if TYPE_CHECKING:  # the scenario module calls this one: no import at run time
-    from coexistence.sim.scenario import IsMpcSection, Scenario
+from coexistence.sim.scenario_model import IsMpcSection, Scenario
 
 #: Tolerance (s) on time comparisons (periods, multiples).
 _TIME_TOL = 1e-9

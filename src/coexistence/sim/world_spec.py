@@ -95,9 +95,9 @@ class HumanSpec:
     heading: float = 0.0
     turn_rate: float | None = None
     goal: tuple[float, ...] = ()
-    behavior: Literal[
-        "regular", "impassive", "surprised", "scared", "curious", "threatening"
-    ] = "regular"
+    behavior: Literal["regular", "impassive", "surprised", "scared", "curious", "threatening"] = (
+        "regular"
+    )
 
     def __post_init__(self) -> None:
         _pair(f"humans.{self.name}.start", self.start)
@@ -203,9 +203,7 @@ class Crowd:
     present at ``t``.
     """
 
-    def __init__(
-        self, humans: tuple[HumanSpec, ...], *, obstacles: tuple[Shape, ...] = ()
-    ) -> None:
+    def __init__(self, humans: tuple[HumanSpec, ...], *, obstacles: tuple[Shape, ...] = ()) -> None:
         self.humans = humans
         self._motions = [h.build_motion() for h in humans]
         self._pursuers: dict[int, PursuerState] = {

@@ -11,7 +11,7 @@ import numpy as np
 
 from coexistence.control import KinematicController
 from coexistence.plants.mujoco import FullBodySimulation, SceneSpec, build_scene
-from coexistence.robots.fullbody import fullbody_names, get_fullbody
+from coexistence.robots import fullbody_names, get_fullbody
 
 
 def bench(name: str, duration: float) -> dict[str, float]:

@@ -12,7 +12,7 @@ import numpy as np
 
 from coexistence.plants.mujoco import FullBodySimulation, PersonSpec, SceneSpec, build_scene
 from coexistence.plants.mujoco.head_camera import HeadCamera, scene_candidates
-from coexistence.robots.fullbody import fullbody_names, get_fullbody
+from coexistence.robots import fullbody_names, get_fullbody
 from timing import print_results, timed_samples  # benchmarks/ is on sys.path
 
 SIZES = ((160, 120), (320, 240))
