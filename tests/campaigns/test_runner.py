@@ -101,7 +101,7 @@ def test_resume_refuses_another_campaign(finished, tmp_path):
 
 
 def test_a_crashing_episode_is_recorded(monkeypatch):
-    def boom(path, out):
+    def boom(task, out):
         raise RuntimeError("solver exploded")
 
     monkeypatch.setattr(episode_run, "_run", boom)
@@ -113,10 +113,10 @@ def test_a_crashing_episode_is_recorded(monkeypatch):
 def test_a_crash_does_not_stop_the_campaign(tiny, tmp_path, monkeypatch):
     real = episode_run._run
 
-    def sometimes(path, out):
-        if "1.8" in path.read_text():
+    def sometimes(task, out):
+        if task.params["stop_time"] == 1.8:
             raise RuntimeError("episode 1 crashes")
-        return real(path, out)
+        return real(task, out)
 
     monkeypatch.setattr(episode_run, "_run", sometimes)  # inherited by the forked workers
     result = run_campaign(load_campaign(tiny), tmp_path / "out", progress=False,

@@ -1,14 +1,22 @@
-"""Run one episode: write its scenario file, run it, compute its verdicts, never raise.
+"""Run one episode in memory, compute its verdicts, never raise.
 
-:func:`run_episode` is the one place a campaign runs a scenario
-(:func:`coexistence.sim.run_file.run_scenario_file`); it takes a picklable
+:func:`run_episode` is the one place a campaign runs a scenario; it takes a picklable
 :class:`EpisodeTask` so that any executor (process pool, Ray worker) can call it, and returns
-an :class:`~coexistence.campaigns.records.EpisodeRecord`. The run goes into a temporary folder
-(removed after) unless ``keep_dir`` is given. Any exception becomes the record's ``error``.
+an :class:`~coexistence.campaigns.records.EpisodeRecord`. A robot scenario is parsed from the
+task's table (cached per worker: repeats of one table parse once), run by
+:func:`coexistence.sim.runner.run_scenario` and judged in memory: no scenario file, no
+``trajectory.npz``, no plots, no video, unless ``keep_dir`` asks for the outputs (then the
+scenario file and ``run/`` with everything ``coexistence run`` writes). The metrics are those
+of ``metrics.json`` (the navigation metrics computed once, from the recording, for every robot
+run). Supervisor scripts and pursuit-evasions go through
+:func:`coexistence.sim.run_file.run_scenario_file` (their runners write files), in a
+temporary folder. Any exception becomes the record's ``error``.
 """
 
 from __future__ import annotations
 
+import functools
+import json
 import shutil
 import tempfile
 import time
@@ -17,14 +25,19 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from coexistence.campaigns.records import EpisodeRecord, json_safe
 from coexistence.campaigns.toml_out import write_scenario_toml
 from coexistence.campaigns.verdicts import Criterion, Verdict, expectation_verdicts
+from coexistence.safety import SupervisorScript
+from coexistence.sim.expectations import check_expectations
+from coexistence.sim.navigation_metrics import recording_navigation
+from coexistence.sim.outputs import write_outputs
+from coexistence.sim.run_file import run_scenario_file
+from coexistence.sim.runner import check_metric_keys, run_scenario
+from coexistence.sim.scenario import Scenario, parse_scenario
 
-#: Default robot disc radius (m) when the scenario has no [perception] table.
-DEFAULT_ROBOT_RADIUS = 0.15
+#: The source named by errors in an episode's scenario table.
+EPISODE_SOURCE = "<campaign episode>"
 
 
 @dataclass(frozen=True)
@@ -35,7 +48,7 @@ class EpisodeTask:
         index, seed, params: the episode (see :class:`~coexistence.campaigns.episodes.Episode`).
         table: the scenario as a raw TOML table.
         criteria: campaign-level verdicts; expectations: count the scenario's own.
-        keep_dir: folder for the run's outputs (kept), or None for a temporary one.
+        keep_dir: folder for the outputs (scenario file, ``run/``), or None for none.
     """
 
     index: int
@@ -47,87 +60,74 @@ class EpisodeTask:
     keep_dir: str | None = None
 
 
-def _goal(table: dict[str, Any]) -> list[float] | None:
-    """The last walking goal of the scenario's events, if any (m, world)."""
-    goals = [e["goal"] for e in table.get("events", []) if e.get("task") == "walking_goal"]
-    return list(goals[-1]) if goals else None
+@functools.lru_cache(maxsize=64)
+def _parsed(canonical: str) -> Scenario | SupervisorScript:
+    """The scenario of a table given as canonical JSON (cached: tables repeat in a campaign)."""
+    table = json.loads(canonical)
+    if "script" in table:
+        return SupervisorScript.from_mapping(table, source=EPISODE_SOURCE)
+    return parse_scenario(table, source=EPISODE_SOURCE)
 
 
-def _heading(t: np.ndarray, footsteps: np.ndarray) -> np.ndarray | None:
-    """Heading (rad) at each sample: the yaw of the latest footstep touched down."""
-    if footsteps.ndim != 2 or footsteps.shape[0] == 0:
-        return None
-    k = np.searchsorted(footsteps[:, 0], t, side="right") - 1
-    return np.where(k >= 0, footsteps[np.maximum(k, 0), 3], footsteps[0, 3])
+def parsed_scenario(table: dict[str, Any]) -> Scenario | SupervisorScript:
+    """The validated scenario of an episode's table (a frozen value, shared between the
+    episodes of a worker that have the same table)."""
+    return _parsed(json.dumps(table, sort_keys=True))
 
 
-def navigation_from_run(run_dir: Path, table: dict[str, Any]) -> dict[str, Any] | None:
-    """The navigation metrics of a finished run, from its ``trajectory.npz`` (None when the
-    run wrote no trajectory with a CoM, e.g. a pursuit-evasion of unicycles)."""
-    from coexistence.sim.navigation_metrics import navigation_metrics
-
-    path = run_dir / "trajectory.npz"
-    if not path.exists():
-        return None
-    with np.load(path) as data:
-        if "t" not in data or "com" not in data:
-            return None
-        t, com = data["t"], data["com"]
-        humans = data["humans"] if "humans" in data else np.zeros((t.size, 0, 2))
-        com_vel = data["com_vel"][:, :2] if "com_vel" in data else None
-        footsteps = data["footsteps"] if "footsteps" in data else np.zeros((0, 5))
-    radii = [float(h.get("radius", 0.25)) for h in table.get("humans", [])]
-    robot_radius = float(table.get("perception", {}).get("robot_radius", DEFAULT_ROBOT_RADIUS))
-    tolerance = float(table.get("goal_reaching", {}).get("tolerance", 0.08))
-    nav = navigation_metrics(
-        t,
-        com[:, :2],
-        humans[:, : len(radii)] if humans.ndim == 3 else np.zeros((t.size, 0, 2)),
-        radii,
-        robot_radius=robot_radius,
-        goal=_goal(table),
-        goal_tolerance=tolerance,
-        robot_velocity=com_vel,
-        robot_heading=_heading(t, footsteps),
-    )
-    return nav.to_json()
+def _run_file(table: dict[str, Any], out: Path | None) -> dict[str, Any]:
+    """A script or pursuit-evasion through its file runner (into ``out`` or a temporary
+    folder)."""
+    folder = out if out is not None else Path(tempfile.mkdtemp("-episode"))
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        path = folder / "scenario.toml"
+        write_scenario_toml(path, table)
+        return dict(run_scenario_file(path, folder / "run", progress=None, video=False).metrics)
+    finally:
+        if out is None:
+            shutil.rmtree(folder, ignore_errors=True)
 
 
-def _run(path: Path, out: Path) -> tuple[dict[str, Any], bool]:
-    """The single call into the scenario runner (plots and video off where possible)."""
-    from coexistence.sim.run_file import run_scenario_file
-
-    summary = run_scenario_file(path, out, progress=None, video=False)
-    return dict(summary.metrics), summary.passed
+def _run(task: EpisodeTask, out: Path | None) -> dict[str, Any]:
+    """The single call into the scenario runner: the metrics of ``metrics.json`` with the
+    scenario's expectation verdicts (as ``coexistence run`` writes them); the outputs go into
+    ``out`` only when it is given."""
+    scenario = parsed_scenario(task.table)
+    if isinstance(scenario, SupervisorScript) or scenario.pursuit_evasion is not None:
+        return _run_file(task.table, out)
+    check_metric_keys(scenario)
+    result = run_scenario(scenario)
+    metrics = result.metrics_json()
+    if "navigation" not in metrics:
+        navigation = recording_navigation(scenario, result.recording)
+        if navigation is not None:
+            metrics["navigation"] = navigation.to_json()
+    verdicts = check_expectations(scenario.expect, metrics, result.timeline)
+    metrics["expectations"] = [v.to_json() for v in verdicts]
+    metrics["expectations_passed"] = all(v.status == "passed" for v in verdicts)
+    metrics["expectations_not_evaluated"] = sum(v.status == "not_evaluated" for v in verdicts)
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
+        write_scenario_toml(out / "scenario.toml", task.table)
+        write_outputs(result, out / "run", metrics=metrics)
+    return metrics
 
 
 def run_episode(task: EpisodeTask) -> EpisodeRecord:
     """Run one episode and return its record; exceptions are recorded, never raised."""
     start = time.perf_counter()
-    base = Path(task.keep_dir) if task.keep_dir is not None else Path(tempfile.mkdtemp("-episode"))
     metrics: dict[str, Any] = {}
     verdicts: list[Verdict] = []
     error: str | None = None
     try:
-        base.mkdir(parents=True, exist_ok=True)
-        scenario_file = base / "scenario.toml"
-        write_scenario_toml(scenario_file, task.table)
-        metrics, _ = _run(scenario_file, base / "run")
-        try:
-            navigation = navigation_from_run(base / "run", task.table)
-        except Exception as nav_error:  # metrics are extra: record, do not fail the run
-            navigation = {"error": f"{type(nav_error).__name__}: {nav_error}"}
-        if navigation is not None:
-            metrics["navigation"] = navigation
+        metrics = _run(task, Path(task.keep_dir) if task.keep_dir is not None else None)
         if task.expectations:
             verdicts.extend(expectation_verdicts(metrics))
         verdicts.extend(c.check(metrics) for c in task.criteria)
     except Exception as exc:  # a crashing episode is a result, not the campaign's end
         lines = traceback.format_exception(exc)
         error = f"{type(exc).__name__}: {exc}\n" + "".join(lines[-4:])
-    finally:
-        if task.keep_dir is None:
-            shutil.rmtree(base, ignore_errors=True)
     passed = error is None and all(v.passed for v in verdicts)
     return EpisodeRecord(
         index=task.index,

@@ -75,13 +75,25 @@ def behavior_flags(ticks: Sequence[LoopTick]) -> FloatArray:
     return out
 
 
+def _zmp_margins(ticks: Sequence[LoopTick], robot: RobotConstants) -> FloatArray:
+    """(n,) m: the ZMP's signed distance to each tick's support polygon; one hull per distinct
+    support (a phase lasts many ticks)."""
+    hulls: dict[object, FloatArray] = {}
+    out = np.empty(len(ticks))
+    for i, k in enumerate(ticks):
+        support = k.output.phase.support
+        hull = hulls.get(support)
+        if hull is None:
+            hull = hulls[support] = support_polygon(k.output.phase, robot.foot)
+        out[i] = signed_distance(k.state.zmp, hull)
+    return out
+
+
 def record(ticks: Sequence[LoopTick], humans: FloatArray, robot: RobotConstants) -> Recording:
     """The recording of a run (module docstring); ``humans`` (n, h, 2) m, h may be 0."""
     n = len(ticks)
     com = np.array([k.state.com for k in ticks]).reshape(n, 2)
-    margin = np.array(
-        [signed_distance(k.state.zmp, support_polygon(k.output.phase, robot.foot)) for k in ticks]
-    )
+    margin = _zmp_margins(ticks, robot)
     extra: dict[str, FloatArray] = {
         "reference": np.array(
             [(k.reference.vx, k.reference.vy, k.reference.omega) for k in ticks]

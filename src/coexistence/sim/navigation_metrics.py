@@ -34,7 +34,10 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from coexistence.errors import ParameterError
+from coexistence.framework.recording import Recording
 from coexistence.safety.separation import SeparationParameters, separation_terms
+from coexistence.sim.perception import PerceptionSection
+from coexistence.sim.scenario import GoalSection, Scenario
 
 FloatArray = NDArray[np.float64]
 
@@ -221,4 +224,71 @@ def navigation_metrics(
     )
 
 
-__all__ = ["INTIMATE_M", "PERSONAL_M", "SOCIAL_M", "NavigationMetrics", "navigation_metrics"]
+def scenario_goal(scenario: Scenario) -> tuple[float, float] | None:
+    """The last walking goal of the scenario's events (m, world), None without one."""
+    goals = [e.goal for e in scenario.events if e.task == "walking_goal" and e.goal is not None]
+    return (float(goals[-1][0]), float(goals[-1][1])) if goals else None
+
+
+def has_navigation(scenario: Scenario) -> bool:
+    """Whether a run of ``scenario`` gets navigation metrics: it has people or a goal."""
+    return bool(scenario.humans) or scenario_goal(scenario) is not None
+
+
+def footstep_heading(t: FloatArray, footsteps: FloatArray) -> FloatArray | None:
+    """Heading (rad) at each time ``t`` (n,): the yaw of the latest footstep touched down
+    (``footsteps`` (k, 5): touch-down time, x, y, yaw, side); None without footsteps."""
+    if footsteps.ndim != 2 or footsteps.shape[0] == 0:
+        return None
+    k = np.searchsorted(footsteps[:, 0], t, side="right") - 1
+    return np.where(k >= 0, footsteps[np.maximum(k, 0), 3], footsteps[0, 3])
+
+
+def run_navigation(scenario: Scenario, recording: Recording) -> NavigationMetrics | None:
+    """The metrics of a finished robot run (None without people and goal, or with fewer than
+    two samples): the robot is the CoM projection with the CoM velocity, its heading the
+    latest footstep's yaw, its disc the ``[perception] robot_radius``, the goal the last
+    ``walking_goal`` event within ``[goal_reaching] tolerance``; people from the recording's
+    ``humans`` (n, h, 2) with their ``radius``."""
+    if not has_navigation(scenario):
+        return None
+    return recording_navigation(scenario, recording)
+
+
+def recording_navigation(scenario: Scenario, recording: Recording) -> NavigationMetrics | None:
+    """:func:`run_navigation` for any robot run, with or without people and goal (a campaign
+    records a walk's path length too); None with fewer than two samples."""
+    if recording.t.size < 2:
+        return None
+    t = recording.t
+    humans = recording.extra.get("humans")
+    radii = [h.radius for h in scenario.humans]
+    if humans is None or humans.ndim != 3 or humans.shape[1] != len(radii):
+        humans, radii = np.zeros((t.size, 0, 2)), []
+    perception = scenario.perception or PerceptionSection()
+    goal_reaching = scenario.goal_reaching or GoalSection()
+    return navigation_metrics(
+        t,
+        recording.com[:, :2],
+        humans,
+        radii,
+        robot_radius=perception.robot_radius,
+        goal=scenario_goal(scenario),
+        goal_tolerance=goal_reaching.tolerance,
+        robot_velocity=recording.com_vel[:, :2],
+        robot_heading=footstep_heading(t, recording.footsteps),
+    )
+
+
+__all__ = [
+    "INTIMATE_M",
+    "PERSONAL_M",
+    "SOCIAL_M",
+    "NavigationMetrics",
+    "footstep_heading",
+    "has_navigation",
+    "navigation_metrics",
+    "recording_navigation",
+    "run_navigation",
+    "scenario_goal",
+]

@@ -50,6 +50,7 @@ from coexistence.sim.collect import (
 )
 from coexistence.sim.metrics import GaitMetrics, gait_metrics
 from coexistence.sim.mpc_metrics import MpcMetrics, mpc_metrics
+from coexistence.sim.navigation_metrics import has_navigation, run_navigation
 from coexistence.sim.pursuit_agents import HumanoidPursuer
 from coexistence.sim.run_kind import RunKind
 from coexistence.sim.scenario import IsMpcSection, SafeFallSection, Scenario, robot_of
@@ -178,6 +179,9 @@ def run_scenario(
     recording.extra.update(fall_risk_arrays(ticks))
     if scenario.humans or scenario.obstacles or setup.supervised:
         sections.append(world_metrics(recording, scenario, robot))
+    navigation = run_navigation(scenario, recording)  # HuNavSim / Francis et al. 2023
+    if navigation is not None:
+        sections.append(_Extra({"navigation": navigation.to_json()}))
     stats = setup.loop.stats
     ismpc = scenario.ismpc or IsMpcSection()
     if walks and kind is RunKind.WALK and setup.walk_recorder is None:
@@ -332,6 +336,8 @@ def metric_names(scenario: Scenario) -> frozenset[str] | None:
         names |= _fields(MpcMetrics)
     if kind is RunKind.FRAMEWORK:
         names |= _fields(SupervisionMetrics) - {"body"}
+    if has_navigation(scenario):
+        names.add("navigation")
     return frozenset(names)
 
 

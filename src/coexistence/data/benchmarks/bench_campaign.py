@@ -1,15 +1,50 @@
 """Campaign throughput: reduced-model encounter episodes (20 s) per minute on the local pool,
-and where the time of an episode goes (simulation against the per-episode overhead)."""
+the per-episode overhead apart from the simulation, and where a tick's time goes.
+
+Three parts:
+
+- the pool: ``COEXISTENCE_BENCH_EPISODES`` (default 16) encounter episodes (one person on a
+  line at 0.6 m/s from angles over the circle, reduced model, the whole framework at 100 Hz,
+  plots, video and files off) on the local pool with one worker per core: episodes per
+  minute, the episode wall time (median, p99, max), the simulation inside it (the run's own
+  ``wall_time_s``), the per-episode overhead (episode minus simulation: metrics, verdicts)
+  and the pool's (task transfer, ``episodes.jsonl``), the campaign's fixed cost (pool start,
+  Parquet, summary, plots);
+- the per-tick cost of one such episode in this process, unprofiled (us per tick), and split
+  by cProfile into perception, supervisor, behaviors (evasion planning), locomotion
+  (standing, planned maneuver, IS-MPC), the people, the plant and the recording; cProfile
+  inflates Python-heavy parts, so the shares are scaled to the unprofiled total;
+- the same split for a goal walk (``obstacle_course``, 10 s, IS-MPC solving every tick) and
+  the IS-MPC cycle time the run records (median, p99).
+
+The target of issue 16 (2000 episodes of 20 s per minute on 2 cores) is 60 ms per episode
+per core, 30 us per 10 ms tick: ``target_us_per_tick``.
+"""
 
 from __future__ import annotations
 
+import cProfile
 import os
+import pstats
 import statistics
 import tempfile
 import time
 from pathlib import Path
 
-N_EPISODES = int(os.environ.get("COEXISTENCE_BENCH_EPISODES", "8"))
+import numpy as np
+
+from coexistence.campaigns.campaign_file import load_campaign
+from coexistence.campaigns.episode_run import EpisodeTask, parsed_scenario, run_episode
+from coexistence.campaigns.episodes import build_episode
+from coexistence.campaigns.local_executor import default_workers
+from coexistence.campaigns.runner import make_executor, run_campaign
+from coexistence.campaigns.shipped import CAMPAIGN_DIR
+from coexistence.sim.runner import run_scenario
+from coexistence.sim.scenario import Scenario, read_toml, with_duration
+
+N_EPISODES = int(os.environ.get("COEXISTENCE_BENCH_EPISODES", "16"))
+TARGET_PER_MINUTE = 2000
+EPISODE_S = 20.0
 
 CAMPAIGN = """
 [campaign]
@@ -32,75 +67,140 @@ key = "humans.0.velocity"
 value = ["-0.6 * cos(angle)", "-0.6 * sin(angle)"]
 """
 
+#: Tick parts: name -> the functions (file suffix, name) whose cumulative time is the part.
+PARTS: dict[str, tuple[tuple[str, str], ...]] = {
+    "perception": (("sim/perception.py", "observe"), ("framework/tracking.py", "update")),
+    "supervisor": (("safety/supervisor.py", "tick"),),
+    "behaviors": (("framework/loop.py", "_behaviors"),),
+    "ismpc": (("gait/ismpc/generator.py", "step"),),
+    "planned_or_standing_gait": (("gait/planned_gait.py", "step"),),
+    "walk_step_total": (("framework/loop.py", "_walk_step"),),
+    "plant": (("plants/reduced.py", "apply"),),
+    "people": (("sim/world_spec.py", "positions"), ("sim/world_spec.py", "step")),
+    "recording": (
+        ("sim/collect.py", "record"),
+        ("sim/walk_recorder.py", "record"),
+        ("sim/walk_recorder.py", "recording"),
+        ("sim/walk_recorder.py", "metrics"),
+        ("sim/collect.py", "fall_risk_arrays"),
+    ),
+    "metrics_after_run": (
+        ("sim/navigation_metrics.py", "run_navigation"),
+        ("sim/collect.py", "world_metrics"),
+        ("sim/collect.py", "supervision_metrics"),
+        ("sim/collect.py", "timeline"),
+        ("sim/metrics.py", "gait_metrics"),
+    ),
+    "loop_tick_total": (("framework/loop.py", "tick"),),
+}
 
-def _breakdown(campaign: object) -> dict[str, float]:
-    """One episode in this process, its wall time split: simulation (the run's own
-    ``wall_time_s``), ``write_outputs`` (metrics.json, trajectory.npz and the PNG plots), the
-    rest (scenario file, loading and validation, navigation metrics, clean-up)."""
-    import coexistence.sim.outputs as outputs
-    from coexistence.campaigns.episode_run import EpisodeTask, run_episode
-    from coexistence.campaigns.episodes import build_episode
 
-    episode = build_episode(campaign, 0)  # type: ignore[arg-type]
-    real = outputs.write_outputs
-    spent: dict[str, float] = {}
-
-    def timed(*args: object, **kwargs: object) -> object:
+def _tick_split(scenario: Scenario, repeats: int = 3) -> dict[str, float]:
+    """us per tick of ``scenario``: unprofiled (median of ``repeats`` runs) and per part."""
+    run_scenario(scenario)  # warm caches
+    walls, ticks = [], 0
+    for _ in range(repeats):
         start = time.perf_counter()
-        result = real(*args, **kwargs)  # type: ignore[arg-type]
-        spent["outputs"] = time.perf_counter() - start
-        return result
-
-    outputs.write_outputs = timed  # type: ignore[assignment]
-    try:
-        record = run_episode(EpisodeTask(0, episode.seed, episode.params, episode.table))
-    finally:
-        outputs.write_outputs = real
-    simulation = float(record.metrics.get("wall_time_s") or 0.0)
-    return {
-        "serial_episode_wall_time_s": record.wall_time_s,
-        "serial_simulation_s": simulation,
-        "serial_write_outputs_and_plots_s": spent.get("outputs", float("nan")),
-        "serial_rest_s": record.wall_time_s - simulation - spent.get("outputs", 0.0),
-    }
-
-
-def run_benchmark() -> dict[str, object]:
-    from coexistence.campaigns.campaign_file import load_campaign
-    from coexistence.campaigns.local_executor import default_workers
-    from coexistence.campaigns.runner import make_executor, run_campaign
-    from coexistence.campaigns.shipped import CAMPAIGN_DIR
-
-    with tempfile.TemporaryDirectory() as tmp:
-        path = Path(tmp) / "bench.toml"
-        base = CAMPAIGN_DIR / "bases" / "encounter.toml"
-        path.write_text(CAMPAIGN.format(base=base, n=N_EPISODES), encoding="utf-8")
-        campaign = load_campaign(path)
-        workers = default_workers()
-        start = time.perf_counter()
-        result = run_campaign(
-            campaign, Path(tmp) / "out", executor=make_executor("local", workers), progress=False
+        result = run_scenario(scenario)
+        walls.append(time.perf_counter() - start)
+        ticks = len(result.ticks)
+    wall = statistics.median(walls)
+    profile = cProfile.Profile()
+    start = time.perf_counter()
+    profile.enable()
+    result = run_scenario(scenario)
+    profile.disable()
+    profiled = time.perf_counter() - start
+    stats = pstats.Stats(profile).stats  # type: ignore[attr-defined]
+    scale = 1e6 * wall / profiled / ticks
+    out = {"ticks": float(ticks), "us_per_tick": 1e6 * wall / ticks}
+    for part, functions in PARTS.items():
+        cumulative = sum(
+            v[3]
+            for (path, _, name), v in stats.items()
+            if any(path.endswith(f) and name == n for f, n in functions)
         )
-        total = time.perf_counter() - start
-        serial = _breakdown(campaign)
-    episode = [r.wall_time_s for r in result.records]
-    simulated = [float(r.metrics.get("wall_time_s") or 0.0) for r in result.records]
-    overhead = [e - s for e, s in zip(episode, simulated, strict=True)]
-    return {
-        "episodes": len(episode),
-        "workers": workers,
-        "episodes_per_minute": 60.0 * len(episode) / total,
+        out[f"us_per_tick_{part}"] = cumulative * scale
+    timing = result.metrics_json().get("mpc_cycle_timing") or []
+    if timing:
+        first = timing[0]
+        out["ismpc_cycles"] = float(first.get("n_cycles") or 0)
+        for key in ("median", "p99", "max"):
+            value = first.get(f"cycle_time_{key}_s")
+            if value is not None:
+                out[f"ismpc_cycle_{key}_us"] = 1e6 * float(value)
+    return out
+
+
+def _pool(tmp: Path) -> tuple[dict[str, float], Scenario]:
+    path = tmp / "bench.toml"
+    base = CAMPAIGN_DIR / "bases" / "encounter.toml"
+    path.write_text(CAMPAIGN.format(base=base, n=N_EPISODES), encoding="utf-8")
+    campaign = load_campaign(path)
+    workers = default_workers()
+    start = time.perf_counter()
+    result = run_campaign(
+        campaign, tmp / "out", executor=make_executor("local", workers), progress=False
+    )
+    total = time.perf_counter() - start
+    errors = [r.error for r in result.records if r.error is not None]
+    if errors:
+        raise RuntimeError(f"benchmark episodes failed: {errors[0]}")
+    episode = np.array([r.wall_time_s for r in result.records])
+    simulated = np.array([float(r.metrics.get("wall_time_s") or 0.0) for r in result.records])
+    overhead = episode - simulated
+    n = len(episode)
+    figures = {
+        "episodes": float(n),
+        "workers": float(workers),
+        "episodes_per_minute": 60.0 * n / total,
+        "target_episodes_per_minute": float(TARGET_PER_MINUTE),
         "campaign_wall_time_s": total,
-        "episode_wall_time_median_s": statistics.median(episode),
-        "simulation_wall_time_median_s": statistics.median(simulated),
-        "per_episode_overhead_median_s": statistics.median(overhead),
-        "per_episode_overhead_max_s": max(overhead),
-        "campaign_fixed_overhead_s": total - sum(episode) / workers,
-        "target_episodes_per_minute": 2000,
-        **serial,
+        "episode_wall_time_median_s": float(np.median(episode)),
+        "episode_wall_time_p99_s": float(np.percentile(episode, 99)),
+        "episode_wall_time_max_s": float(episode.max()),
+        "simulation_wall_time_median_s": float(np.median(simulated)),
+        "simulation_wall_time_p99_s": float(np.percentile(simulated, 99)),
+        "per_episode_overhead_median_s": float(np.median(overhead)),
+        "per_episode_overhead_p99_s": float(np.percentile(overhead, 99)),
+        "pool_overhead_per_episode_s": total * workers / n - float(episode.mean()),
     }
+    # the in-process episode, with task building: what a worker pays apart from the pool
+    episode0 = build_episode(campaign, 0)
+    task = EpisodeTask(0, episode0.seed, episode0.params, episode0.table)
+    run_episode(task)
+    serial = [run_episode(task) for _ in range(3)]
+    figures["serial_episode_wall_time_median_s"] = statistics.median(r.wall_time_s for r in serial)
+    figures["serial_simulation_median_s"] = statistics.median(
+        float(r.metrics["wall_time_s"])
+        for r in serial  # type: ignore[arg-type]
+    )
+    scenario = parsed_scenario(episode0.table)
+    assert isinstance(scenario, Scenario)
+    return figures, scenario
+
+
+def run_benchmark() -> dict[str, float]:
+    with tempfile.TemporaryDirectory() as tmp:
+        figures, encounter = _pool(Path(tmp))
+    split = _tick_split(encounter)
+    figures.update({f"encounter_{k}": v for k, v in split.items()})
+    course = parsed_scenario(_base_table("obstacle_course"))
+    assert isinstance(course, Scenario)
+    walk = _tick_split(with_duration(course, 10.0), repeats=1)  # type: ignore[arg-type]
+    figures.update({f"goal_walk_{k}": v for k, v in walk.items()})
+    cores = figures["workers"]
+    figures["target_us_per_tick"] = 1e6 * 60.0 * cores / TARGET_PER_MINUTE / (EPISODE_S / 0.01)
+    figures["reachable_episodes_per_minute_at_measured_tick"] = (
+        60.0 * cores / (EPISODE_S / 0.01 * split["us_per_tick"] * 1e-6)
+    )
+    return figures
+
+
+def _base_table(name: str) -> dict[str, object]:
+    return read_toml(CAMPAIGN_DIR / "bases" / f"{name}.toml")
 
 
 if __name__ == "__main__":
     for key, value in run_benchmark().items():
-        print(f"{key:40s} {value}")
+        print(f"{key:55s} {value:.6g}")
