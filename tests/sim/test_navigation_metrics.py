@@ -1,12 +1,23 @@
 """Social-navigation metrics against closed-form values."""
 
+import json
 import math
 
 import numpy as np
 import pytest
 
+from coexistence.data import data_dir
 from coexistence.errors import ParameterError
-from coexistence.sim.navigation_metrics import navigation_metrics
+from coexistence.framework.recording import Recording
+from coexistence.sim.navigation_metrics import (
+    footstep_heading,
+    has_navigation,
+    navigation_metrics,
+    run_navigation,
+    scenario_goal,
+)
+from coexistence.sim.run_file import run_scenario_file
+from coexistence.sim.scenario import parse_scenario
 
 DT = 0.001
 T = np.arange(0.0, 10.0 + DT / 2, DT)
@@ -88,3 +99,83 @@ def test_bad_inputs():
     with pytest.raises(ParameterError):
         navigation_metrics(T, np.zeros((T.size, 2)), _passing(1.0), [0.25, 0.2],
                            robot_radius=0.15)  # fmt: skip
+
+
+# --- a run's navigation section (metrics.json of every run with people or a goal) ----------
+
+FIELDS = {
+    "success", "collision", "timeout", "time_to_goal_s", "path_length_m",
+    "cumulative_heading_change_rad", "min_distance_to_people_m", "mean_distance_to_people_m",
+    "time_in_intimate_zone_s", "time_in_personal_zone_s", "time_in_social_zone_s",
+    "min_time_to_collision_s", "time_protective_separation_respected_s", "time_not_moving_s",
+}  # fmt: skip
+"""The metric set of issue 16 (HuNavSim, Francis et al. 2023) by field name."""
+
+
+def _scenario(**tables):
+    table = {"scenario": {"name": "nav", "robot": "nao", "duration": 1.0}, **tables}
+    return parse_scenario(table, source="<test>")
+
+
+def _recording(t, com_xy, footsteps, humans=None):
+    n = t.size
+    vel = np.gradient(com_xy, t, axis=0)
+    extra = {} if humans is None else {"humans": humans}
+    return Recording(
+        t=t, com=np.hstack([com_xy, np.full((n, 1), 0.26)]),
+        com_vel=np.hstack([vel, np.zeros((n, 1))]), zmp=com_xy.copy(),
+        zmp_margin=np.zeros(n), footsteps=footsteps, extra=extra,
+    )  # fmt: skip
+
+
+def test_the_last_walking_goal_is_the_goal():
+    events = [
+        {"time": 0.1, "task": "walking_goal", "goal": [1.0, 0.0]},
+        {"time": 0.2, "task": "walking_goal", "goal": [2.0, -1.0]},
+    ]
+    assert scenario_goal(_scenario(thresholds={}, events=events)) == (2.0, -1.0)
+    assert scenario_goal(_scenario()) is None
+    assert not has_navigation(_scenario())
+
+
+def test_footstep_heading_is_the_latest_touched_down_yaw():
+    steps = np.array([[0.5, 0, 0, 0.1, 1], [1.0, 0, 0, 0.3, -1]])
+    heading = footstep_heading(np.array([0.0, 0.5, 0.7, 1.2]), steps)
+    np.testing.assert_allclose(heading, [0.1, 0.1, 0.1, 0.3])
+    assert footstep_heading(np.zeros(3), np.zeros((0, 5))) is None
+
+
+def test_run_navigation_walking_past_a_person_to_a_goal():
+    # the robot walks along x at 0.1 m/s to a goal 0.5 m ahead (tolerance 0.08 m: reached at
+    # 4.2 s); a person stands at (0.25, 0.6), radius 0.3, so the centre distance is at least 0.6
+    t = np.arange(0.0, 6.0 + 1e-9, 0.01)
+    x = np.minimum(0.1 * t, 0.5)
+    com = np.stack([x, np.zeros_like(t)], axis=1)
+    person = np.broadcast_to([0.25, 0.6], (t.size, 1, 2)).copy()
+    scenario = _scenario(
+        thresholds={}, perception={"robot_radius": 0.1},
+        humans=[{"name": "p", "radius": 0.3, "motion": "still", "start": [0.25, 0.6]}],
+        events=[{"time": 0.0, "task": "walking_goal", "goal": [0.5, 0.0]}],
+    )  # fmt: skip
+    m = run_navigation(scenario, _recording(t, com, np.array([[0.0, 0, 0, 0.2, 1]]), person))
+    assert m is not None
+    assert m.success and not m.timeout and not m.collision
+    assert m.time_to_goal_s == pytest.approx(4.2, abs=0.011)
+    assert m.path_length_m == pytest.approx(0.42, abs=1.1e-3)
+    assert m.min_distance_to_people_m == pytest.approx(0.6, abs=1e-9)
+    assert m.time_in_intimate_zone_s == 0.0 and m.time_in_personal_zone_s > 0.0
+    assert m.cumulative_heading_change_rad == 0.0
+    # standing still after 5 s at the goal: 1 s not moving (the last sample closes the run)
+    assert m.time_not_moving_s == pytest.approx(1.0, abs=0.011)
+
+
+def test_every_run_with_people_writes_the_metric_set(tmp_path):
+    path = data_dir("campaigns") / "bases" / "encounter.toml"
+    summary = run_scenario_file(path, tmp_path, duration=2.0)
+    written = json.loads((tmp_path / "metrics.json").read_text())
+    assert set(written["navigation"]) >= FIELDS
+    assert written["navigation"] == summary.metrics["navigation"]
+    # centre distance = the world metrics' clearance + person radius 0.25 + robot disc 0.15 m
+    assert written["navigation"]["min_distance_to_people_m"] == pytest.approx(
+        min(written["min_separation_m"].values()) + 0.4, abs=1e-9
+    )
