@@ -65,11 +65,12 @@ _SIDES = {1: Side.LEFT, -1: Side.RIGHT}
 
 
 def _footstep(x: float, y: float, yaw: float, side: int) -> Footstep:
-    """A :class:`Footstep` built without re-validation (hot path; values come from the QP)."""
+    """A :class:`Footstep` built without re-validation (hot path; values come from the QP as
+    Python floats)."""
     f = object.__new__(Footstep)
-    object.__setattr__(f, "x", float(x))
-    object.__setattr__(f, "y", float(y))
-    object.__setattr__(f, "yaw", float(yaw))
+    object.__setattr__(f, "x", x)
+    object.__setattr__(f, "y", y)
+    object.__setattr__(f, "yaw", yaw)
     object.__setattr__(f, "side", _SIDES[side])
     return f
 
@@ -172,6 +173,7 @@ class IsMpc:
         self._status = SolveStatus.OK
         self.last_error: BaseException | None = None
         self.last_iteration_time = 0.0
+        n_max = p.n_samples // p.n_step + 3  # more than any horizon's decision footsteps
         i = np.arange(1, p.n_samples + 1, dtype=float)
         self._sample_index = i
         self._times = i * p.delta
@@ -179,7 +181,14 @@ class IsMpc:
         #: [[Pc_s, Pc_u], [Pz_s, Pz_u]] (2N, 3 + N): the CoM and ZMP plans in one product
         self._plans = np.ascontiguousarray(np.block([[pr.com_s, pr.com_u], [pr.zmp_s, pr.zmp_u]]))
         self._plan_rhs = np.empty((3 + p.n_samples, 2))
+        self._local_rows = np.empty((2 * p.n_samples + n_max, 2))
         self._reference_cache: tuple[VelocityReference, FloatArray] | None = None
+        #: per (M, side of the first decision footstep), for the cached reference: the sides,
+        #: the nominal steps and (v_x, v_y) of the stage input (read-only, shared by cycles)
+        self._nominal_cache: dict[tuple[int, float], tuple[FloatArray, ...]] = {}
+        self._step_duration = p.step_duration
+        self._footstep_count = np.arange(1, n_max + 1, dtype=float)  # 1..M of eq. 3.11
+        self._alternating = np.array([(-1.0) ** k for k in range(n_max)])
         if solver is SolverChoice.FAST:
             self._prepare_first_cycle()
         self._cycles = CycleRecorder(time.perf_counter() - built)
@@ -349,37 +358,47 @@ class IsMpc:
         fx, fy, fyaw = self._resolve(max(j_now - 1, 0))
         frame = PlanningFrame(np.array([fx, fy]), fyaw)
         c, s = math.cos(fyaw), math.sin(fyaw)
-        rot = np.array([[c, s], [-s, c]])  # world -> frame
-        o = frame.origin
-        st = rot @ np.stack((state.com - o, state.com_velocity, state.zmp - o), axis=1)
-        fixed_abs = [r if r == INITIAL_STANCE else j_now + r for r in structure.fixed]
-        n_fixed = len(fixed_abs)
+        cx, cy = state.com.tolist()
+        vx, vy = state.com_velocity.tolist()
+        zx, zy = state.zmp.tolist()
+        cx, cy, zx, zy = cx - fx, cy - fy, zx - fx, zy - fy
+        st = np.array(  # (x_c, x_c', x_z) per axis, planning frame
+            [
+                [c * cx + s * cy, c * vx + s * vy, c * zx + s * zy],
+                [c * cy - s * cx, c * vy - s * vx, c * zy - s * zx],
+            ]
+        )
+        n_fixed = len(structure.fixed)
         fixed_pos = np.empty((n_fixed, 2))
         yaws = np.empty(n_fixed + structure.n_free)
-        for k, j in enumerate(fixed_abs):
-            x, y, yaw = self._resolve(j)
+        for k, r in enumerate(structure.fixed):
+            x, y, yaw = self._resolve(r if r == INITIAL_STANCE else j_now + r)
             dx, dy = x - fx, y - fy
             fixed_pos[k, 0] = c * dx + s * dy
             fixed_pos[k, 1] = -s * dx + c * dy
             yaws[k] = math.remainder(yaw - fyaw, 2.0 * math.pi)
-        free_abs = [j_now + r for r in structure.free]
-        m = len(free_abs)
+        m = structure.n_free
+        first_free = j_now + int(structure.free[0])
         s0 = int(self._feet[0].side)
-        sides = np.array([float(s0 if j % 2 == 0 else -s0) for j in free_abs])
+        first_side = float(s0 if first_free % 2 == 0 else -s0)
         theta0 = float(yaws[int(structure.previous[0])])
-        costs = tuple(
-            OrientationCost(cst.footstep, cst.weight, cst.target - fyaw)
-            for cst in orientation_costs
-        )
-        use_costs = costs if p.formulation is not Formulation.SINGLE_STAGE else ()
-        yaws[n_fixed:] = plan_orientations(
-            theta0,
-            m,
-            omega=reference.omega,
-            step_duration=p.step_duration,
-            theta_max=p.theta_max,
-            extra_costs=use_costs,
-        )
+        ts = self._step_duration
+        if orientation_costs and p.formulation is not Formulation.SINGLE_STAGE:
+            costs = tuple(
+                OrientationCost(cst.footstep, cst.weight, cst.target - fyaw)
+                for cst in orientation_costs
+            )
+            yaws[n_fixed:] = plan_orientations(
+                theta0,
+                m,
+                omega=reference.omega,
+                step_duration=ts,
+                theta_max=p.theta_max,
+                extra_costs=costs,
+            )
+        else:  # eq. 3.11 without extra terms: the closed form of plan_orientations
+            step_yaw = min(max(reference.omega * ts, -p.theta_max), p.theta_max)
+            yaws[n_fixed:] = theta0 + step_yaw * self._footstep_count[:m]
         cached = self._reference_cache
         if cached is not None and cached[0] == reference:
             vref = cached[1]
@@ -390,10 +409,22 @@ class IsMpc:
                 [reference.vx * ca - reference.vy * sa, reference.vx * sa + reference.vy * ca],
                 axis=1,
             )
+            vref.setflags(write=False)
             self._reference_cache = (reference, vref)
-        nominal = np.empty((m, 2))
-        nominal[:, 0] = reference.vx * p.step_duration
-        nominal[:, 1] = sides * p.lateral_distance + reference.vy * p.step_duration
+            self._nominal_cache.clear()
+        nominal_key = (m, first_side)
+        nominal_entry = self._nominal_cache.get(nominal_key)
+        if nominal_entry is None:
+            sides = first_side * self._alternating[:m]
+            nominal = np.empty((m, 2))
+            nominal[:, 0] = reference.vx * ts
+            nominal[:, 1] = sides * p.lateral_distance + reference.vy * ts
+            planar = np.array([reference.vx, reference.vy], dtype=float)
+            for array in (sides, nominal, planar):
+                array.setflags(write=False)
+            nominal_entry = (sides, nominal, planar)
+            self._nominal_cache[nominal_key] = nominal_entry
+        sides, nominal, planar = nominal_entry
         tail = np.zeros(2)
         if p.tail is TailKind.ANTICIPATIVE and p.formulation is not Formulation.STANDARD:
             j0 = max(j_now, 1)
@@ -407,14 +438,15 @@ class IsMpc:
                 step_side=int(self.side(j0)),
                 vx=reference.vx,
                 vy=reference.vy,
-                yaw_per_step=min(max(reference.omega * p.step_duration, -p.theta_max), p.theta_max),
+                yaw_per_step=min(max(reference.omega * ts, -p.theta_max), p.theta_max),
                 lateral_distance=p.lateral_distance,
-                step_duration=p.step_duration,
+                step_duration=ts,
                 feasibility_x=p.feasibility_x,
                 feasibility_y=p.feasibility_y,
             )
+        rot = np.array([[c, s], [-s, c]])  # world -> frame
         planes = tuple(
-            FootstepHalfPlane(hp.footstep, rot @ hp.normal, rot @ (hp.point - o))
+            FootstepHalfPlane(hp.footstep, rot @ hp.normal, rot @ (hp.point - frame.origin))
             for hp in half_planes
         )
         inp = StageInput(
@@ -429,7 +461,7 @@ class IsMpc:
             tail=tail,
             half_planes=planes,
             stance_half_width=self._stance_half_width,
-            planar_velocity=np.array([reference.vx, reference.vy], dtype=float),
+            planar_velocity=planar,
         )
         return inp, frame, self.clock.offset_key(n)
 
@@ -459,26 +491,28 @@ class IsMpc:
         self, n: int, x: FloatArray, layout: DecisionLayout, inp: StageInput, frame: PlanningFrame
     ) -> MpcSolution:
         n_samples = layout.n_samples
+        m = layout.n_footsteps
         zdot = x[: 2 * n_samples].reshape(2, -1).T  # (N, 2), planning frame
         rhs = self._plan_rhs
         rhs[:3] = inp.state.T
         rhs[3:] = zdot
         c, s = math.cos(frame.yaw), math.sin(frame.yaw)
         rot_t = np.array([[c, s], [-s, c]])  # row vectors times rot^T = world
-        o = frame.origin
-        plans = self._plans @ rhs @ rot_t + o  # CoM (N rows) then ZMP (N rows), world
+        # CoM (N rows), ZMP (N rows), footsteps (M rows) in the frame, rotated in one product
+        local = self._local_rows[: 2 * n_samples + m]
+        np.matmul(self._plans, rhs, out=local[: 2 * n_samples])
+        local[2 * n_samples :] = x[2 * n_samples : 2 * n_samples + 2 * m].reshape(2, m).T
+        world = local @ rot_t
+        world += frame.origin
         n_fixed = len(inp.structure.fixed)
-        yaws = x[layout.footstep_yaw] if layout.with_yaw else inp.yaws[n_fixed:]
-        m = layout.n_footsteps
-        fw = x[2 * layout.n_samples : 2 * layout.n_samples + 2 * m].reshape(2, m).T @ rot_t + o
-        j_first = inp.structure.step + inp.structure.free[0]
+        yaws = (x[layout.footstep_yaw] if layout.with_yaw else inp.yaws[n_fixed:]).tolist()
+        j_first = inp.structure.step + int(inp.structure.free[0])
         s0 = int(self._feet[0].side)
-        steps = tuple(
-            _footstep(
-                fw[k, 0], fw[k, 1], frame.yaw + yaws[k], s0 if (j_first + k) % 2 == 0 else -s0
-            )
-            for k in range(m)
-        )
+        side = s0 if j_first % 2 == 0 else -s0
+        steps = []
+        for k, (fx, fy) in enumerate(world[2 * n_samples :].tolist()):
+            steps.append(_footstep(fx, fy, frame.yaw + yaws[k], side))
+            side = -side
         return MpcSolution(
             sample=n,
             x=x,
@@ -486,9 +520,9 @@ class IsMpc:
             stage_input=inp,
             frame=frame,
             zmp_velocities=zdot @ rot_t,
-            com_plan=plans[:n_samples],
-            zmp_plan=plans[n_samples:],
-            footsteps=steps,
+            com_plan=world[:n_samples],
+            zmp_plan=world[n_samples : 2 * n_samples],
+            footsteps=tuple(steps),
             first_footstep=j_first,
         )
 

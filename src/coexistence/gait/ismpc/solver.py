@@ -78,6 +78,10 @@ _PRIMAL_TOL = 1e-9  # m (or m/s): feasibility tolerance of the active-set checks
 _DUAL_TOL = 1e-10  # sign tolerance of the multipliers
 _REPAIR_ITERATIONS = 10  # primal-dual active-set steps before DAQP (measured: docs/ismpc.md)
 _REPAIR_STALL = 3  # steps in a row that only drop one or two rows: DAQP finishes instead
+#: Memory (bytes) for M and M M^T kept per repeating phase offset (allocated and touched when
+#: the solver is prepared, so no cycle takes their page faults); beyond it (HRP-4-class
+#: horizons) M is rebuilt into one scratch buffer every cycle that needs it
+_STORE_BYTES = 40 * 2**20
 _potrf = scipy.linalg.lapack.dpotrf
 _potrs = scipy.linalg.lapack.dpotrs
 
@@ -166,16 +170,21 @@ class _ActiveSetKkt:
 
 
 def _factorise(
-    a: FloatArray, equality: NDArray[np.bool_], pattern: FloatArray
+    a: FloatArray,
+    equality: NDArray[np.bool_],
+    pattern: FloatArray,
+    gram: FloatArray | None = None,
 ) -> _ActiveSetKkt | None:
     """The KKT system of the active set ``pattern`` (nonzero rows; > 0 upper) of M = ``a``;
-    None if it is empty or degenerate (linearly dependent rows)."""
+    None if it is empty or degenerate (linearly dependent rows). ``gram`` is M M^T when it
+    is kept (M_W M_W^T is then its W x W block, not a product)."""
     active = (pattern != 0.0) | equality
     rows = np.flatnonzero(active)
     if rows.size == 0:
         return None
     m_w = a[rows]
-    chol, info = _potrf(m_w @ m_w.T, lower=1)  # M_W M_W^T = C C^T
+    g_w = m_w @ m_w.T if gram is None else gram[rows][:, rows]
+    chol, info = _potrf(g_w, lower=1)  # M_W M_W^T = C C^T
     if info != 0 or not np.all(np.isfinite(chol)):
         return None
     eq = equality[rows]
@@ -255,6 +264,11 @@ class _Workspace:
     affine: _AffineSolution | None = None
     rebuilds: int = 0  # times this offset's workspace was rebuilt for new yaws
     confirmed: bool = False  # ``active`` was optimal again on a later visit (affine map pays)
+    #: M and M M^T kept for this offset (buffers allocated when the solver was prepared; None:
+    #: M is rebuilt into the shared scratch buffer), and whether they hold this key's values
+    stored: tuple[FloatArray, FloatArray] | None = field(default=None, repr=False)
+    matrix_ready: bool = False
+    gram_ready: bool = False
 
 
 @dataclass(frozen=True)
@@ -316,6 +330,8 @@ class FastSolver:
         self._seeded = False
         self._scratch: dict[tuple[int, int], FloatArray] = {}
         self._scratch_owner: dict[tuple[int, int], tuple[int, tuple[float, ...]]] = {}
+        #: per workspace offset: (M, M M^T) buffers, see :attr:`_Workspace.stored`
+        self._stored: dict[int, tuple[FloatArray, FloatArray]] = {}
         #: cycles solved by a cached or shifted active set / by DAQP (diagnostics)
         self.cached_solves = 0
         self.daqp_solves = 0
@@ -374,11 +390,20 @@ class FastSolver:
         """Compute the change of variables of every horizon pattern of ``clock`` (one per
         distinct M and footstep-predecessor pattern) and allocate the scratch buffers."""
         limit = clock.n_initial + 2 * clock.n_step
+        repeating: list[tuple[int, int, int]] = []
         for sample in range(limit):
             structure = horizon_structure(clock, sample)
             tr, _ = self._transform_for(structure)
             n_rows = self._row_count(tr.layout, structure.n_free, 0)
             self._buffer(n_rows, tr.layout.size).fill(0.0)  # touch its pages now
+            key = clock.offset_key(sample)
+            if key >= clock.n_initial + clock.n_step:  # visited once every step from step 2
+                repeating.append((key, n_rows, tr.layout.size))
+        size = sum(8 * 2 * rows * (rows + cols) for _, rows, cols in repeating)
+        if size <= _STORE_BYTES:
+            for key, rows, cols in repeating:
+                for side in (0, 1):  # the workspace offsets of :meth:`solve`
+                    self._stored[2 * key + side] = (np.zeros((rows, cols)), np.zeros((rows, rows)))
 
     # ----------------------------------------------------------------------------------------
     def _transform_for(self, structure: HorizonStructure) -> tuple[_Transform, FloatArray]:
@@ -436,11 +461,22 @@ class FastSolver:
     def _matrix(self, offset: int, space: _Workspace, inp: StageInput) -> FloatArray:
         """M = A T of ``space`` (in the scratch buffer of its shape): the ZMP rows by row
         scaling of the prepared products, the others by :meth:`_Transform.right`."""
+        if space.stored is not None:
+            out = space.stored[0]
+            if space.matrix_ready:
+                return out
+            space.matrix_ready = True
+            return self._build_matrix(space, inp, out)
         shape = (space.n_rows, space.layout.size)
         out = self._buffer(*shape)
         owner = (offset, space.key)
         if self._scratch_owner.get(shape) == owner:
             return out
+        self._scratch_owner[shape] = owner
+        return self._build_matrix(space, inp, out)
+
+    def _build_matrix(self, space: _Workspace, inp: StageInput, out: FloatArray) -> FloatArray:
+        """Write M of ``space`` into ``out`` (n_rows, n)."""
         layout, tr = space.layout, space.transform
         n = layout.n_samples
         if self._single:
@@ -461,8 +497,18 @@ class FastSolver:
             r += 2
         if inp.half_planes:
             out[r:] = tr.right(half_plane_rows(layout, inp.half_planes)[0])
-        self._scratch_owner[shape] = owner
         return out
+
+    def _gram(self, space: _Workspace, a: FloatArray) -> FloatArray | None:
+        """M M^T of ``space`` when it keeps its M: computed on the first visit that reuses M
+        (a workspace whose yaws change every cycle never pays for it), None otherwise."""
+        stored = space.stored
+        if stored is None:
+            return None
+        if not space.gram_ready:
+            np.matmul(a, a.T, out=stored[1])
+            space.gram_ready = True
+        return stored[1]
 
     def _key(self, inp: StageInput) -> tuple[float, ...]:
         planes = tuple(
@@ -501,6 +547,9 @@ class FastSolver:
             np.sin(theta),
             rebuilds=rebuilds,
         )
+        stored = self._stored.get(offset) if not inp.half_planes else None
+        if stored is not None and stored[0].shape == (n_rows, layout.size):
+            space.stored = stored
         self._spaces[offset] = space
         return space
 
@@ -567,7 +616,9 @@ class FastSolver:
                     return SolveResult(v[: affine.n], 1, 0), layout
             active = None  # the same active set would fail the explicit check too
             space.confirmed = False
+        reused = space.matrix_ready
         a = self._matrix(offset, space, inp)
+        gram = self._gram(space, a) if reused else None
         q, lower, upper = self._data(space, inp)
         f = tr.linear(q)
         shifted = self._shifted_active(inp, space)
@@ -576,7 +627,7 @@ class FastSolver:
             # 1./2. the previous cycle's active set shifted by one sample (or, without a
             # previous cycle, the workspace's own), repaired and checked; when it ends on the
             # workspace's cached active set, that set is confirmed (its affine map pays)
-            v_found, pattern = self._repair(a, space, guess, f, lower, upper)
+            v_found, pattern = self._repair(a, space, guess, f, lower, upper, gram)
             if v_found is not None:
                 self.cached_solves += 1
                 if active is not None and np.array_equal(pattern, active):
@@ -600,7 +651,7 @@ class FastSolver:
         # DAQP stops at its primal tolerance (rows violated by ~1e-7 may be left out of its
         # active set): the KKT solution of that active set, repaired, is the exact optimum
         # when it passes the same check as the other paths
-        v_polished, polished = self._repair(a, space, pattern, f, space.lower, space.upper)
+        v_polished, polished = self._repair(a, space, pattern, f, space.lower, space.upper, gram)
         if v_polished is not None:
             v_daqp, pattern = v_polished, polished
         self._adopt(space, inp, pattern)
@@ -622,6 +673,7 @@ class FastSolver:
         f: FloatArray,
         lower: FloatArray,
         upper: FloatArray,
+        gram: FloatArray | None = None,
     ) -> tuple[FloatArray | None, FloatArray]:
         """Primal-dual active-set steps from ``guess`` (+1/-1/0 per row): solve the
         equality-constrained LDP on the working set, drop the rows whose multipliers have the
@@ -632,7 +684,7 @@ class FastSolver:
         pattern = guess.copy()
         slow = 0
         for _ in range(_REPAIR_ITERATIONS):
-            kkt = _factorise(a, space.equality, pattern)
+            kkt = _factorise(a, space.equality, pattern, gram)
             if kkt is None:
                 return None, guess
             v, above, below, wrong, tight = _evaluate(a, kkt, f, lower, upper)
@@ -682,7 +734,8 @@ class FastSolver:
         built or reused), kept in the workspace; None if the active set is degenerate."""
         assert space.active is not None
         a = self._matrix(offset, space, inp)
-        kkt = _factorise(a, space.equality, space.active)
+        gram = space.stored[1] if space.stored is not None and space.gram_ready else None
+        kkt = _factorise(a, space.equality, space.active, gram)
         if kkt is None:
             return None
         data = space.data_map
