@@ -18,13 +18,24 @@
    stops the CoM over the stance region; a swing foot in the air is held where it was.
 4. ``LOWERING``: once static, a held swing foot goes back down to its lift-off placement in
    ``descent_duration`` (default: the single-support duration), the CoM kept static.
+
+Measured support. The gait clock says when the swing foot should be on the ground; a robot
+with sole force sensing says when it is (:meth:`EmergencyStop.sense_contact`, fed by
+:mod:`coexistence.control.gait_phase`). A swing foot measured on the ground (landed before
+its planned touch-down, or not yet lifted off at the planned lift-off) is a stance foot: the
+support is then the double support of the stance foot and that foot where it is (its
+commanded pose now), in the capture-point test (2) and once held (3, 4: a held foot that
+lands ends its hold; it is not held in the air against the floor, which lifted the stance foot
+and fell the NAO-class full body when the stop came 10-20 ms before a touch-down). Without
+sensing (``sense_contact`` never called, or None) the gait clock alone decides.
 5. ``STOPPED``: static with both feet down; the :class:`StopReport` is available. The
    held-clock QP keeps running (it rejects small disturbances within the stance region).
 
 Static balance: |x_c'| <= ``velocity_tolerance``, |x_c - x_z| <= ``position_tolerance`` (the CoM
 acceleration eta^2 (x_c - x_z) is then below eta^2 times it) and the ZMP in the stance region.
-A step is a touch-down of a new footstep after the stop request; the held foot returning to its
-lift-off placement is not a step. A stop is final: to walk again build a new generator from the
+A step is a touch-down of a new footstep after the stop request (a swing foot measured on the
+ground nearer its touch-down than its lift-off placement counts); the held foot returning to
+its lift-off placement is not a step. A stop is final: to walk again build a new generator from the
 final feet.
 """
 
@@ -46,7 +57,7 @@ from coexistence.errors import (
     require_non_negative,
     require_positive,
 )
-from coexistence.gait.footsteps import Footstep, GaitPhase, PhaseKind
+from coexistence.gait.footsteps import Footstep, GaitPhase, PhaseKind, Side
 from coexistence.gait.ismpc import IsMpc, MpcParameters, OrientationCost
 from coexistence.gait.ismpc.problem import FootstepHalfPlane
 from coexistence.gait.ismpc.stance import (
@@ -59,6 +70,7 @@ from coexistence.gait.ismpc.stance import (
 from coexistence.gait.lipm import LipState
 from coexistence.gait.locomotion import LocomotionOutput, SolveStatus, VelocityReference
 from coexistence.gait.support import signed_distance, support_polygon
+from coexistence.gait.swing import SwingTrajectory
 from coexistence.safety.requests import StopRequest
 from coexistence.safety.states import StopAction
 
@@ -187,6 +199,7 @@ class EmergencyStop:
         self._held: _Held | None = None
         self._steps = 0
         self._report: StopReport | None = None
+        self._down: frozenset[Side] | None = None
 
     # ----------------------------------------------------------------------------------------
     @property
@@ -211,6 +224,14 @@ class EmergencyStop:
             raise ParameterError(f"stop time must be finite, got {t}")
         if self._request is None:
             self._request = float(t)
+
+    def sense_contact(self, down: frozenset[Side] | None) -> None:
+        """The feet measured on the ground now (e.g. :attr:`coexistence.control.gait_phase.
+        FootContactState.down`), read by the next :meth:`step`; None: not measured (the gait
+        clock alone). See "Measured support" in the module docstring."""
+        if down is not None and not all(isinstance(side, Side) for side in down):
+            raise ParameterError(f"down must be a frozenset of Side, got {down!r}")
+        self._down = down
 
     def handle(self, request: StopRequest, t: float) -> None:
         """Take a supervisor :class:`StopRequest` at time ``t`` (s): action A4 (stop walking
@@ -257,6 +278,14 @@ class EmergencyStop:
     def _last_fixed(self) -> int:
         return max(self.mpc.fixed_footsteps)
 
+    def _landed(self, swing: SwingTrajectory | None, t: float) -> Footstep | None:
+        """The swing foot as a stance foot where it is commanded now (m, rad; plan frame) if it
+        is measured on the ground, else None."""
+        if swing is None or self._down is None or swing.touch_down.side not in self._down:
+            return None
+        position, yaw = swing.evaluate(t)
+        return Footstep(float(position[0]), float(position[1]), float(yaw), swing.touch_down.side)
+
     def _stepping(
         self,
         t: float,
@@ -268,11 +297,15 @@ class EmergencyStop:
             t, state, _ZERO, orientation_costs=orientation_costs, half_planes=half_planes
         )
         p = self.mpc.parameters
-        region = self._region(out.phase.support)
+        ph = out.phase
+        landed = self._landed(out.swing, t) if ph.kind is PhaseKind.SINGLE_SUPPORT else None
+        support = ph.support if landed is None else (*ph.support, landed)
+        region = self._region(support)
         cp = state.capture_point(p.lip)
         inside = signed_distance(cp, region) >= self.parameters.capture_margin
         if self._trigger is None:
-            self._trigger = (t, out.phase.kind, inside, self._last_fixed())
+            kind = ph.kind if landed is None else PhaseKind.DOUBLE_SUPPORT
+            self._trigger = (t, kind, inside, self._last_fixed())
         self._steps = self._last_fixed() - self._trigger[3]
         if not inside:
             return out
@@ -282,21 +315,34 @@ class EmergencyStop:
             _log.info("capture point inside but the held-clock QP is infeasible: keep stepping")
             return out
         swing = None
-        if out.phase.kind is PhaseKind.SINGLE_SUPPORT and out.swing is not None:
-            swing = HeldSwingTrajectory.hold(out.swing, t, descent_duration=self._descent)
-        ph = out.phase
-        phase = GaitPhase(
-            ph.kind,
-            ph.step_index,
-            ph.support,
-            swing.lift_off if swing else None,
-            swing.touch_down if swing else None,
-            t,
-            math.inf,
-        )
+        if landed is not None:
+            assert out.swing is not None
+            if _distance(landed, out.swing.touch_down) < _distance(landed, out.swing.lift_off):
+                self._steps += 1  # the new footstep has touched down, early
+            phase = GaitPhase(
+                PhaseKind.DOUBLE_SUPPORT, ph.step_index, support, None, None, t, math.inf
+            )
+        else:
+            if ph.kind is PhaseKind.SINGLE_SUPPORT and out.swing is not None:
+                swing = HeldSwingTrajectory.hold(out.swing, t, descent_duration=self._descent)
+            phase = GaitPhase(
+                ph.kind,
+                ph.step_index,
+                ph.support,
+                swing.lift_off if swing else None,
+                swing.touch_down if swing else None,
+                t,
+                math.inf,
+            )
         self._held = _Held(phase, swing, t, plan, t)
         self._mode = StopMode.HOLDING
-        _log.info("gait clock held at t = %.3f s (%s, %d steps)", t, ph.kind.value, self._steps)
+        _log.info(
+            "gait clock held at t = %.3f s (%s%s, %d steps)",
+            t,
+            phase.kind.value,
+            ", the swing foot measured on the ground" if landed is not None else "",
+            self._steps,
+        )
         return self._output(plan, 0, SolveStatus.OK, started)
 
     def _output(
@@ -326,6 +372,18 @@ class EmergencyStop:
         assert held is not None
         p = self.mpc.parameters
         swing = held.swing
+        landed = self._landed(swing, t) if held.phase.kind is PhaseKind.SINGLE_SUPPORT else None
+        if landed is not None:  # the held foot is measured on the ground: a stance foot
+            held.phase = GaitPhase(
+                PhaseKind.DOUBLE_SUPPORT,
+                held.phase.step_index,
+                (held.phase.support[0], landed),
+                None,
+                None,
+                t,
+                math.inf,
+            )
+            _log.info("t = %.3f s: the held swing foot is on the ground: double support", t)
         if (
             self._mode is StopMode.LOWERING
             and swing is not None
@@ -419,3 +477,8 @@ class EmergencyStop:
         )
         self._mode = StopMode.STOPPED
         _log.info("emergency stop completed at t = %.3f s", t)
+
+
+def _distance(a: Footstep, b: Footstep) -> float:
+    """Horizontal distance (m) between two footsteps."""
+    return float(np.linalg.norm(a.position - b.position))

@@ -46,7 +46,7 @@ import logging
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Literal, Protocol
+from typing import Literal, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import NDArray
@@ -69,6 +69,12 @@ from coexistence.behaviors.footstep_adaptation import (
     FootstepAdaptationParameters,
 )
 from coexistence.behaviors.safe_fall import FallPlan, SafeFallParameters, plan_fall
+from coexistence.control.gait_phase import (
+    FootContactState,
+    FootForces,
+    GaitPhaseDetector,
+    GaitPhaseParameters,
+)
 from coexistence.control.heading_hold import HeadingHold, HeadingHoldParameters
 from coexistence.errors import CoexistenceError
 from coexistence.framework.body import ArmSensing, BodyCommand, CameraView, HandSetPoint
@@ -164,6 +170,18 @@ class Robot(Protocol):
     def plan_frame(self) -> PlanFrame: ...
 
 
+@runtime_checkable
+class FootForceSensing(Protocol):
+    """A robot with sole force sensing (the full body; the reduced model has none): the normal
+    force under each sole now (N) and its weight (N), from which the loop detects touch-down
+    and lift-off (:mod:`coexistence.control.gait_phase`) for the emergency stop."""
+
+    def foot_forces(self) -> FootForces: ...
+
+    @property
+    def weight(self) -> float: ...
+
+
 class Supervisor(Protocol):
     """What the loop asks of the supervisor: one output per sample, and the log of its state
     changes (:class:`~coexistence.safety.SafetySupervisor`, or
@@ -245,6 +263,10 @@ class WalkingSettings:
     solver: SolverChoice = SolverChoice.FAST
     """The IS-MPC's solver path (the dense reference is quicker when the obstacle terms change
     every cycle)."""
+    gait_phase: GaitPhaseParameters | None = field(default_factory=GaitPhaseParameters)
+    """Contact-based touch-down / lift-off detection on a robot with sole force sensing
+    (:class:`FootForceSensing`): the emergency stop takes a foot measured on the ground as a
+    stance foot (None, or a robot without sensing: the gait clock alone)."""
 
 
 @dataclass(frozen=True)
@@ -379,6 +401,14 @@ class FrameworkLoop:
         self._unsupported_filter = FallRiskFilter(self.body.fall_risk)
         self._balance_fault = False
         self._camera_fault = False
+        self._gait_phase = (
+            GaitPhaseDetector(walking.gait_phase, weight=robot.weight)
+            if walking is not None
+            and walking.gait_phase is not None
+            and isinstance(robot, FootForceSensing)
+            else None
+        )
+        self._force_fault = False
 
     @property
     def feet(self) -> tuple[Footstep, Footstep]:
@@ -393,6 +423,7 @@ class FrameworkLoop:
     def tick(self, t: float) -> LoopTick:
         """One control period at time ``t`` (s)."""
         state = self.robot.measure()
+        self._sense_feet(t)
         seen = self.perception.observe(t, self.robot.world_com[:2])
         self.tracker.update(t, seen.closest, seen.closest_position)
         op = self.operator(t)
@@ -472,6 +503,27 @@ class FrameworkLoop:
             body,
             contact,
         )
+
+    @property
+    def foot_contact(self) -> FootContactState | None:
+        """The feet detected on the ground from the sole forces (None: no force sensing)."""
+        return self._gait_phase.state if self._gait_phase is not None else None
+
+    def _sense_feet(self, t: float) -> None:
+        """Fold the sole forces into the gait-phase detector; a bad reading (a sensor fault)
+        keeps the last contact state (logged once per fault episode)."""
+        detector = self._gait_phase
+        if detector is None:
+            return
+        assert isinstance(self.robot, FootForceSensing)
+        try:
+            detector.update(t, self.robot.foot_forces())
+        except CoexistenceError as error:
+            if not self._force_fault:
+                _log.warning("t = %.2f s: foot forces rejected, contacts held: %s", t, error)
+            self._force_fault = True
+            return
+        self._force_fault = False
 
     # ------------------------------------------------------------------ chapter 6
     def _fall_risk(self) -> tuple[float | None, float]:
@@ -661,6 +713,8 @@ class FrameworkLoop:
             hooks = self._adaptation.hooks_for(walk.mpc, t, state.com, heading, shapes)
             costs, planes = hooks.orientation_costs, hooks.half_planes
         assert self._walk_generator is not None
+        if self._gait_phase is not None:
+            walk.sense_contact(self._gait_phase.state.down)
         output = self._walk_generator.step(
             t, state, reference, orientation_costs=costs, half_planes=planes
         )

@@ -56,6 +56,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from coexistence.control import KinematicController
+from coexistence.control.gait_phase import FootForces
 from coexistence.control.loop_settings import LoopSettings
 from coexistence.control.references import (
     ArmPosture,
@@ -560,6 +561,17 @@ class FullBodyRobot:
     @property
     def fall_reason(self) -> FallReason | None:
         return self.executor.state.fall_reason
+
+    def foot_forces(self) -> FootForces:
+        """The normal force (N) under each sole now, from the simulator's contacts (what the
+        sole sensors of a real robot give): the input of the contact-based gait phase
+        (:class:`~coexistence.control.gait_phase.GaitPhaseDetector`)."""
+        return self.executor.state.feet.forces
+
+    @property
+    def weight(self) -> float:
+        """The robot's weight (N)."""
+        return self.simulation.weight
 
     def contact(self) -> ContactReading:
         """The unexpected contacts now (:meth:`FullBodySimulation.unexpected_contacts`), less

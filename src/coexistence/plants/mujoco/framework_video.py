@@ -29,7 +29,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from coexistence.errors import ParameterError, require_positive
-from coexistence.plants.mujoco.render import label, make_renderer
+from coexistence.plants.mujoco.render import capture_rate, label, make_renderer
 from coexistence.plants.mujoco.simulation import FullBodySimulation
 
 FloatArray = NDArray[np.float64]
@@ -58,6 +58,11 @@ class _Robot(Protocol):
 
     @property
     def world_com(self) -> FloatArray: ...
+
+    @property
+    def dt(self) -> float:
+        """The control period (s): :meth:`FrameworkVideo.capture` is called once per period."""
+        ...
 
     @property
     def camera_view_now(self) -> _View | None: ...
@@ -128,10 +133,11 @@ class FrameworkVideo:
 
     Args:
         robot: the robot (its model is rendered).
-        fps: video frame rate (Hz), captured and written at that rate: it should divide the
-            control rate (25 Hz: every 4th 10 ms period; 30 Hz would be captured at 25 Hz, the
-            first tick 1/30 s after the last frame, and play 1.2x fast); width, height: frame
-            size (pixels).
+        fps: the requested frame rate (Hz). Frames are captured on control periods, every
+            ceil(1 / (fps dt)) of them (:func:`~coexistence.plants.mujoco.render.capture_rate`:
+            30 Hz on 10 ms periods captures at 25 Hz), and written at the rate captured
+            (:attr:`fps` after construction), so the video plays in real time; width, height:
+            frame size (pixels).
         ring_width: width of the area rings (m).
     """
 
@@ -146,7 +152,9 @@ class FrameworkVideo:
     ) -> None:
         require_positive("fps (Hz)", fps)
         require_positive("ring_width (m)", ring_width)
-        self.fps = fps
+        self.requested_fps = fps
+        self.fps = capture_rate(fps, robot.dt)
+        """The rate (Hz) frames are captured and written at."""
         self.ring_width = ring_width
         self._renderer: mujoco.Renderer | None = make_renderer(
             robot.simulation.model, width=width, height=height
@@ -157,7 +165,7 @@ class FrameworkVideo:
         self._camera.elevation = -40.0
         self._dir = Path(tempfile.mkdtemp(prefix="coexistence_video_"))
         self._writer = imageio.get_writer(
-            self._dir / "video.mp4", fps=fps, codec="libx264", quality=7, macro_block_size=8
+            self._dir / "video.mp4", fps=self.fps, codec="libx264", quality=7, macro_block_size=8
         )
         self._frames = 0
         self._next = -math.inf

@@ -10,6 +10,7 @@ install when no back end works.
 
 from __future__ import annotations
 
+import math
 import os
 from collections.abc import Sequence
 from pathlib import Path
@@ -27,6 +28,18 @@ SUPPORTED_BACKENDS = ("egl", "osmesa")
 
 class RenderingUnavailable(CoexistenceError, RuntimeError):
     """No offscreen OpenGL context could be created."""
+
+
+def capture_rate(fps: float, tick: float) -> float:
+    """The rate (Hz) at which a recorder asked for ``fps`` (Hz) captures when it is called every
+    ``tick`` (s) and renders the first call at least ``1 / fps`` after its last frame: one frame
+    every ceil(1 / (fps tick)) ticks (30 fps on a 10 ms tick captures at 25 Hz). A video is
+    written at this rate, so it plays in real time (issue 14: captured at 25 Hz, written at 30
+    fps, videos played 1.2x fast)."""
+    require_positive("fps (Hz)", fps)
+    require_positive("tick (s)", tick)
+    ticks = max(1, math.ceil(1.0 / (fps * tick) - 1e-6))
+    return 1.0 / (ticks * tick)
 
 
 def make_renderer(model: mujoco.MjModel, *, width: int = 640, height: int = 480) -> mujoco.Renderer:
@@ -58,11 +71,13 @@ def make_renderer(model: mujoco.MjModel, *, width: int = 640, height: int = 480)
 
 class VideoRecorder:
     """Renders frames of ``data`` at ``fps`` into memory; :meth:`save_mp4` and
-    :meth:`save_strip` write them.
+    :meth:`save_strip` write them. The MP4 is written at the rate the frames were captured
+    (:attr:`written_fps`), which is below ``fps`` when the calls of :meth:`capture` do not come
+    every 1 / ``fps`` s (:func:`capture_rate`).
 
     Args:
         model: the scene model; camera: camera name (default ``tracking``).
-        width, height: frame size (pixels); fps: frame rate (Hz).
+        width, height: frame size (pixels); fps: the requested frame rate (Hz).
     """
 
     def __init__(
@@ -100,12 +115,20 @@ class VideoRecorder:
         self._next = float(data.time) + 1.0 / self.fps
         return True
 
+    @property
+    def written_fps(self) -> float:
+        """The rate (Hz) the MP4 is written at: the frames' mean capture rate, (n - 1) / (t_n -
+        t_1) over their simulated times (``fps`` with fewer than two frames)."""
+        if len(self._times) < 2 or not self._times[-1] > self._times[0]:
+            return self.fps
+        return round((len(self._times) - 1) / (self._times[-1] - self._times[0]), 6)
+
     def save_mp4(self, path: Path) -> Path:
-        """Write the frames as an H.264 MP4; returns ``path``."""
+        """Write the frames as an H.264 MP4 at :attr:`written_fps`; returns ``path``."""
         if not self._frames:
             raise ParameterError("no frames captured")
         path.parent.mkdir(parents=True, exist_ok=True)
-        with imageio.get_writer(path, fps=self.fps, codec="libx264", quality=7,
+        with imageio.get_writer(path, fps=self.written_fps, codec="libx264", quality=7,
                                 macro_block_size=8) as writer:  # fmt: skip
             for frame in self._frames:
                 writer.append_data(frame)  # type: ignore[attr-defined]

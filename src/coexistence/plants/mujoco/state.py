@@ -23,6 +23,7 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
+from coexistence.control.gait_phase import FootForces
 from coexistence.gait.lipm import LipState
 from coexistence.plants.mujoco.scene import FullBodyScene
 
@@ -51,8 +52,14 @@ class FootContact:
 
     @property
     def double_support(self) -> bool:
-        """Both feet on the ground."""
+        """Both feet on the ground (any force above :data:`CONTACT_FORCE_THRESHOLD`; the
+        gait phase is :mod:`coexistence.control.gait_phase` from :attr:`forces`)."""
         return self.left and self.right
+
+    @property
+    def forces(self) -> FootForces:
+        """The normal forces (N) as a foot-force reading (what a robot's sole sensors give)."""
+        return FootForces(self.left_force, self.right_force)
 
 
 @dataclass(frozen=True)
