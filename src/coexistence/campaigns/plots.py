@@ -1,6 +1,6 @@
-"""Campaign plots, chosen by the axes: a heat map of the pass rate over the first two grid
-axes with more than one value, a polar plot over a direction axis (angle in rad), and a
-histogram of each summarised metric."""
+"""Campaign plots, chosen by the axes: heat maps over the first two grid axes with more than
+one value (the pass rate, and the median of each summarised metric per cell), a polar plot
+over a direction axis (angle in rad), and a histogram of each summarised metric."""
 
 from __future__ import annotations
 
@@ -33,6 +33,33 @@ def _key(value: Any) -> str:
     return repr(value)
 
 
+def heat_map_values(
+    records: Sequence[EpisodeRecord],
+    x: str,
+    x_values: Sequence[Any],
+    y: str,
+    y_values: Sequence[Any],
+    metric: str | None = None,
+) -> np.ndarray:
+    """(len(y_values), len(x_values)): the pass rate of each (x, y) cell's episodes, or with
+    ``metric`` the median of its finite values; NaN for a cell without episodes (or values)."""
+    xi = {_key(v): i for i, v in enumerate(x_values)}
+    yi = {_key(v): i for i, v in enumerate(y_values)}
+    cells: dict[tuple[int, int], list[EpisodeRecord]] = {}
+    for r in records:
+        i, j = yi.get(_key(r.params.get(y))), xi.get(_key(r.params.get(x)))
+        if i is not None and j is not None:
+            cells.setdefault((i, j), []).append(r)
+    value = np.full((len(y_values), len(x_values)), np.nan)
+    for (i, j), members in cells.items():
+        if metric is None:
+            value[i, j] = float(np.mean([r.passed for r in members]))
+        else:
+            finite = [v for v in metric_values(members, metric) if math.isfinite(v)]
+            value[i, j] = float(np.median(finite)) if finite else np.nan
+    return value
+
+
 def plot_heat_map(
     records: Sequence[EpisodeRecord],
     x: str,
@@ -41,34 +68,28 @@ def plot_heat_map(
     y_values: Sequence[Any],
     path: Path,
     title: str,
+    metric: str | None = None,
 ) -> Path:
-    """Pass rate per (x, y) cell; cells without episodes are blank."""
+    """The heat map of :func:`heat_map_values` (pass rate, or the median of ``metric``)."""
     plt = _figure()
-    xi = {_key(v): i for i, v in enumerate(x_values)}
-    yi = {_key(v): i for i, v in enumerate(y_values)}
-    passed = np.zeros((len(y_values), len(x_values)))
-    count = np.zeros_like(passed)
-    for r in records:
-        i, j = yi.get(_key(r.params.get(y))), xi.get(_key(r.params.get(x)))
-        if i is None or j is None:
-            continue
-        count[i, j] += 1
-        passed[i, j] += r.passed
-    with np.errstate(invalid="ignore"):
-        rate = np.where(count > 0, passed / np.maximum(count, 1), np.nan)
+    value = heat_map_values(records, x, x_values, y, y_values, metric)
     width = max(4.5, 1.5 + 0.45 * len(x_values))
     fig, ax = plt.subplots(figsize=(width, max(2.5, 1.4 + 0.4 * len(y_values))))
-    image = ax.imshow(rate, vmin=0.0, vmax=1.0, cmap="RdYlGn", origin="lower", aspect="auto")
+    if metric is None:
+        image = ax.imshow(value, vmin=0.0, vmax=1.0, cmap="RdYlGn", origin="lower", aspect="auto")
+    else:
+        image = ax.imshow(value, cmap="viridis", origin="lower", aspect="auto")
     for i in range(len(y_values)):
         for j in range(len(x_values)):
-            if count[i, j]:
-                ax.text(j, i, f"{rate[i, j]:.2f}", ha="center", va="center", fontsize=6)
+            if math.isfinite(value[i, j]):
+                text = f"{value[i, j]:.2f}" if metric is None else f"{value[i, j]:.3g}"
+                ax.text(j, i, text, ha="center", va="center", fontsize=6, color="0.5")
     ax.set_xticks(range(len(x_values)), [_label(v) for v in x_values], rotation=45)
     ax.set_yticks(range(len(y_values)), [_label(v) for v in y_values])
     ax.set_xlabel(x)
     ax.set_ylabel(y)
-    ax.set_title(title)
-    fig.colorbar(image, ax=ax, label="pass rate")
+    ax.set_title(title, fontsize=9)
+    fig.colorbar(image, ax=ax, label="pass rate" if metric is None else f"median {metric}")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -156,6 +177,20 @@ def campaign_plots(campaign: Campaign, records: Sequence[EpisodeRecord], out: Pa
                 f"{campaign.name}: pass rate",
             )
         )
+        for metric in campaign.metrics:
+            safe = metric.replace(".", "_")
+            written.append(
+                plot_heat_map(
+                    records,
+                    x.name,
+                    x.values,
+                    y.name,
+                    y.values,
+                    out / f"heat_map_{x.name}_{y.name}_{safe}.png",
+                    f"{campaign.name}: median {metric}",
+                    metric=metric,
+                )
+            )
     direction = campaign.direction_axis
     if direction is not None:
         metric = campaign.metrics[0] if campaign.metrics else None
