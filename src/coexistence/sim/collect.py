@@ -77,15 +77,20 @@ def behavior_flags(ticks: Sequence[LoopTick]) -> FloatArray:
 
 def _zmp_margins(ticks: Sequence[LoopTick], robot: RobotConstants) -> FloatArray:
     """(n,) m: the ZMP's signed distance to each tick's support polygon; one hull per distinct
-    support (a phase lasts many ticks)."""
+    support (a phase lasts many ticks), one distance per distinct (support, ZMP) (standing)."""
     hulls: dict[object, FloatArray] = {}
+    seen: dict[tuple[object, float, float], float] = {}
     out = np.empty(len(ticks))
     for i, k in enumerate(ticks):
         support = k.output.phase.support
-        hull = hulls.get(support)
-        if hull is None:
-            hull = hulls[support] = support_polygon(k.output.phase, robot.foot)
-        out[i] = signed_distance(k.state.zmp, hull)
+        key = (support, float(k.state.zmp[0]), float(k.state.zmp[1]))
+        margin = seen.get(key)
+        if margin is None:
+            hull = hulls.get(support)
+            if hull is None:
+                hull = hulls[support] = support_polygon(k.output.phase, robot.foot)
+            margin = seen[key] = signed_distance(k.state.zmp, hull)
+        out[i] = margin
     return out
 
 
