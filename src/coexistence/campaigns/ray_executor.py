@@ -3,9 +3,10 @@
 Install with ``pip install -e '.[ray]'``. Without ``address`` a local instance is started with
 ``workers`` CPUs (default: the core count) and shut down at the end; with ``address``
 (``"auto"``, or ``"ray://head:10001"``) the tasks go to that cluster, whose nodes must have
-this package installed (the same version). Each worker writes its run into its own temporary
-folder and returns the record; the driver writes every file, so no shared file system is
-needed. A task that raises inside Ray (a dead worker) is recorded with the error.
+this package installed (the same version). Ray keeps its worker processes alive between
+tasks (the package is imported once per worker); each episode runs in memory and returns its
+record, and the driver writes every file, so no shared file system is needed. A task that
+raises inside Ray (a dead worker) is recorded with the error.
 """
 
 from __future__ import annotations

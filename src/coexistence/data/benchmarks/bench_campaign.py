@@ -18,7 +18,8 @@ Three parts:
   the IS-MPC cycle time the run records (median, p99).
 
 The target of issue 16 (2000 episodes of 20 s per minute on 2 cores) is 60 ms per episode
-per core, 30 us per 10 ms tick: ``target_us_per_tick``.
+per core, 30 us per 10 ms tick: ``target_us_per_tick``. The machine's 1-minute load average
+before and after is reported: on a shared machine every figure scales with it.
 """
 
 from __future__ import annotations
@@ -181,6 +182,7 @@ def _pool(tmp: Path) -> tuple[dict[str, float], Scenario]:
 
 
 def run_benchmark() -> dict[str, float]:
+    load_before = os.getloadavg()[0]
     with tempfile.TemporaryDirectory() as tmp:
         figures, encounter = _pool(Path(tmp))
     split = _tick_split(encounter)
@@ -194,6 +196,8 @@ def run_benchmark() -> dict[str, float]:
     figures["reachable_episodes_per_minute_at_measured_tick"] = (
         60.0 * cores / (EPISODE_S / 0.01 * split["us_per_tick"] * 1e-6)
     )
+    figures["load_average_1min_before"] = load_before
+    figures["load_average_1min_after"] = os.getloadavg()[0]
     return figures
 
 
