@@ -12,10 +12,13 @@ from hypothesis import strategies as st
 
 from coexistence.errors import ParameterError
 from coexistence.gait.lipm import GRAVITY
+from coexistence.gait.support import convex_hull, signed_distance
 from coexistence.perception.fall_risk import (
     BalanceSample,
     FallRiskFilter,
     FallRiskParameters,
+    _hull_points,
+    _signed_distance,
     fall_risk,
 )
 
@@ -213,3 +216,21 @@ def test_for_robot_scales_with_the_sole_width() -> None:
     assert nao.capture_safe_margin == pytest.approx(0.25 * 0.088)
     assert jvrc1.capture_fall_distance == pytest.approx(0.9 * 0.12)
     assert nao.tilt_fall == pytest.approx(0.5)
+
+
+_coordinate = st.floats(-0.3, 0.3, allow_nan=False).map(lambda v: round(v, 3))  # ties and repeats
+
+
+@given(
+    points=st.lists(st.tuples(_coordinate, _coordinate), min_size=1, max_size=14),
+    query=st.tuples(st.floats(-0.5, 0.5), st.floats(-0.5, 0.5)),
+)
+def test_the_float_hull_and_distance_are_those_of_gait_support(points, query) -> None:
+    """The pure-float hull and signed distance r_fall uses every period against the numpy
+    reference of gait/support.py (same vertices in the same order, same distance)."""
+    array = np.array(points, dtype=float)
+    reference = convex_hull(array)
+    hull = _hull_points([array[: len(array) // 2], array[len(array) // 2 :]])
+    np.testing.assert_array_equal(np.array(hull).reshape(-1, 2), reference)
+    expected = signed_distance(np.array(query), reference)
+    assert _signed_distance(query[0], query[1], hull) == pytest.approx(expected, abs=1e-12)

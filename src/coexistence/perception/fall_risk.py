@@ -62,7 +62,7 @@ from coexistence.errors import (
     require_positive,
 )
 from coexistence.gait.lipm import GRAVITY
-from coexistence.gait.support import convex_hull, signed_distance
+from coexistence.gait.support import MIN_EDGE
 
 FloatArray = NDArray[np.float64]
 
@@ -73,14 +73,20 @@ def _points(owner: str, name: str, value: ArrayLike, *, allow_empty: bool) -> Fl
         return np.zeros((0, 2))
     if array.ndim != 2 or array.shape[1] != 2 or len(array) == 0:
         raise ParameterError(f"{owner}.{name} must have shape (k, 2), got {array.shape}")
-    if not np.all(np.isfinite(array)):
+    if not np.isfinite(array).all():
         raise ParameterError(f"{owner}.{name} must be finite, got {array}")
     array.setflags(write=False)
     return array
 
 
 def _vector(owner: str, name: str, value: ArrayLike, size: int) -> FloatArray:
-    return finite_vector(f"{owner}.{name}", value, size)
+    """:func:`coexistence.errors.finite_vector` (the same checks and messages) with the
+    array methods, which skip numpy's function wrappers (a sample is built every period)."""
+    array = np.array(value, dtype=float)
+    if array.shape != (size,) or not np.isfinite(array).all():
+        return finite_vector(f"{owner}.{name}", value, size)  # raises with its message
+    array.setflags(write=False)
+    return array
 
 
 @dataclass(frozen=True)
@@ -166,9 +172,65 @@ class BalanceSample:
         return _hull(parts)
 
 
+Point = tuple[float, float]
+
+
 def _hull(parts: Sequence[FloatArray]) -> FloatArray:
-    points = np.vstack([p for p in parts if len(p)] or [np.zeros((0, 2))])
-    return convex_hull(points) if len(points) else points
+    return np.array(_hull_points(parts), dtype=float).reshape(-1, 2)
+
+
+def _hull_points(parts: Sequence[FloatArray]) -> list[Point]:
+    """Convex hull of the vertices of ``parts`` (m, world), counter-clockwise, as Python
+    floats: :func:`coexistence.gait.support.convex_hull` (Andrew's monotone chain, the same
+    vertices in the same order) without numpy, for the few vertices of soles and contacts
+    (every control period: numpy's per-call overhead dominated r_fall)."""
+    pts: list[Point] = sorted({(x, y) for p in parts for x, y in p.tolist()})
+    if len(pts) <= 2:
+        return pts
+
+    def cross(o: Point, a: Point, b: Point) -> float:
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+    lower: list[Point] = []
+    for q in pts:
+        while len(lower) >= 2 and cross(lower[-2], lower[-1], q) <= 0.0:
+            lower.pop()
+        lower.append(q)
+    upper: list[Point] = []
+    for q in reversed(pts):
+        while len(upper) >= 2 and cross(upper[-2], upper[-1], q) <= 0.0:
+            upper.pop()
+        upper.append(q)
+    return lower[:-1] + upper[:-1]
+
+
+def _signed_distance(px: float, py: float, polygon: list[Point]) -> float:
+    """Signed distance (m) from (px, py) to a convex CCW ``polygon`` (non-empty), positive
+    inside: :func:`coexistence.gait.support.signed_distance` in Python floats (edges
+    shorter than ``MIN_EDGE`` ignored; a polygon without edges gives minus the distance to
+    its first vertex)."""
+    n = len(polygon)
+    inside, outside = math.inf, math.inf  # nearest half-plane depth, nearest edge distance
+    all_inside = True
+    any_edge = False
+    for i in range(n):
+        ax, ay = polygon[i]
+        bx, by = polygon[(i + 1) % n]
+        ex, ey = bx - ax, by - ay
+        length = math.hypot(ex, ey)
+        if length <= MIN_EDGE:
+            continue
+        any_edge = True
+        dx, dy = px - ax, py - ay
+        depth = (ex * dy - ey * dx) / length  # along the inward normal (-e_y, e_x) / |e|
+        inside = min(inside, depth)
+        if depth < 0.0:
+            all_inside = False
+        u = min(1.0, max(0.0, (dx * ex + dy * ey) / (length * length)))
+        outside = min(outside, math.hypot(dx - u * ex, dy - u * ey))
+    if not any_edge:
+        return -math.hypot(px - polygon[0][0], py - polygon[0][1])
+    return inside if all_inside else -outside
 
 
 @dataclass(frozen=True)
@@ -287,26 +349,33 @@ def fall_risk(sample: BalanceSample, params: FallRiskParameters | None = None) -
     """r_fall of ``sample`` (module docstring); ``params`` default :class:`FallRiskParameters`."""
     p = params or FallRiskParameters()
     xi = sample.capture_point
-    viable = sample.viable_region()
-    if len(viable):
-        d_xi = signed_distance(xi, viable)
+    area = _hull_points([sample.support, sample.extra_contacts])
+    if sample.next_foothold is None:
+        viable = area
+    else:
+        viable = _hull_points([sample.support, sample.extra_contacts, sample.next_foothold])
+    xi_x, xi_y = xi.tolist()
+    if viable:
+        d_xi = _signed_distance(xi_x, xi_y, viable)
         r_cp = _ramp((p.capture_safe_margin - d_xi) / (p.capture_safe_margin
                                                        + p.capture_fall_distance))  # fmt: skip
     else:
         d_xi, r_cp = -math.inf, 1.0
-    area = sample.support_area()
     d_z: float | None = None
     r_zmp = 0.0
-    if sample.zmp is not None and len(area):
-        d_z = signed_distance(sample.zmp, area)
+    if sample.zmp is not None and area:
+        zx, zy = sample.zmp.tolist()
+        d_z = _signed_distance(zx, zy, area)
         r_zmp = p.zmp_risk_max * _ramp((p.zmp_safe_margin - d_z) / p.zmp_safe_margin)
     tilt = sample.torso_tilt + p.tilt_lookahead * max(0.0, sample.torso_tilt_rate)
     r_tilt = _ramp((tilt - p.tilt_safe) / (p.tilt_fall - p.tilt_safe))
     xi_out = np.array(xi, dtype=float)
     xi_out.setflags(write=False)
-    centre_of = area if len(area) else viable
-    centre = np.mean(centre_of, axis=0) if len(centre_of) else None
-    if centre is not None:
+    centre_of = area or viable
+    centre = None
+    if centre_of:
+        k = len(centre_of)
+        centre = np.array([sum(v[0] for v in centre_of) / k, sum(v[1] for v in centre_of) / k])
         centre.setflags(write=False)
     return FallRisk(
         value=max(r_cp, r_zmp, r_tilt),
