@@ -43,7 +43,7 @@ class FallThresholds:
 @dataclass(frozen=True)
 class FallPosture:
     """A robot's protective postures of the safe fall (joint names of its MJCF, rad; used by
-    :mod:`coexistence.plants.mujoco.fall_controller`).
+    :mod:`coexistence.control.fall_posture`).
 
     Attributes:
         knees, ankles, hip_pitches, hip_rolls: the (left, right) leg joints.

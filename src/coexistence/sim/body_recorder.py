@@ -197,9 +197,15 @@ class BodyRecorder:
 
     def arrays(self) -> dict[str, FloatArray]:
         """Per-tick arrays for trajectory.npz: ``head_mode`` (index of :class:`HeadMode`),
-        ``head_error_px``, ``hand_speed`` (m/s), ``hand_force`` (N), ``stiffness`` (n, nu)."""
+        ``head_error_px``, ``hand_speed`` (m/s), ``hand_force`` (N), ``stiffness`` (n, nu);
+        ``head_speed`` / ``torso_speed`` (m/s, their CoM's) and ``head_floor`` /
+        ``torso_floor`` (1 while the body touches the floor), for the impact speeds."""
         r = self._rows
         return {
+            **{
+                key: np.array(r[key])
+                for key in ("head_speed", "torso_speed", "head_floor", "torso_floor")
+            },
             "head_mode": np.array(r["mode"]),
             "head_error_px": np.array(r["error_px"]),
             "hand_speed": np.array(r["hand_speed"]),

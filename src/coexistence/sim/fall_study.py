@@ -8,19 +8,23 @@ MuJoCo full body.
   :func:`~coexistence.plants.mujoco.balance.balance_sample`, the swing foot's planned touch-down
   mapped from the frame of the plan to the world by the footstep drift). Normal walking must
   stay below r_fall_low.
-- :func:`push_study`: a standing robot (the standing controller: ``StandingGenerator`` through
-  the ``FullBodyExecutor``, as the framework robot stands) pushed by impulses of increasing size
-  in several directions; per push: fell or not, max r_fall, and the lead time from r_fall
-  crossing r_fall_high to the fall detection (``RobotState.fell``).
+- :func:`push_study`: a standing robot pushed by impulses of increasing size in several
+  directions; per push: fell or not, max r_fall, and the lead time from r_fall crossing
+  r_fall_high to the fall detection (``RobotState.fell``).
 - :func:`impact_study`: the same provoked falls continued :data:`AFTER_FALL` s after the fall
-  detection, without the safe fall (the standing controller commands until the fall, then the
-  last set points are held, as ``FullBodyRobot`` does) or with it (at r_fall > r_fall_high the
-  :class:`~coexistence.plants.mujoco.fall_controller.FallController` takes over with the plan of
-  :func:`~coexistence.behaviors.safe_fall.plan_fall`, hazards from a person placed near the
-  natural fall direction in some trials). Recorded: the speed of the head and torso bodies at
-  their first floor impact (the speed of the body's CoM at the last physics step (1 ms) before
-  one of its geoms first touches the floor) and the largest speed within +-0.05 s of it; the
-  achieved fall direction and the clearance to the person.
+  detection, without the safe fall or with it (at r_fall > r_fall_high the supervisor enters
+  FALLING and the loop hands the body to the fall controller with the plan of
+  :func:`~coexistence.behaviors.safe_fall.plan_fall`), with a person placed near the natural
+  fall direction in some trials. Recorded: the speed of the head and torso bodies at their first
+  floor impact (the speed of the body's CoM at the control period before one of its geoms first
+  touches the floor) and the largest speed within +-:data:`IMPACT_WINDOW` of it; the achieved
+  fall direction and the clearance to the person.
+
+Every trial is a framework scenario (:func:`fall_scenario`: the robot standing idle under the
+safety supervisor, a ``[[pushes]]`` entry, ``[safe_fall] enabled``) run by
+:func:`~coexistence.sim.runner.run_scenario`, the one loop ``coexistence run`` uses; the
+signals are sampled every control period (10 ms; the studies of earlier versions probed the
+impact every 1 ms physics step on their own standing loop).
 
 Directions: world frame, the robot faces +x at the start; 0 deg = pushed forwards (from
 behind), counter-clockwise. Impulses are CoM velocity changes J / m (m/s), applied as the
@@ -35,34 +39,18 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from coexistence.behaviors.safe_fall import FallPlan, SafeFallParameters, plan_fall
-from coexistence.control import KinematicController
+from coexistence.behaviors.safe_fall import FallPlan
 from coexistence.errors import ParameterError, require_positive
-from coexistence.gait.footsteps import Footstep
-from coexistence.gait.locomotion import VelocityReference
-from coexistence.gait.planned_gait import StandingGenerator
-from coexistence.perception.fall_risk import FallRisk, FallRiskFilter, FallRiskParameters, fall_risk
-from coexistence.plants.mujoco.balance import balance_sample
-from coexistence.plants.mujoco.fall_controller import FallController
-from coexistence.plants.mujoco.framework_robot import SETTLE_TIME
-from coexistence.plants.mujoco.fullbody_loop import (
-    FullBodyExecutor,
-    settle,
-)
-from coexistence.plants.mujoco.gaits import standing_feet as measured_feet
-from coexistence.plants.mujoco.scene import FullBodyScene, PersonSpec, SceneSpec, build_scene
-from coexistence.plants.mujoco.simulation import FullBodySimulation
-from coexistence.plants.mujoco.state import RobotState, detect_fall, robot_floor_contacts
-from coexistence.plants.mujoco.threads import single_threaded_blas
 from coexistence.robots import get_fullbody, get_robot
 from coexistence.safety.thresholds import Thresholds
+from coexistence.sim.runner import run_scenario
 from coexistence.sim.scenario import (
     Scenario,
     load_scenario,
+    parse_scenario,
     resolve_scenario_path,
     with_duration,
 )
@@ -91,9 +79,6 @@ AFTER_FALL = 1.5
 
 IMPACT_WINDOW = 0.05
 """Half-width (s) of the window around the first impact for the peak speed."""
-
-HEAD_BODY = {"nao": "Head", "jvrc1": "NECK_P_S"}
-"""The head body of each robot (the one the gaze site is on)."""
 
 
 # ------------------------------------------------------------------------ walking scenarios
@@ -150,40 +135,11 @@ class RiskTrace:
         }
 
 
-class _Recorder:
-    """r_fall of each state, collected into a :class:`RiskTrace`."""
-
-    def __init__(self, scene: FullBodyScene, params: FallRiskParameters, dt: float) -> None:
-        self.scene = scene
-        self.params = params
-        self.foot = get_robot(scene.robot.name).foot
-        self.filter = FallRiskFilter(params)
-        self.dt = dt
-        self.rows: list[tuple[float, float, float, float, float, float, float]] = []
-        self.last: FallRisk | None = None
-
-    def add(self, t: float, state: RobotState, next_touchdown: Footstep | None = None) -> float:
-        sample = balance_sample(state, self.scene, self.foot, next_touchdown=next_touchdown)
-        risk = fall_risk(sample, self.params)
-        value = self.filter.update(risk, self.dt)
-        self.last = risk
-        self.rows.append((t, value, risk.value, risk.capture_risk, risk.zmp_risk,
-                          risk.tilt_risk, risk.capture_margin))  # fmt: skip
-        return value
-
-    def trace(self, name: str, fell: bool, fall_time: float | None) -> RiskTrace:
-        a = np.array(self.rows, dtype=float).reshape(-1, 7)
-        t, value, raw, cp, zmp, tilt, margin = (a[:, i].copy() for i in range(7))
-        return RiskTrace(name, t, value, raw, cp, zmp, tilt, margin, fell, fall_time)
-
-
 def scenario_fall_risk(name_or_path: str | Path, *, duration: float | None = None) -> RiskTrace:
     """Run a shipped full-body scenario through the one loop
     (:func:`~coexistence.sim.runner.run_scenario`) and trace r_fall every tick (the robot's
     :meth:`FallRiskParameters.for_robot`, as the supervisor reads it); ``duration`` (s) cuts
     it."""
-    from coexistence.sim.runner import run_scenario
-
     scenario = load_scenario(resolve_scenario_path(str(name_or_path)))
     if duration is not None:
         cut = with_duration(scenario, duration)
@@ -230,50 +186,93 @@ PERSON_DISTANCE = 0.9
 """Distance of that person's axis from the robot, in robot heights (2.2 standing CoM heights:
 NAO 0.51 m, JVRC-1 1.58 m): within reach of a fall towards them."""
 
-
-@dataclass
-class _Standing:
-    """A settled standing robot under the standing controller (module docstring)."""
-
-    scene: FullBodyScene
-    sim: FullBodySimulation
-    executor: FullBodyExecutor
-    generator: StandingGenerator
-    person: FloatArray | None
-
-    def tick(self) -> None:
-        lip = self.executor.observe()
-        out = self.generator.step(self.sim.time, lip, VelocityReference())
-        self.executor.execute(self.sim.time, out)
+PERSON_NAME = "bystander"
+"""The ``[[humans]]`` name of that person."""
 
 
-def _person_position(name: str, trial: PushTrial) -> FloatArray | None:
+def _person_position(name: str, trial: PushTrial) -> tuple[float, float] | None:
     if trial.person_offset_deg is None:
         return None
     h = 2.2 * get_fullbody(name).standing_com_height * PERSON_DISTANCE
     a = math.radians(trial.direction_deg + trial.person_offset_deg)
-    return np.array([h * math.cos(a), h * math.sin(a)])
+    return (h * math.cos(a), h * math.sin(a))
 
 
-def _standing(name: str, trial: PushTrial) -> _Standing:
-    """Build, settle and push (at :data:`PUSH_DELAY` from now) the standing robot."""
+def push_impulse(name: str, trial: PushTrial) -> float:
+    """The impulse J = m * speed (N s) of ``trial`` on robot ``name`` (m: its mass constant,
+    within 1 % of the MuJoCo model's)."""
+    return trial.speed * get_robot(name).mass
 
-    body = get_fullbody(name)
-    person = _person_position(name, trial)
-    people = () if person is None else (
-        PersonSpec("bystander", (float(person[0]), float(person[1])), radius=PERSON_RADIUS),
-    )  # fmt: skip
-    scene = build_scene(body, SceneSpec(people=people))
-    sim = FullBodySimulation(scene)
-    controller = KinematicController(body, scene.model)
-    settle(sim, controller, duration=SETTLE_TIME)
-    executor = FullBodyExecutor(sim, controller)
-    generator = StandingGenerator(measured_feet(sim), executor.observe().com)
-    mass = sim.weight / -float(scene.model.opt.gravity[2])
+
+def fall_scenario(
+    name: str,
+    trial: PushTrial,
+    *,
+    with_behavior: bool,
+    duration: float,
+    after_fall: float = AFTER_FALL,
+) -> Scenario:
+    """The framework scenario of one provoked fall, as a user would write it: robot ``name``
+    (full body) standing idle under the safety supervisor, pushed at :data:`PUSH_DELAY` by the
+    force J / :data:`PUSH_DURATION` for :data:`PUSH_DURATION` (s) in ``trial``'s direction, the
+    bystander of ``trial`` if any, ``[safe_fall] enabled = with_behavior``; the run lasts
+    ``duration`` (s) or ends ``after_fall`` (s) after the fall is detected."""
     a = math.radians(trial.direction_deg)
-    force = trial.speed * mass / PUSH_DURATION * np.array([math.cos(a), math.sin(a), 0.0])
-    sim.push(force, PUSH_DURATION, start=sim.time + PUSH_DELAY)
-    return _Standing(scene, sim, executor, generator, person)
+    force = push_impulse(name, trial) / PUSH_DURATION
+    table: dict[str, object] = {
+        "scenario": {
+            "name": f"fall_{name}_{trial.direction_deg:g}deg_{trial.speed:g}mps",
+            "robot": name, "duration": duration, "model": "fullbody",
+        },
+        # d_evasion/d_footstep inside the bystander's distance: the robot stays standing
+        "thresholds": {"d_stop": 0.1, "d_evasion": 0.15, "d_footstep": 0.15, "d_track": 3.0},
+        "perception": {"noise_std": 0.0},
+        "safe_fall": {"enabled": with_behavior, "after_fall": after_fall},
+        "pushes": [{
+            "time": PUSH_DELAY, "duration": PUSH_DURATION,
+            "force": [force * math.cos(a), force * math.sin(a)],
+        }],
+    }  # fmt: skip
+    person = _person_position(name, trial)
+    if person is not None:
+        table["humans"] = [{"name": PERSON_NAME, "radius": PERSON_RADIUS, "height": 1.7,
+                            "motion": "still", "start": list(person)}]  # fmt: skip
+    return parse_scenario(table, source=f"<fall study {name} {trial}>")
+
+
+@dataclass(frozen=True)
+class _FallRun:
+    """One provoked fall run through :func:`~coexistence.sim.runner.run_scenario` (times from
+    the push start, s)."""
+
+    trace: RiskTrace
+    metrics: dict[str, object]
+    arrays: dict[str, FloatArray]
+    com: FloatArray
+    plan: FallPlan | None
+
+    @property
+    def fall_time(self) -> float | None:
+        return self.trace.fall_time
+
+
+def _run_fall(
+    name: str, trial: PushTrial, *, with_behavior: bool, duration: float, after_fall: float
+) -> _FallRun:
+    scenario = fall_scenario(name, trial, with_behavior=with_behavior,
+                             duration=PUSH_DELAY + duration, after_fall=after_fall)  # fmt: skip
+    result = run_scenario(scenario)
+    rec, m = result.recording, result.metrics_json()
+    e = rec.extra
+    fall = m.get("fall_time_s")
+    fall_time = float(fall) - PUSH_DELAY if isinstance(fall, float) else None
+    trace = RiskTrace(
+        f"{name} {trial.direction_deg:g} deg {trial.speed:g} m/s", rec.t - PUSH_DELAY,
+        e["r_fall"].copy(), e["r_fall_raw"], e["capture_risk"], e["zmp_risk"], e["tilt_risk"],
+        e["capture_margin"], bool(m.get("fell")), fall_time,
+    )  # fmt: skip
+    plan = next((k.body.safe_fall for k in result.ticks if k.body.safe_fall is not None), None)
+    return _FallRun(trace, m, e, rec.com, plan)
 
 
 @dataclass(frozen=True)
@@ -284,7 +283,7 @@ class PushOutcome:
         robot: robot name; trial: the push.
         impulse: J (N s).
         fell: the fall was detected; fall_time: when (s), else None.
-        max_r_fall: the largest filtered r_fall.
+        max_r_fall: the largest filtered r_fall (until the fall detection).
         crossing_time: first r_fall > r_fall_high (s), None if never.
         lead_time: fall_time - crossing_time (s) for a fall that crossed, else None.
         trace: r_fall over the run (times from the push start).
@@ -318,35 +317,28 @@ def push_outcome(
     name: str,
     trial: PushTrial,
     *,
-    params: FallRiskParameters | None = None,
     duration: float = 4.0,
     r_fall_high: float = R_FALL_HIGH,
 ) -> PushOutcome:
-    """Push the standing robot ``name`` (module docstring) and follow r_fall for ``duration``
-    (s) after the push starts, or until the fall is detected."""
-    params = params or FallRiskParameters.for_robot(name)
-    rig = _standing(name, trial)
-    dt = rig.scene.robot.control_period
-    recorder = _Recorder(rig.scene, params, dt)
-    t_push = rig.sim.time + PUSH_DELAY
-    fall_time = None
-    with single_threaded_blas():
-        for _ in range(round((PUSH_DELAY + duration) / dt)):
-            rig.tick()
-            state = rig.executor.state
-            recorder.add(state.time - t_push, state)
-            if state.fell:
-                fall_time = state.time - t_push
-                break
-    trace = recorder.trace(f"{name} {trial.direction_deg:g} deg {trial.speed:g} m/s",
-                           fall_time is not None, fall_time)  # fmt: skip
+    """Push the standing robot ``name`` (:func:`fall_scenario` without the safe fall) and
+    follow r_fall (the robot's :meth:`FallRiskParameters.for_robot`, as the supervisor reads
+    it) for ``duration`` (s) after the push starts, or until the fall is detected."""
+    run = _run_fall(name, trial, with_behavior=False, duration=duration, after_fall=0.0)
+    trace = run.trace
+    if trace.fall_time is not None:  # r_fall up to the fall detection
+        keep = trace.t <= trace.fall_time + 1e-9
+        trace = RiskTrace(trace.name, *(getattr(trace, f)[keep] for f in _TRACE_ARRAYS),
+                          trace.fell, trace.fall_time)  # fmt: skip
     crossing = trace.crossing(r_fall_high)
+    fall_time = trace.fall_time
     lead = fall_time - crossing if (fall_time is not None and crossing is not None) else None
-    mass = rig.sim.weight / -float(rig.scene.model.opt.gravity[2])
     return PushOutcome(
-        name, trial, trial.speed * mass, fall_time is not None, fall_time, trace.max_r_fall,
-        crossing, lead, trace,
+        name, trial, push_impulse(name, trial), fall_time is not None, fall_time,
+        trace.max_r_fall, crossing, lead, trace,
     )  # fmt: skip
+
+
+_TRACE_ARRAYS = ("t", "r_fall", "raw", "capture_risk", "zmp_risk", "tilt_risk", "capture_margin")
 
 
 def push_study(
@@ -354,7 +346,6 @@ def push_study(
     directions_deg: Sequence[float],
     speeds: Sequence[float],
     *,
-    params: FallRiskParameters | None = None,
     duration: float = 4.0,
     progress: Callable[[PushOutcome], None] | None = None,
 ) -> list[PushOutcome]:
@@ -362,7 +353,7 @@ def push_study(
     out = []
     for d in directions_deg:
         for v in speeds:
-            outcome = push_outcome(name, PushTrial(d, v), params=params, duration=duration)
+            outcome = push_outcome(name, PushTrial(d, v), duration=duration)
             out.append(outcome)
             if progress is not None:
                 progress(outcome)
@@ -372,17 +363,27 @@ def push_study(
 # ------------------------------------------------------------------------ impact study
 @dataclass(frozen=True)
 class BodyImpact:
-    """The first floor impact of one body (m/s, s from the push start).
+    """The first floor impact of one body (m/s, s from the push start), sampled every control
+    period.
 
     Attributes:
-        time: the first physics step at which one of its geoms touches the floor.
-        speed: the speed of its CoM at the physics step (1 ms) before.
+        time: the first period at whose end one of its geoms touches the floor.
+        speed: the speed of its CoM at the period before.
         peak_speed: the largest speed of its CoM within +-:data:`IMPACT_WINDOW` of it.
     """
 
     time: float
     speed: float
     peak_speed: float
+
+
+def _impact(t: FloatArray, floor: FloatArray, speed: FloatArray) -> BodyImpact | None:
+    touched = np.flatnonzero(floor > 0)
+    if not touched.size:
+        return None
+    k = int(touched[0])
+    window = np.abs(t - t[k]) <= IMPACT_WINDOW + 1e-9
+    return BodyImpact(float(t[k]), float(speed[max(0, k - 1)]), float(np.max(speed[window])))
 
 
 @dataclass(frozen=True)
@@ -393,12 +394,13 @@ class ImpactOutcome:
         robot, trial: as :class:`PushOutcome`; with_behavior: the safe fall ran.
         fell, fall_time: the fall detection (s).
         crossing_time: first r_fall > r_fall_high (s), None if never.
-        plan: the fall plan made at the crossing (executed only with the behavior).
+        plan: the supervisor's fall plan (only with the behavior: the loop plans the fall when
+            the safe fall is enabled).
         head, torso: their first floor impacts (None: never touched the floor).
         achieved_direction: direction (rad, world) of the CoM's displacement at the end of the
-            run from the support centre at the crossing (at the fall without a crossing).
-        person_min_distance: smallest robot-person distance (m) over the run (None: no one);
-            person_contact: the robot touched the person.
+            run from where it was at the crossing (at the fall without a crossing).
+        person_min_distance: smallest robot-person distance (m, geometry) over the run (None:
+            no one); person_contact: the robot touched the person.
     """
 
     robot: str
@@ -447,148 +449,38 @@ class ImpactOutcome:
         }  # fmt: skip
 
 
-class _ImpactProbe:
-    """Per physics step: the head's and torso's CoM speeds and their first floor contact."""
-
-    def __init__(self, scene: FullBodyScene, head: str) -> None:
-        model = scene.model
-        self.scene = scene
-        self.bodies = (model.body(head).id, scene.torso_body)
-        self.geoms = [np.flatnonzero(model.geom_bodyid == b) for b in self.bodies]
-        self.floor = scene.floor_geom
-        self.samples: list[tuple[float, float, float]] = []  # (t, head speed, torso speed)
-        self.first: list[int | None] = [None, None]  # sample index of the first contact
-        self._v = np.zeros(6)
-
-    def record(self, data: mujoco.MjData, t: float) -> None:
-        """Called after ``mj_step``: contacts and velocities are those of the state at ``t``
-        (before the integration)."""
-        speeds = []
-        for b in self.bodies:
-            mujoco.mj_objectVelocity(self.scene.model, data, mujoco.mjtObj.mjOBJ_BODY, b,
-                                     self._v, 0)  # fmt: skip
-            speeds.append(float(np.linalg.norm(self._v[3:])))
-        self.samples.append((t, speeds[0], speeds[1]))
-        n = data.ncon
-        if n == 0 or all(f is not None for f in self.first):
-            return
-        g1, g2 = data.contact.geom1[:n], data.contact.geom2[:n]
-        other = np.where(g1 == self.floor, g2, np.where(g2 == self.floor, g1, -1))
-        for i, geoms in enumerate(self.geoms):
-            if self.first[i] is None and np.isin(other, geoms).any():
-                self.first[i] = len(self.samples) - 1
-
-    def impacts(self, t_push: float) -> tuple[BodyImpact | None, BodyImpact | None]:
-        a = np.array(self.samples).reshape(-1, 3)
-        out: list[BodyImpact | None] = []
-        for i, k in enumerate(self.first):
-            if k is None:
-                out.append(None)
-                continue
-            before = a[max(0, k - 1), 1 + i]
-            window = np.abs(a[:, 0] - a[k, 0]) <= IMPACT_WINDOW + 1e-9
-            out.append(BodyImpact(float(a[k, 0] - t_push), float(before),
-                                  float(np.max(a[window, 1 + i]))))  # fmt: skip
-        return out[0], out[1]
-
-
-def _fine_period(
-    rig: _Standing,
-    targets: FloatArray,
-    probe: _ImpactProbe,
-    push: tuple[FloatArray, float, float],
-) -> None:
-    """One control period of :meth:`FullBodySimulation.step` (set points held, the push force
-    on the torso while it lasts), probed after every physics step."""
-    sim = rig.sim
-    force, start, end = push
-    data = sim.data
-    data.ctrl[:] = targets
-    for _ in range(rig.scene.control_substeps):
-        xfrc = data.xfrc_applied[rig.scene.torso_body]
-        xfrc[:3] = force if start <= data.time < end else 0.0
-        t = float(data.time)
-        mujoco.mj_step(sim.model, data)
-        probe.record(data, t)
-
-
 def impact_outcome(
     name: str,
     trial: PushTrial,
     with_behavior: bool,
     *,
-    params: FallRiskParameters | None = None,
-    fall_params: SafeFallParameters | None = None,
     after_fall: float = AFTER_FALL,
     max_duration: float = 4.0,
     r_fall_high: float = R_FALL_HIGH,
 ) -> ImpactOutcome:
-    """One provoked fall of the impact study (module docstring): the standing controller
-    until the fall (without the behavior) or until r_fall > ``r_fall_high`` (with it, then the
-    :class:`FallController`), continued ``after_fall`` (s) after the fall detection (at most
+    """One provoked fall of the impact study (module docstring): :func:`fall_scenario` with or
+    without the safe fall, continued ``after_fall`` (s) after the fall detection (at most
     ``max_duration`` s after the push)."""
-    params = params or FallRiskParameters.for_robot(name)
-    fall_params = fall_params or SafeFallParameters.for_robot(name)
-    rig = _standing(name, trial)
-    sim, scene = rig.sim, rig.scene
-    dt = scene.robot.control_period
-    recorder = _Recorder(scene, params, dt)
-    probe = _ImpactProbe(scene, HEAD_BODY[name])
-    t_push = sim.time + PUSH_DELAY
-    a = math.radians(trial.direction_deg)
-    mass = sim.weight / -float(scene.model.opt.gravity[2])
-    force = trial.speed * mass / PUSH_DURATION * np.array([math.cos(a), math.sin(a), 0.0])
-    push = (force, t_push, t_push + PUSH_DURATION)
-    hazards = np.zeros((0, 2)) if rig.person is None else rig.person[None, :]
-    controller: FallController | None = None
-    plan: FallPlan | None = None
-    crossing: float | None = None
-    fall_time: float | None = None
-    person_min = math.inf
-    person_contact = False
-    person_geom = scene.person_geoms.get("bystander")
-    end = t_push + max_duration
-    with single_threaded_blas():
-        while sim.time < end:
-            fallen = fall_time is not None
-            if controller is None and not fallen:
-                rig.tick()  # the standing controller (sim.step: its own push and fall latch)
-                state = rig.executor.state
-            else:
-                targets = controller.step() if controller is not None else rig.executor.targets
-                _fine_period(rig, targets, probe, push)
-                state = sim.state()
-                if fall_time is None:
-                    contacts = robot_floor_contacts(scene, sim.data)
-                    if detect_fall(scene, sim.data, contacts) is not None:
-                        state = dataclasses.replace(state, fell=True)
-            t = state.time - t_push
-            r = recorder.add(t, state)
-            if crossing is None and r > r_fall_high and recorder.last is not None:
-                crossing = t
-                plan = plan_fall(recorder.last, hazards, fall_params, radii=PERSON_RADIUS)
-                if with_behavior:
-                    controller = FallController(sim, scene.robot)
-                    controller.start(plan, rig.executor.targets)
-            if fall_time is None and state.fell:
-                fall_time = t
-                end = min(end, state.time + after_fall)
-            if person_geom is not None:
-                d = sim.distances()["bystander"]
-                person_min = min(person_min, d)
-                person_contact = person_contact or d <= 0.0
-    head, torso = probe.impacts(t_push)
+    run = _run_fall(name, trial, with_behavior=with_behavior, duration=max_duration,
+                    after_fall=after_fall)  # fmt: skip
+    trace, e, m = run.trace, run.arrays, run.metrics
+    crossing = trace.crossing(r_fall_high)
+    head = _impact(trace.t, e["head_floor"], e["head_speed"])
+    torso = _impact(trace.t, e["torso_floor"], e["torso_speed"])
     achieved = None
-    if fall_time is not None:
-        origin = plan.origin if plan is not None else sim.state().com[:2]
-        shift = sim.state().com[:2] - origin
+    if trace.fall_time is not None:
+        at = crossing if crossing is not None else trace.fall_time
+        k = int(np.searchsorted(trace.t, at - 1e-9))
+        shift = run.com[-1, :2] - run.com[min(k, len(run.com) - 1), :2]
         achieved = math.atan2(float(shift[1]), float(shift[0]))
+    distances = m.get("min_true_distance_m")
+    person = distances.get(PERSON_NAME) if isinstance(distances, dict) else None
     return ImpactOutcome(
-        robot=name, trial=trial, with_behavior=with_behavior, fell=fall_time is not None,
-        fall_time=fall_time, crossing_time=crossing, plan=plan, head=head, torso=torso,
+        robot=name, trial=trial, with_behavior=with_behavior, fell=trace.fell,
+        fall_time=trace.fall_time, crossing_time=crossing, plan=run.plan, head=head, torso=torso,
         achieved_direction=achieved,
-        person_min_distance=None if person_geom is None else float(person_min),
-        person_contact=person_contact,
+        person_min_distance=None if person is None else float(person),
+        person_contact=person is not None and float(person) <= 0.0,
     )  # fmt: skip
 
 
@@ -597,15 +489,12 @@ def impact_study(
     pushes: Sequence[PushTrial],
     with_behavior: bool,
     *,
-    params: FallRiskParameters | None = None,
-    fall_params: SafeFallParameters | None = None,
     progress: Callable[[ImpactOutcome], None] | None = None,
 ) -> list[ImpactOutcome]:
     """:func:`impact_outcome` of every push, with or without the safe fall."""
     out = []
     for trial in pushes:
-        o = impact_outcome(robot_name, trial, with_behavior, params=params,
-                           fall_params=fall_params)  # fmt: skip
+        o = impact_outcome(robot_name, trial, with_behavior)
         out.append(o)
         if progress is not None:
             progress(o)

@@ -9,6 +9,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Literal
 
+from coexistence.control.stop_actions import A2_STIFFNESS, check_a2_stiffness
 from coexistence.errors import ParameterError, ScenarioError, UnknownChoiceError
 from coexistence.plants.disturbances import Push
 from coexistence.robots import robot_names
@@ -314,11 +315,10 @@ class StopActionsSection:
     stiffness, fraction of the nominal, in (0, 1]; 1 = no compliance, the comparison case)."""
 
     a1_fold_arms: bool = True
-    a2_stiffness: float = 0.05
+    a2_stiffness: float = A2_STIFFNESS
 
     def __post_init__(self) -> None:
-        if not 0.0 < self.a2_stiffness <= 1.0:
-            raise ParameterError(f"a2_stiffness must be in (0, 1], got {self.a2_stiffness}")
+        check_a2_stiffness(self.a2_stiffness)
 
 
 @dataclass(frozen=True)

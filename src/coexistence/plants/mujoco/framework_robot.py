@@ -14,12 +14,9 @@ full-body closed loop's :class:`~coexistence.plants.mujoco.fullbody_loop.FullBod
   the feet heading, head at :meth:`FullBodyRobot.set_head_target` (or looking ahead), the
   gravity-sag and servo-velocity feed-forward.
 
-Gaze. The head's target point (frame of the plan; looking ahead: ``gaze_distance`` ahead of
-the CoM at the feet heading) is low-pass filtered (:data:`GAZE_TIME_CONSTANT`): the head target
-jumps whenever the behaviors change (the idle scan ends, tracking starts or stops), and a step of
-the head's set point jerks the whole body (NAO: the CoM velocity by 0.1 m/s in one period when a
-walk started with the head turning from the scan to ahead, beyond what the IS-MPC's initial
-stance allows: QP infeasible, the robot fell).
+Gaze. The head looks at the head target (or ahead: ``gaze_distance`` ahead of the CoM at the
+feet heading) through :class:`~coexistence.control.gaze.GazeFilter` (first-order filter, the
+neck's yaw range from the model's joint range).
 
 Frames and clocks. The generators work in the *frame of the plan* (the footsteps they chain),
 which the real soles leave by the footstep drift (``FullBodyExecutor.drift``): :meth:`measure`
@@ -47,7 +44,6 @@ from __future__ import annotations
 
 import dataclasses
 import logging
-import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
@@ -57,12 +53,19 @@ from numpy.typing import ArrayLike, NDArray
 
 from coexistence.control import KinematicController
 from coexistence.control.gait_phase import FootForces
+from coexistence.control.gaze import GazeFilter, GazeParameters, point_ahead
 from coexistence.control.loop_settings import LoopSettings
 from coexistence.control.references import (
     ArmPosture,
     HandTarget,
     HandTargets,
     WholeBodyReference,
+)
+from coexistence.control.stop_actions import (
+    A2_STIFFNESS,
+    ArmFold,
+    check_a2_stiffness,
+    compliant_chain,
 )
 from coexistence.errors import ParameterError
 from coexistence.framework.body import NO_COMMAND, ArmSensing, BodyCommand, Hand
@@ -78,12 +81,13 @@ from coexistence.plants.mujoco.gaits import standing_feet
 from coexistence.plants.mujoco.hand_contact import hand_contact_force
 from coexistence.plants.mujoco.head_camera import CameraFrame, HeadCamera, ImageDetection
 from coexistence.plants.mujoco.perception import UnexpectedContact
+from coexistence.plants.mujoco.sensors import SensorEstimation
 from coexistence.plants.mujoco.simulation import FullBodySimulation
 from coexistence.plants.mujoco.state import FallReason, RobotState
 from coexistence.plants.mujoco.world_scene import People, place_people
 from coexistence.robots import get_robot
 from coexistence.robots.fullbody import FullBodyConstants
-from coexistence.safety import KinematicChain, StopAction
+from coexistence.safety import KinematicChain
 from coexistence.world.frames import PlanFrame, mean_angle
 
 FloatArray = NDArray[np.float64]
@@ -91,18 +95,6 @@ _log = logging.getLogger(__name__)
 
 SETTLE_TIME = 0.5
 """Standing time (s) before loop time 0 (the keyframe's contact transient dies out)."""
-
-GAZE_TIME_CONSTANT = 0.3
-"""Time constant (s) of the gaze point's first-order filter (module docstring, "Gaze")."""
-
-NECK_MARGIN = 0.1
-"""The gaze stays this far (rad) inside the neck's yaw range."""
-
-A1_FOLD_TIME = 1.5
-"""Stop action A1: time (s) over which the arms fold."""
-
-A2_STIFFNESS = 0.05
-"""Stop action A2: the touched chain's servo stiffness, fraction of the nominal."""
 
 CONTACT_DCM_GAIN = 0.25
 """Capture-point feedback gain with hand tasks: with the default 0.5 a hand pressing on a
@@ -202,6 +194,8 @@ class FullBodyRobot:
         surfaces: geom names of the known contact surfaces (an arm touching one is expected).
         a2_stiffness: the servo stiffness of a chain made compliant by stop action A2.
         a1_fold_arms: stop action A1 folds the arms (False: it holds the pose).
+        estimation: the sensors and odometry :meth:`measure` and the footstep drift read
+            (None: the simulator's ground truth).
     """
 
     def __init__(
@@ -218,24 +212,23 @@ class FullBodyRobot:
         surfaces: frozenset[str] = frozenset(),
         a2_stiffness: float = A2_STIFFNESS,
         a1_fold_arms: bool = True,
+        estimation: SensorEstimation | None = None,
     ) -> None:
-        if not 0.0 < a2_stiffness <= 1.0:
-            raise ParameterError(f"a2_stiffness must be in (0, 1], got {a2_stiffness!r}")
+        check_a2_stiffness(a2_stiffness)
         self.simulation = simulation
         self.controller = controller
         self.crowd = crowd
         self.time_offset = simulation.time if time_offset is None else time_offset
         self.pushes = tuple(dataclasses.replace(p, time=p.time + self.time_offset) for p in pushes)
-        self.executor = FullBodyExecutor(simulation, controller, settings)
+        self.executor = FullBodyExecutor(simulation, controller, settings, estimation)
         self.dt = self.executor.dt
         self._chains = _chains(simulation.model, controller.robot)
         self._body_ids = {simulation.model.body(i).name: i for i in range(simulation.model.nbody)}
         self._head_target: FloatArray | None = None
-        self._gaze: FloatArray | None = None
         self._gaze_site = simulation.model.site(controller.robot.gaze_site).id
         yaw = simulation.model.joint(controller.robot.head_joints[0]).range
-        self._neck_yaw = float(min(abs(yaw[0]), abs(yaw[1])))
-        """The neck's yaw range (rad, +-) about the torso (the first head joint is the yaw)."""
+        # the neck's yaw range (rad, +-) about the torso (the first head joint is the yaw)
+        self._gaze = GazeFilter(GazeParameters(neck_yaw=float(min(abs(yaw[0]), abs(yaw[1])))))
         self._observed = self.executor.observe()
         self._fall_logged = False
         self.last_reference: WholeBodyReference | None = None
@@ -261,17 +254,17 @@ class FullBodyRobot:
             for chain, joints in chain_joints(robot)
         }
         m, rest = simulation.model, controller.rest_q
-        self._nominal_arms = (
+        nominal = ArmPosture(
             np.array([rest[m.jnt_qposadr[m.joint(j).id]] for j in robot.arm_joints_left]),
             np.array([rest[m.jnt_qposadr[m.joint(j).id]] for j in robot.arm_joints_right]),
         )
-        self._fold_start: float | None = None
         folds = a1_fold_arms and robot.folded_arms_left and robot.folded_arms_right
-        self._folded = (
-            ArmPosture(np.array(robot.folded_arms_left), np.array(robot.folded_arms_right))
+        self._fold = (
+            ArmFold(nominal, ArmPosture(np.array(robot.folded_arms_left),
+                                        np.array(robot.folded_arms_right)))
             if folds
             else None
-        )
+        )  # fmt: skip
         model = simulation.model
         self._hand_sites = {
             Hand.LEFT: model.site(robot.left_hand_site).id,
@@ -345,20 +338,9 @@ class FullBodyRobot:
         self._body = command
 
     def _arm_posture(self, t: float, command: BodyCommand) -> ArmPosture | None:
-        """Stop action A1: the arms from the nominal posture to the folded one, smoothly over
-        :data:`A1_FOLD_TIME` (a step of the posture target whips the arms and rocks a light
-        robot); None otherwise (the nominal posture)."""
-        if command.stop_action is not StopAction.A1 or self._folded is None:
-            self._fold_start = None
-            return None
-        if self._fold_start is None:
-            self._fold_start = t
-        x = min(1.0, (t - self._fold_start) / A1_FOLD_TIME)
-        w = x * x * (3.0 - 2.0 * x)
-        left, right = self._nominal_arms
-        return ArmPosture(
-            left + w * (self._folded.left - left), right + w * (self._folded.right - right)
-        )
+        """Stop action A1: the folding arms (:class:`~coexistence.control.stop_actions.ArmFold`);
+        None otherwise (the nominal posture)."""
+        return None if self._fold is None else self._fold.target(t, command.stop_action)
 
     def _hand_targets(self) -> HandTargets | None:
         """The hand commands (world) as IK hand targets in the frame of the plan."""
@@ -374,7 +356,7 @@ class FullBodyRobot:
 
     def _set_compliance(self, command: BodyCommand) -> None:
         """Stop action A2: the touched chain compliant while it lasts, restored after."""
-        chain = command.compliant_chain if command.stop_action is StopAction.A2 else None
+        chain = compliant_chain(command.stop_action, command.compliant_chain)
         if chain is self._compliant:
             return
         if self._compliant is not None:
@@ -463,45 +445,17 @@ class FullBodyRobot:
             self._camera.close()
 
     def _filtered_gaze(self, output: LocomotionOutput) -> FloatArray:
-        """The gaze point (3,) (m, frame of the plan) for this period: the head target or the
-        point ahead, through the first-order filter of :data:`GAZE_TIME_CONSTANT`."""
-        feet = output.phase.support
-        heading = mean_angle([f.yaw for f in feet])
-        distance = self.executor.settings.gaze_distance
-        com = self._observed.com
-        ahead = np.array([
-            com[0] + distance * math.cos(heading),
-            com[1] + distance * math.sin(heading),
-            float(self.simulation.data.site_xpos[self._gaze_site, 2]),
-        ])  # fmt: skip
-        goal = ahead
-        if self._head_target is not None:
-            goal = self._head_target.copy()
-            goal[:2] = self.plan_frame.to_plan(goal[:2])
-            goal = self._within_neck_range(goal, heading)
-        if self._gaze is None:  # the head starts looking ahead, whatever the first target
-            self._gaze = ahead
-        else:
-            self._gaze += (1.0 - math.exp(-self.dt / GAZE_TIME_CONSTANT)) * (goal - self._gaze)
-        return self._gaze.copy()
-
-    def _within_neck_range(self, goal: FloatArray, heading: float) -> FloatArray:
-        """``goal`` (3,) (m, frame of the plan) turned about the head, horizontally, to within
-        the neck's yaw range about ``heading`` (rad) less :data:`NECK_MARGIN`: beyond it the
-        IK would twist the waist and legs to look (JVRC-1, neck +-70 deg, fell looking at a
-        person at 90 deg)."""
+        """The gaze point (3,) (m, frame of the plan) for this period
+        (:class:`~coexistence.control.gaze.GazeFilter`): the head target, or the point ahead."""
+        heading = mean_angle([f.yaw for f in output.phase.support])
         head = self.simulation.data.site_xpos[self._gaze_site]
-        centre = self.plan_frame.to_plan(head[:2])
-        d = goal[:2] - centre
-        bearing = math.atan2(d[1], d[0])
-        relative = math.atan2(math.sin(bearing - heading), math.cos(bearing - heading))
-        limit = self._neck_yaw - NECK_MARGIN
-        if abs(relative) <= limit:
-            return goal
-        turned = heading + math.copysign(limit, relative)
-        r = math.hypot(d[0], d[1])
-        return np.array([centre[0] + r * math.cos(turned), centre[1] + r * math.sin(turned),
-                         goal[2]])  # fmt: skip
+        ahead = point_ahead(self._observed.com, heading, self.executor.settings.gaze_distance,
+                            float(head[2]))  # fmt: skip
+        target = None
+        if self._head_target is not None:
+            target = self._head_target.copy()
+            target[:2] = self.plan_frame.to_plan(target[:2])
+        return self._gaze.step(self.dt, ahead, target, self.plan_frame.to_plan(head[:2]), heading)
 
     # ----------------------------------------------------------------- the loop's extras
     def set_head_target(self, point: ArrayLike | None) -> None:

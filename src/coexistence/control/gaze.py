@@ -1,0 +1,108 @@
+"""The head's gaze point (head task generator input, thesis sec. 4.5 and 6.2): looking ahead or
+at a target, kept within the neck's yaw range and low-pass filtered.
+
+The head target jumps whenever the behaviors change (the idle scan ends, tracking starts or
+stops), and a step of the head's set point jerks the whole body (NAO: the CoM velocity by
+0.1 m/s in one period when a walk started with the head turning from the scan to ahead, beyond
+what the IS-MPC's initial stance allows: QP infeasible, the robot fell). So the gaze point
+follows its goal through a first-order filter of time constant ``time_constant``.
+
+A target beyond the neck's yaw range is turned about the head, horizontally, to within the
+range less ``neck_margin``: beyond it the whole-body IK twists the waist and legs to look
+(JVRC-1, neck +-70 deg, fell looking at a person at 90 deg).
+
+All points are in one horizontal frame (the frame of the plan on the robot), m; angles rad.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from coexistence.errors import ParameterError, require_positive
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class GazeParameters:
+    """Attributes:
+    time_constant: of the gaze point's first-order filter (s), > 0.
+    neck_yaw: the neck's yaw range about the torso (rad, +-), > 0 (the robot's joint range).
+    neck_margin: the gaze stays this far (rad) inside that range, in [0, neck_yaw).
+    """
+
+    neck_yaw: float
+    time_constant: float = 0.3
+    neck_margin: float = 0.1
+
+    def __post_init__(self) -> None:
+        require_positive("gaze time_constant (s)", self.time_constant)
+        require_positive("neck_yaw (rad)", self.neck_yaw)
+        if not 0.0 <= self.neck_margin < self.neck_yaw:
+            raise ParameterError(
+                f"neck_margin must be in [0, neck_yaw = {self.neck_yaw:g}) rad, got "
+                f"{self.neck_margin!r}"
+            )
+
+
+def point_ahead(com: ArrayLike, heading: float, distance: float, height: float) -> FloatArray:
+    """The point (3,) ``distance`` (m) ahead of the CoM (x, y used) along ``heading`` (rad), at
+    ``height`` (m): where the robot looks when it has no target."""
+    c = np.asarray(com, dtype=float)
+    return np.array(
+        [c[0] + distance * math.cos(heading), c[1] + distance * math.sin(heading), height]
+    )
+
+
+def within_neck_range(
+    goal: ArrayLike, head: ArrayLike, heading: float, params: GazeParameters
+) -> FloatArray:
+    """``goal`` (3,) turned about ``head`` (x, y of the head, m), horizontally, to within
+    ``params.neck_yaw - params.neck_margin`` of ``heading`` (rad); unchanged if within it."""
+    g = np.array(goal, dtype=float)
+    centre = np.asarray(head, dtype=float)[:2]
+    d = g[:2] - centre
+    bearing = math.atan2(d[1], d[0])
+    relative = math.atan2(math.sin(bearing - heading), math.cos(bearing - heading))
+    limit = params.neck_yaw - params.neck_margin
+    if abs(relative) <= limit:
+        return g
+    turned = heading + math.copysign(limit, relative)
+    r = math.hypot(d[0], d[1])
+    return np.array([centre[0] + r * math.cos(turned), centre[1] + r * math.sin(turned), g[2]])
+
+
+class GazeFilter:
+    """The filtered gaze point (module docstring); the first call starts looking ahead,
+    whatever the first target."""
+
+    def __init__(self, params: GazeParameters) -> None:
+        self.params = params
+        self._gaze: FloatArray | None = None
+
+    def step(
+        self,
+        dt: float,
+        ahead: ArrayLike,
+        target: ArrayLike | None,
+        head: ArrayLike,
+        heading: float,
+    ) -> FloatArray:
+        """The gaze point (3,) for a period of ``dt`` (s): towards ``target`` (3,) within the
+        neck's range about ``heading`` (rad) seen from ``head`` (x, y), or ``ahead`` (3,) when
+        ``target`` is None."""
+        require_positive("dt (s)", dt)
+        ahead = np.array(ahead, dtype=float)
+        goal = ahead if target is None else within_neck_range(target, head, heading, self.params)
+        if not np.all(np.isfinite(goal)) or goal.shape != (3,):
+            raise ParameterError(f"gaze goal must be a finite (3,) point, got {goal!r}")
+        if self._gaze is None:
+            self._gaze = ahead
+        else:
+            gain = 1.0 - math.exp(-dt / self.params.time_constant)
+            self._gaze = self._gaze + gain * (goal - self._gaze)
+        return self._gaze.copy()

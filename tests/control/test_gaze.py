@@ -1,0 +1,64 @@
+"""The gaze point of the head task (control/gaze.py): the first-order filter and the neck's
+yaw range, against closed forms."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from coexistence.control.gaze import GazeFilter, GazeParameters, point_ahead, within_neck_range
+from coexistence.errors import ParameterError
+
+NECK = GazeParameters(neck_yaw=math.radians(70.0), time_constant=0.3, neck_margin=0.1)
+
+
+def test_point_ahead_is_on_the_heading() -> None:
+    p = point_ahead([1.0, 2.0, 0.3], math.pi / 2, 1.5, 0.8)
+    np.testing.assert_allclose(p, [1.0, 3.5, 0.8], atol=1e-12)
+
+
+def test_the_filter_starts_ahead_then_follows_with_its_time_constant() -> None:
+    f = GazeFilter(NECK)
+    ahead = np.array([1.0, 0.0, 0.5])
+    target = np.array([1.0, 0.5, 0.5])  # 26.6 deg left: within the neck range
+    assert np.array_equal(f.step(0.01, ahead, target, [0.0, 0.0], 0.0), ahead)
+    n = 30  # 0.3 s = one time constant: 1 - e^-1 of the way
+    for _ in range(n):
+        g = f.step(0.01, ahead, target, [0.0, 0.0], 0.0)
+    expected = ahead + (1.0 - math.exp(-n * 0.01 / 0.3)) * (target - ahead)
+    np.testing.assert_allclose(g, expected, atol=1e-12)
+
+
+@given(
+    bearing=st.floats(-math.pi, math.pi),
+    heading=st.floats(-math.pi, math.pi),
+    r=st.floats(0.1, 5.0),
+)
+def test_neck_range_keeps_the_distance_and_clips_the_bearing(bearing, heading, r) -> None:
+    head = np.array([0.3, -0.2])
+    goal = np.array([head[0] + r * math.cos(bearing), head[1] + r * math.sin(bearing), 1.2])
+    out = within_neck_range(goal, head, heading, NECK)
+    d = out[:2] - head
+    assert math.hypot(*d) == pytest.approx(r, rel=1e-9)
+    assert out[2] == goal[2]
+    limit = NECK.neck_yaw - NECK.neck_margin
+    relative = math.remainder(bearing - heading, 2 * math.pi)
+    achieved = math.remainder(math.atan2(d[1], d[0]) - heading, 2 * math.pi)
+    if abs(relative) <= limit:
+        np.testing.assert_allclose(out, goal, atol=1e-12)
+    else:
+        assert achieved == pytest.approx(math.copysign(limit, relative), abs=1e-9)
+
+
+def test_bad_parameters_and_inputs_are_refused() -> None:
+    with pytest.raises(ParameterError, match="neck_margin"):
+        GazeParameters(neck_yaw=0.1, neck_margin=0.2)
+    with pytest.raises(ParameterError, match="time_constant"):
+        GazeParameters(neck_yaw=1.0, time_constant=0.0)
+    f = GazeFilter(NECK)
+    with pytest.raises(ParameterError, match="finite"):
+        f.step(0.01, [1.0, 0.0, 0.5], [math.nan, 0.0, 0.5], [0.0, 0.0], 0.0)
