@@ -1,0 +1,200 @@
+"""The base, CoM and soles from the IMU and the encoders: stance-foot kinematic odometry.
+
+Each sample (:class:`~coexistence.control.estimation.SensorReadings`):
+
+1. orientation R of the base from the :class:`~coexistence.control.estimation_imu.
+   ComplementaryFilter` (gyro + accelerometer);
+2. forward kinematics of the encoders (:class:`~coexistence.control.estimation.
+   BodyKinematics`): sole i at p_i(q) and CoM c(q) in the IMU frame, their velocities
+   p_i' = dp_i/dq q', c' = dc/dq q' by a directional finite difference along the encoder
+   velocities;
+3. stance: a foot is *loaded* when its normal force is at least ``load_threshold`` of the
+   robot's weight (none loaded: the most loaded foot above ``contact_threshold``). A loaded
+   foot is assumed fixed on the floor: at the sample it becomes loaded its anchor a_i (world)
+   is set where the estimate puts it, b + R p_i; while loaded the anchor does not move;
+4. base b = sum_i w_i (a_i - R p_i) / sum_i w_i over the anchored loaded feet, w_i their
+   normal forces (the estimate moves smoothly as the weight shifts between the feet); no
+   anchored foot: b moves with its last velocity;
+5. CoM c_w = b + R c, velocity c_w' = sum_i w_i [omega_w x R (c - p_i) + R (c' - p_i')] /
+   sum_i w_i with omega_w = R omega (the CoM relative to the fixed stance soles);
+6. soles (b + R p_i, R R_i) with contact when the force is above ``contact_threshold``.
+
+What it cannot see: a stance foot slipping on the floor (translation; its rotation reaches the
+estimate through the gyro), the yaw drift of the gyro, kinematic model errors (link lengths,
+the sag of the servos is measured by the encoders).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from coexistence.control.drift import MeasuredSole
+from coexistence.control.estimation import (
+    BodyEstimate,
+    BodyFrames,
+    BodyKinematics,
+    Pose,
+    SensorReadings,
+)
+from coexistence.control.estimation_imu import ComplementaryFilter, cross
+from coexistence.errors import ParameterError, SensorInputError, require_positive
+from coexistence.gait.footsteps import Side
+
+FloatArray = NDArray[np.float64]
+
+_SIDES = (Side.LEFT, Side.RIGHT)
+
+
+@dataclass(frozen=True)
+class OdometryParameters:
+    """Tuning of :class:`KinematicOdometry`.
+
+    Attributes:
+        tilt_time_constant: the orientation filter's tilt correction (s).
+        load_threshold: a foot carrying at least this fraction of the weight is a stance
+            foot (anchored).
+        contact_threshold: a foot above this fraction of the weight is in contact.
+        velocity_step: step (s) of the directional finite difference along q'.
+    """
+
+    tilt_time_constant: float = 5.0
+    load_threshold: float = 0.2
+    contact_threshold: float = 0.05
+    velocity_step: float = 1e-3
+
+    def __post_init__(self) -> None:
+        require_positive("tilt_time_constant (s)", self.tilt_time_constant)
+        require_positive("velocity_step (s)", self.velocity_step)
+        if not 0.0 < self.contact_threshold <= self.load_threshold <= 1.0:
+            raise ParameterError(
+                "thresholds must satisfy 0 < contact_threshold <= load_threshold <= 1 "
+                f"(fractions of the weight), got {self.contact_threshold}, "
+                f"{self.load_threshold}"
+            )
+
+
+class KinematicOdometry:
+    """Stance-foot kinematic odometry with an IMU orientation filter (module docstring).
+    Mutable: one :meth:`update` per sample, in time order.
+
+    Args:
+        kinematics: the robot's forward kinematics.
+        weight: the robot's weight (N).
+        initial_base: the base pose at the first sample (world = odometry frame).
+        parameters: tuning.
+    """
+
+    def __init__(
+        self,
+        kinematics: BodyKinematics,
+        *,
+        weight: float,
+        initial_base: Pose,
+        parameters: OdometryParameters | None = None,
+    ) -> None:
+        require_positive("weight (N)", weight)
+        self.kinematics = kinematics
+        self.parameters = p = parameters or OdometryParameters()
+        self._weight = weight
+        self.filter = ComplementaryFilter(
+            initial_base.rotation, tilt_time_constant=p.tilt_time_constant
+        )
+        self._base = np.array(initial_base.position, dtype=float)
+        self._base_velocity = np.zeros(3)
+        self._anchors: dict[Side, FloatArray] = {}
+        self._time: float | None = None
+        self.estimate: BodyEstimate | None = None
+
+    def update(self, readings: SensorReadings) -> BodyEstimate:
+        """Fold in one sample; returns the estimate at its time."""
+        q = readings.joint_positions
+        if q.shape != (self.kinematics.n_joints,):
+            raise SensorInputError(
+                f"expected {self.kinematics.n_joints} joint positions, got shape {q.shape}"
+            )
+        dt = 0.0 if self._time is None else readings.time - self._time
+        if self._time is not None and dt <= 0.0:
+            raise SensorInputError(
+                f"samples must be in time order: {readings.time} s after {self._time} s"
+            )
+        r = self.filter.rotation if dt == 0.0 else self.filter.update(
+            readings.gyro, readings.accelerometer, dt
+        )  # fmt: skip
+        self._time = readings.time
+        h = self.parameters.velocity_step
+        frames = self.kinematics.frames(q)
+        ahead = self.kinematics.frames(q + h * readings.joint_velocities)
+        omega = r @ readings.gyro
+        forces = dict(zip(_SIDES, readings.foot_forces, strict=True))
+        loaded = self._loaded(forces)
+        anchored = [s for s in loaded if s in self._anchors]
+        if anchored:
+            w = np.array([forces[s] for s in anchored])
+            candidates = [self._anchors[s] - r @ frames.sole(s).position for s in anchored]
+            base = np.average(candidates, axis=0, weights=w)
+            com_velocity = np.average(
+                [self._com_velocity(r, omega, frames, ahead, s, h) for s in anchored],
+                axis=0,
+                weights=w,
+            )
+            self._base_velocity = com_velocity - self._com_rate(r, omega, frames, ahead, h)
+        else:
+            base = self._base + dt * self._base_velocity
+            com_velocity = self._base_velocity + self._com_rate(r, omega, frames, ahead, h)
+        self._base = base
+        for side in _SIDES:
+            if side not in loaded:
+                self._anchors.pop(side, None)
+            elif side not in self._anchors:  # touch-down: the foot is where we estimate it
+                self._anchors[side] = base + r @ frames.sole(side).position
+        soles = {}
+        for side in _SIDES:
+            sole = frames.sole(side)
+            pose = Pose(r @ sole.rotation, base + r @ sole.position)
+            contact = forces[side] >= self.parameters.contact_threshold * self._weight
+            soles[side] = MeasuredSole(pose.position[:2].copy(), pose.yaw, bool(contact))
+        com = base + r @ frames.com
+        total = sum(forces[s] for s in loaded)
+        zmp = (
+            sum(forces[s] * soles[s].position for s in loaded) / total
+            if loaded and total > 0.0
+            else com[:2].copy()
+        )
+        self.estimate = BodyEstimate(
+            time=readings.time,
+            base=Pose(r.copy(), base.copy()),
+            com=com,
+            com_velocity=com_velocity,
+            zmp=np.asarray(zmp, dtype=float),
+            soles=soles,
+            stance=tuple(anchored),
+        )
+        return self.estimate
+
+    def _loaded(self, forces: dict[Side, float]) -> tuple[Side, ...]:
+        p, weight = self.parameters, self._weight
+        loaded = tuple(s for s in _SIDES if forces[s] >= p.load_threshold * weight)
+        if loaded:
+            return loaded
+        side = max(_SIDES, key=lambda s: forces[s])
+        return (side,) if forces[side] >= p.contact_threshold * weight else ()
+
+    @staticmethod
+    def _com_velocity(
+        r: FloatArray, omega: FloatArray, now: BodyFrames, ahead: BodyFrames, side: Side,
+        h: float,
+    ) -> FloatArray:  # fmt: skip
+        """CoM velocity (3,) (m/s, world) with the sole of ``side`` fixed (step 5)."""
+        relative = now.com - now.sole(side).position
+        rate = (ahead.com - ahead.sole(side).position - relative) / h
+        return cross(omega, r @ relative) + r @ rate
+
+    @staticmethod
+    def _com_rate(
+        r: FloatArray, omega: FloatArray, now: BodyFrames, ahead: BodyFrames, h: float
+    ) -> FloatArray:
+        """Velocity (3,) (m/s, world) of the CoM relative to the base."""
+        return cross(omega, r @ now.com) + r @ (ahead.com - now.com) / h

@@ -1,0 +1,89 @@
+"""How far the full body's state estimate was from the ground truth (``metrics.json``).
+
+Recorded after every tick, at the end of the period: the CoM (horizontal, m) and CoM velocity
+(horizontal, m/s) the controller read (:attr:`FullBodyExecutor.measured`) against the
+simulator's, and the estimated base (IMU) yaw against the IMU site's (rad), both in the world
+(the odometry frame starts on it). With ``[estimation] source = "ground_truth"`` the errors are
+zero: the controller reads the truth. The footstep-drift yaw each source produced is
+``drift.2`` of :class:`~coexistence.sim.walk_recorder.FullBodyMetrics`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from coexistence.plants.mujoco.framework_robot import FullBodyRobot
+from coexistence.plants.mujoco.sensors import IMU_SITE
+from coexistence.world.frames import wrap_angle
+
+
+@dataclass(frozen=True)
+class EstimationMetrics:
+    """Estimation errors over the run (module docstring; SI units).
+
+    Attributes:
+        estimation_source: "ground_truth" or "sensors".
+        estimation_com_rms_m, estimation_com_max_m: |estimated - true CoM| (horizontal).
+        estimation_com_velocity_rms_m_s, estimation_com_velocity_max_m_s: the same for the
+            CoM velocity.
+        estimation_yaw_rms_rad, estimation_final_yaw_error_rad: base yaw error (the final:
+            signed, estimated - true).
+    """
+
+    estimation_source: str
+    estimation_com_rms_m: float
+    estimation_com_max_m: float
+    estimation_com_velocity_rms_m_s: float
+    estimation_com_velocity_max_m_s: float
+    estimation_yaw_rms_rad: float
+    estimation_final_yaw_error_rad: float
+
+    def to_json(self) -> dict[str, object]:
+        return asdict(self)
+
+
+class EstimationRecorder:
+    """Records the estimation errors of a full-body run (module docstring). Mutable."""
+
+    def __init__(self, robot: FullBodyRobot) -> None:
+        self.robot = robot
+        sensing = robot.executor.estimation is not None
+        self._imu = robot.simulation.model.site(IMU_SITE).id if sensing else -1
+        self._com: list[float] = []
+        self._velocity: list[float] = []
+        self._yaw: list[float] = []
+
+    def record(self) -> None:
+        """Fold in the period just applied."""
+        executor = self.robot.executor
+        truth, measured = executor.state, executor.measured
+        self._com.append(float(np.linalg.norm(measured.com[:2] - truth.com[:2])))
+        self._velocity.append(
+            float(np.linalg.norm(measured.com_velocity[:2] - truth.com_velocity[:2]))
+        )
+        estimation = executor.estimation
+        if estimation is None:
+            self._yaw.append(0.0)
+            return
+        r = self.robot.simulation.data.site_xmat[self._imu].reshape(3, 3)
+        true_yaw = math.atan2(float(r[1, 0]), float(r[0, 0]))
+        self._yaw.append(wrap_angle(estimation.estimate.yaw - true_yaw))
+
+    def metrics(self) -> EstimationMetrics:
+        """:class:`EstimationMetrics` of the periods recorded (at least one)."""
+        com, velocity, yaw = (np.array(x) for x in (self._com, self._velocity, self._yaw))
+        if not len(com):
+            com = velocity = yaw = np.zeros(1)
+        sensing = self.robot.executor.estimation is not None
+        return EstimationMetrics(
+            estimation_source="sensors" if sensing else "ground_truth",
+            estimation_com_rms_m=float(np.sqrt(np.mean(com**2))),
+            estimation_com_max_m=float(np.max(com)),
+            estimation_com_velocity_rms_m_s=float(np.sqrt(np.mean(velocity**2))),
+            estimation_com_velocity_max_m_s=float(np.max(velocity)),
+            estimation_yaw_rms_rad=float(np.sqrt(np.mean(yaw**2))),
+            estimation_final_yaw_error_rad=float(yaw[-1]),
+        )
