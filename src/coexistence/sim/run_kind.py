@@ -49,10 +49,14 @@ FULL_BODY_ONLY = frozenset(
 )
 """Chapter 6 behaviors that need the MuJoCo full body (head, hands, falls)."""
 
+ESTIMATION = frozenset({"estimation"})
+"""The full body's state estimation (ground truth or sensors), for any full-body run."""
+
 ACCEPTED: dict[RunKind, frozenset[str]] = {
     RunKind.PURSUIT_EVASION: frozenset({"pursuit_evasion", "obstacles", "footstep_adaptation"}),
     RunKind.FRAMEWORK: WORLD
     | FULL_BODY_ONLY
+    | ESTIMATION
     | frozenset(
         {
             "gait",
@@ -67,8 +71,9 @@ ACCEPTED: dict[RunKind, frozenset[str]] = {
         }
     ),
     RunKind.WALK: WORLD
+    | ESTIMATION
     | frozenset({"gait", "ismpc", "commands", "pushes", "emergency_stop", "footstep_adaptation"}),
-    RunKind.PLANNED_WALK: WORLD | frozenset({"gait", "zmp_plan"}),
+    RunKind.PLANNED_WALK: WORLD | ESTIMATION | frozenset({"gait", "zmp_plan"}),
 }
 """The tables each kind accepts besides :data:`ALWAYS`."""
 
@@ -106,7 +111,7 @@ def check_tables(kind: RunKind, tables: frozenset[str], *, source: str, model: s
             reason = f"it applies to {' or '.join(needs) or 'no'} runs"
         raise ScenarioError(source, table, f"does not apply to a {kind.value} run: {reason}")
     if model != "fullbody":
-        for table in sorted(tables & FULL_BODY_ONLY):
+        for table in sorted(tables & (FULL_BODY_ONLY | ESTIMATION)):
             raise ScenarioError(
                 source,
                 table,

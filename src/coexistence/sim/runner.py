@@ -174,6 +174,7 @@ def run_scenario(
                 ticks, recording, loop_time=loop_time, stop=stop, has_unexpected=unexpected
             )
         )
+        sections.append(setup.walk_recorder.estimation.metrics())
     else:
         recording = record(ticks, humans, robot)
     recording.extra.update(fall_risk_arrays(ticks))

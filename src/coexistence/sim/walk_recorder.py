@@ -36,6 +36,7 @@ from coexistence.plants.mujoco.framework_robot import FullBodyRobot
 from coexistence.plants.mujoco.simulation import FullBodySimulation
 from coexistence.safety import RobotState
 from coexistence.sim.collect import behavior_flags, touched_down_footsteps
+from coexistence.sim.estimation_metrics import EstimationRecorder
 from coexistence.world.frames import PlanFrame
 
 FloatArray = NDArray[np.float64]
@@ -163,9 +164,12 @@ class WalkRecorder:
             )
         }  # fmt: skip
         self._fall: tuple[float, str | None] | None = None
+        self.estimation = EstimationRecorder(robot)
+        """The state estimate against the truth (``metrics.json``'s ``estimation_*``)."""
 
     def record(self, tick: LoopTick) -> None:
         """Fold in one tick (after the robot applied it)."""
+        self.estimation.record()
         robot, r = self.robot, self._rows
         state = robot.state
         zmp = state.zmp if state.zmp is not None else state.com[:2]

@@ -3,7 +3,9 @@
 Each control period ``dt`` (10 ms), in this order (upkie-style fallback order at the end):
 
 1. measure: the simulator's :class:`RobotState` at ``t`` gives the LIP state (CoM position and
-   velocity, measured ZMP; :meth:`RobotState.lip_state`);
+   velocity, measured ZMP; :meth:`RobotState.lip_state`), or with ``estimation`` the CoM, its
+   velocity, the ZMP and the soles estimated from the IMU and encoders
+   (:class:`~coexistence.plants.mujoco.sensors.SensorEstimation`);
 2. plan: ``generator.step(t, lip_state, reference(t, lip_state))`` (the IS-MPC replans from the
    measured state, so pushes and model errors are corrected; a planned gait ignores it);
 3. map to tasks (:class:`TaskMapper`): CoM at the plan's next sample (``com_plan[0]``, the CoM at
@@ -90,6 +92,7 @@ from coexistence.gait.lipm import GRAVITY, LipState
 from coexistence.gait.locomotion import LocomotionOutput
 from coexistence.plants.disturbances import Push
 from coexistence.plants.mujoco.sag import SagFeedForward
+from coexistence.plants.mujoco.sensors import SensorEstimation
 from coexistence.plants.mujoco.simulation import FullBodySimulation
 from coexistence.plants.mujoco.state import RobotState
 
@@ -216,6 +219,8 @@ class FullBodyExecutor:
         simulation: the simulation, at the start of the first period.
         controller: the IK; its robot's control period is one :meth:`execute`.
         settings: default :func:`default_settings` of the robot.
+        estimation: the sensors and odometry the controller reads its CoM, CoM velocity, ZMP
+            and soles from (None: the simulator's ground truth).
     """
 
     def __init__(
@@ -223,6 +228,7 @@ class FullBodyExecutor:
         simulation: FullBodySimulation,
         controller: KinematicController,
         settings: LoopSettings | None = None,
+        estimation: SensorEstimation | None = None,
     ) -> None:
         self.simulation = simulation
         self.controller = controller
@@ -239,13 +245,17 @@ class FullBodyExecutor:
         self._drift = None if tau is None else FootDrift(time_constant=tau)
         self.q = simulation.data.qpos.copy()
         """The IK's configuration (nq,): the last command (the kinematic loop's state)."""
+        self.estimation = estimation
         self.state = simulation.state()
-        """The measured state at the start of the period (end of the last one)."""
+        """The simulator's state at the start of the period (end of the last one)."""
+        self.measured = self._measured(self.state)
+        """What the controller reads of it: :attr:`state`, or with :attr:`estimation` its CoM,
+        CoM velocity and ZMP estimated from the sensors."""
         self.drift = _ZERO3
         """The footstep-drift estimate (x m, y m, yaw rad), shape (3,) (zero without it)."""
         self.targets: FloatArray = simulation.data.ctrl.copy()
         """The last actuator set points (nu,) (rad)."""
-        self._planned = shifted(self.state, self.drift)
+        self._planned = shifted(self.measured, self.drift)
         self._zmp_velocity: FloatArray | None = None
         self._plan: LipState | None = None
 
@@ -257,7 +267,7 @@ class FullBodyExecutor:
     def observe(self) -> LipState:
         """The observed LIP state (m, m/s; frame of the plan) at the start of the period
         (:class:`LipObserver` of the measured state mapped by the inverse drift)."""
-        self._planned = shifted(self.state, self.drift)
+        self._planned = shifted(self.measured, self.drift)
         return self.observer.update(
             self._planned.lip_state(), self._zmp_velocity, planned=self._plan
         )
@@ -302,10 +312,23 @@ class FullBodyExecutor:
         sim.step(targets)
         self.targets = targets
         after = sim.state()
+        self.measured = self._measured(after, update=True)
         if self._drift is not None:
-            self.drift = self._drift.update(measured_soles(sim, after), output, dt).copy()
+            soles = measured_soles(sim, after) if self.estimation is None else (
+                self.estimation.soles()
+            )  # fmt: skip
+            self.drift = self._drift.update(soles, output, dt).copy()
         self.state = after
         return body, command, after
+
+    def _measured(self, truth: RobotState, *, update: bool = False) -> RobotState:
+        """``truth`` with the CoM, CoM velocity and ZMP of the estimation (after one more
+        sensor sample when ``update``); ``truth`` itself without estimation."""
+        if self.estimation is None:
+            return truth
+        e = self.estimation.update() if update else self.estimation.estimate
+        return dataclasses.replace(truth, com=e.com.copy(), com_velocity=e.com_velocity.copy(),
+                                   zmp=e.zmp.copy())  # fmt: skip
 
     def hold(self, targets: FloatArray | None = None) -> RobotState:
         """One period of physics holding the last set points (a fallen robot) or ``targets``
@@ -315,6 +338,7 @@ class FullBodyExecutor:
             self.targets = np.array(targets, dtype=float)
         self.simulation.step(self.targets)
         self.state = self.simulation.state()
+        self.measured = self._measured(self.state, update=True)
         return self.state
 
 

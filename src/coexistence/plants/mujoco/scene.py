@@ -18,6 +18,7 @@ import mujoco
 import numpy as np
 
 from coexistence.errors import ParameterError, require_finite, require_positive
+from coexistence.plants.mujoco.sensors import add_sensors
 from coexistence.robots.fullbody import FullBodyConstants
 
 WORLD_CONTYPE = 2
@@ -104,6 +105,8 @@ class SceneSpec:
         robot_position: initial (x, y) of the robot (m); robot_yaw: heading (rad).
         timestep: physics step (s), 1-2 ms.
         floor_size: half side of the floor (m).
+        sensors: add the IMU, encoders and sole force sensors
+            (:func:`~coexistence.plants.mujoco.sensors.add_sensors`).
     """
 
     people: Sequence[PersonSpec] = ()
@@ -113,6 +116,7 @@ class SceneSpec:
     robot_yaw: float = 0.0
     timestep: float = 0.001
     floor_size: float = 20.0
+    sensors: bool = False
 
     def __post_init__(self) -> None:
         if not 0.0005 <= self.timestep <= 0.002:
@@ -242,6 +246,8 @@ def build_scene(robot: FullBodyConstants, spec: SceneSpec | None = None) -> Full
     far = np.array([-0.8 * distance, -2.1 * distance, 2.1 * distance])
     overview.pos = far
     overview.quat = look_at_quat(-far + np.array([0.7 * distance, 0.0, 0.0]))
+    if spec.sensors:
+        add_sensors(s, robot)
     model = s.compile()
 
     geom_body = model.geom_bodyid
