@@ -44,9 +44,11 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from coexistence.errors import ParameterError, require_non_negative, require_positive
+from coexistence.gait.footsteps import Footstep, Side
 from coexistence.gait.ismpc import IsMpc, MpcParameters, OrientationCost
 from coexistence.gait.ismpc.footstep_timing import horizon_structure
 from coexistence.gait.ismpc.problem import FootstepHalfPlane, half_plane
+from coexistence.gait.support import foot_rectangle
 from coexistence.gait.timing import FootGeometry
 from coexistence.world.frames import wrap_angle
 from coexistence.world.shapes import Shape
@@ -259,9 +261,6 @@ def sole_clearance(
 ) -> float:
     """Smallest distance (m) from any sole (footsteps as rows (x, y, yaw), shape (k, 3)) to any
     obstacle; inf without obstacles or footsteps."""
-    from coexistence.gait.footsteps import Footstep, Side
-    from coexistence.gait.support import foot_rectangle
-
     best = math.inf
     for x, y, yaw in np.asarray(footsteps, dtype=float).reshape(-1, 3):
         sole = foot_rectangle(Footstep(float(x), float(y), float(yaw), Side.LEFT), foot)
