@@ -15,6 +15,7 @@ from coexistence.sim.navigation_metrics import (
     navigation_metrics,
     run_navigation,
     scenario_goal,
+    stance_centre,
 )
 from coexistence.sim.run_file import run_scenario_file
 from coexistence.sim.scenario import parse_scenario
@@ -179,3 +180,23 @@ def test_every_run_with_people_writes_the_metric_set(tmp_path):
     assert written["navigation"]["min_distance_to_people_m"] == pytest.approx(
         min(written["min_separation_m"].values()) + 0.4, abs=1e-9
     )
+
+
+def test_the_path_is_the_stance_centre_not_the_swaying_com():
+    # feet 0.1 m apart; steps of 0.1 m every 0.5 s: the stance centre moves 0.05, 0.1, 0.1 m
+    steps = np.array(
+        [[0.0, 0.0, 0.05, 0, 1], [0.0, 0.0, -0.05, 0, -1], [0.5, 0.1, 0.05, 0, 1],
+         [1.0, 0.2, -0.05, 0, -1], [1.5, 0.3, 0.05, 0, 1]]
+    )  # fmt: skip
+    t = np.arange(0.0, 2.0 + 1e-9, 0.01)
+    centre = stance_centre(t, steps)
+    np.testing.assert_allclose(centre[t < 0.5], 0.0)
+    np.testing.assert_allclose(centre[-1], [0.25, 0.0])
+    # a CoM swaying +-0.03 m sideways at the step rate while advancing 0.125 m/s
+    com = np.stack([0.125 * t, 0.03 * np.sin(2 * np.pi * t)], axis=1)
+    scenario = _scenario(thresholds={}, events=[{"time": 0.0, "task": "walking_goal",
+                                                  "goal": [5.0, 0.0]}])  # fmt: skip
+    m = run_navigation(scenario, _recording(t, com, steps))
+    assert m.path_length_m == pytest.approx(0.25, abs=1e-12)
+    assert navigation_metrics(t, com, [], [], robot_radius=0.1).path_length_m > 0.3
+    assert stance_centre(t, steps[:1]) is None

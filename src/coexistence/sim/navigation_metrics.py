@@ -11,7 +11,10 @@ Inputs (world frame, SI units), sampled at the times ``t`` (s, shape (n,), incre
 
 - ``robot_xy`` (n, 2) m: the robot's ground position (the CoM projection on the reduced
   model); ``robot_velocity`` (n, 2) m/s, by finite differences of ``robot_xy`` if absent;
-  ``robot_heading`` (n,) rad, optional (heading change is then None);
+  ``robot_heading`` (n,) rad, optional (heading change is then None); ``path_xy`` (n, 2) m,
+  optional, the position whose length is the path (default ``robot_xy``; a walking robot's
+  CoM sways sideways at every step, so :func:`run_navigation` gives the stance centre, the
+  midpoint of the two latest touched-down footsteps);
 - ``humans_xy`` (n, h, 2) m, NaN rows while a person is absent; ``human_radii`` (h,) m;
 - ``robot_radius`` m (the disc perception uses), ``goal`` (2,) m or None.
 
@@ -102,6 +105,7 @@ def navigation_metrics(
     goal_tolerance: float = 0.1,
     robot_velocity: ArrayLike | None = None,
     robot_heading: ArrayLike | None = None,
+    path_xy: ArrayLike | None = None,
     moving_speed: float = 0.01,
     separation: SeparationParameters | None = None,
 ) -> NavigationMetrics:
@@ -157,7 +161,12 @@ def navigation_metrics(
         if within.any():
             k = int(np.argmax(within))
             reached_at, end = float(tt[k] - tt[0]), k + 1
-    steps = np.linalg.norm(np.diff(r[:end], axis=0), axis=1)
+    path = r
+    if path_xy is not None:
+        path = np.asarray(path_xy, dtype=float)
+        if path.shape != (n, 2) or not np.all(np.isfinite(path)):
+            raise ParameterError(f"path_xy must be finite with shape ({n}, 2), got {path.shape}")
+    steps = np.linalg.norm(np.diff(path[:end], axis=0), axis=1)
     heading_change = None
     if robot_heading is not None:
         h = np.asarray(robot_heading, dtype=float)
@@ -244,10 +253,21 @@ def footstep_heading(t: FloatArray, footsteps: FloatArray) -> FloatArray | None:
     return np.where(k >= 0, footsteps[np.maximum(k, 0), 3], footsteps[0, 3])
 
 
+def stance_centre(t: FloatArray, footsteps: FloatArray) -> FloatArray | None:
+    """(n, 2) m: at each time ``t`` (n,) the midpoint of the two latest touched-down footsteps
+    (``footsteps`` (k, 5): touch-down time, x, y, yaw, side; before the second touch-down the
+    first two); None with fewer than two footsteps."""
+    if footsteps.ndim != 2 or footsteps.shape[0] < 2:
+        return None
+    k = np.searchsorted(footsteps[:, 0], t, side="right") - 1
+    k = np.clip(k, 1, footsteps.shape[0] - 1)
+    return 0.5 * (footsteps[k, 1:3] + footsteps[k - 1, 1:3])
+
+
 def run_navigation(scenario: Scenario, recording: Recording) -> NavigationMetrics | None:
     """The metrics of a finished robot run (None without people and goal, or with fewer than
-    two samples): the robot is the CoM projection with the CoM velocity, its heading the
-    latest footstep's yaw, its disc the ``[perception] robot_radius``, the goal the last
+    two samples): the robot is the CoM projection with the CoM velocity, its path the stance
+    centre (:func:`stance_centre`), its heading the latest footstep's yaw, its disc the ``[perception] robot_radius``, the goal the last
     ``walking_goal`` event within ``[goal_reaching] tolerance``; people from the recording's
     ``humans`` (n, h, 2) with their ``radius``."""
     if not has_navigation(scenario):
@@ -277,6 +297,7 @@ def recording_navigation(scenario: Scenario, recording: Recording) -> Navigation
         goal_tolerance=goal_reaching.tolerance,
         robot_velocity=recording.com_vel[:, :2],
         robot_heading=footstep_heading(t, recording.footsteps),
+        path_xy=stance_centre(t, recording.footsteps),
     )
 
 
@@ -291,4 +312,5 @@ __all__ = [
     "recording_navigation",
     "run_navigation",
     "scenario_goal",
+    "stance_centre",
 ]
