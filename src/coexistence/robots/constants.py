@@ -1,9 +1,11 @@
-"""The type of a robot's gait-level constants (each robot module instantiates it once)."""
+"""The types of a robot's constants: gait level (:class:`RobotConstants`) and its actuators
+(:class:`JointActuator`); each robot module instantiates them once."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
+from coexistence.errors import ParameterError
 from coexistence.gait.lipm import LipModel
 from coexistence.gait.timing import FootGeometry, GaitTiming, StepGeometry, check_foot_fits
 
@@ -37,3 +39,48 @@ class RobotConstants:
 
     def __post_init__(self) -> None:
         check_foot_fits(self.foot, self.step)
+
+
+@dataclass(frozen=True)
+class JointActuator:
+    """One joint's actuator as the robot has it, at the joint (after the gear), SI units.
+
+    The motor is a DC motor at its supply voltage behind a gear: its torque-speed envelope is
+    the line from ``peak_torque`` at rest to zero at ``no_load_speed``,
+    ``-peak (1 + w / w0) <= tau <= peak (1 - w / w0)``, clipped to ``|tau| <= peak_torque``
+    (the simulator applies it every physics step, :mod:`coexistence.plants.mujoco.actuators`).
+
+    Attributes:
+        peak_torque: stall torque through the gear (N m): the largest torque it can give.
+        rated_torque: the continuous (nominal) torque (N m): the bound of the rms torque.
+        no_load_speed: joint speed at which the motor can give no more torque (rad/s): the
+            joint velocity limit.
+        kp, kv: position-servo stiffness (N m/rad) and damping (N m s/rad).
+        armature: reflected rotor inertia (kg m^2), added to the joint.
+        damping: passive joint damping (N m s/rad).
+        source: where the numbers come from (one line).
+    """
+
+    peak_torque: float
+    rated_torque: float
+    no_load_speed: float
+    kp: float
+    kv: float
+    armature: float
+    damping: float
+    source: str
+
+    def __post_init__(self) -> None:
+        for key in ("peak_torque", "rated_torque", "no_load_speed", "kp", "kv"):
+            value = getattr(self, key)
+            if not value > 0.0:
+                raise ParameterError(f"JointActuator.{key} must be > 0, got {value!r}")
+        if self.rated_torque > self.peak_torque:
+            raise ParameterError(
+                f"rated_torque {self.rated_torque} N m must not exceed peak_torque "
+                f"{self.peak_torque} N m"
+            )
+        if self.armature < 0.0 or self.damping < 0.0:
+            raise ParameterError(
+                f"armature and damping must be >= 0, got {self.armature!r}, {self.damping!r}"
+            )

@@ -119,7 +119,84 @@ NAO_FULLBODY = FullBodyConstants(
     folded_arms_left=(1.45, 0.05, -1.5, -1.5, 0.0),
     folded_arms_right=(1.45, -0.05, 1.5, 1.5, 0.0),
     hand_contact_offset=0.015,  # the gripper site is 1.5 cm above the hand's lowest point
-    # Swing apex 0.03 m, not the set's 0.02 m: at 0.02 m the toe of the full-body NAO scuffs
-    # the floor at mid-swing (servo lag and the swing leg's sag).
-    swing_height=0.03,
+    # Swing apex 0.02 m, the set's (thesis ch. 7.2). With the motors' limits (NAO_ACTUATORS
+    # below) 0.03 m is out of reach at the 0.2 s single support: the swing knee runs at its
+    # no-load speed (6.4 rad/s), the stance knee at its stall torque, the soles slip and the
+    # robot walks backwards (-0.06 m/s at a 0.1 m/s command); 0.025 m does the same. Without the
+    # limits and with set points held over the period, 0.02 m scuffed (the 0.03 m of before).
+    swing_height=0.02,
 )  # fmt: skip
+
+
+# ---------------------------------------------------------------------------------------------
+# Actuators (issue 14): written into assets/nao/nao.xml by model_build/build_nao.py and applied
+# by the simulator as a torque-speed envelope (plants/mujoco/actuators.py).
+#
+# Torques: Aldebaran's NAO motor data (doc.aldebaran.com 1-14, "H25 - Motors - V3.2"): motor
+# type 1 (RE-max 24: stall 59.5 mN m, nominal 12.3 mN m) in the legs, type 2 (RE-max 17: stall
+# 15.1 mN m, nominal 3.4 mN m) in the head and arms, times the reduction ratio of each joint
+# (type 1: A 201.3, B 130.85; type 2: A 150.27, B 173.22), without the gear efficiency (as the
+# documentation lists them): knee, hip pitch, ankle pitch (1B) 7.79 / 1.61 N m, hip yaw-pitch,
+# hip roll, ankle roll (1A) 11.98 / 2.48 N m (peak / rated). WristYaw: the qibullet URDF's
+# effort (0.41 N m; the V3.2 wrist motor's speed does not match the URDF's).
+# Speeds: the URDF's velocity limits (qibullet 1.4.6 nao.urdf), which are the motors' no-load
+# speeds through the gears (8000 rpm / 201.3 = 4.16 rad/s, / 130.85 = 6.40 rad/s; 11 900 rpm /
+# 173.22 = 7.19 rad/s).
+# The URDF's own efforts (3.35 / 3.02 N m in the legs) lie between the rated and the stall
+# torques; they are not used.
+# Armature: an estimate (rotor inertia about 4e-7 kg m^2 times the squared ratio: 0.007-0.016
+# kg m^2 in the legs), not from a datasheet checked here.
+# Gains: no reference description of NAO has servo gains (qibullet drives pybullet's position
+# control at the URDF effort); the gains are this model's (docs/fullbody.md, Actuators).
+# ---------------------------------------------------------------------------------------------
+
+from coexistence.robots.constants import JointActuator  # noqa: E402
+
+_DOC = "Aldebaran NAO H25 V3.2 motors: stall/nominal torque x reduction; speed: qibullet URDF"
+
+
+def _nao_actuator(
+    stall_mnm: float,
+    nominal_mnm: float,
+    ratio: float,
+    speed: float,
+    kp: float,
+    kv: float,
+    armature: float,
+    damping: float,
+) -> JointActuator:
+    return JointActuator(peak_torque=stall_mnm * 1e-3 * ratio,
+                         rated_torque=nominal_mnm * 1e-3 * ratio, no_load_speed=speed, kp=kp,
+                         kv=kv, armature=armature, damping=damping, source=_DOC)  # fmt: skip
+
+
+_LEG_GAINS = (600.0, 7.5, 0.01, 0.05)  # kp N m/rad, kv N m s/rad, armature kg m^2, damping
+_ARM_GAINS = (20.0, 0.4, 0.004, 0.02)
+_HEAD_GAINS = (15.0, 0.3, 0.004, 0.02)
+_LEG_A = _nao_actuator(59.5, 12.3, 201.3, 4.16174, *_LEG_GAINS)
+_LEG_B = _nao_actuator(59.5, 12.3, 130.85, 6.40239, *_LEG_GAINS)
+_ARM_A = _nao_actuator(15.1, 3.4, 150.27, 8.26797, *_ARM_GAINS)
+_ARM_B = _nao_actuator(15.1, 3.4, 173.22, 7.19407, *_ARM_GAINS)
+_HEAD_A = _nao_actuator(15.1, 3.4, 150.27, 8.26797, *_HEAD_GAINS)
+_HEAD_B = _nao_actuator(15.1, 3.4, 173.22, 7.19407, *_HEAD_GAINS)
+_WRIST = JointActuator(
+    peak_torque=0.4075,
+    rated_torque=0.4075,
+    no_load_speed=24.6229,
+    kp=_ARM_GAINS[0],
+    kv=_ARM_GAINS[1],
+    armature=_ARM_GAINS[2],
+    damping=_ARM_GAINS[3],
+    source="qibullet 1.4.6 nao.urdf effort/velocity",
+)
+
+NAO_ACTUATORS: dict[str, JointActuator] = {
+    "HeadYaw": _HEAD_A, "HeadPitch": _HEAD_B,
+    **{f"{s}{j}": _LEG_A for s in "LR" for j in ("HipYawPitch", "HipRoll", "AnkleRoll")},
+    **{f"{s}{j}": _LEG_B for s in "LR" for j in ("HipPitch", "KneePitch", "AnklePitch")},
+    **{f"{s}{j}": _ARM_A for s in "LR" for j in ("ShoulderPitch", "ElbowYaw")},
+    **{f"{s}{j}": _ARM_B for s in "LR" for j in ("ShoulderRoll", "ElbowRoll")},
+    "LWristYaw": _WRIST, "RWristYaw": _WRIST,
+}  # fmt: skip
+"""NAO's actuator of every hinge joint (MJCF names; RHipYawPitch has no actuator in the model:
+it follows LHipYawPitch, one motor on the real robot)."""

@@ -214,7 +214,14 @@ def run_scenario(
             recording.extra.update(setup.recorder.arrays())
         sections.append(supervision)
     bound = _com_bound(scenario, robot, setup, ismpc)
-    gait = gait_metrics(recording, com_zmp_bound=bound, diverged=diverged_at is not None)
+    # full body: the CoM against the planned ZMP (world), as on the reduced model, whose ZMP is
+    # the plan; the measured CoP jumps to the sole edges (FullBodyMetrics.max_com_cop_distance_m)
+    judged = (
+        dataclasses.replace(recording, zmp=recording.extra["zmp_planned_world"])
+        if setup.walk_recorder is not None
+        else recording
+    )
+    gait = gait_metrics(judged, com_zmp_bound=bound, diverged=diverged_at is not None)
     videos: tuple[Path, ...] = ()
     if setup.video is not None and video_dir is not None:
         videos = tuple(setup.video.save(Path(video_dir)))

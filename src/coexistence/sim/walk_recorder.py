@@ -13,8 +13,11 @@ the simulation (world frame, measured, at the *end* of each period):
 
 The centre of pressure computed from contact forces lies inside the contact area by
 construction: ``zmp_margin`` only shows contact-model and contact-flag effects (sub-millimetre
-penetration, one period of flag lag at a landing), not balance; the balance figures are the
-measured ZMP against the plan and the CoM tracking.
+penetration, one period of flag lag at a landing), not balance; the balance figures that can
+fail are :class:`~coexistence.sim.foot_balance.BalanceFigures` (CoP against the planned ZMP,
+CoP on a sole edge, slip, friction-cone use, tilt), the CoM tracking and the actuator load
+(:class:`~coexistence.plants.mujoco.actuators.ActuatorLoad`: per-joint peak and rms torque and
+peak speed against the motors' limits, over every physics step of the run).
 """
 
 from __future__ import annotations
@@ -37,6 +40,7 @@ from coexistence.plants.mujoco.simulation import FullBodySimulation
 from coexistence.safety import RobotState
 from coexistence.sim.collect import behavior_flags, touched_down_footsteps
 from coexistence.sim.estimation_metrics import EstimationRecorder
+from coexistence.sim.foot_balance import FootBalance
 from coexistence.world.frames import PlanFrame
 
 FloatArray = NDArray[np.float64]
@@ -49,6 +53,7 @@ EXTRA_ARRAYS = {
     "q": "(n, nq) measured robot configuration: free joint (x, y, z m; quaternion w, x, y, z), "
     "then the hinge joints (rad) in MJCF order",
     "zmp_planned": "(n, 2) m, the IS-MPC's ZMP for the end of the period (plan frame)",
+    "zmp_planned_world": "(n, 2) m, the same in the world (the CoP's reference)",
     "com_planned": "(n, 3) m, where the measured CoM should be (IK target + CoM-offset estimate, "
     "world)",
     "fell": "(n,) 0/1, the robot had fallen by the end of the period (latched)",
@@ -97,6 +102,19 @@ class FullBodyMetrics:
         stop_requested_s: time of the emergency stop (None: no stop); stop_mode: the stop's
             final mode; time_to_stop_s: from the trigger to static balance (None if not).
         drift: final plan frame in the world (x m, y m, yaw rad).
+        cop_vs_plan_rms_m ... max_tilt_rad: :class:`BalanceFigures` (flattened).
+        max_com_cop_distance_m: max per-axis |CoM - measured CoP| (what ``com_bounded`` of
+            the gait metrics read on the full body before: the CoP jumps to the sole edges,
+            so it exceeded the 0.1 m divergence distance on normal walks; ``com_bounded`` is
+            now judged against the planned ZMP, as on the reduced model).
+        actuators: per actuator, :meth:`ActuatorLoad.summary` (peak and rms torque against
+            the peak and rated torque, share of the steps at the envelope, peak speed against
+            the no-load speed); empty for a model without limits.
+        max_torque_ratio, max_rms_torque_ratio, max_speed_ratio: the largest peak / peak
+            limit (at most 1: the envelope clamps), rms / rated and peak speed / no-load speed
+            over the actuators; max_torque_joint, max_speed_joint: where they occur;
+            max_saturated_share: the largest share of the physics steps an actuator spent at
+            its envelope, saturated_joint: which.
     """
 
     fell: bool
@@ -127,9 +145,41 @@ class FullBodyMetrics:
     stop_mode: str | None
     time_to_stop_s: float | None
     drift: tuple[float, float, float]
+    cop_vs_plan_rms_m: float
+    cop_vs_plan_p95_m: float
+    cop_vs_plan_max_m: float
+    cop_on_edge_share: float
+    cop_on_edge_single_support_share: float
+    max_slip_m: float
+    max_slip_yaw_rad: float
+    max_friction_use: float
+    friction_use_p99: float
+    friction_limit_share: float
+    max_tilt_rad: float
+    max_com_cop_distance_m: float
+    actuators: dict[str, dict[str, float]]
+    max_torque_ratio: float
+    max_rms_torque_ratio: float
+    max_speed_ratio: float
+    max_torque_joint: str | None
+    max_speed_joint: str | None
+    max_saturated_share: float
+    saturated_joint: str | None
 
     def to_json(self) -> dict[str, object]:
         return asdict(self)
+
+
+def _actuator_figures(
+    summary: dict[str, dict[str, float]],
+) -> tuple[float, float, float, str | None, str | None]:
+    """(max peak ratio, max rms ratio, max speed ratio, joint of the first, of the third)."""
+    if not summary:
+        return 0.0, 0.0, 0.0, None, None
+    torque = max(summary, key=lambda n: summary[n]["peak_ratio"])
+    speed = max(summary, key=lambda n: summary[n]["speed_ratio"])
+    rms = max(v["rms_ratio"] for v in summary.values())
+    return summary[torque]["peak_ratio"], rms, summary[speed]["speed_ratio"], torque, speed
 
 
 def measured_support_margin(
@@ -160,12 +210,15 @@ class WalkRecorder:
             k: []
             for k in (
                 "com", "com_vel", "zmp", "margin", "q", "fell", "feet", "com_target", "drift",
-                "distances", "contact", "contact_text", "heading",
+                "distances", "contact", "contact_text", "heading", "zmp_planned_world",
             )
         }  # fmt: skip
         self._fall: tuple[float, str | None] | None = None
         self.estimation = EstimationRecorder(robot)
         """The state estimate against the truth (``metrics.json``'s ``estimation_*``)."""
+        self._balance = FootBalance(robot.simulation)
+        if robot.simulation.load is not None:
+            robot.simulation.load.reset()  # the run from here on, without the settle
 
     def record(self, tick: LoopTick) -> None:
         """Fold in one tick (after the robot applied it)."""
@@ -186,6 +239,15 @@ class WalkRecorder:
         r["feet"].append((float(state.feet.left), float(state.feet.right)))
         frame = robot.plan_frame
         r["drift"].append(frame.pose)
+        planned = (
+            frame.to_world(np.asarray(tick.output.zmp_plan[0], dtype=float))
+            if len(tick.output.zmp_plan)
+            else None
+        )
+        r["zmp_planned_world"].append(
+            planned if planned is not None else np.asarray(zmp, dtype=float).copy()
+        )
+        self._balance.record(planned, state.zmp, state.torso_tilt)
         reference = robot.last_reference
         target = state.com.copy() if reference is None else _com_target(robot, frame)
         r["com_target"].append(target)
@@ -219,6 +281,7 @@ class WalkRecorder:
         extra: dict[str, FloatArray] = {
             "q": np.array(r["q"]),
             "zmp_planned": zmp_planned.reshape(n, 2),
+            "zmp_planned_world": np.array(r["zmp_planned_world"], dtype=float).reshape(n, 2),
             "com_planned": np.array(r["com_target"]).reshape(n, 3),
             "fell": np.array(r["fell"], dtype=float),
             "feet_contact": np.array(r["feet"], dtype=float).reshape(n, 2),
@@ -279,6 +342,12 @@ class WalkRecorder:
         drift = r["drift"][-1]
         assert isinstance(drift, np.ndarray)
         requested, mode, time_to_stop = stop
+        balance = asdict(self._balance.figures())
+        load = self.robot.simulation.load
+        summary = load.summary() if load is not None else {}
+        torque, rms, speed, torque_joint, speed_joint = _actuator_figures(summary)
+        saturated = max(summary, key=lambda n: summary[n]["saturated_share"], default=None)
+        com_cop = np.abs(recording.com[:, :2] - recording.zmp)
         return FullBodyMetrics(
             fell=self._fall is not None,
             fall_time_s=self._fall[0] if self._fall is not None else None,
@@ -308,6 +377,16 @@ class WalkRecorder:
             stop_mode=mode,
             time_to_stop_s=time_to_stop,
             drift=(float(drift[0]), float(drift[1]), float(drift[2])),
+            **balance,
+            max_com_cop_distance_m=float(np.max(com_cop)) if com_cop.size else 0.0,
+            actuators=summary,
+            max_torque_ratio=torque,
+            max_rms_torque_ratio=rms,
+            max_speed_ratio=speed,
+            max_torque_joint=torque_joint,
+            max_speed_joint=speed_joint,
+            max_saturated_share=summary[saturated]["saturated_share"] if saturated else 0.0,
+            saturated_joint=saturated,
         )
 
 

@@ -1,8 +1,12 @@
 """The mutable side of a full-body run: MuJoCo data over a static :class:`FullBodyScene`.
 
 One :meth:`FullBodySimulation.step` is one control period (``robot.control_period``, 10 ms):
-the position actuators hold the joint command while the physics advances ``control_substeps``
-steps of ``model.opt.timestep`` (1-2 ms); pushes and people positions are applied in between.
+the physics advances ``control_substeps`` steps of ``model.opt.timestep`` (1 ms) while the
+position servos' set points move linearly from the last command to the new one (a set point
+held for the whole period would step every 10 ms and kick the servos: +-50 N m on NAO's knee,
+whose motor stalls at 7.8 N m); pushes are applied in between. The motors' torque-speed
+envelope (:mod:`coexistence.plants.mujoco.actuators`) limits every actuator at every physics
+step, and :attr:`FullBodySimulation.load` records the torques and speeds they reach.
 """
 
 from __future__ import annotations
@@ -20,6 +24,7 @@ import coexistence.plants.mujoco.state as state
 from coexistence.control.references import JointCommand
 from coexistence.errors import ParameterError, require_finite, require_positive
 from coexistence.plants.disturbances import ramp
+from coexistence.plants.mujoco.actuators import ActuatorLimits, ActuatorLoad, MotorEnvelope
 from coexistence.plants.mujoco.scene import FullBodyScene
 
 FloatArray = NDArray[np.float64]
@@ -37,14 +42,34 @@ class Push:
 
 
 class FullBodySimulation:
-    """MuJoCo data of one scene; starts standing in the robot's ``stand`` keyframe."""
+    """MuJoCo data of one scene; starts standing in the robot's ``stand`` keyframe.
 
-    def __init__(self, scene: FullBodyScene) -> None:
+    Args:
+        scene: the static scene.
+        actuator_limits: apply the motors' torque-speed envelope (False: unlimited servos,
+            the model's ``forcerange`` switched off; for comparisons only).
+        interpolate: move the set points linearly over the period (False: hold each command
+            for the whole period).
+    """
+
+    def __init__(
+        self, scene: FullBodyScene, *, actuator_limits: bool = True, interpolate: bool = True
+    ) -> None:
         self.scene = scene
         # the simulation's own copy: the actuator gains change at run time (stop action A2, the
         # safe fall's compliance), the scene's model stays static
         self.model = copy.deepcopy(scene.model)
         self.data = mujoco.MjData(self.model)
+        self.limits = ActuatorLimits.of(self.model)
+        """The motors' limits (None: the model has none)."""
+        self._envelope = None
+        if self.limits is not None and actuator_limits:
+            self._envelope = MotorEnvelope(self.model, self.limits)
+        elif not actuator_limits:
+            self.model.actuator_forcelimited[:] = 0
+        self.load = None if self.limits is None else ActuatorLoad(self.limits)
+        """Peak and rms torques and speeds of every physics step since the last reset."""
+        self._interpolate = interpolate
         self._kp = self.model.actuator_gainprm[:, 0].copy()
         self._kv = -self.model.actuator_biasprm[:, 2].copy()
         self._weight = float(
@@ -75,15 +100,27 @@ class FullBodySimulation:
         self._push = None
         self._fall_reason = None
         self.set_stiffness(None, 1.0)
+        if self.load is not None:
+            self.load.reset()
         mujoco.mj_forward(self.model, self.data)
 
     def step(self, command: JointCommand | np.ndarray) -> None:
-        """Hold ``command`` (or actuator targets (nu,), rad) for one control period."""
+        """Move the set points from the last ones to ``command`` (or actuator targets (nu,),
+        rad) over one control period (module docstring)."""
         targets = command.actuator_targets if isinstance(command, JointCommand) else command
-        self.data.ctrl[:] = targets
-        for _ in range(self.scene.control_substeps):
+        m, d = self.model, self.data
+        n = self.scene.control_substeps
+        start = d.ctrl.copy() if self._interpolate else np.asarray(targets, dtype=float)
+        change = np.asarray(targets, dtype=float) - start
+        envelope, load = self._envelope, self.load
+        for k in range(1, n + 1):
+            d.ctrl[:] = start + (k / n) * change
             self._apply_push()
-            mujoco.mj_step(self.model, self.data)
+            if envelope is not None:
+                envelope.apply(d)
+            mujoco.mj_step(m, d)
+            if load is not None:
+                load.add(m, d)
         if self._fall_reason is None:
             contacts = state.robot_floor_contacts(self.scene, self.data)
             self._fall_reason = state.detect_fall(self.scene, self.data, contacts)

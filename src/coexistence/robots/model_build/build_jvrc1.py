@@ -22,11 +22,11 @@ import numpy as np
 
 from coexistence.robots.model_build.collada_bounds import mesh_vertices
 from coexistence.robots.model_build.mjcf_writer import (
-    ActuatorGains,
     CameraSpec,
     GeomSpec,
     RobotMjcf,
     SiteSpec,
+    actuator_gains,
     to_xml,
 )
 from coexistence.robots.model_build.standing import solve_standing
@@ -52,10 +52,7 @@ FINGERS = tuple(
                                               "LLITTLE")
 )  # fmt: skip
 
-LEG = ActuatorGains(kp=10000.0, kv=150.0, armature=0.1, damping=1.0)
-WAIST = ActuatorGains(kp=5000.0, kv=100.0, armature=0.1, damping=1.0)
-ARM = ActuatorGains(kp=300.0, kv=8.0, armature=0.05, damping=0.5)
-HEAD = ActuatorGains(kp=100.0, kv=3.0, armature=0.02, damping=0.2)
+# Servo gains, torque and speed limits, armature: JVRC1_ACTUATORS (robots/jvrc1.py, sources).
 
 COLORS = {
     "light_gray": (0.7, 0.7, 0.72, 1.0),
@@ -63,16 +60,6 @@ COLORS = {
     "orange": (1.0, 0.5, 0.0, 1.0),
     "black": (0.1, 0.1, 0.1, 1.0),
 }
-
-
-def _gains(name: str) -> ActuatorGains:
-    if "HIP" in name or "KNEE" in name or "ANKLE" in name:
-        return LEG
-    if name.startswith("WAIST"):
-        return WAIST
-    if name.startswith("NECK"):
-        return HEAD
-    return ARM
 
 
 def _floats(values: np.ndarray) -> tuple[float, ...]:
@@ -124,7 +111,7 @@ def mesh_geoms(urdf: Path, root: Body, *, skip: set[str]) -> list[GeomSpec]:
 
 def build(urdf: Path) -> str:
     """The MJCF text of JVRC-1 built from ``urdf``."""
-    from coexistence.robots.jvrc1 import JVRC1
+    from coexistence.robots.jvrc1 import JVRC1, JVRC1_ACTUATORS
 
     root = reduce_urdf(
         urdf,
@@ -156,7 +143,11 @@ def build(urdf: Path) -> str:
                               name=f"{side}_foot", rgba=COLORS["orange"]))  # fmt: skip
         geoms.append(GeomSpec(ankle, "box", (0.045, 0.04, 0.035), pos=(0.0, 0.0, -0.05),
                               rgba=COLORS["dark_gray"]))  # fmt: skip
-    gains = {b.joint.name: _gains(b.joint.name) for b in iter_bodies(root) if b.joint}
+    gains = {
+        b.joint.name: actuator_gains(JVRC1_ACTUATORS[b.joint.name])
+        for b in iter_bodies(root)
+        if b.joint
+    }
     robot = RobotMjcf(
         model_name="jvrc1",
         root=root,

@@ -22,11 +22,11 @@ from pathlib import Path
 import numpy as np
 
 from coexistence.robots.model_build.mjcf_writer import (
-    ActuatorGains,
     CameraSpec,
     GeomSpec,
     RobotMjcf,
     SiteSpec,
+    actuator_gains,
     to_xml,
     write,
 )
@@ -47,13 +47,10 @@ FINGERS = tuple(
 )  # fmt: skip
 WELDED = ("LHand", "RHand", *FINGERS)
 
-# Legs: 600 N m/rad (3x the first build). At 200 the loaded stance leg sags and lags enough
-# that the measured ZMP leaves the plan by several cm at the thesis timing (0.2/0.1 s) and the
-# IS-MPC walk falls within 10 s; at 600 it walks for 30 s (docs/fullbody.md, Walking). 2000
-# rings (the contact and the 10 ms IK updates excite it). kv/kp = 12.5 ms as before.
-LEG = ActuatorGains(kp=600.0, kv=7.5, armature=0.01, damping=0.05)
-ARM = ActuatorGains(kp=20.0, kv=0.4, armature=0.004, damping=0.02)
-HEAD = ActuatorGains(kp=15.0, kv=0.3, armature=0.004, damping=0.02)
+# Servo gains, torque and speed limits, armature: NAO_ACTUATORS (robots/nao.py, with sources).
+# Legs 600 N m/rad: at 200 the loaded stance leg sags and lags enough that the measured ZMP
+# leaves the plan by several cm at the thesis timing (0.2/0.1 s); 2000 rings (the contact and
+# the 10 ms IK updates excite it). kv/kp = 12.5 ms.
 
 BODY_GREY = (0.85, 0.85, 0.88, 1.0)
 ACCENT = (0.25, 0.45, 0.85, 1.0)
@@ -90,7 +87,7 @@ def geoms(foot_length: float, foot_width: float) -> list[GeomSpec]:
 
 def build(urdf: Path) -> str:
     """The MJCF text of NAO built from ``urdf``."""
-    from coexistence.robots.nao import NAO
+    from coexistence.robots.nao import NAO, NAO_ACTUATORS
 
     root = reduce_urdf(
         urdf,
@@ -104,18 +101,11 @@ def build(urdf: Path) -> str:
     # MuJoCo cameras look along -z with +y up; NAO's camera frame looks along +x, +z up.
     to_mj = np.array([[0.0, 0.0, -1.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
     cam_quat = tuple(matrix_to_quat(cam_pose[:3, :3] @ to_mj))
-    gains = {}
-    for b in _walk(root):
-        if b.joint is None:
-            continue
-        n = b.joint.name
-        gains[n] = (
-            HEAD
-            if n.startswith("Head")
-            else ARM
-            if ("Shoulder" in n or "Elbow" in n or "Wrist" in n)
-            else LEG
-        )
+    gains = {
+        b.joint.name: actuator_gains(NAO_ACTUATORS[b.joint.name])
+        for b in _walk(root)
+        if b.joint is not None
+    }
     robot = RobotMjcf(
         model_name="nao",
         root=root,

@@ -21,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
+from coexistence.robots.constants import JointActuator
 from coexistence.robots.model_build.urdf_tree import Body, iter_bodies, matrix_to_quat
 
 
@@ -73,13 +74,28 @@ class CameraSpec:
 @dataclass(frozen=True)
 class ActuatorGains:
     """Position-servo gains of one joint: ``kp`` (N m/rad), ``kv`` (N m s/rad), optional torque
-    limit (N m), armature (kg m^2) and passive damping (N m s/rad)."""
+    limit (N m, the actuator's ``forcerange``), armature (kg m^2), passive damping (N m s/rad),
+    and optional rated (continuous) torque (N m) and no-load speed (rad/s) of its motor.
+
+    A model whose actuators all have ``rated_torque`` and ``no_load_speed`` carries them as
+    the custom numerics ``actuator_rated_torque`` and ``actuator_no_load_speed`` (nu,), in
+    actuator order (read by :mod:`coexistence.plants.mujoco.actuators`)."""
 
     kp: float
     kv: float
     force_limit: float | None = None
     armature: float = 0.0
     damping: float = 0.0
+    rated_torque: float | None = None
+    no_load_speed: float | None = None
+
+
+def actuator_gains(actuator: JointActuator) -> ActuatorGains:
+    """The MJCF gains of a robot's :class:`JointActuator` (forcerange = its peak torque)."""
+    a = actuator
+    return ActuatorGains(kp=a.kp, kv=a.kv, force_limit=a.peak_torque, armature=a.armature,
+                         damping=a.damping, rated_torque=a.rated_torque,
+                         no_load_speed=a.no_load_speed)  # fmt: skip
 
 
 @dataclass
@@ -224,8 +240,19 @@ def to_xml(robot: RobotMjcf) -> str:
                 polycoef="0 1 0 0 0",
             )
 
-    act = ET.SubElement(mj, "actuator")
     joints = {b.joint.name: b.joint for b in iter_bodies(robot.root) if b.joint is not None}
+    actuated_gains = [robot.gains[n] for n in joint_names(robot.root) if n not in robot.unactuated]
+    if actuated_gains and all(
+        g.rated_torque is not None and g.no_load_speed is not None for g in actuated_gains
+    ):
+        custom = ET.SubElement(mj, "custom")
+        for key, values in (
+            ("actuator_rated_torque", [g.rated_torque for g in actuated_gains]),
+            ("actuator_no_load_speed", [g.no_load_speed for g in actuated_gains]),
+        ):
+            ET.SubElement(custom, "numeric", name=key, size=str(len(values)), data=_fmt(values))
+
+    act = ET.SubElement(mj, "actuator")
     for name in joint_names(robot.root):
         if name in robot.unactuated:
             continue

@@ -16,25 +16,25 @@
       <site name="imu" pos="0 0 0" />
       <body name="R_HIP_P_S" pos="0 -0.096 0">
         <inertial pos="0 0 0" mass="1" fullinertia="0.00196 0.00196 0.00196 0 0 0" />
-        <joint name="R_HIP_P" axis="0 1 0" range="-2.0944 0.785398" armature="0.1" damping="1" />
+        <joint name="R_HIP_P" axis="0 1 0" range="-2.0944 0.785398" armature="0.1925" damping="0.2" />
         <body name="R_HIP_R_S" pos="0 2.77556e-17 0">
           <inertial pos="0 0 0" mass="1" fullinertia="0.00196 0.00196 0.00196 0 0 0" />
-          <joint name="R_HIP_R" axis="1 0 0" range="-0.785398 0.349066" armature="0.1" damping="1" />
+          <joint name="R_HIP_R" axis="1 0 0" range="-0.785398 0.349066" armature="0.1813" damping="0.2" />
           <geom type="box" size="0.0536 0.0518 0.0713" rgba="0.7 0.7 0.72 1" pos="0 0 -0.0217" />
           <body name="R_HIP_Y_S" pos="0 2.77556e-17 0">
             <inertial pos="0.01 0 -0.22" mass="3" fullinertia="0.031925 0.034525 0.00865 0 0 0" />
-            <joint name="R_HIP_Y" axis="0 0 1" range="-0.523599 0.785398" armature="0.1" damping="1" />
+            <joint name="R_HIP_Y" axis="0 0 1" range="-0.523599 0.785398" armature="0.1237" damping="0.2" />
             <geom type="capsule" size="0.0542" rgba="0.3 0.3 0.33 1" fromto="0.0089 0 -0.3548 0.0089 0 -0.113" />
             <body name="R_KNEE_S" pos="-0.02 2.77556e-17 -0.389">
               <inertial pos="0.04 0 -0.16" mass="3" fullinertia="0.031925 0.034525 0.00865 0 0 0" />
-              <joint name="R_KNEE" axis="0 1 0" range="0 2.61799" armature="0.1" damping="1" />
+              <joint name="R_KNEE" axis="0 1 0" range="0 2.61799" armature="0.1305" damping="0.2" />
               <geom type="capsule" size="0.051" rgba="1 0.5 0 1" fromto="0.0387 0 -0.336 0.0387 0 -0.0535" />
               <body name="R_ANKLE_R_S" pos="0.04 1.11022e-16 -0.357">
                 <inertial pos="0 0 0" mass="1" fullinertia="0.00064 0.00064 0.00064 0 0 0" />
-                <joint name="R_ANKLE_R" axis="1 0 0" range="-0.610865 0.785398" armature="0.1" damping="1" />
+                <joint name="R_ANKLE_R" axis="1 0 0" range="-0.610865 0.785398" armature="0.0653" damping="0.2" />
                 <body name="R_ANKLE_P_S" pos="-1.73472e-17 -4.44089e-16 -1.11022e-16">
                   <inertial pos="0.03 0 -0.07" mass="1.5" fullinertia="0.00141667 0.00561667 0.00621667 0 0 0" />
-                  <joint name="R_ANKLE_P" axis="0 1 0" range="-1.48353 0.959931" armature="0.1" damping="1" />
+                  <joint name="R_ANKLE_P" axis="0 1 0" range="-1.48353 0.959931" armature="0.1337" damping="0.2" />
                   <geom name="right_foot" type="box" size="0.11 0.06 0.015" rgba="1 0.5 0 1" pos="0.03 0 -0.09" />
                   <geom type="box" size="0.045 0.04 0.035" rgba="0.3 0.3 0.33 1" pos="0 0 -0.05" />
                   <site name="right_sole" pos="0.03 0 -0.105" />
@@ -46,25 +46,25 @@
       </body>
       <body name="L_HIP_P_S" pos="0 0.096 0">
         <inertial pos="0 0 0" mass="1" fullinertia="0.00196 0.00196 0.00196 0 0 0" />
-        <joint name="L_HIP_P" axis="0 1 0" range="-2.0944 0.785398" armature="0.1" damping="1" />
+        <joint name="L_HIP_P" axis="0 1 0" range="-2.0944 0.785398" armature="0.1925" damping="0.2" />
         <body name="L_HIP_R_S" pos="0 -2.77556e-17 0">
           <inertial pos="0 0 0" mass="1" fullinertia="0.00196 0.00196 0.00196 0 0 0" />
-          <joint name="L_HIP_R" axis="1 0 0" range="-0.349066 0.785398" armature="0.1" damping="1" />
+          <joint name="L_HIP_R" axis="1 0 0" range="-0.349066 0.785398" armature="0.1813" damping="0.2" />
           <geom type="box" size="0.0536 0.0518 0.0713" rgba="0.7 0.7 0.72 1" pos="0 0 -0.0217" />
           <body name="L_HIP_Y_S" pos="0 -2.77556e-17 0">
             <inertial pos="0.01 0 -0.22" mass="3" fullinertia="0.031925 0.034525 0.00865 0 0 0" />
-            <joint name="L_HIP_Y" axis="0 0 1" range="-0.785398 0.523599" armature="0.1" damping="1" />
+            <joint name="L_HIP_Y" axis="0 0 1" range="-0.785398 0.523599" armature="0.1237" damping="0.2" />
             <geom type="capsule" size="0.0542" rgba="0.3 0.3 0.33 1" fromto="0.0089 0 -0.3548 0.0089 0 -0.113" />
             <body name="L_KNEE_S" pos="-0.02 -2.77556e-17 -0.389">
               <inertial pos="0.04 0 -0.16" mass="3" fullinertia="0.031925 0.034525 0.00865 0 0 0" />
-              <joint name="L_KNEE" axis="0 1 0" range="0 2.61799" armature="0.1" damping="1" />
+              <joint name="L_KNEE" axis="0 1 0" range="0 2.61799" armature="0.1305" damping="0.2" />
               <geom type="capsule" size="0.051" rgba="1 0.5 0 1" fromto="0.0387 0 -0.336 0.0387 0 -0.0535" />
               <body name="L_ANKLE_R_S" pos="0.04 1.52656e-16 -0.357">
                 <inertial pos="0 0 0" mass="1" fullinertia="0.00064 0.00064 0.00064 0 0 0" />
-                <joint name="L_ANKLE_R" axis="1 0 0" range="-0.785398 0.610865" armature="0.1" damping="1" />
+                <joint name="L_ANKLE_R" axis="1 0 0" range="-0.785398 0.610865" armature="0.0653" damping="0.2" />
                 <body name="L_ANKLE_P_S" pos="-4.85723e-17 3.60822e-16 -2.22045e-16">
                   <inertial pos="0.03 0 -0.07" mass="1.5" fullinertia="0.00141667 0.00561667 0.00621667 0 0 0" />
-                  <joint name="L_ANKLE_P" axis="0 1 0" range="-1.48353 0.959931" armature="0.1" damping="1" />
+                  <joint name="L_ANKLE_P" axis="0 1 0" range="-1.48353 0.959931" armature="0.1337" damping="0.2" />
                   <geom name="left_foot" type="box" size="0.11 0.06 0.015" rgba="1 0.5 0 1" pos="0.03 0 -0.09" />
                   <geom type="box" size="0.045 0.04 0.035" rgba="0.3 0.3 0.33 1" pos="0 0 -0.05" />
                   <site name="left_sole" pos="0.03 0 -0.105" />
@@ -76,25 +76,25 @@
       </body>
       <body name="WAIST_Y_S" pos="0 0 0.192">
         <inertial pos="0 0 -0.07" mass="1" fullinertia="0.00173333 0.00173333 0.0032 0 0 0" />
-        <joint name="WAIST_Y" axis="0 0 1" range="-0.785398 0.785398" armature="0.1" damping="1" />
+        <joint name="WAIST_Y" axis="0 0 1" range="-0.785398 0.785398" armature="0.1221" damping="0.2" />
         <geom type="box" size="0.063 0.072 0.0623" rgba="0.3 0.3 0.33 1" pos="0 0 -0.0423" />
         <body name="WAIST_P_S" pos="0 0 -1.11022e-16">
           <inertial pos="0 0 0" mass="1" fullinertia="0.00245 0.002425 0.002425 0 0 0" />
-          <joint name="WAIST_P" axis="0 1 0" range="-0.523599 1.0472" armature="0.1" damping="1" />
+          <joint name="WAIST_P" axis="0 1 0" range="-0.523599 1.0472" armature="0.1813" damping="0.2" />
           <body name="WAIST_R_S" pos="0 0 -1.11022e-16">
             <inertial pos="0.02 0 0.24" mass="10" fullinertia="0.157083 0.101083 0.136667 0 0 0" />
-            <joint name="WAIST_R" axis="1 0 0" range="-0.872665 0.872665" armature="0.1" damping="1" />
+            <joint name="WAIST_R" axis="1 0 0" range="-0.872665 0.872665" armature="0.1054" damping="0.2" />
             <geom type="box" size="0.0914 0.1593 0.1959" rgba="1 0.5 0 1" pos="0.0129 0 0.1577" />
             <body name="NECK_Y_S" pos="-0.003 0 0.453">
               <inertial pos="0 0 -0.05" mass="0.5" fullinertia="0.000729167 0.000729167 0.000625 0 0 0" />
-              <joint name="NECK_Y" axis="0 0 1" range="-1.22173 1.22173" armature="0.02" damping="0.2" />
+              <joint name="NECK_Y" axis="0 0 1" range="-1.22173 1.22173" armature="0.0567" damping="0.2" />
               <geom type="box" size="0.0436 0.0518 0.0649" rgba="0.3 0.3 0.33 1" pos="-0.0115 0 -0.0361" />
               <body name="NECK_R_S" pos="8.23994e-18 0 2.22045e-16">
                 <inertial pos="0 0 0" mass="0.5" fullinertia="0.0005 0.0005 0.0005 0 0 0" />
-                <joint name="NECK_R" axis="1 0 0" range="-0.872665 0.872665" armature="0.02" damping="0.2" />
+                <joint name="NECK_R" axis="1 0 0" range="-0.872665 0.872665" armature="0.0596" damping="0.2" />
                 <body name="NECK_P_S" pos="8.23994e-18 0 2.22045e-16">
                   <inertial pos="0.01 0 0.11" mass="2" fullinertia="0.00968 0.00968 0.00968 0 0 0" />
-                  <joint name="NECK_P" axis="0 1 0" range="-0.872665 1.0472" armature="0.02" damping="0.2" />
+                  <joint name="NECK_P" axis="0 1 0" range="-0.872665 1.0472" armature="0.0596" damping="0.2" />
                   <geom type="box" size="0.0884 0.0887 0.1033" rgba="0.3 0.3 0.33 1" pos="0.0134 0 0.0976" />
                   <site name="gaze" pos="0.1 0 0.09" quat="0.965924 2.46314e-06 0.258826 -9.19227e-06" />
                   <camera name="head_camera" pos="0.1 0 0.09" quat="0.612363 0.353549 -0.353549 -0.612386" fovy="60" />
@@ -103,29 +103,29 @@
             </body>
             <body name="R_SHOULDER_P_S" pos="0 -0.24 0.33">
               <inertial pos="0 0 0" mass="1" fullinertia="0.00196 0.00196 0.00196 0 0 0" />
-              <joint name="R_SHOULDER_P" axis="0 1 0" range="-3.14159 1.0472" armature="0.05" damping="0.5" />
+              <joint name="R_SHOULDER_P" axis="0 1 0" range="-3.14159 1.0472" armature="0.121" damping="0.2" />
               <geom type="box" size="0.0536 0.0713 0.0517" rgba="0.7 0.7 0.72 1" pos="0 0.0217 0" />
               <body name="R_SHOULDER_R_S" pos="0 -2.77556e-17 -7.77156e-16">
                 <inertial pos="0 0 0" mass="1" fullinertia="0.00196 0.00196 0.00196 0 0 0" />
-                <joint name="R_SHOULDER_R" axis="1 0 0" range="-1.74533 0.174533" armature="0.05" damping="0.5" />
+                <joint name="R_SHOULDER_R" axis="1 0 0" range="-1.74533 0.174533" armature="0.121" damping="0.2" />
                 <body name="R_SHOULDER_Y_S" pos="0 -2.77556e-17 -7.77156e-16">
                   <inertial pos="-0.01 0 -0.19" mass="2" fullinertia="0.01365 0.0146 0.00635 0 0 0" />
-                  <joint name="R_SHOULDER_Y" axis="0 0 1" range="-1.5708 1.5708" armature="0.05" damping="0.5" />
+                  <joint name="R_SHOULDER_Y" axis="0 0 1" range="-1.5708 1.5708" armature="0.1231" damping="0.2" />
                   <geom type="capsule" size="0.0388" rgba="1 0.5 0 1" fromto="-0.0114 0 -0.2862 -0.0114 0 -0.0389" />
                   <body name="R_ELBOW_P_S" pos="0.004 2.77556e-17 -0.305">
                     <inertial pos="-0.02 0 -0.1" mass="1" fullinertia="0.010675 0.010675 0.0027 0 0 0" />
-                    <joint name="R_ELBOW_P" axis="0 1 0" range="-2.53073 0" armature="0.05" damping="0.5" />
+                    <joint name="R_ELBOW_P" axis="0 1 0" range="-2.53073 0" armature="0.1054" damping="0.2" />
                     <geom type="capsule" size="0.0359" rgba="0.3 0.3 0.33 1" fromto="-0.0172 0 -0.1704 -0.0172 0 -0.0384" />
                     <body name="R_ELBOW_Y_S" pos="-0.004 -4.996e-16 -0.239">
                       <inertial pos="0 0 0" mass="1" fullinertia="0.00064 0.00064 0.00064 0 0 0" />
-                      <joint name="R_ELBOW_Y" axis="0 0 1" range="-1.91986 1.91986" armature="0.05" damping="0.5" />
+                      <joint name="R_ELBOW_Y" axis="0 0 1" range="-1.91986 1.91986" armature="0.124" damping="0.2" />
                       <geom type="box" size="0.0257 0.027 0.036" rgba="0.7 0.7 0.72 1" pos="0 0 0.01" />
                       <body name="R_WRIST_R_S" pos="0 2.77556e-16 -1.80411e-16">
                         <inertial pos="0 0 0" mass="0.5" fullinertia="0.00032 0.00032 0.00032 0 0 0" />
-                        <joint name="R_WRIST_R" axis="1 0 0" range="-1.91986 1.91986" armature="0.05" damping="0.5" />
+                        <joint name="R_WRIST_R" axis="1 0 0" range="-1.91986 1.91986" armature="0.0876" damping="0.2" />
                         <body name="R_WRIST_Y_S" pos="0 2.77556e-16 -1.80411e-16">
                           <inertial pos="0 0.00552941 -0.111882" mass="1.7" fullinertia="0.0036715 0.00423308 0.00136092 -5.48877e-19 0 -0.000303494" />
-                          <joint name="R_WRIST_Y" axis="0 0 1" range="-2.61799 2.61799" armature="0.05" damping="0.5" />
+                          <joint name="R_WRIST_Y" axis="0 0 1" range="-2.61799 2.61799" armature="0.124" damping="0.2" />
                           <geom type="box" size="0.0315 0.0209 0.0419" rgba="1 0.5 0 1" pos="0 0.0083 -0.0465" />
                           <geom type="capsule" size="0.0081" rgba="0.7 0.7 0.72 1" fromto="0 0.0231 -0.1119 0 0.0231 -0.0831" />
                           <geom type="capsule" size="0.0081" rgba="0.7 0.7 0.72 1" fromto="0 0.0231 -0.1569 0 0.0231 -0.1281" />
@@ -143,29 +143,29 @@
             </body>
             <body name="L_SHOULDER_P_S" pos="0 0.24 0.33">
               <inertial pos="0 0 0" mass="1" fullinertia="0.00196 0.00196 0.00196 0 0 0" />
-              <joint name="L_SHOULDER_P" axis="0 1 0" range="-3.14159 1.0472" armature="0.05" damping="0.5" />
+              <joint name="L_SHOULDER_P" axis="0 1 0" range="-3.14159 1.0472" armature="0.121" damping="0.2" />
               <geom type="box" size="0.0536 0.0713 0.0517" rgba="0.7 0.7 0.72 1" pos="0 -0.0217 0" />
               <body name="L_SHOULDER_R_S" pos="0 2.77556e-17 -5.55112e-16">
                 <inertial pos="0 0 0" mass="1" fullinertia="0.00196 0.00196 0.00196 0 0 0" />
-                <joint name="L_SHOULDER_R" axis="1 0 0" range="-0.174533 1.74533" armature="0.05" damping="0.5" />
+                <joint name="L_SHOULDER_R" axis="1 0 0" range="-0.174533 1.74533" armature="0.121" damping="0.2" />
                 <body name="L_SHOULDER_Y_S" pos="0 2.77556e-17 -5.55112e-16">
                   <inertial pos="-0.01 0 -0.19" mass="2" fullinertia="0.01365 0.0146 0.00635 0 0 0" />
-                  <joint name="L_SHOULDER_Y" axis="0 0 1" range="-1.5708 1.5708" armature="0.05" damping="0.5" />
+                  <joint name="L_SHOULDER_Y" axis="0 0 1" range="-1.5708 1.5708" armature="0.1231" damping="0.2" />
                   <geom type="capsule" size="0.0388" rgba="1 0.5 0 1" fromto="-0.0114 0 -0.2862 -0.0114 0 -0.0389" />
                   <body name="L_ELBOW_P_S" pos="0.004 -2.77556e-17 -0.305">
                     <inertial pos="-0.02 0 -0.1" mass="1" fullinertia="0.010675 0.010675 0.0027 0 0 0" />
-                    <joint name="L_ELBOW_P" axis="0 1 0" range="-2.53073 0" armature="0.05" damping="0.5" />
+                    <joint name="L_ELBOW_P" axis="0 1 0" range="-2.53073 0" armature="0.1054" damping="0.2" />
                     <geom type="capsule" size="0.0359" rgba="0.3 0.3 0.33 1" fromto="-0.0172 0 -0.1704 -0.0172 0 -0.0384" />
                     <body name="L_ELBOW_Y_S" pos="-0.004 3.88578e-16 -0.239">
                       <inertial pos="0 0 0" mass="1" fullinertia="0.00064 0.00064 0.00064 0 0 0" />
-                      <joint name="L_ELBOW_Y" axis="0 0 1" range="-1.91986 1.91986" armature="0.05" damping="0.5" />
+                      <joint name="L_ELBOW_Y" axis="0 0 1" range="-1.91986 1.91986" armature="0.124" damping="0.2" />
                       <geom type="box" size="0.0257 0.027 0.036" rgba="0.7 0.7 0.72 1" pos="0 0 0.01" />
                       <body name="L_WRIST_R_S" pos="0 -2.77556e-16 -1.80411e-16">
                         <inertial pos="0 0 0" mass="0.5" fullinertia="0.00032 0.00032 0.00032 0 0 0" />
-                        <joint name="L_WRIST_R" axis="1 0 0" range="-1.91986 1.91986" armature="0.05" damping="0.5" />
+                        <joint name="L_WRIST_R" axis="1 0 0" range="-1.91986 1.91986" armature="0.0876" damping="0.2" />
                         <body name="L_WRIST_Y_S" pos="0 -2.77556e-16 -1.80411e-16">
                           <inertial pos="0 -0.00552941 -0.111882" mass="1.7" fullinertia="0.0036715 0.00423308 0.00136092 -5.55654e-19 0 0.000303494" />
-                          <joint name="L_WRIST_Y" axis="0 0 1" range="-2.61799 2.61799" armature="0.05" damping="0.5" />
+                          <joint name="L_WRIST_Y" axis="0 0 1" range="-2.61799 2.61799" armature="0.124" damping="0.2" />
                           <geom type="box" size="0.0315 0.0209 0.0419" rgba="1 0.5 0 1" pos="0 -0.0083 -0.0465" />
                           <geom type="capsule" size="0.0081" rgba="0.7 0.7 0.72 1" fromto="0 -0.0229 -0.1119 0 -0.0229 -0.0831" />
                           <geom type="capsule" size="0.0081" rgba="0.7 0.7 0.72 1" fromto="0 -0.0229 -0.1569 0 -0.0229 -0.1281" />
@@ -186,39 +186,43 @@
       </body>
     </body>
   </worldbody>
+  <custom>
+    <numeric name="actuator_rated_torque" size="32" data="100 100 100 100 100 100 100 100 100 100 100 100 100 100 100 100 100 100 100 100 100 100 100 100 100 100 100 100 100 100 100 100" />
+    <numeric name="actuator_no_load_speed" size="32" data="12.5664 8.90117 8.90117 14.6608 15.1844 14.1844 12.5664 8.90117 8.90117 14.6608 15.1844 14.1844 8.90117 8.90117 9.42477 5.23598 5.75958 5.75958 8.90117 8.90117 4.18879 9.42477 3.66519 5.75958 3.66519 8.90117 8.90117 4.18879 9.42477 3.66519 5.75958 3.66519" />
+  </custom>
   <actuator>
-    <position name="R_HIP_P" joint="R_HIP_P" kp="10000" kv="150" ctrlrange="-2.0944 0.785398" />
-    <position name="R_HIP_R" joint="R_HIP_R" kp="10000" kv="150" ctrlrange="-0.785398 0.349066" />
-    <position name="R_HIP_Y" joint="R_HIP_Y" kp="10000" kv="150" ctrlrange="-0.523599 0.785398" />
-    <position name="R_KNEE" joint="R_KNEE" kp="10000" kv="150" ctrlrange="0 2.61799" />
-    <position name="R_ANKLE_R" joint="R_ANKLE_R" kp="10000" kv="150" ctrlrange="-0.610865 0.785398" />
-    <position name="R_ANKLE_P" joint="R_ANKLE_P" kp="10000" kv="150" ctrlrange="-1.48353 0.959931" />
-    <position name="L_HIP_P" joint="L_HIP_P" kp="10000" kv="150" ctrlrange="-2.0944 0.785398" />
-    <position name="L_HIP_R" joint="L_HIP_R" kp="10000" kv="150" ctrlrange="-0.349066 0.785398" />
-    <position name="L_HIP_Y" joint="L_HIP_Y" kp="10000" kv="150" ctrlrange="-0.785398 0.523599" />
-    <position name="L_KNEE" joint="L_KNEE" kp="10000" kv="150" ctrlrange="0 2.61799" />
-    <position name="L_ANKLE_R" joint="L_ANKLE_R" kp="10000" kv="150" ctrlrange="-0.785398 0.610865" />
-    <position name="L_ANKLE_P" joint="L_ANKLE_P" kp="10000" kv="150" ctrlrange="-1.48353 0.959931" />
-    <position name="WAIST_Y" joint="WAIST_Y" kp="5000" kv="100" ctrlrange="-0.785398 0.785398" />
-    <position name="WAIST_P" joint="WAIST_P" kp="5000" kv="100" ctrlrange="-0.523599 1.0472" />
-    <position name="WAIST_R" joint="WAIST_R" kp="5000" kv="100" ctrlrange="-0.872665 0.872665" />
-    <position name="NECK_Y" joint="NECK_Y" kp="100" kv="3" ctrlrange="-1.22173 1.22173" />
-    <position name="NECK_R" joint="NECK_R" kp="100" kv="3" ctrlrange="-0.872665 0.872665" />
-    <position name="NECK_P" joint="NECK_P" kp="100" kv="3" ctrlrange="-0.872665 1.0472" />
-    <position name="R_SHOULDER_P" joint="R_SHOULDER_P" kp="300" kv="8" ctrlrange="-3.14159 1.0472" />
-    <position name="R_SHOULDER_R" joint="R_SHOULDER_R" kp="300" kv="8" ctrlrange="-1.74533 0.174533" />
-    <position name="R_SHOULDER_Y" joint="R_SHOULDER_Y" kp="300" kv="8" ctrlrange="-1.5708 1.5708" />
-    <position name="R_ELBOW_P" joint="R_ELBOW_P" kp="300" kv="8" ctrlrange="-2.53073 0" />
-    <position name="R_ELBOW_Y" joint="R_ELBOW_Y" kp="300" kv="8" ctrlrange="-1.91986 1.91986" />
-    <position name="R_WRIST_R" joint="R_WRIST_R" kp="300" kv="8" ctrlrange="-1.91986 1.91986" />
-    <position name="R_WRIST_Y" joint="R_WRIST_Y" kp="300" kv="8" ctrlrange="-2.61799 2.61799" />
-    <position name="L_SHOULDER_P" joint="L_SHOULDER_P" kp="300" kv="8" ctrlrange="-3.14159 1.0472" />
-    <position name="L_SHOULDER_R" joint="L_SHOULDER_R" kp="300" kv="8" ctrlrange="-0.174533 1.74533" />
-    <position name="L_SHOULDER_Y" joint="L_SHOULDER_Y" kp="300" kv="8" ctrlrange="-1.5708 1.5708" />
-    <position name="L_ELBOW_P" joint="L_ELBOW_P" kp="300" kv="8" ctrlrange="-2.53073 0" />
-    <position name="L_ELBOW_Y" joint="L_ELBOW_Y" kp="300" kv="8" ctrlrange="-1.91986 1.91986" />
-    <position name="L_WRIST_R" joint="L_WRIST_R" kp="300" kv="8" ctrlrange="-1.91986 1.91986" />
-    <position name="L_WRIST_Y" joint="L_WRIST_Y" kp="300" kv="8" ctrlrange="-2.61799 2.61799" />
+    <position name="R_HIP_P" joint="R_HIP_P" kp="5000" kv="30" ctrlrange="-2.0944 0.785398" forcerange="-100 100" />
+    <position name="R_HIP_R" joint="R_HIP_R" kp="5000" kv="30" ctrlrange="-0.785398 0.349066" forcerange="-100 100" />
+    <position name="R_HIP_Y" joint="R_HIP_Y" kp="5000" kv="30" ctrlrange="-0.523599 0.785398" forcerange="-100 100" />
+    <position name="R_KNEE" joint="R_KNEE" kp="6000" kv="50" ctrlrange="0 2.61799" forcerange="-100 100" />
+    <position name="R_ANKLE_R" joint="R_ANKLE_R" kp="3000" kv="20" ctrlrange="-0.610865 0.785398" forcerange="-100 100" />
+    <position name="R_ANKLE_P" joint="R_ANKLE_P" kp="3000" kv="20" ctrlrange="-1.48353 0.959931" forcerange="-100 100" />
+    <position name="L_HIP_P" joint="L_HIP_P" kp="5000" kv="30" ctrlrange="-2.0944 0.785398" forcerange="-100 100" />
+    <position name="L_HIP_R" joint="L_HIP_R" kp="5000" kv="30" ctrlrange="-0.349066 0.785398" forcerange="-100 100" />
+    <position name="L_HIP_Y" joint="L_HIP_Y" kp="5000" kv="30" ctrlrange="-0.785398 0.523599" forcerange="-100 100" />
+    <position name="L_KNEE" joint="L_KNEE" kp="6000" kv="50" ctrlrange="0 2.61799" forcerange="-100 100" />
+    <position name="L_ANKLE_R" joint="L_ANKLE_R" kp="3000" kv="20" ctrlrange="-0.785398 0.610865" forcerange="-100 100" />
+    <position name="L_ANKLE_P" joint="L_ANKLE_P" kp="3000" kv="20" ctrlrange="-1.48353 0.959931" forcerange="-100 100" />
+    <position name="WAIST_Y" joint="WAIST_Y" kp="5000" kv="32" ctrlrange="-0.785398 0.785398" forcerange="-100 100" />
+    <position name="WAIST_P" joint="WAIST_P" kp="5000" kv="32" ctrlrange="-0.523599 1.0472" forcerange="-100 100" />
+    <position name="WAIST_R" joint="WAIST_R" kp="5000" kv="32" ctrlrange="-0.872665 0.872665" forcerange="-100 100" />
+    <position name="NECK_Y" joint="NECK_Y" kp="1000" kv="21" ctrlrange="-1.22173 1.22173" forcerange="-100 100" />
+    <position name="NECK_R" joint="NECK_R" kp="1000" kv="21" ctrlrange="-0.872665 0.872665" forcerange="-100 100" />
+    <position name="NECK_P" joint="NECK_P" kp="1000" kv="21" ctrlrange="-0.872665 1.0472" forcerange="-100 100" />
+    <position name="R_SHOULDER_P" joint="R_SHOULDER_P" kp="1100" kv="70" ctrlrange="-3.14159 1.0472" forcerange="-100 100" />
+    <position name="R_SHOULDER_R" joint="R_SHOULDER_R" kp="1100" kv="70" ctrlrange="-1.74533 0.174533" forcerange="-100 100" />
+    <position name="R_SHOULDER_Y" joint="R_SHOULDER_Y" kp="1100" kv="70" ctrlrange="-1.5708 1.5708" forcerange="-100 100" />
+    <position name="R_ELBOW_P" joint="R_ELBOW_P" kp="1200" kv="80" ctrlrange="-2.53073 0" forcerange="-100 100" />
+    <position name="R_ELBOW_Y" joint="R_ELBOW_Y" kp="1200" kv="80" ctrlrange="-1.91986 1.91986" forcerange="-100 100" />
+    <position name="R_WRIST_R" joint="R_WRIST_R" kp="500" kv="24" ctrlrange="-1.91986 1.91986" forcerange="-100 100" />
+    <position name="R_WRIST_Y" joint="R_WRIST_Y" kp="500" kv="24" ctrlrange="-2.61799 2.61799" forcerange="-100 100" />
+    <position name="L_SHOULDER_P" joint="L_SHOULDER_P" kp="1100" kv="70" ctrlrange="-3.14159 1.0472" forcerange="-100 100" />
+    <position name="L_SHOULDER_R" joint="L_SHOULDER_R" kp="1100" kv="70" ctrlrange="-0.174533 1.74533" forcerange="-100 100" />
+    <position name="L_SHOULDER_Y" joint="L_SHOULDER_Y" kp="1100" kv="70" ctrlrange="-1.5708 1.5708" forcerange="-100 100" />
+    <position name="L_ELBOW_P" joint="L_ELBOW_P" kp="1200" kv="80" ctrlrange="-2.53073 0" forcerange="-100 100" />
+    <position name="L_ELBOW_Y" joint="L_ELBOW_Y" kp="1200" kv="80" ctrlrange="-1.91986 1.91986" forcerange="-100 100" />
+    <position name="L_WRIST_R" joint="L_WRIST_R" kp="500" kv="24" ctrlrange="-1.91986 1.91986" forcerange="-100 100" />
+    <position name="L_WRIST_Y" joint="L_WRIST_Y" kp="500" kv="24" ctrlrange="-2.61799 2.61799" forcerange="-100 100" />
   </actuator>
   <keyframe>
     <key name="stand" qpos="-0.038839 0 0.751775 1 0 -1e-06 0 -0.569753 0.000675 -0.001843 1.21959 -0.001962 -0.649833 -0.569753 -0.000675 0.001843 1.21959 0.001962 -0.649833 0 2e-06 0 0 0 0.002864 0.039993 -0.188045 0.010293 -0.451068 0.000503 0.003432 0.00047 0.039993 0.188045 -0.010293 -0.451068 -0.000503 -0.003432 -0.00047" ctrl="-0.569753 0.000675 -0.001843 1.21959 -0.001962 -0.649833 -0.569753 -0.000675 0.001843 1.21959 0.001962 -0.649833 0 2e-06 0 0 0 0.002864 0.039993 -0.188045 0.010293 -0.451068 0.000503 0.003432 0.00047 0.039993 0.188045 -0.010293 -0.451068 -0.000503 -0.003432 -0.00047" />

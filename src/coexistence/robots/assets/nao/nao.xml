@@ -137,30 +137,34 @@
   <equality>
     <joint name="RHipYawPitch_equals_LHipYawPitch" joint1="RHipYawPitch" joint2="LHipYawPitch" polycoef="0 1 0 0 0" />
   </equality>
+  <custom>
+    <numeric name="actuator_rated_torque" size="23" data="0.510918 0.588948 2.47599 2.47599 1.60945 1.60945 1.60945 2.47599 2.47599 1.60945 1.60945 1.60945 2.47599 0.510918 0.588948 0.510918 0.588948 0.4075 0.510918 0.588948 0.510918 0.588948 0.4075" />
+    <numeric name="actuator_no_load_speed" size="23" data="8.26797 7.19407 4.16174 4.16174 6.40239 6.40239 6.40239 4.16174 4.16174 6.40239 6.40239 6.40239 4.16174 8.26797 7.19407 8.26797 7.19407 24.6229 8.26797 7.19407 8.26797 7.19407 24.6229" />
+  </custom>
   <actuator>
-    <position name="HeadYaw" joint="HeadYaw" kp="15" kv="0.3" ctrlrange="-2.08567 2.08567" />
-    <position name="HeadPitch" joint="HeadPitch" kp="15" kv="0.3" ctrlrange="-0.671952 0.514872" />
-    <position name="LHipYawPitch" joint="LHipYawPitch" kp="600" kv="7.5" ctrlrange="-1.14529 0.740718" />
-    <position name="LHipRoll" joint="LHipRoll" kp="600" kv="7.5" ctrlrange="-0.379435 0.79046" />
-    <position name="LHipPitch" joint="LHipPitch" kp="600" kv="7.5" ctrlrange="-1.53589 0.48398" />
-    <position name="LKneePitch" joint="LKneePitch" kp="600" kv="7.5" ctrlrange="-0.0923279 2.11255" />
-    <position name="LAnklePitch" joint="LAnklePitch" kp="600" kv="7.5" ctrlrange="-1.18944 0.922581" />
-    <position name="LAnkleRoll" joint="LAnkleRoll" kp="600" kv="7.5" ctrlrange="-0.397761 0.768992" />
-    <position name="RHipRoll" joint="RHipRoll" kp="600" kv="7.5" ctrlrange="-0.79046 0.379435" />
-    <position name="RHipPitch" joint="RHipPitch" kp="600" kv="7.5" ctrlrange="-1.53589 0.48398" />
-    <position name="RKneePitch" joint="RKneePitch" kp="600" kv="7.5" ctrlrange="-0.0923279 2.11255" />
-    <position name="RAnklePitch" joint="RAnklePitch" kp="600" kv="7.5" ctrlrange="-1.1863 0.932006" />
-    <position name="RAnkleRoll" joint="RAnkleRoll" kp="600" kv="7.5" ctrlrange="-0.768992 0.397761" />
-    <position name="LShoulderPitch" joint="LShoulderPitch" kp="20" kv="0.4" ctrlrange="-2.08567 2.08567" />
-    <position name="LShoulderRoll" joint="LShoulderRoll" kp="20" kv="0.4" ctrlrange="-0.314159 1.32645" />
-    <position name="LElbowYaw" joint="LElbowYaw" kp="20" kv="0.4" ctrlrange="-2.08567 2.08567" />
-    <position name="LElbowRoll" joint="LElbowRoll" kp="20" kv="0.4" ctrlrange="-1.54462 -0.0349066" />
-    <position name="LWristYaw" joint="LWristYaw" kp="20" kv="0.4" ctrlrange="-1.82387 1.82387" />
-    <position name="RShoulderPitch" joint="RShoulderPitch" kp="20" kv="0.4" ctrlrange="-2.08567 2.08567" />
-    <position name="RShoulderRoll" joint="RShoulderRoll" kp="20" kv="0.4" ctrlrange="-1.32645 0.314159" />
-    <position name="RElbowYaw" joint="RElbowYaw" kp="20" kv="0.4" ctrlrange="-2.08567 2.08567" />
-    <position name="RElbowRoll" joint="RElbowRoll" kp="20" kv="0.4" ctrlrange="0.0349066 1.54462" />
-    <position name="RWristYaw" joint="RWristYaw" kp="20" kv="0.4" ctrlrange="-1.82387 1.82387" />
+    <position name="HeadYaw" joint="HeadYaw" kp="15" kv="0.3" ctrlrange="-2.08567 2.08567" forcerange="-2.26908 2.26908" />
+    <position name="HeadPitch" joint="HeadPitch" kp="15" kv="0.3" ctrlrange="-0.671952 0.514872" forcerange="-2.61562 2.61562" />
+    <position name="LHipYawPitch" joint="LHipYawPitch" kp="600" kv="7.5" ctrlrange="-1.14529 0.740718" forcerange="-11.9774 11.9774" />
+    <position name="LHipRoll" joint="LHipRoll" kp="600" kv="7.5" ctrlrange="-0.379435 0.79046" forcerange="-11.9774 11.9774" />
+    <position name="LHipPitch" joint="LHipPitch" kp="600" kv="7.5" ctrlrange="-1.53589 0.48398" forcerange="-7.78558 7.78558" />
+    <position name="LKneePitch" joint="LKneePitch" kp="600" kv="7.5" ctrlrange="-0.0923279 2.11255" forcerange="-7.78558 7.78558" />
+    <position name="LAnklePitch" joint="LAnklePitch" kp="600" kv="7.5" ctrlrange="-1.18944 0.922581" forcerange="-7.78558 7.78558" />
+    <position name="LAnkleRoll" joint="LAnkleRoll" kp="600" kv="7.5" ctrlrange="-0.397761 0.768992" forcerange="-11.9774 11.9774" />
+    <position name="RHipRoll" joint="RHipRoll" kp="600" kv="7.5" ctrlrange="-0.79046 0.379435" forcerange="-11.9774 11.9774" />
+    <position name="RHipPitch" joint="RHipPitch" kp="600" kv="7.5" ctrlrange="-1.53589 0.48398" forcerange="-7.78558 7.78558" />
+    <position name="RKneePitch" joint="RKneePitch" kp="600" kv="7.5" ctrlrange="-0.0923279 2.11255" forcerange="-7.78558 7.78558" />
+    <position name="RAnklePitch" joint="RAnklePitch" kp="600" kv="7.5" ctrlrange="-1.1863 0.932006" forcerange="-7.78558 7.78558" />
+    <position name="RAnkleRoll" joint="RAnkleRoll" kp="600" kv="7.5" ctrlrange="-0.768992 0.397761" forcerange="-11.9774 11.9774" />
+    <position name="LShoulderPitch" joint="LShoulderPitch" kp="20" kv="0.4" ctrlrange="-2.08567 2.08567" forcerange="-2.26908 2.26908" />
+    <position name="LShoulderRoll" joint="LShoulderRoll" kp="20" kv="0.4" ctrlrange="-0.314159 1.32645" forcerange="-2.61562 2.61562" />
+    <position name="LElbowYaw" joint="LElbowYaw" kp="20" kv="0.4" ctrlrange="-2.08567 2.08567" forcerange="-2.26908 2.26908" />
+    <position name="LElbowRoll" joint="LElbowRoll" kp="20" kv="0.4" ctrlrange="-1.54462 -0.0349066" forcerange="-2.61562 2.61562" />
+    <position name="LWristYaw" joint="LWristYaw" kp="20" kv="0.4" ctrlrange="-1.82387 1.82387" forcerange="-0.4075 0.4075" />
+    <position name="RShoulderPitch" joint="RShoulderPitch" kp="20" kv="0.4" ctrlrange="-2.08567 2.08567" forcerange="-2.26908 2.26908" />
+    <position name="RShoulderRoll" joint="RShoulderRoll" kp="20" kv="0.4" ctrlrange="-1.32645 0.314159" forcerange="-2.61562 2.61562" />
+    <position name="RElbowYaw" joint="RElbowYaw" kp="20" kv="0.4" ctrlrange="-2.08567 2.08567" forcerange="-2.26908 2.26908" />
+    <position name="RElbowRoll" joint="RElbowRoll" kp="20" kv="0.4" ctrlrange="0.0349066 1.54462" forcerange="-2.61562 2.61562" />
+    <position name="RWristYaw" joint="RWristYaw" kp="20" kv="0.4" ctrlrange="-1.82387 1.82387" forcerange="-0.4075 0.4075" />
   </actuator>
   <keyframe>
     <key name="stand" qpos="-0.011154 0 0.309417 1 0 0 0 0 0.003308 0 0 -0.443003 0.969533 -0.52653 0 0 0 -0.443003 0.969533 -0.52653 0 1.41192 0.186184 -1.19822 -0.491267 -0.000235 1.41192 -0.186184 1.19822 0.491267 0.000235" ctrl="0 0.003308 0 0 -0.443003 0.969533 -0.52653 0 0 -0.443003 0.969533 -0.52653 0 1.41192 0.186184 -1.19822 -0.491267 -0.000235 1.41192 -0.186184 1.19822 0.491267 0.000235" />
