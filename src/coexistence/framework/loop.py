@@ -44,6 +44,7 @@ from __future__ import annotations
 import dataclasses
 import logging
 import math
+import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Literal, Protocol, runtime_checkable
@@ -62,6 +63,13 @@ from coexistence.behaviors.evasion import (
     EvasionStrategy,
     check_feasibility,
     plan_evasion,
+)
+from coexistence.behaviors.evasion.choice import (
+    ChoiceOutcome,
+    EvasionChoice,
+    EvasionSafety,
+    choose_maneuver,
+    recheck,
 )
 from coexistence.behaviors.evasion.feasibility import MapClearance
 from coexistence.behaviors.footstep_adaptation import (
@@ -95,6 +103,10 @@ from coexistence.perception.fall_risk import (
     FallRiskFilter,
     FallRiskParameters,
     fall_risk,
+)
+from coexistence.perception.person_velocity import (
+    PersonVelocityEstimator,
+    VelocityFilterParameters,
 )
 from coexistence.safety import (
     Behavior,
@@ -197,6 +209,9 @@ class Observation(Protocol):
     """What :class:`Perception` reports (see :class:`coexistence.sim.perception.Observation`)."""
 
     @property
+    def time(self) -> float: ...
+
+    @property
     def d_uo(self) -> float: ...
 
     @property
@@ -239,6 +254,12 @@ class EvasionSettings:
     map_obstacles: tuple[Shape, ...] = ()
     clearance: MapClearance | None = None
     path: Literal["planning", "mpc"] = "planning"
+    safety: EvasionSafety | None = None
+    """The maneuver chosen from the predicted closest approach of every tracked person and
+    checked against the protective separation S_p (:mod:`coexistence.behaviors.evasion.
+    choice`); None: the thesis rule against the closest person, checked against the map only."""
+    tracking: VelocityFilterParameters | None = None
+    """The person-velocity estimator's model (needed with ``safety``)."""
 
 
 @dataclass(frozen=True)
@@ -333,6 +354,11 @@ class LoopStats:
     goals_reached: list[float] = field(default_factory=list)
     fall_plan: FallPlan | None = None
     fall_plan_time: float | None = None
+    choices: list[tuple[float, EvasionChoice]] = field(default_factory=list)
+    """Every predicted choice (time s, choice), with ``EvasionSettings.safety``."""
+    early_stops: list[float] = field(default_factory=list)
+    """Times (s) a maneuver in progress stopped because its remainder no longer kept the
+    protective separation."""
     min_half_plane_margin: float = math.inf
     """The smallest n_obs^T (p_f - B) (m) of eq. 5.14 over every cycle's planned footsteps
     and half-planes (inf: never constrained); >= 0 means no footstep in a forbidden region."""
@@ -367,6 +393,12 @@ class FrameworkLoop:
         self.step_width = step_width
         self.dt = control_period
         self.tracker = ClosestObjectTracker(window=evasion.params.detection.history_window)
+        if evasion.safety is not None and evasion.tracking is None:
+            raise CoexistenceError("EvasionSettings.safety needs EvasionSettings.tracking")
+        self.people = (
+            PersonVelocityEstimator(evasion.tracking) if evasion.tracking is not None else None
+        )
+        """The velocity estimates of every perceived object within d_track (None: off)."""
         self.stats = LoopStats()
         self._standing = StandingGenerator(feet, robot.measure().com)
         self.planned_gait = planned
@@ -426,6 +458,8 @@ class FrameworkLoop:
         self._sense_feet(t)
         seen = self.perception.observe(t, self.robot.world_com[:2])
         self.tracker.update(t, seen.closest, seen.closest_position)
+        if self.people is not None:
+            self.people.update(seen.time, self.robot.world_com[:2], seen.objects)
         op = self.operator(t)
         f_uc, chain = op.f_uc, op.contact_chain
         sensed = self.robot.contact()
@@ -756,22 +790,10 @@ class FrameworkLoop:
                 gait = self._maneuver.gait.stopped_at(t, state, self.step_width)
                 self._maneuver = _Maneuver(gait, PlannedGaitGenerator(gait), stopping=True)
             elif not self._maneuver.stopping and self._maneuver_record is not None:
-                report = check_feasibility(
-                    self._maneuver_record,
-                    self.evasion.map_obstacles,
-                    clearance=self.evasion.clearance,
-                    t=t,
-                )
-                self._f_evasion = report.f_evasion
+                self._f_evasion = self._still_feasible(t, self._maneuver_record)
             return False
         if self._evading is not None and self._maneuver_record is not None:
-            report = check_feasibility(
-                self._maneuver_record,
-                self.evasion.map_obstacles,
-                clearance=self.evasion.clearance,
-                t=t,
-            )
-            self._f_evasion = report.f_evasion
+            self._f_evasion = self._still_feasible(t, self._maneuver_record)
             return False
         request = out.request(EvasionRequest)
         if request is None or self._walk is not None:
@@ -782,17 +804,76 @@ class FrameworkLoop:
             return False
         return self._plan(t, state, track)
 
+    def _still_feasible(self, t: float, maneuver: EvasionManeuver) -> bool:
+        """f_evasion of a maneuver in progress: its remainder against the map and, with
+        ``EvasionSettings.safety``, against the protective separation (an early stop)."""
+        report = check_feasibility(
+            maneuver, self.evasion.map_obstacles, clearance=self.evasion.clearance, t=t
+        )
+        if not report.f_evasion:
+            return False
+        safety = self.evasion.safety
+        if safety is None or self.people is None:
+            return True
+        ahead = recheck(maneuver, t, self.people.estimates(t), safety, self.evasion.path)
+        if not ahead.keeps_protective_separation:
+            if self._f_evasion:
+                self.stats.early_stops.append(t)
+                _log.info(
+                    "t = %.2f s: evasion stopped early, S_p margin %.3f m",
+                    t,
+                    ahead.protective_margin,
+                )
+            return False
+        return True
+
+    def _choose(self, t: float, state: LipState) -> EvasionManeuver | None:
+        """The maneuver of the predicted closest approach (None: infeasible)."""
+        assert self.evasion.safety is not None and self.people is not None
+        left, right = self.feet
+        pose = np.array(
+            [*(0.5 * (left.position + right.position)), mean_angle([left.yaw, right.yaw])]
+        )
+        choice = choose_maneuver(
+            self.people.estimates(t),
+            t=t,
+            robot_pose=pose,
+            robot_xy=np.asarray(self.robot.world_com[:2], dtype=float),
+            robot_velocity=np.asarray(state.com_velocity, dtype=float),
+            strategy=self.evasion.strategy,
+            params=self.evasion.params,
+            safety=self.evasion.safety,
+            path=self.evasion.path,
+        )
+        self.stats.choices.append((t, choice))
+        if choice.outcome is not ChoiceOutcome.THESIS:
+            _log.info("t = %.2f s: evasion %s", t, choice.outcome.value)
+        return choice.maneuver
+
     def _plan(self, t: float, state: LipState, track: Track) -> bool:
         left, right = self.feet
         pose = (*(0.5 * (left.position + right.position)), mean_angle([left.yaw, right.yaw]))
+        clock = time.perf_counter()
         try:
-            maneuver = plan_evasion(
-                track,
-                pose,
-                strategy=self.evasion.strategy,
-                params=self.evasion.params,
-                start_time=t,
-            )
+            if self.evasion.safety is not None:
+                chosen = self._choose(t, state)
+                if chosen is None:
+                    self.stats.maneuvers += 1
+                    self.stats.infeasible += 1
+                    self.stats.response_times.append(time.perf_counter() - clock)
+                    self._f_evasion = False
+                    return False
+                maneuver = dataclasses.replace(
+                    chosen, planning_time=time.perf_counter() - clock
+                )
+            else:
+                maneuver = plan_evasion(
+                    track,
+                    pose,
+                    strategy=self.evasion.strategy,
+                    params=self.evasion.params,
+                    start_time=t,
+                )
         except CoexistenceError as error:
             _log.warning("evasion not planned at t = %.2f s: %s", t, error)
             self._f_evasion = False

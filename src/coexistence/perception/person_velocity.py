@@ -54,7 +54,7 @@ class VelocityFilterParameters:
     """
 
     position_noise: float = 0.01
-    acceleration_noise: float = 0.1
+    acceleration_noise: float = 0.005
     latency: float = 0.0
     initial_speed: float = DEFAULT_HUMAN_SPEED
     gate: float = 0.5

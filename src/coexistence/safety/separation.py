@@ -25,6 +25,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+from numpy.typing import NDArray
+
 from coexistence.errors import require_non_negative, require_positive
 
 #: Human walking speed assumed when it is not measured, m/s (ISO 13855, ISO/TS 15066).
@@ -147,4 +150,24 @@ def protective_separation_distance(
         + params.intrusion_distance
         + params.human_uncertainty
         + params.robot_uncertainty
+    )
+
+
+def protective_separation_distances(
+    params: SeparationParameters,
+    *,
+    human_speed: NDArray[np.float64],
+    robot_speed: NDArray[np.float64],
+    stopping_time: float,
+    stopping_distance: NDArray[np.float64] | float,
+) -> NDArray[np.float64]:
+    """S_p (m) elementwise for arrays of v_h and v_r (m/s, toward each other, broadcast
+    together) and the stopping distance S_s (m): the formula of :func:`separation_terms`
+    without the d_uo_rate correction (the speeds are per person and per instant)."""
+    t_r = params.reaction_time
+    return (
+        np.asarray(human_speed, dtype=float) * (t_r + stopping_time)
+        + np.asarray(robot_speed, dtype=float) * t_r
+        + stopping_distance
+        + (params.intrusion_distance + params.human_uncertainty + params.robot_uncertainty)
     )

@@ -27,6 +27,7 @@ import numpy as np
 
 from coexistence.behaviors.emergency_stop import EmergencyStopParameters
 from coexistence.behaviors.evasion import EvasionParameters, EvasionStrategy
+from coexistence.behaviors.evasion.choice import EvasionSafety
 from coexistence.behaviors.evasion.feasibility import MapClearance
 from coexistence.behaviors.footstep_adaptation import FootstepAdaptationParameters
 from coexistence.behaviors.pursuit_evasion import PursuitEvasionParameters
@@ -55,6 +56,7 @@ from coexistence.gait.locomotion import VelocityReference
 from coexistence.gait.planned_gait import PlannedGait
 from coexistence.gait.timing import GaitTiming
 from coexistence.perception.fall_risk import FallRiskParameters
+from coexistence.perception.person_velocity import VelocityFilterParameters
 from coexistence.plants.mujoco import FullBodySimulation, build_scene
 from coexistence.plants.mujoco.framework_robot import (
     CONTACT_DCM_GAIN,
@@ -69,6 +71,7 @@ from coexistence.plants.mujoco.world_scene import place_people
 from coexistence.plants.reduced import ReducedModelRobot
 from coexistence.robots import RobotConstants, get_fullbody
 from coexistence.safety import KinematicChain, RobotState, SafetySupervisor, TaskKind
+from coexistence.safety.separation import SeparationParameters
 from coexistence.sim.body_recorder import BodyRecorder
 from coexistence.sim.commands import CommandSchedule, VelocityCommand
 from coexistence.sim.manipulation_task import manipulation_generator
@@ -247,6 +250,33 @@ def walking_settings(scenario: Scenario, robot: RobotConstants) -> WalkingSettin
     (``[emergency_stop]``) of a walking or framework scenario."""
     params = mpc_set(scenario.ismpc or IsMpcSection(), robot)
     adaptation_section = scenario.footstep_adaptation or FootstepAdaptationSection()
+def evasion_safety(
+    scenario: Scenario, params: EvasionParameters
+) -> tuple[EvasionSafety, VelocityFilterParameters]:
+    """The predicted evasion choice and its S_p test for a framework run (issue #15): T_r =
+    perception latency + perception period + control period, Z_d = 3 noise_std, C = 0 (people
+    are footprint discs), Z_r = 1 cm; T_s = two steps of the evasion gait (the step in
+    progress completes, one step brings the feet together: ``PlannedGait.stopped_at``); the
+    tracker with the perception's noise and latency over d_track."""
+    perception = scenario.perception or PerceptionSection()
+    th = scenario.supervisor_config().thresholds
+    separation = SeparationParameters(
+        reaction_time=perception.latency + 1.0 / perception.rate
+        + scenario.scenario.control_period,
+        intrusion_distance=0.0,
+        human_uncertainty=3.0 * perception.noise_std,
+        robot_uncertainty=0.01,
+    )  # fmt: skip
+    safety = EvasionSafety(
+        separation, stopping_time=2.0 * params.timing.step_duration, d_stop=th.d_stop
+    )
+    tracking = VelocityFilterParameters(
+        position_noise=max(perception.noise_std, 1e-3), latency=perception.latency,
+        track_range=th.d_track,
+    )  # fmt: skip
+    return safety, tracking
+
+
     adaptation = None
     if adaptation_section.enabled:
         adaptation = FootstepAdaptationParameters.for_mpc(
@@ -497,8 +527,14 @@ def build_run(scenario: Scenario, robot: RobotConstants, *, video: bool = False)
         perception=perception,
         operator=operator,
         evasion=EvasionSettings(
+    eva_params = evasion_parameters(evasion, robot)
+    safety, tracking = (
+        evasion_safety(scenario, eva_params)
+        if kind is RunKind.FRAMEWORK and evasion.choice == "predicted"
+        else (None, None)
+    )
             EvasionStrategy.parse(evasion.strategy),
-            evasion_parameters(evasion, robot),
+            eva_params,
             mapped,
             MapClearance(sole=evasion.map_clearance),
             evasion.path,
@@ -508,6 +544,8 @@ def build_run(scenario: Scenario, robot: RobotConstants, *, video: bool = False)
         control_period=dt,
         walking=walking,
         body=body_settings(scenario, robot, full is not None),
+            safety=safety,
+            tracking=tracking,
         planned=planned,
     )
     if game_task is not None:

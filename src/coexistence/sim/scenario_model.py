@@ -181,10 +181,16 @@ class EvasionSection:
     ``double_support`` (s), ``straight_distance`` walked after the arc (m),
     ``initial_double_support`` (s), ``map_clearance`` kept by the soles from mapped obstacles
     (m).
+
+    ``choice = "thesis"``: the n_obs rule against the closest person, checked against the map
+    (sec. 5.1.1); ``"predicted"``: every person within d_track, their estimated velocities,
+    the maneuver of the largest predicted clearance and the protective separation S_p of
+    ISO/TS 15066 before and during the maneuver (docs/evasion.md, issue #15).
     """
 
     strategy: Literal["move_aside", "move_back"] = "move_aside"
     path: Literal["planning", "mpc"] = "planning"
+    choice: Literal["thesis", "predicted"] = "thesis"
     speed: float = 0.04
     k: float = 0.2
     step_size: float = 0.08

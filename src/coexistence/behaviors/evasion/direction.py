@@ -164,6 +164,45 @@ def estimate_approach(
     require_finite("robot_velocity (m/s)", robot_v)
     recent = track.window(params.history_window)
     position, velocity = fit_velocity(recent)
+    return approach_from_motion(
+        position,
+        velocity,
+        time=track.last_time,
+        robot_pose=pose,
+        robot_velocity=robot_v,
+        detection=params,
+        observations=len(recent),
+    )
+
+
+def approach_from_motion(
+    position: ArrayLike,
+    velocity: ArrayLike,
+    *,
+    time: float,
+    robot_pose: ArrayLike,
+    robot_velocity: ArrayLike = (0.0, 0.0),
+    detection: ApproachDetection | None = None,
+    observations: int = 2,
+) -> ApproachEstimate:
+    """The approach estimate of an obstacle whose position (m) and velocity (m/s, world,
+    shape (2,)) at ``time`` (s) are already estimated (e.g. by
+    :class:`~coexistence.perception.person_velocity.PersonVelocityEstimator`);
+    ``observations`` < 2 means the velocity is unknown (INSUFFICIENT_HISTORY)."""
+    params = detection if detection is not None else ApproachDetection()
+    pose = np.array(robot_pose, dtype=float)
+    robot_v = np.array(robot_velocity, dtype=float)
+    position = np.array(position, dtype=float)
+    velocity = np.array(velocity, dtype=float)
+    if pose.shape != (3,) or robot_v.shape != (2,) or position.shape != (2,):
+        raise ParameterError(
+            f"robot_pose must have shape (3,), robot_velocity and position (2,), got "
+            f"{pose.shape}, {robot_v.shape}, {position.shape}"
+        )
+    if velocity.shape != (2,):
+        raise ParameterError(f"velocity must have shape (2,), got {velocity.shape}")
+    require_finite("obstacle position (m)", position)
+    require_finite("obstacle velocity (m/s)", velocity)
     rel_p = rotate_to_frame(pose, position - pose[:2])
     rel_v = rotate_to_frame(pose, velocity - robot_v)
     distance = float(np.hypot(rel_p[0], rel_p[1]))
@@ -188,7 +227,7 @@ def estimate_approach(
         else:
             heading_error = 0.0
 
-    if len(recent) < 2:
+    if observations < 2:
         status = ApproachStatus.INSUFFICIENT_HISTORY
     elif at_robot:
         status = ApproachStatus.AT_ROBOT
@@ -201,7 +240,7 @@ def estimate_approach(
     for array in (pose, position, velocity, rel_p, rel_v, n_obs):
         array.setflags(write=False)
     return ApproachEstimate(
-        time=track.last_time,
+        time=float(time),
         robot_pose=pose,
         position=position,
         velocity=velocity,

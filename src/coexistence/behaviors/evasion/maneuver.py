@@ -129,6 +129,7 @@ def plan_maneuver(
     strategy: EvasionStrategy,
     params: EvasionParameters,
     start_time: float | None = None,
+    direction: EvasionDirection | None = None,
     _clock_start: float | None = None,
 ) -> EvasionManeuver:
     """Plan the evasion from an obstacle estimate (module docstring).
@@ -140,17 +141,21 @@ def plan_maneuver(
         strategy: move back or move aside.
         params: the evasion parameters.
         start_time: plan start (s); defaults to the estimate's time (detection).
+        direction: the direction to plan (e.g. a candidate of :mod:`.choice`); None: the
+            thesis rule for ``strategy`` (:func:`choose_evasion`).
     """
     clock = time.perf_counter() if _clock_start is None else _clock_start
     t0 = estimate.time if start_time is None else float(start_time)
     require_finite("start_time (s)", t0)
-    direction = choose_evasion(strategy, estimate, params)
-    unicycle = EvasionUnicycle(params.v_bar, params.k, direction.theta_eva)
+    if direction is None:
+        direction = choose_evasion(strategy, estimate, params)
+    v_bar = params.speed if direction.forward else params.v_bar
+    unicycle = EvasionUnicycle(v_bar, params.k, direction.theta_eva)
     poses, plan = plan_evasion_footsteps(
         unicycle,
         origin=estimate.robot_pose,
         step_size=params.step_size,
-        path_length=params.path_length(direction.theta_eva),
+        path_length=params.path_length(direction.theta_eva, direction.straight_distance),
         step_width=params.step_width,
         timing=params.timing,
         limits=params.limits,

@@ -125,7 +125,9 @@ class EvasionParameters:
         """Unicycle seconds per gait second on the planning-based path (path_speed / |v_bar|)."""
         return self.path_speed / self.speed
 
-    def path_length(self, theta_eva: float) -> float:
+    def path_length(self, theta_eva: float, straight_distance: float | None = None) -> float:
         """Path length of a maneuver to theta_eva: the arc |v_bar| |theta_eva| / k plus the
-        straight part (m); at least one step."""
-        return max(self.speed * abs(theta_eva) / self.k + self.straight_distance, self.step_size)
+        straight part (m; ``straight_distance`` if given, else the parameters'); at least one
+        step."""
+        straight = self.straight_distance if straight_distance is None else straight_distance
+        return max(self.speed * abs(theta_eva) / self.k + straight, self.step_size)

@@ -65,6 +65,12 @@ class EvasionDirection:
         theta_eva: angle of n_eva (rad, (-pi, pi]).
         predicted_clearance: predicted minimum centre distance to the obstacle (m) (module
             docstring).
+        forward: the unicycle drives forwards (v = +|v_bar|), receding along +n_eva; the
+            thesis maneuvers drive backwards (False). Only the predicted choice
+            (:mod:`.choice`) plans forward maneuvers.
+        straight_distance: path length after the arc (m); None: the parameters' own.
+        thesis: made by the thesis rule (n_obs, :func:`choose_evasion`), not by the predicted
+            closest approach.
     """
 
     strategy: EvasionStrategy
@@ -72,6 +78,15 @@ class EvasionDirection:
     n_eva: FloatArray
     theta_eva: float
     predicted_clearance: float
+    forward: bool = False
+    straight_distance: float | None = None
+    thesis: bool = True
+
+    @property
+    def retreat(self) -> FloatArray:
+        """Direction the body translates along on the straight part (unit, robot frame at
+        detection): -n_eva backwards, +n_eva forwards."""
+        return self.n_eva if self.forward else -self.n_eva
 
 
 def candidate_headings(strategy: EvasionStrategy, theta_obs: float) -> tuple[float, ...]:

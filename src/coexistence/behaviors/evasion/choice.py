@@ -1,0 +1,406 @@
+"""The evasion maneuver chosen from the predicted closest approach, and its feasibility against
+the protective separation distance of ISO/TS 15066 (issue #15; docs/evasion.md).
+
+Inputs: every tracked person within d_track (:class:`~coexistence.perception.person_velocity.
+PersonEstimate`: position, velocity, contact radius), the robot's pose and velocity. Each person
+is predicted at constant velocity; a maneuver's robot path is its planned CoM (planning-based
+path) or its unicycle (MPC path), standing at the end. On samples every ``sample_period`` over
+``horizon`` (:func:`forecast`):
+
+    c_i(t) = |p_i(t) - r(t)| - R_i                      clearance to person i (m)
+    S_p,i(t) = v_h (T_r + T_s) + v_r T_r + S_s + C + Z_d + Z_r     (ISO/TS 15066, 5.5.4)
+
+with v_h = max(0, v_i . u_i) + ``speed_sigmas`` sigma_v the person's speed toward the robot
+(u_i the unit vector from the person to the robot; 1.6 m/s while the track has fewer than
+``min_observations`` samples), v_r = max(0, -v_robot . u_i) the robot's speed toward the person,
+S_s = v_r T_s its stopping distance toward the person, T_s the gait's stopping time, T_r the
+perception latency plus the perception and control periods. A maneuver *keeps the protective
+separation* when c_i(t) >= max(S_p,i(t), d_stop) at every sample at which the robot still moves:
+if the robot must stop at any of them it is at standstill before person i, at its current speed,
+reaches it, and no E1 interrupts the maneuver. After the robot stands, contact is allowed (it
+happens at standstill).
+
+Choice (:func:`choose_maneuver`):
+
+1. the *standing* forecast (no maneuver) gives the separation the evasion is meant to increase;
+2. the candidates: ``headings`` retreat directions evenly spread in the robot frame, each
+   walked backwards (final heading opposite to the retreat, the thesis' way) when the retreat
+   lies in the back half-plane and forwards when it lies in front (a person from behind is not
+   approached by stepping back towards it), each with every ``straight_distances``; the best is
+   the one with the largest minimum clearance that keeps the protective separation and
+   increases the standing clearance (ties: the smaller turn);
+3. the thesis maneuver (n_obs rule of the configured strategy, :func:`.strategy.choose_evasion`,
+   against the most threatening person: the smallest standing clearance) is kept, as the
+   default, when it keeps the protective separation, its minimum clearance is no lower than
+   standing still's and it never steps towards anybody: the robot's distance to every person's
+   current position never shrinks by more than ``approach_tolerance`` while it moves (the
+   thesis' backward start towards a person behind, or a move back towards a second person, is
+   not safe);
+4. otherwise the best candidate; none: the evasion is infeasible (f_evasion = FALSE at once,
+   the robot stops where it stands).
+
+During the maneuver :func:`recheck` forecasts its remainder with the new estimates; a remainder
+that no longer keeps the protective separation makes f_evasion FALSE (an early stop).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from enum import Enum
+from typing import Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+from coexistence.behaviors.evasion.direction import ApproachEstimate, approach_from_motion
+from coexistence.behaviors.evasion.maneuver import EvasionManeuver, plan_maneuver
+from coexistence.behaviors.evasion.parameters import EvasionParameters
+from coexistence.behaviors.evasion.strategy import EvasionDirection, EvasionStrategy
+from coexistence.errors import (
+    CoexistenceError,
+    ParameterError,
+    require_non_negative,
+    require_positive,
+)
+from coexistence.perception.person_velocity import PersonEstimate
+from coexistence.safety.separation import SeparationParameters, protective_separation_distances
+from coexistence.world.frames import wrap_angle
+
+FloatArray = NDArray[np.float64]
+BoolArray = NDArray[np.bool_]
+
+Path = Literal["planning", "mpc"]
+
+
+@dataclass(frozen=True)
+class EvasionSafety:
+    """Settings of the predicted choice and of the feasibility test (module docstring).
+
+    Attributes:
+        separation: T_r (``reaction_time``), C, Z_d, Z_r and the default human speed of S_p.
+        stopping_time: T_s, the gait's time from a stop request to standstill (s), >= 0.
+        d_stop: the supervisor's stop distance (m): a floor of the clearance while moving.
+        horizon: prediction horizon (s), > 0.
+        sample_period: prediction sample period (s), > 0.
+        headings: retreat directions of the candidates, >= 4.
+        straight_distances: straight path lengths of the candidates (m), each >= 0.
+        min_observations: below this many samples a track's speed is unknown (ISO default).
+        speed_sigmas: standard deviations of the velocity estimate added to v_h, >= 0.
+        check_window: the protective separation is required over this much of the forecast
+            (s), > 0: a constant-velocity prediction is not credible for long, and the
+            remainder is checked again as the maneuver proceeds (:func:`recheck`), so a
+            violation ahead stops the robot at least ``check_window`` before it (keep it above
+            T_r + T_s).
+        approach_tolerance: how much the thesis maneuver may shrink the distance to a
+            person's current position (m, the CoM's sway) and still count as not stepping
+            towards it, >= 0.
+    """
+
+    separation: SeparationParameters
+    stopping_time: float
+    d_stop: float = 0.0
+    horizon: float = 12.0
+    sample_period: float = 0.1
+    headings: int = 16
+    straight_distances: tuple[float, ...] = (0.4, 1.0)
+    min_observations: int = 5
+    speed_sigmas: float = 1.0
+    check_window: float = 3.0
+    approach_tolerance: float = 0.03
+
+    def __post_init__(self) -> None:
+        require_non_negative("stopping_time (s)", self.stopping_time)
+        require_non_negative("d_stop (m)", self.d_stop)
+        require_positive("horizon (s)", self.horizon)
+        require_positive("sample_period (s)", self.sample_period)
+        require_non_negative("speed_sigmas", self.speed_sigmas)
+        require_positive("check_window (s)", self.check_window)
+        require_non_negative("approach_tolerance (m)", self.approach_tolerance)
+        if self.headings < 4:
+            raise ParameterError(f"headings must be >= 4, got {self.headings}")
+        if not self.straight_distances or min(self.straight_distances) < 0.0:
+            raise ParameterError(
+                f"straight_distances must be non-empty and >= 0 m, got {self.straight_distances}"
+            )
+
+
+@dataclass(frozen=True)
+class ClearanceForecast:
+    """Predicted clearances of a robot path against the people (module docstring).
+
+    Attributes:
+        times: sample times (s), shape (n,).
+        clearance: c_i(t) (m), shape (n, m) for m people.
+        protective: max(S_p,i(t), d_stop) (m), shape (n, m).
+        moving: whether the robot still moves at each sample and the sample is within the
+            check window, shape (n,) (the samples the protective separation is required on).
+    """
+
+    times: FloatArray
+    clearance: FloatArray
+    protective: FloatArray
+    moving: BoolArray
+
+    @property
+    def min_clearance(self) -> float:
+        """Smallest clearance over the horizon (m; inf without people)."""
+        return float(self.clearance.min()) if self.clearance.size else math.inf
+
+    @property
+    def protective_margin(self) -> float:
+        """Smallest c_i - max(S_p,i, d_stop) over the samples where the robot moves (m; inf
+        when it never moves or there is nobody)."""
+        moving = self.clearance[self.moving]
+        if not moving.size:
+            return math.inf
+        return float((moving - self.protective[self.moving]).min())
+
+    @property
+    def keeps_protective_separation(self) -> bool:
+        """Whether the clearance stays above the protective separation while moving."""
+        return self.protective_margin >= 0.0
+
+
+class ChoiceOutcome(Enum):
+    """How the maneuver was chosen."""
+
+    THESIS = "thesis"  # the n_obs rule, safe and no worse than standing
+    PREDICTED = "predicted"  # the best candidate of the predicted closest approach
+    INFEASIBLE = "infeasible"  # nothing keeps S_p and improves on standing still
+    NOBODY = "nobody"  # no tracked person
+
+
+@dataclass(frozen=True)
+class EvasionChoice:
+    """The outcome of :func:`choose_maneuver`.
+
+    Attributes:
+        outcome: how it was chosen.
+        maneuver: the maneuver to execute (None when infeasible).
+        forecast: the chosen maneuver's forecast (None when infeasible).
+        standing: the forecast of standing still.
+        threat: the person the maneuver's n_obs refers to (None: nobody).
+        candidates: (direction, min clearance m, protective margin m) of every maneuver tried.
+    """
+
+    outcome: ChoiceOutcome
+    maneuver: EvasionManeuver | None
+    forecast: ClearanceForecast | None
+    standing: ClearanceForecast
+    threat: PersonEstimate | None
+    candidates: tuple[tuple[EvasionDirection, float, float], ...] = ()
+
+    @property
+    def f_evasion(self) -> bool:
+        """Whether an evasion is executed."""
+        return self.maneuver is not None
+
+
+def forecast(
+    times: FloatArray,
+    robot_xy: FloatArray,
+    robot_velocity: FloatArray,
+    moving: BoolArray,
+    people: Sequence[PersonEstimate],
+    safety: EvasionSafety,
+) -> ClearanceForecast:
+    """:class:`ClearanceForecast` of a robot path: positions and velocities (n, 2) (m, m/s,
+    world) at ``times`` (n,) (s), ``moving`` (n,)."""
+    n, m = times.size, len(people)
+    if robot_xy.shape != (n, 2) or robot_velocity.shape != (n, 2) or moving.shape != (n,):
+        raise ParameterError(
+            f"robot path must be (n, 2), (n, 2), (n,) for n = {n} times, got "
+            f"{robot_xy.shape}, {robot_velocity.shape}, {moving.shape}"
+        )
+    clearance = np.empty((n, m))
+    protective = np.empty((n, m))
+    sep = safety.separation
+    for i, person in enumerate(people):
+        d = robot_xy - person.predict(times)  # person -> robot
+        dist = np.hypot(d[:, 0], d[:, 1])
+        u = d / np.maximum(dist, 1e-9)[:, None]
+        clearance[:, i] = dist - person.contact_radius
+        if person.observations < safety.min_observations:
+            v_h = np.full(n, sep.human_speed)
+        else:
+            v_h = np.maximum(0.0, u @ person.velocity) + safety.speed_sigmas * person.velocity_std
+        v_r = np.maximum(0.0, -np.einsum("ij,ij->i", robot_velocity, u))
+        s_p = protective_separation_distances(
+            sep,
+            human_speed=v_h,
+            robot_speed=v_r,
+            stopping_time=safety.stopping_time,
+            stopping_distance=v_r * safety.stopping_time,
+        )
+        protective[:, i] = np.maximum(s_p, safety.d_stop)
+    checked = moving & (times <= times[0] + safety.check_window) if n else moving
+    return ClearanceForecast(times, clearance, protective, checked)
+
+
+def horizon_times(t: float, safety: EvasionSafety) -> FloatArray:
+    """Sample times from ``t`` over the horizon (s), shape (n,)."""
+    n = int(math.ceil(safety.horizon / safety.sample_period)) + 1
+    return t + safety.sample_period * np.arange(n)
+
+
+def maneuver_path(
+    maneuver: EvasionManeuver, times: FloatArray, path: Path
+) -> tuple[FloatArray, FloatArray, BoolArray]:
+    """The robot's positions, velocities (n, 2) (m, m/s, world) and moving flags (n,) along
+    ``maneuver`` at ``times``: the bounded CoM of the footstep plan, or the unicycle (MPC)."""
+    if path == "planning":
+        samples = maneuver.com_samples(times)
+        return samples.com, samples.com_velocity, times < maneuver.end_time
+    end = maneuver.start_time + maneuver.unicycle_duration
+    poses = maneuver.unicycle_poses(times)[:, :2]
+    v, _ = maneuver.unicycle_velocities(times)
+    heading = maneuver.unicycle_poses(times)[:, 2]
+    velocity = np.column_stack([v * np.cos(heading), v * np.sin(heading)])
+    return poses, velocity, times < end
+
+
+def standing_forecast(
+    t: float, robot_xy: FloatArray, people: Sequence[PersonEstimate], safety: EvasionSafety
+) -> ClearanceForecast:
+    """The forecast of the robot standing at ``robot_xy`` (m, world) from ``t`` (s)."""
+    times = horizon_times(t, safety)
+    xy = np.tile(np.asarray(robot_xy, dtype=float)[:2], (times.size, 1))
+    return forecast(times, xy, np.zeros_like(xy), np.zeros(times.size, dtype=bool), people, safety)
+
+
+def maneuver_forecast(
+    maneuver: EvasionManeuver,
+    t: float,
+    people: Sequence[PersonEstimate],
+    safety: EvasionSafety,
+    path: Path = "planning",
+) -> ClearanceForecast:
+    """The forecast of ``maneuver`` from ``t`` (s) on: what remains of it, then standing."""
+    times = horizon_times(t, safety)
+    xy, v, moving = maneuver_path(maneuver, times, path)
+    return forecast(times, xy, v, moving, people, safety)
+
+
+def recheck(
+    maneuver: EvasionManeuver,
+    t: float,
+    people: Sequence[PersonEstimate],
+    safety: EvasionSafety,
+    path: Path = "planning",
+) -> ClearanceForecast:
+    """The remainder of a maneuver in progress against the new estimates (module docstring);
+    its ``keeps_protective_separation`` is f_evasion."""
+    return maneuver_forecast(maneuver, t, people, safety, path)
+
+
+def steps_towards(
+    maneuver: EvasionManeuver,
+    t: float,
+    people: Sequence[PersonEstimate],
+    safety: EvasionSafety,
+    path: Path = "planning",
+) -> bool:
+    """Whether ``maneuver``, from ``t`` (s) until it stands, brings the robot closer than
+    ``approach_tolerance`` to any person's position at ``t``."""
+    times = horizon_times(t, safety)
+    xy, _, moving = maneuver_path(maneuver, times, path)
+    xy = xy[moving | (times == times[0])]
+    for person in people:
+        d = np.hypot(*(xy - person.position).T)
+        if float(d.min()) < float(d[0]) - safety.approach_tolerance:
+            return True
+    return False
+
+
+def candidate_directions(
+    estimate: ApproachEstimate, safety: EvasionSafety, strategy: EvasionStrategy
+) -> list[EvasionDirection]:
+    """The candidate maneuvers of step 3 (module docstring), robot frame at detection."""
+    out = []
+    for j in range(safety.headings):
+        psi = wrap_angle(2.0 * math.pi * j / safety.headings)
+        forward = abs(psi) < 0.5 * math.pi - 1e-9
+        theta = psi if forward else wrap_angle(psi + math.pi)
+        n_eva = np.array([math.cos(theta), math.sin(theta)])
+        n_eva.setflags(write=False)
+        for straight in safety.straight_distances:
+            out.append(
+                EvasionDirection(
+                    strategy,
+                    estimate.n_obs,
+                    n_eva,
+                    theta,
+                    math.nan,
+                    forward=forward,
+                    straight_distance=straight,
+                    thesis=False,
+                )
+            )
+    return out
+
+
+def choose_maneuver(
+    people: Sequence[PersonEstimate],
+    *,
+    t: float,
+    robot_pose: FloatArray,
+    robot_xy: FloatArray,
+    robot_velocity: FloatArray,
+    strategy: EvasionStrategy,
+    params: EvasionParameters,
+    safety: EvasionSafety,
+    path: Path = "planning",
+) -> EvasionChoice:
+    """Choose the maneuver at time ``t`` (s) (module docstring). ``robot_pose`` (x, y, theta)
+    (m, rad, world) is the maneuver's origin (the stance), ``robot_xy`` (m) and
+    ``robot_velocity`` (m/s) the CoM's (world)."""
+    standing = standing_forecast(t, robot_xy, people, safety)
+    if not people:
+        return EvasionChoice(ChoiceOutcome.NOBODY, None, None, standing, None)
+    worst = np.min(standing.clearance, axis=0)
+    threat = people[int(np.argmin(worst))]
+    estimate = approach_from_motion(
+        threat.position,
+        threat.velocity,
+        time=t,
+        robot_pose=robot_pose,
+        robot_velocity=robot_velocity,
+        detection=params.detection,
+        observations=threat.observations,
+    )
+    floor = standing.min_clearance
+    tried: list[tuple[EvasionDirection, float, float]] = []
+    thesis = plan_maneuver(estimate, strategy=strategy, params=params, start_time=t)
+    thesis_forecast = maneuver_forecast(thesis, t, people, safety, path)
+    tried.append(
+        (thesis.direction, thesis_forecast.min_clearance, thesis_forecast.protective_margin)
+    )
+    best: tuple[float, float, EvasionManeuver, ClearanceForecast] | None = None
+    for direction in candidate_directions(estimate, safety, strategy):
+        try:
+            maneuver = plan_maneuver(
+                estimate, strategy=strategy, params=params, start_time=t, direction=direction
+            )
+        except CoexistenceError:
+            continue  # a path the stepping limits refuse is no candidate
+        result = maneuver_forecast(maneuver, t, people, safety, path)
+        score = result.min_clearance
+        tried.append((direction, score, result.protective_margin))
+        if not result.keeps_protective_separation or score <= floor:
+            continue
+        turn = abs(direction.theta_eva)
+        if best is None or score > best[0] + 1e-3 or (score > best[0] - 1e-3 and turn < best[1]):
+            best = (score, turn, maneuver, result)
+    if (
+        thesis_forecast.keeps_protective_separation
+        and thesis_forecast.min_clearance >= floor
+        and not steps_towards(thesis, t, people, safety, path)
+    ):
+        return EvasionChoice(
+            ChoiceOutcome.THESIS, thesis, thesis_forecast, standing, threat, tuple(tried)
+        )
+    if best is None:
+        return EvasionChoice(ChoiceOutcome.INFEASIBLE, None, None, standing, threat, tuple(tried))
+    return EvasionChoice(ChoiceOutcome.PREDICTED, best[2], best[3], standing, threat, tuple(tried))

@@ -1,0 +1,147 @@
+"""The predicted evasion choice and its protective-separation test (issue #15)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from coexistence.behaviors.evasion.choice import (
+    ChoiceOutcome,
+    EvasionSafety,
+    choose_maneuver,
+    forecast,
+    horizon_times,
+    maneuver_forecast,
+    standing_forecast,
+)
+from coexistence.behaviors.evasion.parameters import EvasionParameters
+from coexistence.behaviors.evasion.strategy import EvasionStrategy
+from coexistence.errors import ParameterError
+from coexistence.perception.person_velocity import PersonEstimate
+from coexistence.robots.nao import NAO
+from coexistence.safety.separation import SeparationParameters
+
+PARAMS = EvasionParameters.thesis(NAO)
+SEPARATION = SeparationParameters(
+    reaction_time=0.05, intrusion_distance=0.0, human_uncertainty=0.03, robot_uncertainty=0.01
+)
+SAFETY = EvasionSafety(SEPARATION, stopping_time=2.0 * PARAMS.timing.step_duration, d_stop=0.2)
+RADIUS = 0.4  # person 0.25 m + robot 0.15 m
+
+
+def person(position: tuple[float, float], velocity: tuple[float, float]) -> PersonEstimate:
+    """A mature, exact track at t = 0."""
+    return PersonEstimate(
+        track_id=0,
+        time=0.0,
+        position=np.array(position, dtype=float),
+        velocity=np.array(velocity, dtype=float),
+        position_std=0.0,
+        velocity_std=0.0,
+        contact_radius=RADIUS,
+        observations=100,
+        age=3.0,
+    )
+
+
+def aimed(theta: float, distance: float, speed: float) -> PersonEstimate:
+    """A person at ``distance`` (centre, m) in direction ``theta`` walking at the origin."""
+    u = np.array([math.cos(theta), math.sin(theta)])
+    return person(tuple(distance * u), tuple(-speed * u))
+
+
+def choose(people: list[PersonEstimate], strategy: EvasionStrategy = EvasionStrategy.MOVE_ASIDE):
+    return choose_maneuver(
+        people,
+        t=0.0,
+        robot_pose=np.zeros(3),
+        robot_xy=np.zeros(2),
+        robot_velocity=np.zeros(2),
+        strategy=strategy,
+        params=PARAMS,
+        safety=SAFETY,
+    )
+
+
+def test_standing_forecast_of_a_head_on_walker_is_analytic() -> None:
+    f = standing_forecast(0.0, np.zeros(2), [aimed(0.0, 3.0, 1.0)], SAFETY)
+    t = horizon_times(0.0, SAFETY)
+    np.testing.assert_allclose(f.clearance[:, 0], np.abs(3.0 - t) - RADIUS, atol=1e-12)
+    assert f.min_clearance == pytest.approx(-RADIUS)
+    # S_p while closing at 1 m/s: v_h (T_r + T_s) + Z_d + Z_r (the robot stands: v_r = 0)
+    s_p = 1.0 * (0.05 + SAFETY.stopping_time) + 0.04
+    np.testing.assert_allclose(f.protective[t < 3.0, 0], max(s_p, 0.2), atol=1e-12)
+    assert f.keeps_protective_separation  # a standing robot is never required to keep it
+
+
+def test_an_unknown_speed_is_the_iso_default() -> None:
+    young = person((3.0, 0.0), (0.0, 0.0))
+    young = PersonEstimate(**{**young.__dict__, "observations": 1})
+    xy = np.zeros((3, 2))
+    f = forecast(np.arange(3.0), xy, xy, np.ones(3, dtype=bool), [young], SAFETY)
+    s_p = 1.6 * (0.05 + SAFETY.stopping_time) + 0.04
+    np.testing.assert_allclose(f.protective[:, 0], s_p)
+
+
+def test_a_fast_head_on_walker_is_infeasible_at_once() -> None:
+    choice = choose([aimed(0.0, 1.4, 1.4)])
+    assert choice.outcome is ChoiceOutcome.INFEASIBLE
+    assert not choice.f_evasion
+    assert len(choice.candidates) > 1  # the thesis maneuver and the predicted ones were tried
+
+
+def test_a_slow_walker_far_away_keeps_the_thesis_rule() -> None:
+    choice = choose([aimed(0.3, 2.4, 0.1)])
+    assert choice.outcome is ChoiceOutcome.THESIS
+    assert choice.maneuver is not None and choice.maneuver.direction.thesis
+
+
+def test_a_walker_from_behind_is_not_approached_backwards() -> None:
+    """The thesis maneuvers start backwards, towards a person coming from behind; the chosen
+    one never brings the robot closer to the person than standing still would."""
+    who = aimed(math.pi, 2.4, 0.1)
+    choice = choose([who], EvasionStrategy.MOVE_BACK)
+    assert choice.maneuver is not None
+    assert choice.forecast is not None
+    assert choice.forecast.min_clearance >= choice.standing.min_clearance
+    com = choice.maneuver.com_samples(np.linspace(0.0, 2.0, 21)).com
+    assert np.all(com[:, 0] >= -1e-3)  # no step back towards the person behind
+
+
+def test_parameters_are_validated() -> None:
+    with pytest.raises(ParameterError):
+        EvasionSafety(SEPARATION, stopping_time=1.0, headings=2)
+    with pytest.raises(ParameterError):
+        EvasionSafety(SEPARATION, stopping_time=1.0, straight_distances=())
+    with pytest.raises(ParameterError):
+        EvasionSafety(SEPARATION, stopping_time=-1.0)
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    theta=st.floats(-math.pi, math.pi),
+    speed=st.floats(0.05, 1.4),
+    distance=st.floats(1.3, 2.5),
+    offset=st.floats(-0.5, 0.5),
+    second=st.booleans(),
+)
+def test_a_chosen_maneuver_keeps_s_p_and_never_lowers_the_standing_clearance(
+    theta: float, speed: float, distance: float, offset: float, second: bool
+) -> None:
+    """Independently re-forecast (the chosen maneuver's own CoM at the same samples)."""
+    u = np.array([math.cos(theta), math.sin(theta)])
+    n = np.array([-u[1], u[0]])
+    people = [person(tuple(distance * u + offset * n), tuple(-speed * u))]
+    if second:
+        people.append(aimed(theta + math.radians(50.0), distance + 0.3, speed))
+    choice = choose(people)
+    if choice.maneuver is None:
+        assert choice.outcome is ChoiceOutcome.INFEASIBLE
+        return
+    again = maneuver_forecast(choice.maneuver, 0.0, people, SAFETY)
+    assert again.keeps_protective_separation
+    assert again.min_clearance >= standing_forecast(0.0, np.zeros(2), people, SAFETY).min_clearance
