@@ -103,6 +103,11 @@ class EmergencyStopParameters:
             capture point is tested): the soles shrunk by ``sole_margin`` (default, the
             thesis's support polygon) or the walking ZMP boxes.
         sole_margin: margin of the ``SOLE`` region from the sole edges (m).
+        single_support_margin: to hold the clock in single support (stopping on one foot) the
+            capture point must be this much further inside the region (m); else the robot
+            finishes the step and stops at its touch-down. 0 on the reduced model (the
+            thesis); on the full body the measured capture point wanders by millimetres
+            about the LIP's and a hold on the sole's edge did not reach static balance.
     """
 
     velocity_tolerance: float = 1e-3
@@ -111,6 +116,7 @@ class EmergencyStopParameters:
     descent_duration: float | None = None
     region: StanceRegionKind = StanceRegionKind.SOLE
     sole_margin: float = 0.005
+    single_support_margin: float = 0.0
 
     def __post_init__(self) -> None:
         require_positive("velocity_tolerance (m/s)", self.velocity_tolerance)
@@ -120,6 +126,7 @@ class EmergencyStopParameters:
         if self.descent_duration is not None:
             require_positive("descent_duration (s)", self.descent_duration)
         require_non_negative("sole_margin (m)", self.sole_margin)
+        require_non_negative("single_support_margin (m)", self.single_support_margin)
         if not isinstance(self.region, StanceRegionKind):
             raise ParameterError(
                 f"region must be a StanceRegionKind ({list(StanceRegionKind)}), got {self.region!r}"
@@ -302,7 +309,10 @@ class EmergencyStop:
         support = ph.support if landed is None else (*ph.support, landed)
         region = self._region(support)
         cp = state.capture_point(p.lip)
-        inside = signed_distance(cp, region) >= self.parameters.capture_margin
+        margin = self.parameters.capture_margin
+        if len(support) == 1:
+            margin += self.parameters.single_support_margin
+        inside = signed_distance(cp, region) >= margin
         if self._trigger is None:
             kind = ph.kind if landed is None else PhaseKind.DOUBLE_SUPPORT
             self._trigger = (t, kind, inside, self._last_fixed())
@@ -419,6 +429,21 @@ class EmergencyStop:
         else:
             shift = round((t - held.plan_time) / p.delta)
             status = SolveStatus.FALLBACK if shift < p.n_samples else SolveStatus.FAILED
+            if (
+                self._mode is StopMode.HOLDING
+                and held.phase.kind is PhaseKind.SINGLE_SUPPORT
+                and swing is not None
+            ):
+                # the capture point has left the stance foot: no stop on one foot; the held
+                # foot goes straight down where it is (a capture step in place)
+                held.swing = swing = _put_down(swing, t)
+                self._mode = StopMode.LOWERING
+                _log.warning(
+                    "t = %.3f s: held-clock QP infeasible on one foot (capture point %.1f mm "
+                    "outside the stance region): the held foot goes down where it is",
+                    t,
+                    -1e3 * signed_distance(state.capture_point(p.lip), region),
+                )
             out = self._output(held.plan, shift, status, started)
         tol = self.parameters
         static = (
@@ -477,6 +502,23 @@ class EmergencyStop:
         )
         self._mode = StopMode.STOPPED
         _log.info("emergency stop completed at t = %.3f s", t)
+
+
+def _put_down(swing: HeldSwingTrajectory, t: float) -> HeldSwingTrajectory:
+    """``swing`` released at ``t`` (s) straight down onto the floor below where it is held."""
+    x, y, _ = swing.held_position
+    here = Footstep(float(x), float(y), swing.held_yaw, swing.lift_off.side)
+    return HeldSwingTrajectory(
+        lift_off=here,
+        touch_down=here,
+        t_lift=swing.t_lift,
+        t_touch=t + swing.descent_duration,
+        apex=swing.apex,
+        held_position=swing.held_position,
+        held_yaw=swing.held_yaw,
+        release_time=t,
+        descent_duration=swing.descent_duration,
+    )
 
 
 def _distance(a: Footstep, b: Footstep) -> float:

@@ -99,10 +99,13 @@ from coexistence.world.frames import mean_angle
 
 FloatPair = tuple[float, float]
 
-STOP_PARAMETERS = EmergencyStopParameters(velocity_tolerance=0.01, position_tolerance=0.005)
+STOP_PARAMETERS = EmergencyStopParameters(
+    velocity_tolerance=0.01, position_tolerance=0.005, single_support_margin=0.01
+)
 """Emergency-stop tolerances on the full body: static balance at |c'| <= 1 cm/s and
 |c - z| <= 5 mm of the observed LIP state (the reduced model's 1 mm/s and 1 mm are below the
-measured CoM's oscillation on the servos, about 5 mm/s)."""
+measured CoM's oscillation on the servos, about 5 mm/s); a stop on one foot only with the
+capture point 1 cm further inside the sole (on its edge the NAO-class hold did not settle)."""
 
 
 def final_stop_time(commands: tuple[VelocityCommand, ...]) -> float | None:
@@ -133,6 +136,9 @@ def _fullbody_stop(stop: EmergencyStopParameters) -> EmergencyStopParameters:
         stop,
         velocity_tolerance=max(stop.velocity_tolerance, STOP_PARAMETERS.velocity_tolerance),
         position_tolerance=max(stop.position_tolerance, STOP_PARAMETERS.position_tolerance),
+        single_support_margin=max(
+            stop.single_support_margin, STOP_PARAMETERS.single_support_margin
+        ),
     )
 
 
