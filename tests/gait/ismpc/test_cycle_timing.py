@@ -31,6 +31,18 @@ def test_summary_of_known_times():
     json.dumps(out)
 
 
+def test_cpu_times_are_summarised_only_when_every_cycle_gives_one():
+    rec = CycleRecorder(build_time_s=0.0)
+    for wall, cpu in ((0.004, 0.001), (0.002, 0.002), (0.009, 0.003)):
+        rec.record(wall, "shifted", cpu)
+    s = rec.summary()
+    assert s.cpu_time_median_s == pytest.approx(0.002) and s.cpu_time_max_s == pytest.approx(0.003)
+    assert s.cycle_time_max_s == pytest.approx(0.009)  # the wall clock apart
+    assert s.to_json()["cycle_cpu_time_p99_s"] == pytest.approx(0.00298)
+    rec.record(0.001, "shifted")  # one cycle without a CPU time: no CPU figures
+    assert rec.summary().cpu_time_median_s is None
+
+
 def test_no_cycle_gives_no_figures():
     s = CycleRecorder(0.1).summary()
     assert s.n_cycles == 0 and s.cycle_time_max_s is None and s.path_shares == ()
@@ -46,6 +58,9 @@ def test_generator_records_every_cycle_and_its_path():
     assert stats.first_cycle_time_s == times[0]
     assert 0.0 < stats.cycle_time_median_s <= stats.cycle_time_p99_s <= stats.cycle_time_max_s
     assert stats.cycle_time_max_s == times.max()
+    cpu = gen.cycle_cpu_times
+    assert len(cpu) == len(times) and stats.cpu_time_max_s == cpu.max()
+    assert 0.0 <= stats.cpu_time_median_s <= stats.cpu_time_max_s
     assert stats.build_time_s > 0.0
     assert sum(share for _, share in stats.path_shares) == pytest.approx(1.0)
     names = {p.value for p in SolvePath}

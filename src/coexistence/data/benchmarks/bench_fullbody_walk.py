@@ -6,7 +6,14 @@ whole-body IK -> MuJoCo physics, no rendering, one core, single-threaded BLAS (a
 
 ``cpu_real_time_factor`` divides the simulated time by the process CPU time of the loop (the
 one-core figure on a machine shared with other jobs); ``real_time_factor`` by its wall time.
-The IS-MPC figures are per solve (median, p99, max: the first cycle included)."""
+The IS-MPC figures are per solve (median, p99, max: the first cycle included); ``replan_hz``
+is the rate at which the IS-MPC replans.
+
+Side by side, in the same run: the public DIAG-Robotics-Lab/ismpc HRP-4 simulation
+(``diag_ismpc.py``: IS-MPC replanning at 100 Hz + inverse dynamics, one 10 ms MuJoCo step per
+period), given a local copy (``--diag PATH`` or ``DIAG_ISMPC_DIR``) and an interpreter with its
+dependencies (``--diag-python`` or ``DIAG_ISMPC_PYTHON``); skipped without a copy, nothing is
+fetched. ``cpu_ratio_to_diag`` is each robot's CPU real-time factor over DIAG's."""
 
 from __future__ import annotations
 
@@ -14,6 +21,8 @@ import argparse
 import json
 import os
 
+import diag_ismpc  # benchmarks/ is on sys.path
+from coexistence.robots import get_fullbody
 from coexistence.sim.runner import run_scenario
 from coexistence.sim.scenario import load_scenario, resolve_scenario_path, with_duration
 
@@ -24,18 +33,36 @@ def bench(name: str, duration: float) -> dict[str, float]:
     """Run the robot's walk scenario for ``duration`` (s) of simulated time."""
     scenario = with_duration(load_scenario(resolve_scenario_path(SCENARIOS[name])), duration)
     m = run_scenario(scenario).metrics_json()
-    return {
+    out = {
         key: float(m[key])  # type: ignore[arg-type]
         for key in (
             "real_time_factor", "cpu_real_time_factor", "simulated_s", "mpc_cycles",
             "mpc_solve_median_ms", "mpc_solve_p99_ms", "mpc_solve_max_ms", "fell",
         )
     }  # fmt: skip
+    body = get_fullbody(name)
+    out["replan_hz"] = 1.0 / (body.control_period * body.replan_every)
+    return out
 
 
-def run_benchmark(duration: float = 5.0) -> dict[str, object]:
-    """Every robot: {robot: figures}, with the machine's load average."""
+def run_benchmark(
+    duration: float = 5.0, diag: str | None = None, diag_python: str | None = None
+) -> dict[str, object]:
+    """Every robot: {robot: figures}, DIAG's simulation when a copy is given, the machine's
+    load average."""
     out: dict[str, object] = {n: bench(n, duration) for n in SCENARIOS}
+    found = diag_ismpc.locate(diag, diag_python)
+    if isinstance(found, str):
+        out["diag_hrp4"] = {"skipped": found}
+    else:
+        figures = diag_ismpc.run(*found, duration)
+        out["diag_hrp4"] = figures
+        rtf = figures.get("cpu_real_time_factor")
+        if isinstance(rtf, float):
+            for name in SCENARIOS:
+                ours = out[name]
+                assert isinstance(ours, dict)
+                ours["cpu_ratio_to_diag"] = ours["cpu_real_time_factor"] / rtf
     out["load_average_1min"] = os.getloadavg()[0]
     return out
 
@@ -44,8 +71,14 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--duration", type=float, default=5.0, help="simulated seconds")
     parser.add_argument("--json", action="store_true", help="print JSON")
+    parser.add_argument(
+        "--diag", help=f"local copy of DIAG-Robotics-Lab/ismpc ({diag_ismpc.DIR_VARIABLE})"
+    )
+    parser.add_argument(
+        "--diag-python", help=f"interpreter with its dependencies ({diag_ismpc.PYTHON_VARIABLE})"
+    )
     args = parser.parse_args()
-    results = run_benchmark(args.duration)
+    results = run_benchmark(args.duration, args.diag, args.diag_python)
     if args.json:
         print(json.dumps(results, indent=2))
         return
@@ -53,12 +86,22 @@ def main() -> None:
         if not isinstance(r, dict):
             print(f"{name}: {r}")
             continue
+        if name == "diag_hrp4":
+            if "skipped" in r:
+                print(f"DIAG   skipped: {r['skipped']}")
+            else:
+                print(
+                    f"DIAG   {r['real_time_factor']:5.1f}x real time "
+                    f"({r['cpu_real_time_factor']:.1f}x on CPU time) over {r['simulated_s']:.2f} s,"
+                    f" replanning at {r['replan_hz']:.0f} Hz; {r['last_perf']}"
+                )
+            continue
         print(
             f"{name:6s} {r['real_time_factor']:5.1f}x real time "
             f"({r['cpu_real_time_factor']:.1f}x on CPU time) over {r['simulated_s']:.2f} s; "
             f"IS-MPC {r['mpc_cycles']:.0f} solves, median {r['mpc_solve_median_ms']:.2f} ms, "
-            f"p99 {r['mpc_solve_p99_ms']:.2f} ms, max {r['mpc_solve_max_ms']:.2f} ms; "
-            f"fell: {bool(r['fell'])}"
+            f"p99 {r['mpc_solve_p99_ms']:.2f} ms, max {r['mpc_solve_max_ms']:.2f} ms, "
+            f"replanning at {r['replan_hz']:.0f} Hz; fell: {bool(r['fell'])}"
         )
 
 

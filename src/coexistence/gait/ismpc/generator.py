@@ -256,6 +256,11 @@ class IsMpc:
         return self._cycles.times
 
     @property
+    def cycle_cpu_times(self) -> FloatArray:
+        """Thread CPU time (s) of every :meth:`step` so far, shape (n,)."""
+        return self._cycles.cpu_times
+
+    @property
     def last_solution(self) -> MpcSolution | None:
         """The last successful cycle (None before the first)."""
         return self._last
@@ -290,7 +295,7 @@ class IsMpc:
         world frame) are the footstep-adaptation hooks; footstep indices count the decision
         footsteps of this cycle (0 = the next one to touch down).
         """
-        started = time.perf_counter()
+        started, cpu_started = time.perf_counter(), time.thread_time()
         n = self.sample_at(t)
         self._freeze(n)
         try:
@@ -317,7 +322,7 @@ class IsMpc:
             out = self._fallback(n, t)
         elapsed = time.perf_counter() - started
         object.__setattr__(out, "solve_time", elapsed)
-        self._cycles.record(elapsed, path)
+        self._cycles.record(elapsed, path, time.thread_time() - cpu_started)
         return out
 
     def _freeze(self, n: int) -> None:
