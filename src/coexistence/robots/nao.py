@@ -4,6 +4,12 @@ Gait values from the thesis: ch. 7.1 (evasion: step 0.08 m, double/single suppor
 0.122 s / 0.425 s) and ch. 7.2 (MPC walk: single 0.2 s, double 0.1 s, ZMP box 0.02 m).
 NAO's CoM height while walking with bent knees is about 0.26 m; its sole is about
 0.16 m x 0.09 m; the hips are 0.1 m apart.
+
+Actuators (:data:`NAO_ACTUATORS`, at the end): peak and rated torques from Aldebaran's NAO motor
+data (doc.aldebaran.com 1-14, "H25 - Motors - V3.2": stall / nominal torque of the RE-max 24
+(legs) and RE-max 17 (head, arms) motors times each joint's reduction ratio), joint speed limits
+from the qibullet 1.4.6 URDF (the motors' no-load speeds through the gears), armature an
+estimate, servo gains this model's; the model's mass (5.31 kg) is the real robot's.
 """
 
 from __future__ import annotations
