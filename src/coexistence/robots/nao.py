@@ -9,7 +9,8 @@ Actuators (:data:`NAO_ACTUATORS`, at the end): peak and rated torques from Aldeb
 data (doc.aldebaran.com 1-14, "H25 - Motors - V3.2": stall / nominal torque of the RE-max 24
 (legs) and RE-max 17 (head, arms) motors times each joint's reduction ratio), joint speed limits
 from the qibullet 1.4.6 URDF (the motors' no-load speeds through the gears), armature an
-estimate, servo gains this model's; the model's mass (5.31 kg) is the real robot's.
+estimate, servo gains this model's; the model's mass (5.31 kg, the URDF's) is the 5.3 kg of the
+thesis's NAO-class robot.
 """
 
 from __future__ import annotations
