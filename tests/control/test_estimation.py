@@ -36,21 +36,20 @@ class SoleOffsets:
                           COM_OFFSET.copy())  # fmt: skip
 
 
-def readings(t, rotation, omega_body, soles_world, base, base_velocity, omega_world, forces):
+def readings(t, rotation, omega_body, soles_world, base, base_velocity, acceleration, forces):
     """Exact readings of a base at ``base`` (3,) with ``rotation`` and the soles at
-    ``soles_world`` (left, right) (world), moving with ``base_velocity``, the soles fixed when
-    loaded (their joint velocities from the base motion)."""
+    ``soles_world`` (left, right) (world), moving with ``base_velocity`` and ``acceleration``
+    (world), the soles fixed when loaded (their joint velocities from the base motion)."""
     q, qd = [], []
     for sole in soles_world:
         rel = sole - base
         q.append(rotation.T @ rel)
         # d/dt R^T (s - b) = -[w_b]x R^T (s - b) - R^T b'   (s fixed)
         qd.append(-np.cross(omega_body, rotation.T @ rel) - rotation.T @ base_velocity)
-    del omega_world
     return SensorReadings(
         time=t,
         gyro=np.asarray(omega_body, dtype=float),
-        accelerometer=rotation.T @ np.array([0.0, 0.0, GRAVITY]),
+        accelerometer=rotation.T @ (acceleration + np.array([0.0, 0.0, GRAVITY])),
         joint_positions=np.concatenate(q),
         joint_velocities=np.concatenate(qd),
         foot_forces=forces,
@@ -125,8 +124,10 @@ def scripted_walk(v: float, omega: float, step: float = 0.1, period: float = 0.4
             fl, fr = (1.0, 0.0) if stance is Side.LEFT else (0.0, 1.0)
         forces = (WEIGHT * fl, WEIGHT * fr)
         soles = [left, right]  # the swing foot waits where it lifted off, then lands
-        yield (readings(t, r, np.array([0.0, 0.0, omega]), soles, base, velocity,
-                        None, forces), base.copy(), (left.copy(), right.copy()))  # fmt: skip
+        acceleration = v * omega * (r @ np.array([0.0, 1.0, 0.0]))  # the heading turns
+        sample = readings(t, r, np.array([0.0, 0.0, omega]), soles, base, velocity,
+                          acceleration, forces)  # fmt: skip
+        yield sample, base.copy(), (left.copy(), right.copy())
         t += dt
         base = base + dt * velocity
         yaw += dt * omega
@@ -147,8 +148,11 @@ def scripted_walk(v: float, omega: float, step: float = 0.1, period: float = 0.4
 def test_odometry_of_a_scripted_walk_reproduces_the_truth(v, omega):
     walk = scripted_walk(v, omega)
     first, base0, _ = next(walk)
-    odometry = KinematicOdometry(SoleOffsets(), weight=WEIGHT,
-                                 initial_base=Pose(np.eye(3), base0))  # fmt: skip
+    # gyro only: the turn's centripetal acceleration would tilt the complementary filter
+    gyro_only = OdometryParameters(tilt_time_constant=1e9)
+    odometry = KinematicOdometry(
+        SoleOffsets(), weight=WEIGHT, initial_base=Pose(np.eye(3), base0), parameters=gyro_only
+    )
     odometry.update(first)
     worst = 0.0
     for sample, base, soles in walk:
@@ -164,13 +168,14 @@ def test_odometry_of_a_scripted_walk_reproduces_the_truth(v, omega):
             true = soles[0] if side is Side.LEFT else soles[1]
             assert np.allclose(e.soles[side].position, true[:2], atol=1e-6)
             assert e.soles[side].in_contact
-        # the CoM moves with the base: v along the heading, plus the offset turning
+        # the CoM moves with the base: v along the heading, plus the offset turning (the
+        # accelerometer's prediction over a period is first order: 1 mm/s)
         expected = v * r[:, 0] + np.cross([0.0, 0.0, omega], r @ COM_OFFSET)
-        assert np.allclose(e.com_velocity, expected, atol=1e-5)
+        assert np.allclose(e.com_velocity, expected, atol=1e-3)
     assert worst < 1e-6
 
 
-def test_without_a_loaded_foot_the_base_keeps_its_velocity():
+def test_without_a_loaded_foot_the_base_moves_with_the_accelerometer():
     odometry = KinematicOdometry(SoleOffsets(), weight=WEIGHT,
                                  initial_base=Pose(np.eye(3), np.zeros(3)))  # fmt: skip
     feet = np.array([0.0, HALF_WIDTH, -0.25, 0.0, -HALF_WIDTH, -0.25])
@@ -186,6 +191,31 @@ def test_without_a_loaded_foot_the_base_keeps_its_velocity():
     assert flying.stance == ()
     assert flying.base.position[0] == pytest.approx(0.002 + 0.2 * 0.01)
     assert not flying.soles[Side.LEFT].in_contact
+    assert np.allclose(flying.com_velocity, [0.2, 0.0, 0.0])
+    pushed = np.array([1.0, 0.0, GRAVITY])  # 1 m/s^2 forward, in the air
+    e = odometry.update(SensorReadings(0.03, np.zeros(3), pushed, feet, still, (0.0, 0.0)))
+    assert np.allclose(e.com_velocity, [0.21, 0.0, 0.0], atol=1e-4)  # the filter tilts a little
+
+
+def test_the_velocity_filter_keeps_the_encoder_velocity_noise_out():
+    """Standing still on both feet, white noise on the joint velocities: the kinematic base
+    velocity carries it whole, the estimate about sqrt(dt / (2 tau)) of it (first order)."""
+    rng = np.random.default_rng(3)
+    tau, dt, sigma = 0.1, 0.01, 0.1
+    parameters = OdometryParameters(velocity_time_constant=tau)
+    odometry = KinematicOdometry(
+        SoleOffsets(), weight=WEIGHT, initial_base=Pose(np.eye(3), np.zeros(3)),
+        parameters=parameters,
+    )  # fmt: skip
+    feet = np.array([0.0, HALF_WIDTH, -0.25, 0.0, -HALF_WIDTH, -0.25])
+    level = np.array([0.0, 0.0, GRAVITY])
+    speeds = []
+    for k in range(2000):
+        noisy = np.tile(rng.normal(0.0, sigma, 3), 2)  # both feet read the same base motion
+        e = odometry.update(SensorReadings(k * dt, np.zeros(3), level, feet, noisy, (25.0, 25.0)))
+        speeds.append(e.com_velocity[0])
+    rms = float(np.sqrt(np.mean(np.square(speeds[100:]))))
+    assert rms == pytest.approx(sigma * math.sqrt(dt / (2.0 * tau)), rel=0.25)
 
 
 def test_bad_readings_are_refused():

@@ -15,8 +15,14 @@ Each sample (:class:`~coexistence.control.estimation.SensorReadings`):
 4. base b = sum_i w_i (a_i - R p_i) / sum_i w_i over the anchored loaded feet, w_i their
    normal forces (the estimate moves smoothly as the weight shifts between the feet); no
    anchored foot: b moves with its last velocity;
-5. CoM c_w = b + R c, velocity c_w' = sum_i w_i [omega_w x R (c - p_i) + R (c' - p_i')] /
-   sum_i w_i with omega_w = R omega (the CoM relative to the fixed stance soles);
+5. base velocity: predicted with the accelerometer, b'- = b' + (R a + g) dt, and corrected
+   towards the stance-foot kinematics, b'_k = -sum_i w_i [omega_w x R p_i + R p_i'] / sum_i
+   w_i (omega_w = R omega), with ``velocity_time_constant``: b' = b'- + (1 - exp(-dt / tau_v))
+   (b'_k - b'-) (no anchored foot: b' = b'-). The kinematic velocity carries the encoder
+   velocities' noise with the whole body's lever over the stance foot (JVRC-1, 0.05 rad/s per
+   joint: 0.1 m/s; fed raw to the capture-point feedback, the robot fell within 3 s); the
+   filter keeps it out, the accelerometer keeps its lag out. CoM c_w = b + R c, velocity
+   c_w' = b' + omega_w x R c + R c' (c' moves with the limbs' share of the mass only);
 6. soles (b + R p_i, R R_i) with contact when the force is above ``contact_threshold``.
 
 What it cannot see: a stance foot slipping on the floor (translation; its rotation reaches the
@@ -26,6 +32,7 @@ the sag of the servos is measured by the encoders).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -42,10 +49,12 @@ from coexistence.control.estimation import (
 from coexistence.control.estimation_imu import ComplementaryFilter, cross
 from coexistence.errors import ParameterError, SensorInputError, require_positive
 from coexistence.gait.footsteps import Side
+from coexistence.gait.lipm import GRAVITY
 
 FloatArray = NDArray[np.float64]
 
 _SIDES = (Side.LEFT, Side.RIGHT)
+_GRAVITY = np.array([0.0, 0.0, -GRAVITY])
 
 
 @dataclass(frozen=True)
@@ -58,16 +67,20 @@ class OdometryParameters:
             foot (anchored).
         contact_threshold: a foot above this fraction of the weight is in contact.
         velocity_step: step (s) of the directional finite difference along q'.
+        velocity_time_constant: the base velocity follows the stance-foot kinematics with
+            this time constant (s), predicted with the accelerometer in between.
     """
 
     tilt_time_constant: float = 5.0
     load_threshold: float = 0.2
     contact_threshold: float = 0.05
     velocity_step: float = 1e-3
+    velocity_time_constant: float = 0.1
 
     def __post_init__(self) -> None:
         require_positive("tilt_time_constant (s)", self.tilt_time_constant)
         require_positive("velocity_step (s)", self.velocity_step)
+        require_positive("velocity_time_constant (s)", self.velocity_time_constant)
         if not 0.0 < self.contact_threshold <= self.load_threshold <= 1.0:
             raise ParameterError(
                 "thresholds must satisfy 0 < contact_threshold <= load_threshold <= 1 "
@@ -106,6 +119,7 @@ class KinematicOdometry:
         self._base_velocity = np.zeros(3)
         self._anchors: dict[Side, FloatArray] = {}
         self._time: float | None = None
+        self._velocity_known = False
         self.estimate: BodyEstimate | None = None
 
     def update(self, readings: SensorReadings) -> BodyEstimate:
@@ -131,19 +145,27 @@ class KinematicOdometry:
         forces = dict(zip(_SIDES, readings.foot_forces, strict=True))
         loaded = self._loaded(forces)
         anchored = [s for s in loaded if s in self._anchors]
+        # the base velocity predicted with the accelerometer (world acceleration R a + g)
+        predicted = self._base_velocity + dt * (r @ readings.accelerometer + _GRAVITY)
         if anchored:
             w = np.array([forces[s] for s in anchored])
             candidates = [self._anchors[s] - r @ frames.sole(s).position for s in anchored]
             base = np.average(candidates, axis=0, weights=w)
-            com_velocity = np.average(
-                [self._com_velocity(r, omega, frames, ahead, s, h) for s in anchored],
+            kinematic = np.average(
+                [self._base_velocity_on(r, omega, frames, ahead, s, h) for s in anchored],
                 axis=0,
                 weights=w,
             )
-            self._base_velocity = com_velocity - self._com_rate(r, omega, frames, ahead, h)
+            if not self._velocity_known:  # the first stance: the kinematics as they are
+                self._velocity_known = True
+                self._base_velocity = kinematic
+            else:
+                gain = 1.0 - math.exp(-dt / self.parameters.velocity_time_constant)
+                self._base_velocity = predicted + gain * (kinematic - predicted)
         else:
             base = self._base + dt * self._base_velocity
-            com_velocity = self._base_velocity + self._com_rate(r, omega, frames, ahead, h)
+            self._base_velocity = predicted
+        com_velocity = self._base_velocity + self._com_rate(r, omega, frames, ahead, h)
         self._base = base
         for side in _SIDES:
             if side not in loaded:
@@ -183,14 +205,14 @@ class KinematicOdometry:
         return (side,) if forces[side] >= p.contact_threshold * weight else ()
 
     @staticmethod
-    def _com_velocity(
+    def _base_velocity_on(
         r: FloatArray, omega: FloatArray, now: BodyFrames, ahead: BodyFrames, side: Side,
         h: float,
     ) -> FloatArray:  # fmt: skip
-        """CoM velocity (3,) (m/s, world) with the sole of ``side`` fixed (step 5)."""
-        relative = now.com - now.sole(side).position
-        rate = (ahead.com - ahead.sole(side).position - relative) / h
-        return cross(omega, r @ relative) + r @ rate
+        """Base velocity (3,) (m/s, world) with the sole of ``side`` fixed (step 5)."""
+        sole = now.sole(side).position
+        rate = (ahead.sole(side).position - sole) / h
+        return -cross(omega, r @ sole) - r @ rate
 
     @staticmethod
     def _com_rate(
