@@ -38,6 +38,7 @@ def test_cpu_times_are_summarised_only_when_every_cycle_gives_one():
     s = rec.summary()
     assert s.cpu_time_median_s == pytest.approx(0.002) and s.cpu_time_max_s == pytest.approx(0.003)
     assert s.cycle_time_max_s == pytest.approx(0.009)  # the wall clock apart
+    assert s.cpu_time_first_s == pytest.approx(0.001)
     assert s.to_json()["cycle_cpu_time_p99_s"] == pytest.approx(0.00298)
     rec.record(0.001, "shifted")  # one cycle without a CPU time: no CPU figures
     assert rec.summary().cpu_time_median_s is None

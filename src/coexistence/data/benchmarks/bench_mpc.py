@@ -21,6 +21,13 @@ cycle, the build time of the generator (apart), and the share of cycles on each 
 Generic baseline: the same QPs (every 10th cycle of the ``turn`` loop), assembled densely
 from scratch and solved by plain DAQP through qpsolvers, polish off (no caching, no warm
 start); the ratio is its median over the fast path's median on those loops.
+
+Shipped scenarios (``--scenarios``, default :data:`SCENARIOS`: every ``ismpc_*`` and
+``estop_*`` walk and ``framework_demo_lipm``, run as ``coexistence run`` runs them): each
+run's ``mpc_cycle_timing`` (per walk generator: median, p99, max in wall and thread CPU time,
+first cycle, build time, path shares), prefixed ``scenario_<name>_``, and the worst over them
+(``scenarios_*``). ``pe_*`` are left out by default: with obstacles ``sim/build.py`` runs them
+on the dense reference solver (about 20 ms per cycle).
 """
 
 from __future__ import annotations
@@ -40,7 +47,21 @@ from coexistence.gait.lipm import LipState, propagate
 from coexistence.gait.locomotion import VelocityReference
 from coexistence.robots.jvrc1 import HRP4_MPC
 from coexistence.robots.nao import NAO_MPC
+from coexistence.sim.runner import run_scenario
+from coexistence.sim.scenario import load_scenario, resolve_scenario_path
 from timing import percentiles_us, print_results  # benchmarks/ is on sys.path
+
+#: The shipped scenarios whose IS-MPC cycles are reported by default.
+SCENARIOS = (
+    "ismpc_straight",
+    "ismpc_turn",
+    "ismpc_velocity_steps",
+    "ismpc_push",
+    "estop_fast",
+    "estop_single_support",
+    "estop_double_support",
+    "framework_demo_lipm",
+)
 
 Reference = Callable[[float], VelocityReference]
 
@@ -128,10 +149,44 @@ def _generic(params: MpcParameters, gen: IsMpc, inputs: list) -> np.ndarray:
     return times
 
 
+def scenario_timings(names: tuple[str, ...]) -> dict[str, float]:
+    """The IS-MPC cycle timing of each shipped scenario run (module docstring), microseconds
+    and shares; the worst over them as ``scenarios_*``."""
+    results: dict[str, float] = {}
+    worst = {"max_wall": 0.0, "max_cpu": 0.0, "p99_cpu": 0.0, "median_cpu": 0.0}
+    for name in names:
+        scenario = load_scenario(resolve_scenario_path(name))
+        timings = run_scenario(scenario).metrics_json().get("mpc_cycle_timing") or []
+        assert isinstance(timings, list)
+        for k, timing in enumerate(timings):
+            key = f"scenario_{name}" + (f"_walk{k}" if k else "")
+            for field, value in timing.items():
+                if value is None:
+                    continue
+                if field.endswith("_s"):
+                    results[f"{key}_{field[:-2]}_us"] = 1e6 * float(value)
+                else:
+                    results[f"{key}_{field}"] = float(value)
+            worst["max_wall"] = max(worst["max_wall"], 1e6 * float(timing["cycle_time_max_s"]))
+            for stat in ("max", "p99", "median"):
+                value = timing.get(f"cycle_cpu_time_{stat}_s")
+                if value is not None:
+                    worst[f"{stat}_cpu"] = max(worst[f"{stat}_cpu"], 1e6 * float(value))
+    results["scenarios_worst_cycle_wall_us"] = worst["max_wall"]
+    results["scenarios_worst_cycle_cpu_us"] = worst["max_cpu"]
+    results["scenarios_largest_p99_cpu_us"] = worst["p99_cpu"]
+    results["scenarios_largest_median_cpu_us"] = worst["median_cpu"]
+    return results
+
+
 def run_benchmark(
-    duration: float = 10.0, noise: Noise | None = None, sets: tuple[str, ...] = ("nao", "hrp4")
+    duration: float = 10.0,
+    noise: Noise | None = None,
+    sets: tuple[str, ...] = ("nao", "hrp4"),
+    scenarios: tuple[str, ...] = SCENARIOS,
 ) -> dict[str, float]:
-    """Timings of every loop, clean and noisy (see the module docstring), microseconds."""
+    """Timings of every loop, clean and noisy, and of the shipped scenarios (see the module
+    docstring), microseconds."""
     noise = Noise() if noise is None else noise
     configs = {"nao": (NAO_MPC, 0.1), "hrp4": (HRP4_MPC, 0.2)}
     results: dict[str, float] = {}
@@ -173,6 +228,7 @@ def run_benchmark(
         results[f"{name}_worst_cycle_wall_us"] = 1e6 * worst_wall
         results[f"{name}_worst_cycle_cpu_us"] = 1e6 * worst_cpu
         results[f"{name}_build_ms"] = 1e3 * IsMpc.standing(params).cycle_stats.build_time_s
+    results.update(scenario_timings(scenarios))
     return results
 
 
@@ -184,10 +240,16 @@ def main() -> None:
     parser.add_argument("--vel-noise", type=float, default=2e-3, help="CoM velocity (m/s)")
     parser.add_argument("--zmp-noise", type=float, default=1e-4, help="ZMP noise std (m)")
     parser.add_argument("--sets", default="nao,hrp4", help="comma-separated: nao, hrp4")
+    parser.add_argument(
+        "--scenarios",
+        default=",".join(SCENARIOS),
+        help="comma-separated shipped scenarios ('' for none)",
+    )
     args = parser.parse_args()
     noise = Noise(args.com_noise, args.vel_noise, args.zmp_noise)
     sets = tuple(s for s in args.sets.split(",") if s)
-    print_results(run_benchmark(args.duration, noise, sets), as_json=args.json)
+    scenarios = tuple(s for s in args.scenarios.split(",") if s)
+    print_results(run_benchmark(args.duration, noise, sets, scenarios), as_json=args.json)
 
 
 if __name__ == "__main__":

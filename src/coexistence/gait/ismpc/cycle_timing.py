@@ -34,8 +34,8 @@ class CycleTiming:
         first_cycle_time_s: the first cycle.
         build_time_s: the generator's construction (prepared patterns included).
         path_shares: (path name, share of the cycles) for every path seen, sorted by name.
-        cpu_time_median_s, cpu_time_p99_s, cpu_time_max_s: the same cycles in thread CPU
-            time (None when not recorded).
+        cpu_time_median_s, cpu_time_p99_s, cpu_time_max_s, cpu_time_first_s: the same cycles
+            in thread CPU time (None when not recorded).
     """
 
     n_cycles: int
@@ -48,6 +48,7 @@ class CycleTiming:
     cpu_time_median_s: float | None = None
     cpu_time_p99_s: float | None = None
     cpu_time_max_s: float | None = None
+    cpu_time_first_s: float | None = None
 
     def share(self, path: str) -> float:
         """Share of the cycles (0..1) served by ``path``."""
@@ -56,7 +57,8 @@ class CycleTiming:
     def to_json(self) -> dict[str, float | int | None]:
         """Flat JSON-ready dict: ``cycle_time_median_s``, ``cycle_time_p99_s``,
         ``cycle_time_max_s``, ``cycle_time_first_s``, ``cycle_cpu_time_median_s``,
-        ``cycle_cpu_time_p99_s``, ``cycle_cpu_time_max_s``, ``build_time_s``, ``n_cycles`` and
+        ``cycle_cpu_time_p99_s``, ``cycle_cpu_time_max_s``, ``cycle_cpu_time_first_s``,
+        ``build_time_s``, ``n_cycles`` and
         ``solve_path_share_<path>`` per path."""
         out: dict[str, float | int | None] = {
             "n_cycles": self.n_cycles,
@@ -67,6 +69,7 @@ class CycleTiming:
             "cycle_cpu_time_median_s": self.cpu_time_median_s,
             "cycle_cpu_time_p99_s": self.cpu_time_p99_s,
             "cycle_cpu_time_max_s": self.cpu_time_max_s,
+            "cycle_cpu_time_first_s": self.cpu_time_first_s,
             "build_time_s": self.build_time_s,
         }
         for path, share in self.path_shares:
@@ -120,4 +123,5 @@ class CycleRecorder:
             cpu_time_median_s=None if cpu is None else float(np.median(cpu)),
             cpu_time_p99_s=None if cpu is None else float(np.percentile(cpu, 99)),
             cpu_time_max_s=None if cpu is None else float(cpu.max()),
+            cpu_time_first_s=None if cpu is None else float(cpu[0]),
         )
