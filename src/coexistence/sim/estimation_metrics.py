@@ -6,6 +6,12 @@ simulator's, and the estimated base (IMU) yaw against the IMU site's (rad), both
 (the odometry frame starts on it). With ``[estimation] source = "ground_truth"`` the errors are
 zero: the controller reads the truth. The footstep-drift yaw each source produced is
 ``drift.2`` of :class:`~coexistence.sim.walk_recorder.FullBodyMetrics`.
+
+``com_tracking_*`` of :class:`~coexistence.sim.walk_recorder.FullBodyMetrics` compare the
+*true* CoM with the CoM target mapped to the world by the plan frame, which with sensors is
+the odometry's: they add the estimation error (the odometry's drift) to the tracking. The
+controller's own tracking, the estimated CoM against the same target, is
+``estimation_com_tracking_*`` (equal to ``com_tracking_*`` on ground truth).
 """
 
 from __future__ import annotations
@@ -31,6 +37,8 @@ class EstimationMetrics:
             CoM velocity.
         estimation_yaw_rms_rad, estimation_final_yaw_error_rad: base yaw error (the final:
             signed, estimated - true).
+        estimation_com_tracking_rms_m, estimation_com_tracking_max_m: |estimated CoM - CoM
+            target| (3D, world of the estimate; module docstring).
     """
 
     estimation_source: str
@@ -40,6 +48,8 @@ class EstimationMetrics:
     estimation_com_velocity_max_m_s: float
     estimation_yaw_rms_rad: float
     estimation_final_yaw_error_rad: float
+    estimation_com_tracking_rms_m: float
+    estimation_com_tracking_max_m: float
 
     def to_json(self) -> dict[str, object]:
         return asdict(self)
@@ -55,11 +65,18 @@ class EstimationRecorder:
         self._com: list[float] = []
         self._velocity: list[float] = []
         self._yaw: list[float] = []
+        self._tracking: list[float] = []
 
     def record(self) -> None:
         """Fold in the period just applied."""
-        executor = self.robot.executor
+        robot = self.robot
+        executor = robot.executor
         truth, measured = executor.state, executor.measured
+        reference = robot.last_reference
+        if reference is not None:  # the target the recorder's com_tracking uses, in the world
+            plan = reference.com + executor.mapper.offset
+            target = np.array([*robot.plan_frame.to_world(plan[:2]), plan[2]])
+            self._tracking.append(float(np.linalg.norm(measured.com - target)))
         self._com.append(float(np.linalg.norm(measured.com[:2] - truth.com[:2])))
         self._velocity.append(
             float(np.linalg.norm(measured.com_velocity[:2] - truth.com_velocity[:2]))
@@ -77,6 +94,7 @@ class EstimationRecorder:
         com, velocity, yaw = (np.array(x) for x in (self._com, self._velocity, self._yaw))
         if not len(com):
             com = velocity = yaw = np.zeros(1)
+        tracking = np.array(self._tracking) if self._tracking else np.zeros(1)
         sensing = self.robot.executor.estimation is not None
         return EstimationMetrics(
             estimation_source="sensors" if sensing else "ground_truth",
@@ -86,4 +104,6 @@ class EstimationRecorder:
             estimation_com_velocity_max_m_s=float(np.max(velocity)),
             estimation_yaw_rms_rad=float(np.sqrt(np.mean(yaw**2))),
             estimation_final_yaw_error_rad=float(yaw[-1]),
+            estimation_com_tracking_rms_m=float(np.sqrt(np.mean(tracking**2))),
+            estimation_com_tracking_max_m=float(np.max(tracking)),
         )
