@@ -79,11 +79,14 @@ def plot_heat_map(
         image = ax.imshow(value, vmin=0.0, vmax=1.0, cmap="RdYlGn", origin="lower", aspect="auto")
     else:
         image = ax.imshow(value, cmap="viridis", origin="lower", aspect="auto")
+    norm = image.norm
     for i in range(len(y_values)):
         for j in range(len(x_values)):
             if math.isfinite(value[i, j]):
                 text = f"{value[i, j]:.2f}" if metric is None else f"{value[i, j]:.3g}"
-                ax.text(j, i, text, ha="center", va="center", fontsize=6, color="0.5")
+                dark = metric is not None and float(norm(value[i, j])) < 0.5  # viridis: dark
+                ax.text(j, i, text, ha="center", va="center", fontsize=6,
+                        color="w" if dark else "k")  # fmt: skip
     ax.set_xticks(range(len(x_values)), [_label(v) for v in x_values], rotation=45)
     ax.set_yticks(range(len(y_values)), [_label(v) for v in y_values])
     ax.set_xlabel(x)
