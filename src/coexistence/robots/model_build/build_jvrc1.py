@@ -20,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
+from coexistence.robots.jvrc1 import JVRC1, JVRC1_ACTUATORS
 from coexistence.robots.model_build.collada_bounds import mesh_vertices
 from coexistence.robots.model_build.mjcf_writer import (
     CameraSpec,
@@ -111,8 +112,6 @@ def mesh_geoms(urdf: Path, root: Body, *, skip: set[str]) -> list[GeomSpec]:
 
 def build(urdf: Path) -> str:
     """The MJCF text of JVRC-1 built from ``urdf``."""
-    from coexistence.robots.jvrc1 import JVRC1, JVRC1_ACTUATORS
-
     root = reduce_urdf(
         urdf,
         weld=FINGERS,

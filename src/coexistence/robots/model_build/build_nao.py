@@ -32,6 +32,7 @@ from coexistence.robots.model_build.mjcf_writer import (
 )
 from coexistence.robots.model_build.standing import solve_standing
 from coexistence.robots.model_build.urdf_tree import Body, matrix_to_quat, reduce_urdf
+from coexistence.robots.nao import NAO, NAO_ACTUATORS
 
 ASSET = Path(__file__).resolve().parents[1] / "assets" / "nao" / "nao.xml"
 
@@ -87,8 +88,6 @@ def geoms(foot_length: float, foot_width: float) -> list[GeomSpec]:
 
 def build(urdf: Path) -> str:
     """The MJCF text of NAO built from ``urdf``."""
-    from coexistence.robots.nao import NAO, NAO_ACTUATORS
-
     root = reduce_urdf(
         urdf,
         weld=WELDED,
