@@ -5,23 +5,60 @@ model errors are fed back); :meth:`ReducedModelRobot.apply` holds its ZMP veloci
 period and advances the state by the exact LIP motion (eq. 3.10,
 :func:`coexistence.gait.lipm.propagate`), with pushes as exact ZMP shifts / velocity jumps
 (:mod:`coexistence.plants.disturbances`); a planned output is followed exactly.
+
+Contact sensing (issue #15): given the people (:class:`PeopleContact`), the robot senses an
+unexpected contact (f_uc, event E2 of the supervisor) whenever a person's footprint disc
+overlaps its own disc of ``robot_radius`` around the CoM. The reduced model has no kinematic
+chains: the contact names none (stop action A2 then holds the pose).
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 
 from coexistence.gait.lipm import LipModel, LipState, propagate
 from coexistence.gait.locomotion import LocomotionOutput
+from coexistence.errors import ParameterError
 from coexistence.plants.disturbances import Push
+from coexistence.safety.inputs import KinematicChain
 from coexistence.world.frames import PlanFrame
 
 IDENTITY = PlanFrame()
 
 FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class PeopleContact:
+    """The people the reduced model can touch.
+
+    Attributes:
+        positions: person centres at a time (s) -> (h, 2) (m, world; NaN rows: absent).
+        radii: footprint radii (m), shape (h,).
+        robot_radius: the robot's footprint disc around the CoM (m), > 0.
+    """
+
+    positions: Callable[[float], FloatArray]
+    radii: FloatArray
+    robot_radius: float
+
+    def __post_init__(self) -> None:
+        if not self.robot_radius > 0.0:
+            raise ParameterError(f"robot_radius must be > 0 m, got {self.robot_radius}")
+        if np.asarray(self.radii).ndim != 1 or np.any(np.asarray(self.radii) < 0.0):
+            raise ParameterError(f"radii must be a (h,) array of radii >= 0 m, got {self.radii}")
+
+
+@dataclass(frozen=True)
+class DiscContact:
+    """A contact reading of the reduced model: ``f_uc`` and no chain."""
+
+    f_uc: bool
+    chain: KinematicChain | None = None
 
 
 def step_lip(
@@ -51,12 +88,20 @@ class ReducedModelRobot:
     """
 
     def __init__(
-        self, model: LipModel, mass: float, state: LipState, pushes: Sequence[Push] = ()
+        self,
+        model: LipModel,
+        mass: float,
+        state: LipState,
+        pushes: Sequence[Push] = (),
+        people: PeopleContact | None = None,
+        start_time: float = 0.0,
     ) -> None:
         self.model = model
         self.mass = mass
         self.state = state
         self.pushes = tuple(pushes)
+        self.people = people
+        self._time = start_time
 
     def measure(self) -> LipState:
         """The measured LIP state (exact on the reduced model)."""
@@ -67,9 +112,15 @@ class ReducedModelRobot:
         """CoM ground position (m, world), shape (2,)."""
         return self.state.com
 
-    def contact(self) -> None:
-        """The reduced model has no contact sensing (contacts are scripted events)."""
-        return None
+    def contact(self) -> DiscContact | None:
+        """f_uc now: a person's disc overlaps the robot's (module docstring); None without
+        people to touch (contacts are then scripted events only)."""
+        people = self.people
+        if people is None or not people.radii.size:
+            return None
+        centres = people.positions(self._time)
+        gap = np.hypot(*(centres - self.state.com).T) - people.radii - people.robot_radius
+        return DiscContact(bool(np.any(gap < 0.0)))
 
     def set_head_target(self, point: FloatArray | None) -> None:
         """The reduced model has no head."""
@@ -96,6 +147,7 @@ class ReducedModelRobot:
 
     def apply(self, output: LocomotionOutput, t: float, dt: float) -> None:
         """Advance from ``t`` by ``dt`` (s) with the locomotion output."""
+        self._time = t + dt
         if output.planned_state is not None:
             self.state = output.planned_state
         else:

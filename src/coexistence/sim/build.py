@@ -68,7 +68,7 @@ from coexistence.plants.mujoco.framework_video import FrameworkVideo
 from coexistence.plants.mujoco.fullbody_loop import settle
 from coexistence.plants.mujoco.sensors import SensorEstimation
 from coexistence.plants.mujoco.world_scene import place_people
-from coexistence.plants.reduced import ReducedModelRobot
+from coexistence.plants.reduced import PeopleContact, ReducedModelRobot
 from coexistence.robots import RobotConstants, get_fullbody
 from coexistence.safety import KinematicChain, RobotState, SafetySupervisor, TaskKind
 from coexistence.safety.separation import SeparationParameters
@@ -250,12 +250,6 @@ def evasion_parameters(section: EvasionSection, robot: RobotConstants) -> Evasio
     )
 
 
-def walking_settings(scenario: Scenario, robot: RobotConstants) -> WalkingSettings:
-    """The IS-MPC set (robot's, with the ``[ismpc]`` overrides), the goal-reaching law, the
-    footstep adaptation (``[footstep_adaptation]``) and the emergency stop's tolerances
-    (``[emergency_stop]``) of a walking or framework scenario."""
-    params = mpc_set(scenario.ismpc or IsMpcSection(), robot)
-    adaptation_section = scenario.footstep_adaptation or FootstepAdaptationSection()
 def evasion_safety(
     scenario: Scenario, params: EvasionParameters
 ) -> tuple[EvasionSafety, VelocityFilterParameters]:
@@ -283,6 +277,12 @@ def evasion_safety(
     return safety, tracking
 
 
+def walking_settings(scenario: Scenario, robot: RobotConstants) -> WalkingSettings:
+    """The IS-MPC set (robot's, with the ``[ismpc]`` overrides), the goal-reaching law, the
+    footstep adaptation (``[footstep_adaptation]``) and the emergency stop's tolerances
+    (``[emergency_stop]``) of a walking or framework scenario."""
+    params = mpc_set(scenario.ismpc or IsMpcSection(), robot)
+    adaptation_section = scenario.footstep_adaptation or FootstepAdaptationSection()
     adaptation = None
     if adaptation_section.enabled:
         adaptation = FootstepAdaptationParameters.for_mpc(
@@ -520,38 +520,48 @@ def build_run(scenario: Scenario, robot: RobotConstants, *, video: bool = False)
         walks = kind in (RunKind.WALK, RunKind.PURSUIT_EVASION)
         width = walking.mpc.lateral_distance if walks else robot.step.step_width
         feet = _standing(pose, width)
-        plant = ReducedModelRobot(
-            robot.lip, robot.mass, LipState.at_rest([pose[0], pose[1]]), scenario.pushes
+        touch = (
+            PeopleContact(
+                crowd.positions,
+                np.array([h.radius for h in scenario.humans], dtype=float),
+                (scenario.perception or PerceptionSection()).robot_radius,
+            )
+            if kind is RunKind.FRAMEWORK and scenario.humans
+            else None
         )
+        plant = ReducedModelRobot(
+            robot.lip, robot.mass, LipState.at_rest([pose[0], pose[1]]), scenario.pushes,
+            people=touch, start_time=start_time,
+        )  # fmt: skip
     if kind is RunKind.PLANNED_WALK:
         assert scenario.zmp_plan is not None  # Scenario.__post_init__
         planned = build_planned_gait(scenario.zmp_plan, robot, feet)
     mapped = tuple(o.build_shape() for o in scenario.obstacles if o.mapped)
-    loop = FrameworkLoop(
-        supervisor=supervisor,
-        robot=plant,
-        perception=perception,
-        operator=operator,
-        evasion=EvasionSettings(
     eva_params = evasion_parameters(evasion, robot)
     safety, tracking = (
         evasion_safety(scenario, eva_params)
         if kind is RunKind.FRAMEWORK and evasion.choice == "predicted"
         else (None, None)
     )
+    loop = FrameworkLoop(
+        supervisor=supervisor,
+        robot=plant,
+        perception=perception,
+        operator=operator,
+        evasion=EvasionSettings(
             EvasionStrategy.parse(evasion.strategy),
             eva_params,
             mapped,
             MapClearance(sole=evasion.map_clearance),
             evasion.path,
+            safety=safety,
+            tracking=tracking,
         ),
         feet=feet,
         step_width=robot.step.step_width,
         control_period=dt,
         walking=walking,
         body=body_settings(scenario, robot, full is not None),
-            safety=safety,
-            tracking=tracking,
         planned=planned,
     )
     if game_task is not None:
