@@ -10,12 +10,15 @@ Three parts:
   ``wall_time_s``), the per-episode overhead (episode minus simulation: metrics, verdicts)
   and the pool's (task transfer, ``episodes.jsonl``), the campaign's fixed cost (pool start,
   Parquet, summary, plots);
-- the per-tick cost of one such episode in this process, unprofiled (us per tick), and split
+- the CPU time per episode of the pool (its workers' and this process's user + system time):
+  ``episodes_per_minute_on_free_cores`` is what the cores would give if nothing else ran;
+- the per-tick CPU cost of one such episode in this process, unprofiled (us per tick), and split
   by cProfile into perception, supervisor, behaviors (evasion planning), locomotion
-  (standing, planned maneuver, IS-MPC), the people, the plant and the recording; cProfile
-  inflates Python-heavy parts, so the shares are scaled to the unprofiled total;
+  (standing, planned maneuver, IS-MPC), head and body commands, the rest of the loop's tick,
+  the people, the plant and the recording; cProfile inflates Python-heavy parts, so the
+  shares are scaled to the unprofiled total (CPU time, so a loaded machine changes little);
 - the same split for a goal walk (``obstacle_course``, 10 s, IS-MPC solving every tick) and
-  the IS-MPC cycle time the run records (median, p99).
+  the IS-MPC cycle time the run records (median, p99; wall time, so the load inflates it).
 
 The target of issue 16 (2000 episodes of 20 s per minute on 2 cores) is 60 ms per episode
 per core, 30 us per 10 ms tick: ``target_us_per_tick``. The machine's 1-minute load average
@@ -27,6 +30,7 @@ from __future__ import annotations
 import cProfile
 import os
 import pstats
+import resource
 import statistics
 import tempfile
 import time
@@ -92,8 +96,17 @@ PARTS: dict[str, tuple[tuple[str, str], ...]] = {
         ("sim/collect.py", "timeline"),
         ("sim/metrics.py", "gait_metrics"),
     ),
+    "head_and_body_commands": (
+        ("framework/head.py", "step"),
+        ("framework/loop.py", "_body_command"),
+    ),
     "loop_tick_total": (("framework/loop.py", "tick"),),
 }
+
+#: The parts inside the loop's tick; the rest of it is ``loop_other`` (the safety inputs, the
+#: robot's measure / apply, the tick record).
+IN_LOOP = ("perception", "supervisor", "behaviors", "walk_step_total", "planned_or_standing_gait",
+           "plant", "head_and_body_commands")  # fmt: skip
 
 
 def _tick_split(scenario: Scenario, repeats: int = 3) -> dict[str, float]:
@@ -101,17 +114,17 @@ def _tick_split(scenario: Scenario, repeats: int = 3) -> dict[str, float]:
     run_scenario(scenario)  # warm caches
     walls, ticks = [], 0
     for _ in range(repeats):
-        start = time.perf_counter()
+        start = time.process_time()
         result = run_scenario(scenario)
-        walls.append(time.perf_counter() - start)
+        walls.append(time.process_time() - start)
         ticks = len(result.ticks)
     wall = statistics.median(walls)
-    profile = cProfile.Profile()
-    start = time.perf_counter()
+    profile = cProfile.Profile(time.process_time)
+    start = time.process_time()
     profile.enable()
     result = run_scenario(scenario)
     profile.disable()
-    profiled = time.perf_counter() - start
+    profiled = time.process_time() - start
     stats = pstats.Stats(profile).stats  # type: ignore[attr-defined]
     scale = 1e6 * wall / profiled / ticks
     out = {"ticks": float(ticks), "us_per_tick": 1e6 * wall / ticks}
@@ -122,6 +135,8 @@ def _tick_split(scenario: Scenario, repeats: int = 3) -> dict[str, float]:
             if any(path.endswith(f) and name == n for f, n in functions)
         )
         out[f"us_per_tick_{part}"] = cumulative * scale
+    inside = sum(out[f"us_per_tick_{part}"] for part in IN_LOOP)
+    out["us_per_tick_loop_other"] = out["us_per_tick_loop_tick_total"] - inside
     timing = result.metrics_json().get("mpc_cycle_timing") or []
     if timing:
         first = timing[0]
@@ -133,17 +148,26 @@ def _tick_split(scenario: Scenario, repeats: int = 3) -> dict[str, float]:
     return out
 
 
+def _cpu_seconds() -> float:
+    """User + system CPU time (s) of this process and its joined children."""
+    own = resource.getrusage(resource.RUSAGE_SELF)
+    children = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
+
+
 def _pool(tmp: Path) -> tuple[dict[str, float], Scenario]:
     path = tmp / "bench.toml"
     base = CAMPAIGN_DIR / "bases" / "encounter.toml"
     path.write_text(CAMPAIGN.format(base=base, n=N_EPISODES), encoding="utf-8")
     campaign = load_campaign(path)
     workers = default_workers()
+    cpu = _cpu_seconds()
     start = time.perf_counter()
     result = run_campaign(
         campaign, tmp / "out", executor=make_executor("local", workers), progress=False
     )
     total = time.perf_counter() - start
+    cpu = _cpu_seconds() - cpu  # the workers are joined when the pool closes
     errors = [r.error for r in result.records if r.error is not None]
     if errors:
         raise RuntimeError(f"benchmark episodes failed: {errors[0]}")
@@ -165,6 +189,8 @@ def _pool(tmp: Path) -> tuple[dict[str, float], Scenario]:
         "per_episode_overhead_median_s": float(np.median(overhead)),
         "per_episode_overhead_p99_s": float(np.percentile(overhead, 99)),
         "pool_overhead_per_episode_s": total * workers / n - float(episode.mean()),
+        "cpu_s_per_episode": cpu / n,
+        "episodes_per_minute_on_free_cores": 60.0 * workers * n / cpu,
     }
     # the in-process episode, with task building: what a worker pays apart from the pool
     episode0 = build_episode(campaign, 0)
