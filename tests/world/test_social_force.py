@@ -194,3 +194,32 @@ def test_bad_parameters_are_refused():
         SocialForcePerson([0.0, 0.0], [1.0, math.nan], 1.0)
     with pytest.raises(ParameterError):
         SocialForcePerson([0.0, 0.0], [1.0, 0.0], -1.0)
+
+
+@pytest.mark.parametrize(("bias", "passes"), [(0.0, False), (math.radians(10.0), True)])
+def test_a_head_on_meeting_with_a_standing_robot_resolves_only_with_the_right_bias(
+    bias: float, passes: bool
+) -> None:
+    """The law is symmetric about the line person-robot-goal: without a side preference the
+    person stops in front of the robot for good; with it the person passes on its right."""
+    person = SocialForcePerson(
+        np.array([3.0, 0.0]),
+        np.array([-3.0, 0.0]),
+        0.6,
+        parameters=SocialForceParameters(right_bias=bias),
+    )
+    state = person.initial_state()
+    robot = RobotAgent(np.zeros(2), np.zeros(2))
+    closest = math.inf
+    for _ in range(3000):
+        state.step(0.01, robot)
+        closest = min(closest, float(np.hypot(*state.position)) - 0.4)
+    assert bool(state.position[0] < -2.0) is passes
+    assert closest > 0.0  # never touches the robot either way
+    if passes:
+        assert state.position[1] > -1.0  # around the robot, not far off the course
+
+
+def test_a_right_bias_of_a_right_angle_is_refused() -> None:
+    with pytest.raises(ParameterError):
+        SocialForceParameters(right_bias=math.pi / 2)

@@ -399,6 +399,7 @@ class FrameworkLoop:
             PersonVelocityEstimator(evasion.tracking) if evasion.tracking is not None else None
         )
         """The velocity estimates of every perceived object within d_track (None: off)."""
+        self._rechecked_at: float | None = None
         self.stats = LoopStats()
         self._standing = StandingGenerator(feet, robot.measure().com)
         self.planned_gait = planned
@@ -815,6 +816,10 @@ class FrameworkLoop:
         safety = self.evasion.safety
         if safety is None or self.people is None:
             return True
+        sample = self.people.last_sample
+        if sample == self._rechecked_at:
+            return self._f_evasion  # no new perception sample: the estimates are unchanged
+        self._rechecked_at = sample
         ahead = recheck(maneuver, t, self.people.estimates(t), safety, self.evasion.path)
         if not ahead.keeps_protective_separation:
             if self._f_evasion:

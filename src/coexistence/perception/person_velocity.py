@@ -187,6 +187,11 @@ class PersonVelocityEstimator:
             self._tracks.append(_Track(self._next_id, scene_time, x, P, scene_time, [radius]))
             self._next_id += 1
 
+    @property
+    def last_sample(self) -> float | None:
+        """Time (s) of the latest sample folded in (None: none yet)."""
+        return self._last_sample
+
     def estimates(self, t: float) -> tuple[PersonEstimate, ...]:
         """Every track predicted to time ``t`` (s), in track order."""
         q = self.params.acceleration_noise

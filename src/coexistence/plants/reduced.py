@@ -20,9 +20,9 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from coexistence.errors import ParameterError
 from coexistence.gait.lipm import LipModel, LipState, propagate
 from coexistence.gait.locomotion import LocomotionOutput
-from coexistence.errors import ParameterError
 from coexistence.plants.disturbances import Push
 from coexistence.safety.inputs import KinematicChain
 from coexistence.world.frames import PlanFrame

@@ -41,6 +41,8 @@ from coexistence.robots import RobotConstants
 from coexistence.safety import (
     Behavior,
     RobotState,
+    StopEvent,
+    StopRequest,
     SupervisorEvent,
     Thresholds,
     Timeline,
@@ -279,4 +281,110 @@ def timeline(
             for k in ticks
         ),
         events=tuple(events),
+    )
+
+
+MOVING_SPEED = 0.02
+"""CoM speed (m/s) above which the robot counts as moving in :class:`SeparationMetrics` (the
+reduced model stands exactly still; a stepping NAO-class CoM stays above 0.05 m/s)."""
+
+
+def separation_per_tick(recording: Recording, scenario: Scenario) -> FloatArray:
+    """Clearance (n, h) (m) between the robot's footprint disc and each person's disc at every
+    tick (true positions; NaN while a person is absent)."""
+    perception = scenario.perception or PerceptionSection()
+    com = recording.com[:, :2]
+    if not scenario.humans:
+        return np.zeros((com.shape[0], 0))
+    humans = recording.extra["humans"]
+    radii = np.array([h.radius for h in scenario.humans])
+    return np.linalg.norm(humans - com[:, None, :], axis=2) - radii - perception.robot_radius
+
+
+@dataclass(frozen=True)
+class SeparationMetrics:
+    """Separation from people and the evasion's stop outcome (issue #15), for a framework run.
+
+    Attributes:
+        min_separation_overall_m: smallest clearance to any person (m; None: no people).
+        closest_approach_time_s: when it happened (s).
+        moving_at_closest_approach: the robot's CoM speed then exceeded MOVING_SPEED.
+        speed_at_closest_approach_mps: that speed (m/s).
+        contact_while_moving: a person's disc overlapped the robot's while it moved.
+        contact_at_standstill: one overlapped it while it stood.
+        trigger_to_standstill_s: from the first entry into stopping to the first tick after it
+            with the CoM speed below MOVING_SPEED (s; 0: it stood already; None: no stop, or
+            never still).
+        early_stops: maneuvers stopped because their remainder no longer kept S_p.
+        evasion_choices: the predicted choices by outcome (thesis, predicted, infeasible).
+        final_stop_events: the latched stop events at the end ([]: not stopping).
+        ended_stopped_clear: the run ended stopping on self-releasing events only (E1,
+            evasion-infeasible) whose release conditions hold by the true clearance (every
+            person farther than d_stop, and than d_evasion for evasion-infeasible): a
+            deadlock.
+    """
+
+    min_separation_overall_m: float | None
+    closest_approach_time_s: float | None
+    moving_at_closest_approach: bool | None
+    speed_at_closest_approach_mps: float | None
+    contact_while_moving: bool
+    contact_at_standstill: bool
+    trigger_to_standstill_s: float | None
+    early_stops: int
+    evasion_choices: dict[str, int]
+    final_stop_events: list[str]
+    ended_stopped_clear: bool
+
+    def to_json(self) -> dict[str, object]:
+        return asdict(self)
+
+
+def separation_metrics(
+    ticks: Sequence[LoopTick],
+    recording: Recording,
+    scenario: Scenario,
+    stats: LoopStats,
+    separation: FloatArray,
+) -> SeparationMetrics:
+    """:class:`SeparationMetrics` of a framework run; ``separation`` from
+    :func:`separation_per_tick`."""
+    speed = np.hypot(recording.com_vel[:, 0], recording.com_vel[:, 1])
+    moving = speed > MOVING_SPEED
+    worst = np.nanmin(separation, axis=1) if separation.shape[1] else np.full(len(ticks), np.inf)
+    worst = np.where(np.isnan(worst), np.inf, worst)
+    have = bool(np.isfinite(worst).any())
+    k = int(np.argmin(worst)) if have else None
+    contact = worst < 0.0
+    states = [tick.supervisor.state for tick in ticks]
+    to_still: float | None = None
+    first = next((i for i, s in enumerate(states) if s is RobotState.STOPPING), None)
+    if first is not None:
+        still = np.flatnonzero(~moving[first:])
+        if still.size:
+            to_still = float(recording.t[first + still[0]] - recording.t[first])
+    choices: dict[str, int] = {}
+    for _, choice in stats.choices:
+        choices[choice.outcome.value] = choices.get(choice.outcome.value, 0) + 1
+    last = ticks[-1].supervisor
+    stop = last.request(StopRequest) if last.state is RobotState.STOPPING else None
+    events = sorted(e.value for e in stop.events) if stop is not None else []
+    th = scenario.supervisor_config().thresholds
+    self_released = {StopEvent.E1.value, StopEvent.EVASION_INFEASIBLE.value}
+    release = th.d_evasion if StopEvent.EVASION_INFEASIBLE.value in events else th.d_stop
+    clear_at_end = not have or not np.isfinite(worst[-1]) or worst[-1] > release
+    return SeparationMetrics(
+        min_separation_overall_m=float(worst[k]) if k is not None else None,
+        closest_approach_time_s=float(recording.t[k]) if k is not None else None,
+        moving_at_closest_approach=bool(moving[k]) if k is not None else None,
+        speed_at_closest_approach_mps=float(speed[k]) if k is not None else None,
+        contact_while_moving=bool(np.any(contact & moving)),
+        contact_at_standstill=bool(np.any(contact & ~moving)),
+        trigger_to_standstill_s=to_still,
+        early_stops=len(stats.early_stops),
+        evasion_choices=choices,
+        final_stop_events=events,
+        ended_stopped_clear=bool(
+            stop is not None and set(events) <= self_released and clear_at_end
+        ),
     )

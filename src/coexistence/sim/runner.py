@@ -39,10 +39,13 @@ from coexistence.robots import RobotConstants
 from coexistence.safety import Timeline
 from coexistence.sim.build import RunSetup, build_run
 from coexistence.sim.collect import (
+    SeparationMetrics,
     SupervisionMetrics,
     WorldMetrics,
     fall_risk_arrays,
     record,
+    separation_metrics,
+    separation_per_tick,
     stop_json,
     supervision_metrics,
     timeline,
@@ -213,6 +216,10 @@ def run_scenario(
             supervision = dataclasses.replace(supervision, body=setup.recorder.metrics(stats))
             recording.extra.update(setup.recorder.arrays())
         sections.append(supervision)
+        separation = separation_per_tick(recording, scenario)
+        if separation.shape[1]:
+            recording.extra["separation"] = separation  # (n, h) m, every tick
+        sections.append(separation_metrics(ticks, recording, scenario, stats, separation))
     bound = _com_bound(scenario, robot, setup, ismpc)
     # full body: the CoM against the planned ZMP (world), as on the reduced model, whose ZMP is
     # the plan; the measured CoP jumps to the sole edges (FullBodyMetrics.max_com_cop_distance_m)
@@ -344,6 +351,7 @@ def metric_names(scenario: Scenario) -> frozenset[str] | None:
         names |= _fields(MpcMetrics)
     if kind is RunKind.FRAMEWORK:
         names |= _fields(SupervisionMetrics) - {"body"}
+        names |= _fields(SeparationMetrics)
     if has_navigation(scenario):
         names.add("navigation")
     return frozenset(names)

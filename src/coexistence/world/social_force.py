@@ -108,6 +108,11 @@ class SocialForceParameters:
     curious_speed_factor: float = 0.5
     threatening_distance: float = 1.0
     threatening_speed_factor: float = 1.3
+    right_bias: float = math.radians(10.0)
+    """The agents' repulsion is turned this much clockwise (rad, towards the person's right):
+    pedestrians' preference for passing on the right (Helbing & Molnar 1995, sec. II). Without
+    it two agents meeting exactly head-on -- a person whose goal lies straight behind a standing
+    robot -- stop facing each other for good: the law is symmetric about their line."""
 
     def __post_init__(self) -> None:
         for name in (
@@ -126,6 +131,8 @@ class SocialForceParameters:
             raise ParameterError(
                 f"out_of_view_weight must be in [0, 1], got {self.out_of_view_weight}"
             )
+        if not abs(self.right_bias) < 0.5 * math.pi:
+            raise ParameterError(f"right_bias must be in (-pi/2, pi/2) rad, got {self.right_bias}")
         if self.view_angle > math.pi:
             raise ParameterError(f"view_angle is a half angle in (0, pi], got {self.view_angle}")
 
@@ -301,7 +308,11 @@ class PedestrianState:
             walking = self.velocity / speed if speed > 1e-6 else e
             w = view_weights(walking, agents_xy - self.position, p.view_angle,
                              p.out_of_view_weight)  # fmt: skip
-            accel = accel + (w[:, None] * f).sum(axis=0)
+            push = (w[:, None] * f).sum(axis=0)
+            if p.right_bias:
+                c, s = math.cos(p.right_bias), math.sin(p.right_bias)
+                push = np.array([c * push[0] + s * push[1], -s * push[0] + c * push[1]])
+            accel = accel + push
         points = [np.asarray(s.closest_point(self.position), dtype=float) for s in obstacles]
         if not robot_is_agent:
             points.append(robot.position - robot.radius * to_robot / max(d_robot, 1e-9))

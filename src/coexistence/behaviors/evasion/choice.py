@@ -241,7 +241,7 @@ def forecast(
 
 def horizon_times(t: float, safety: EvasionSafety) -> FloatArray:
     """Sample times from ``t`` over the horizon (s), shape (n,)."""
-    n = int(math.ceil(safety.horizon / safety.sample_period)) + 1
+    n = math.ceil(safety.horizon / safety.sample_period) + 1
     return t + safety.sample_period * np.arange(n)
 
 
@@ -290,9 +290,12 @@ def recheck(
     safety: EvasionSafety,
     path: Path = "planning",
 ) -> ClearanceForecast:
-    """The remainder of a maneuver in progress against the new estimates (module docstring);
-    its ``keeps_protective_separation`` is f_evasion."""
-    return maneuver_forecast(maneuver, t, people, safety, path)
+    """The remainder of a maneuver in progress against the new estimates (module docstring),
+    over the check window only; its ``keeps_protective_separation`` is f_evasion."""
+    n = math.ceil(safety.check_window / safety.sample_period) + 1
+    times = t + safety.sample_period * np.arange(n)
+    xy, v, moving = maneuver_path(maneuver, times, path)
+    return forecast(times, xy, v, moving, people, safety)
 
 
 def steps_towards(

@@ -1,0 +1,77 @@
+"""The predicted evasion and its stop outcome in the encounter scenario (issue #15)."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+import pytest
+
+from coexistence.campaigns.dotted import set_path
+from coexistence.data import data_dir
+from coexistence.errors import ScenarioError
+from coexistence.sim.runner import RunResult, check_metric_keys, run_scenario
+from coexistence.sim.scenario import parse_scenario, read_toml
+
+BASE = data_dir("campaigns") / "bases" / "encounter.toml"
+
+
+def encounter(angle_deg: float, speed: float, *, people: int = 1, **extra: Any) -> dict:
+    """The base table with ``people`` line walkers from ``angle_deg`` (+-50 deg) at ``speed``."""
+    table = read_toml(BASE)
+    table["humans"] = table["humans"][:people]
+    for i, offset in enumerate((0.0, 50.0, -50.0)[:people]):
+        a = math.radians(angle_deg + offset)
+        u = (math.cos(a), math.sin(a))
+        set_path(table, f"humans.{i}.start", [4.0 * u[0], 4.0 * u[1]])
+        set_path(table, f"humans.{i}.velocity", [-speed * u[0], -speed * u[1]])
+    for key, value in extra.items():
+        set_path(table, key, value)
+    return table
+
+
+def run(table: dict) -> RunResult:
+    return run_scenario(parse_scenario(table, source="encounter test"))
+
+
+def test_a_fast_head_on_walker_meets_a_robot_that_stopped_at_once() -> None:
+    result = run(encounter(0.0, 1.4, **{"scenario.duration": 6.0}))
+    m = result.metrics_json()
+    assert m["evasion_choices"] == {"infeasible": 1}
+    assert m["evasions"] == 0 and m["infeasible_evasions"] == 1
+    assert m["contact_at_standstill"] is True  # the line walker walks into it...
+    assert m["contact_while_moving"] is False  # ...but never while it moves
+    assert m["moving_at_closest_approach"] is False
+    assert m["trigger_to_standstill_s"] == 0.0  # it stood when evasion became infeasible
+    assert "E2" in m["final_stop_events"]  # the contact is an E2: the operator releases it
+    assert m["ended_stopped_clear"] is False
+
+
+def test_the_recorded_separation_is_the_disc_clearance_at_every_tick() -> None:
+    result = run(encounter(90.0, 0.6, people=2, **{"scenario.duration": 8.0}))
+    rec = result.recording
+    sep = rec.extra["separation"]
+    humans, com = rec.extra["humans"], rec.com[:, :2]
+    assert sep.shape == humans.shape[:2]
+    expected = np.hypot(*(humans - com[:, None, :]).transpose(2, 0, 1)) - 0.25 - 0.15
+    np.testing.assert_allclose(sep, expected, atol=1e-12)
+    m = result.metrics_json()
+    assert m["min_separation_overall_m"] == pytest.approx(float(np.nanmin(sep)))
+    assert min(m["min_separation_m"].values()) == pytest.approx(float(np.nanmin(sep)))
+
+
+def test_a_slow_walker_from_the_side_is_evaded_without_contact() -> None:
+    result = run(encounter(90.0, 0.3, **{"scenario.duration": 25.0}))
+    m = result.metrics_json()
+    assert m["evasions"] >= 1
+    assert m["contact_while_moving"] is False
+
+
+def test_the_new_metrics_are_known_to_expectations() -> None:
+    table = encounter(0.0, 0.3)
+    table["expect"] = [{"kind": "metric", "key": "min_separation_overall_m", "min": 0.0}]
+    check_metric_keys(parse_scenario(table, source="t"))  # accepted
+    table["expect"] = [{"kind": "metric", "key": "min_separation_overal_m", "min": 0.0}]
+    with pytest.raises(ScenarioError):
+        check_metric_keys(parse_scenario(table, source="t"))
