@@ -156,9 +156,18 @@ class FrameworkVideo:
         self.fps = capture_rate(fps, robot.dt)
         """The rate (Hz) frames are captured and written at."""
         self.ring_width = ring_width
-        self._renderer: mujoco.Renderer | None = make_renderer(
-            robot.simulation.model, width=width, height=height
-        )
+        # no multisampling, shadows or reflections in the video: with software rendering
+        # (llvmpipe) they cost 5.6x per frame (640 x 480: 270 -> 48 ms measured on the loaded
+        # 2-core machine), which made rendering most of ``make demo``
+        quality = robot.simulation.model.vis.quality
+        samples, quality.offsamples = quality.offsamples, 0
+        try:
+            renderer = make_renderer(robot.simulation.model, width=width, height=height)
+        finally:
+            quality.offsamples = samples
+        renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = False
+        renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = False
+        self._renderer: mujoco.Renderer | None = renderer
         self._camera = mujoco.MjvCamera()
         self._camera.type = mujoco.mjtCamera.mjCAMERA_FREE
         self._camera.azimuth = -60.0
