@@ -236,3 +236,29 @@ def test_bad_readings_are_refused():
                                        (25.0, 25.0)))  # fmt: skip
     with pytest.raises(ParameterError, match="thresholds"):
         OdometryParameters(contact_threshold=0.3, load_threshold=0.2)
+
+
+@pytest.mark.parametrize("floor", [0.0, None])
+def test_the_floor_prior_keeps_the_height_from_drifting_at_every_touch_down(floor):
+    """Each foot lands heel first (its sole reads 1 mm above where it settles, at the
+    touch-down sample) on a flat floor at z = 0 under a base at 0.25 m: anchored where the
+    estimate puts it, the height gains 1 mm per step; on the floor, none."""
+    parameters = OdometryParameters(floor_height=floor)
+    odometry = KinematicOdometry(
+        SoleOffsets(), weight=WEIGHT, initial_base=Pose(np.eye(3), np.array([0.0, 0.0, 0.25])),
+        parameters=parameters,
+    )  # fmt: skip
+    level = np.array([0.0, 0.0, GRAVITY])
+    flat = np.array([0.0, HALF_WIDTH, -0.25, 0.0, -HALF_WIDTH, -0.25])
+    t, steps = 0.0, 10
+    for step in range(steps):
+        landing = flat.copy()
+        landing[2 if step % 2 else 5] += 0.001  # the new stance sole, at its touch-down
+        forces = (0.0, WEIGHT) if step % 2 == 0 else (WEIGHT, 0.0)
+        for q in (landing, flat, flat):
+            odometry.update(SensorReadings(t, np.zeros(3), level, q, np.zeros(6), forces))
+            t += 0.01
+    assert odometry.estimate is not None
+    height = odometry.estimate.base.position[2]
+    expected = 0.25 if floor is not None else 0.25 + 0.001 * steps
+    assert height == pytest.approx(expected, abs=1e-9)

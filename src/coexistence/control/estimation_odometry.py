@@ -11,7 +11,8 @@ Each sample (:class:`~coexistence.control.estimation.SensorReadings`):
 3. stance: a foot is *loaded* when its normal force is at least ``load_threshold`` of the
    robot's weight (none loaded: the most loaded foot above ``contact_threshold``). A loaded
    foot is assumed fixed on the floor: at the sample it becomes loaded its anchor a_i (world)
-   is set where the estimate puts it, b + R p_i; while loaded the anchor does not move;
+   is set where the estimate puts it, b + R p_i, at the floor's height (``floor_height``, a
+   flat floor); while loaded the anchor does not move;
 4. base b = sum_i w_i (a_i - R p_i) / sum_i w_i over the anchored loaded feet, w_i their
    normal forces (the estimate moves smoothly as the weight shifts between the feet); no
    anchored foot: b moves with its last velocity;
@@ -69,6 +70,10 @@ class OdometryParameters:
         velocity_step: step (s) of the directional finite difference along q'.
         velocity_time_constant: the base velocity follows the stance-foot kinematics with
             this time constant (s), predicted with the accelerometer in between.
+        floor_height: a stance sole is on a flat floor at this height (m, world): its anchor
+            takes this height (None: the height estimated at the touch-down). Without it the
+            height drifts at every touch-down (JVRC-1: +4 cm after 23 s; through the CoM-offset
+            estimate the IK lowered the CoM by as much and the robot fell at 24 s).
     """
 
     tilt_time_constant: float = 5.0
@@ -76,6 +81,7 @@ class OdometryParameters:
     contact_threshold: float = 0.05
     velocity_step: float = 1e-3
     velocity_time_constant: float = 0.1
+    floor_height: float | None = 0.0
 
     def __post_init__(self) -> None:
         require_positive("tilt_time_constant (s)", self.tilt_time_constant)
@@ -171,7 +177,10 @@ class KinematicOdometry:
             if side not in loaded:
                 self._anchors.pop(side, None)
             elif side not in self._anchors:  # touch-down: the foot is where we estimate it
-                self._anchors[side] = base + r @ frames.sole(side).position
+                anchor = base + r @ frames.sole(side).position
+                if self.parameters.floor_height is not None:
+                    anchor[2] = self.parameters.floor_height  # on the floor
+                self._anchors[side] = anchor
         soles = {}
         for side in _SIDES:
             sole = frames.sole(side)
