@@ -56,6 +56,8 @@ CAMPAIGN = """
 name = "bench_encounters"
 scenario = "{base}"
 seed = 1
+[overrides]
+"scenario.duration" = 20.0
 [[grid]]
 name = "angle"
 linspace = [0.0, 5.5, {n}]
@@ -74,7 +76,13 @@ value = ["-0.6 * cos(angle)", "-0.6 * sin(angle)"]
 
 #: Tick parts: name -> the functions (file suffix, name) whose cumulative time is the part.
 PARTS: dict[str, tuple[tuple[str, str], ...]] = {
-    "perception": (("sim/perception.py", "observe"), ("framework/tracking.py", "update")),
+    "perception": (
+        ("sim/perception.py", "observe"),
+        ("framework/tracking.py", "update"),
+        ("perception/person_velocity.py", "update"),
+    ),
+    "static_map": (("framework/loop.py", "_map_static"),),
+    "contact_sensing": (("plants/reduced.py", "contact"),),
     "supervisor": (("safety/supervisor.py", "tick"),),
     "behaviors": (("framework/loop.py", "_behaviors"),),
     "ismpc": (("gait/ismpc/generator.py", "step"),),
@@ -105,8 +113,9 @@ PARTS: dict[str, tuple[tuple[str, str], ...]] = {
 
 #: The parts inside the loop's tick; the rest of it is ``loop_other`` (the safety inputs, the
 #: robot's measure / apply, the tick record).
-IN_LOOP = ("perception", "supervisor", "behaviors", "walk_step_total", "planned_or_standing_gait",
-           "plant", "head_and_body_commands")  # fmt: skip
+IN_LOOP = ("perception", "static_map", "contact_sensing", "supervisor", "behaviors",
+           "walk_step_total", "planned_or_standing_gait", "plant",
+           "head_and_body_commands")  # fmt: skip
 
 
 def _tick_split(scenario: Scenario, repeats: int = 3) -> dict[str, float]:
