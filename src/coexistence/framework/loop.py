@@ -108,6 +108,7 @@ from coexistence.perception.person_velocity import (
     PersonVelocityEstimator,
     VelocityFilterParameters,
 )
+from coexistence.perception.static_map import StaticMapParameters, StaticObjectMap
 from coexistence.safety import (
     Behavior,
     EvasionRequest,
@@ -116,6 +117,7 @@ from coexistence.safety import (
     KinematicChain,
     RobotState,
     SafetyInputs,
+    StopEvent,
     StopRequest,
     SupervisorEvent,
     SupervisorOutput,
@@ -128,6 +130,9 @@ from coexistence.world.shapes import Disc, Shape
 
 FloatArray = NDArray[np.float64]
 _log = logging.getLogger(__name__)
+
+NOTHING_SEEN = 10.0
+"""d_uo (m) when every perceived object is mapped (the scene perception's sensing range)."""
 
 HAZARD_RADIUS = 0.25
 """The safe fall takes each perceived object as a disc of this radius (m, a person's footprint)
@@ -259,7 +264,9 @@ class EvasionSettings:
     checked against the protective separation S_p (:mod:`coexistence.behaviors.evasion.
     choice`); None: the thesis rule against the closest person, checked against the map only."""
     tracking: VelocityFilterParameters | None = None
-    """The person-velocity estimator's model (needed with ``safety``)."""
+    """The person-velocity estimator's model (needed with ``safety``); with it, static objects
+    holding an E1 stop are mapped (:mod:`coexistence.perception.static_map`)."""
+    static_map: StaticMapParameters = field(default_factory=StaticMapParameters)
 
 
 @dataclass(frozen=True)
@@ -400,6 +407,8 @@ class FrameworkLoop:
         )
         """The velocity estimates of every perceived object within d_track (None: off)."""
         self._rechecked_at: float | None = None
+        self.static_map = StaticObjectMap(evasion.static_map) if self.people is not None else None
+        """The static objects mapped after they stopped the robot (None: no tracking)."""
         self.stats = LoopStats()
         self._standing = StandingGenerator(feet, robot.measure().com)
         self.planned_gait = planned
@@ -461,6 +470,9 @@ class FrameworkLoop:
         self.tracker.update(t, seen.closest, seen.closest_position)
         if self.people is not None:
             self.people.update(seen.time, self.robot.world_com[:2], seen.objects)
+        objects, d_uo = seen.objects, seen.d_uo
+        if self.static_map is not None and self.static_map.points:
+            objects, d_uo = self.static_map.unexpected(seen.objects, NOTHING_SEEN)
         op = self.operator(t)
         f_uc, chain = op.f_uc, op.contact_chain
         sensed = self.robot.contact()
@@ -478,7 +490,7 @@ class FrameworkLoop:
         )
         inputs = SafetyInputs(
             timestamp=t,
-            d_uo=seen.d_uo,
+            d_uo=d_uo,
             r_fall=r_fall,
             l_battery=op.l_battery,
             f_cs=contact is not None and contact.f_cs,
@@ -489,10 +501,11 @@ class FrameworkLoop:
             task=task,
             operator_release=op.operator_release,
             f_evasion=self._f_evasion,
-            objects=seen.objects,
+            objects=objects,
             robot_speed=float(np.linalg.norm(state.com_velocity)),
         )
         out = self.supervisor.tick(inputs)
+        self._map_static(t, out, state)
         left, right = self.feet
         # the camera is read (rendered) only while visual tracking asks for the head
         view = self._camera_view(t) if out.request(HeadTarget) is not None else None
@@ -738,6 +751,8 @@ class FrameworkLoop:
         planes: tuple[FootstepHalfPlane, ...] = ()
         request = out.request(FootstepAdaptationRequest)
         shapes: list[Shape] = list(self.walking.map_obstacles)
+        if self.static_map is not None:
+            shapes += self.static_map.shapes
         if request is not None:
             shapes += [
                 Disc(np.array(o.position[:2]), self.walking.obstacle_radius)
@@ -780,6 +795,24 @@ class FrameworkLoop:
         self._heading_hold = None
         self._last_walk_output = None
         self._evading = None
+
+    def _map_static(self, t: float, out: SupervisorOutput, state: LipState) -> None:
+        """Map the static objects holding an E1 stop of a robot at standstill."""
+        if self.static_map is None or self.people is None:
+            return
+        stop = out.request(StopRequest)
+        if stop is None or StopEvent.E1 not in stop.events:
+            return
+        still = float(np.linalg.norm(state.com_velocity)) < 0.02
+        added = self.static_map.update(
+            t,
+            self.people.estimates(t),
+            np.asarray(self.robot.world_com[:2], dtype=float),
+            stopped_by_e1=still,
+            d_stop=out.d_stop,
+        )
+        if added:
+            _log.info("t = %.2f s: %d static object(s) mapped", t, added)
 
     # ------------------------------------------------------------------ behaviors
     def _behaviors(self, t: float, state: LipState, out: SupervisorOutput) -> bool:
@@ -868,9 +901,7 @@ class FrameworkLoop:
                     self.stats.response_times.append(time.perf_counter() - clock)
                     self._f_evasion = False
                     return False
-                maneuver = dataclasses.replace(
-                    chosen, planning_time=time.perf_counter() - clock
-                )
+                maneuver = dataclasses.replace(chosen, planning_time=time.perf_counter() - clock)
             else:
                 maneuver = plan_evasion(
                     track,

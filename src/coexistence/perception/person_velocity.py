@@ -87,6 +87,8 @@ class PersonEstimate:
             robot's.
         observations: samples associated with the track so far.
         age: time since the track's first sample (s).
+        max_speed: the largest estimated speed over the track once its velocity was known
+            (from its 10th sample on; m/s).
     """
 
     track_id: int
@@ -98,6 +100,7 @@ class PersonEstimate:
     contact_radius: float
     observations: int
     age: float
+    max_speed: float = 0.0
 
     @property
     def speed(self) -> float:
@@ -118,6 +121,7 @@ class _Track:
     first_time: float
     radii: list[float] = field(default_factory=list)
     observations: int = 1
+    max_speed: float = 0.0
 
 
 def _predict(x: FloatArray, P: FloatArray, dt: float, q: float) -> tuple[FloatArray, FloatArray]:
@@ -179,6 +183,8 @@ class PersonVelocityEstimator:
             track.radii.append(seen[j][1])
             del track.radii[:-31]
             track.observations += 1
+            if track.observations >= 10:
+                track.max_speed = max(track.max_speed, float(np.hypot(*x[1])))
         for j, (z, radius) in enumerate(seen):
             if j in used_seen:
                 continue
@@ -210,6 +216,7 @@ class PersonVelocityEstimator:
                     contact_radius=float(np.median(k.radii)),
                     observations=k.observations,
                     age=t - k.first_time,
+                    max_speed=k.max_speed,
                 )
             )
         return tuple(out)

@@ -539,10 +539,10 @@ def build_run(scenario: Scenario, robot: RobotConstants, *, video: bool = False)
     mapped = tuple(o.build_shape() for o in scenario.obstacles if o.mapped)
     eva_params = evasion_parameters(evasion, robot)
     safety, tracking = (
-        evasion_safety(scenario, eva_params)
-        if kind is RunKind.FRAMEWORK and evasion.choice == "predicted"
-        else (None, None)
+        evasion_safety(scenario, eva_params) if kind is RunKind.FRAMEWORK else (None, None)
     )
+    if evasion.choice != "predicted":
+        safety = None  # the thesis rule; the tracks still map static objects (E1 deadlock)
     loop = FrameworkLoop(
         supervisor=supervisor,
         robot=plant,

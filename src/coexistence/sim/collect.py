@@ -372,7 +372,8 @@ def separation_metrics(
     th = scenario.supervisor_config().thresholds
     self_released = {StopEvent.E1.value, StopEvent.EVASION_INFEASIBLE.value}
     release = th.d_evasion if StopEvent.EVASION_INFEASIBLE.value in events else th.d_stop
-    clear_at_end = not have or not np.isfinite(worst[-1]) or worst[-1] > release
+    people_clear = not have or not np.isfinite(worst[-1]) or worst[-1] > release
+    clear_at_end = people_clear and ticks[-1].d_uo > release  # nor an unmapped obstacle
     return SeparationMetrics(
         min_separation_overall_m=float(worst[k]) if k is not None else None,
         closest_approach_time_s=float(recording.t[k]) if k is not None else None,
