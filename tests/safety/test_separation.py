@@ -1,5 +1,6 @@
 """ISO/TS 15066 protective separation distance and the separation-monitoring mode."""
 
+import numpy as np
 import pytest
 
 from coexistence.errors import ParameterError
@@ -14,6 +15,7 @@ from coexistence.safety import (
     protective_separation_distance,
     separation_terms,
 )
+from coexistence.safety.separation import protective_separation_distances
 
 P = SeparationParameters(
     reaction_time=0.1,
@@ -89,3 +91,23 @@ def test_separation_mode_computes_d_stop_each_tick() -> None:
     expected = 1.6 * 1.1 + 0.05 + 0.3 + 0.17
     assert fast.d_stop == pytest.approx(expected)
     assert fast.state is RobotState.STOPPING  # 2.0 m < S_p: E1 at a distance the fixed mode allows
+
+
+def test_the_array_form_matches_the_scalar_s_p() -> None:
+    """protective_separation_distances elementwise equals protective_separation_distance."""
+    params = SeparationParameters(reaction_time=0.05, intrusion_distance=0.02)
+    v_h = np.array([0.0, 0.3, 1.4, 1.6])
+    v_r = np.array([0.0, 0.1, 0.0, 0.15])
+    s_s = v_r * 1.1
+    out = protective_separation_distances(
+        params, human_speed=v_h, robot_speed=v_r, stopping_time=1.1, stopping_distance=s_s
+    )
+    for i in range(4):
+        scalar = protective_separation_distance(
+            params,
+            human_speed=float(v_h[i]),
+            robot_speed=float(v_r[i]),
+            stopping_time=1.1,
+            stopping_distance=float(s_s[i]),
+        )
+        assert out[i] == pytest.approx(scalar, abs=1e-12)
