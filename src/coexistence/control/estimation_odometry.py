@@ -23,7 +23,8 @@ Each sample (:class:`~coexistence.control.estimation.SensorReadings`):
    velocities' noise with the whole body's lever over the stance foot (JVRC-1, 0.05 rad/s per
    joint: 0.1 m/s; fed raw to the capture-point feedback, the robot fell within 3 s); the
    filter keeps it out, the accelerometer keeps its lag out. CoM c_w = b + R c, velocity
-   c_w' = b' + omega_w x R c + R c' (c' moves with the limbs' share of the mass only);
+   c_w' = b' + omega_w x R c + R c' (c' moves with the limbs' share of the mass only; this
+   relative term low-passed with ``relative_time_constant``);
 6. soles (b + R p_i, R R_i) with contact when the force is above ``contact_threshold``.
 
 What it cannot see: a stance foot slipping on the floor (translation; its rotation reaches the
@@ -70,6 +71,9 @@ class OdometryParameters:
         velocity_step: step (s) of the directional finite difference along q'.
         velocity_time_constant: the base velocity follows the stance-foot kinematics with
             this time constant (s), predicted with the accelerometer in between.
+        relative_time_constant: the CoM's velocity relative to the base is low-passed with this
+            time constant (s) (the differentiated encoders' noise; JVRC-1 at 0.44 mrad: the CoP
+            on the sole edge 13 % of single support unfiltered).
         floor_height: a stance sole is on a flat floor at this height (m, world): its anchor
             takes this height (None: the height estimated at the touch-down). Without it the
             height drifts at every touch-down (JVRC-1: +4 cm after 23 s; through the CoM-offset
@@ -81,12 +85,14 @@ class OdometryParameters:
     contact_threshold: float = 0.05
     velocity_step: float = 1e-3
     velocity_time_constant: float = 0.1
+    relative_time_constant: float = 0.03
     floor_height: float | None = 0.0
 
     def __post_init__(self) -> None:
         require_positive("tilt_time_constant (s)", self.tilt_time_constant)
         require_positive("velocity_step (s)", self.velocity_step)
         require_positive("velocity_time_constant (s)", self.velocity_time_constant)
+        require_positive("relative_time_constant (s)", self.relative_time_constant)
         if not 0.0 < self.contact_threshold <= self.load_threshold <= 1.0:
             raise ParameterError(
                 "thresholds must satisfy 0 < contact_threshold <= load_threshold <= 1 "
@@ -126,6 +132,7 @@ class KinematicOdometry:
         self._anchors: dict[Side, FloatArray] = {}
         self._time: float | None = None
         self._velocity_known = False
+        self._rate: FloatArray | None = None
         self.estimate: BodyEstimate | None = None
 
     def update(self, readings: SensorReadings) -> BodyEstimate:
@@ -171,7 +178,13 @@ class KinematicOdometry:
         else:
             base = self._base + dt * self._base_velocity
             self._base_velocity = predicted
-        com_velocity = self._base_velocity + self._com_rate(r, omega, frames, ahead, h)
+        rate = self._com_rate(r, omega, frames, ahead, h)
+        if self._rate is None or dt == 0.0:
+            self._rate = rate
+        else:
+            tau = self.parameters.relative_time_constant
+            self._rate = self._rate + (1.0 - math.exp(-dt / tau)) * (rate - self._rate)
+        com_velocity = self._base_velocity + self._rate
         self._base = base
         for side in _SIDES:
             if side not in loaded:

@@ -11,7 +11,11 @@ zero: the controller reads the truth. The footstep-drift yaw each source produce
 *true* CoM with the CoM target mapped to the world by the plan frame, which with sensors is
 the odometry's: they add the estimation error (the odometry's drift) to the tracking. The
 controller's own tracking, the estimated CoM against the same target, is
-``estimation_com_tracking_*`` (equal to ``com_tracking_*`` on ground truth).
+``estimation_com_tracking_*`` (equal to ``com_tracking_*`` on ground truth). How far that plan
+frame is from the one the true soles give (a :class:`~coexistence.control.drift.FootDrift`
+with the loop's time constant, fed the simulator's soles alongside) is
+``estimation_plan_frame_error_max_m`` / ``_yaw_max_rad``: every world-frame comparison with
+the plan (CoM tracking, CoP against the planned ZMP) carries it.
 """
 
 from __future__ import annotations
@@ -21,7 +25,9 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from coexistence.control.drift import FootDrift
 from coexistence.plants.mujoco.framework_robot import FullBodyRobot
+from coexistence.plants.mujoco.fullbody_loop import measured_soles
 from coexistence.plants.mujoco.sensors import IMU_SITE
 from coexistence.world.frames import wrap_angle
 
@@ -39,6 +45,8 @@ class EstimationMetrics:
             signed, estimated - true).
         estimation_com_tracking_rms_m, estimation_com_tracking_max_m: |estimated CoM - CoM
             target| (3D, world of the estimate; module docstring).
+        estimation_plan_frame_error_max_m, estimation_plan_frame_yaw_error_max_rad: the plan
+            frame against the true soles' (module docstring); zero on ground truth.
     """
 
     estimation_source: str
@@ -50,6 +58,8 @@ class EstimationMetrics:
     estimation_final_yaw_error_rad: float
     estimation_com_tracking_rms_m: float
     estimation_com_tracking_max_m: float
+    estimation_plan_frame_error_max_m: float
+    estimation_plan_frame_yaw_error_max_rad: float
 
     def to_json(self) -> dict[str, object]:
         return asdict(self)
@@ -66,6 +76,9 @@ class EstimationRecorder:
         self._velocity: list[float] = []
         self._yaw: list[float] = []
         self._tracking: list[float] = []
+        self._frame: list[tuple[float, float]] = []
+        tau = robot.executor.settings.drift_time_constant
+        self._true_drift = FootDrift(time_constant=tau) if sensing and tau is not None else None
 
     def record(self) -> None:
         """Fold in the period just applied."""
@@ -85,6 +98,11 @@ class EstimationRecorder:
         if estimation is None:
             self._yaw.append(0.0)
             return
+        if self._true_drift is not None and robot.last_output is not None:
+            soles = measured_soles(robot.simulation, truth)
+            true = self._true_drift.update(soles, robot.last_output, robot.dt)
+            error = executor.drift - true
+            self._frame.append((float(np.hypot(error[0], error[1])), abs(wrap_angle(error[2]))))
         r = self.robot.simulation.data.site_xmat[self._imu].reshape(3, 3)
         true_yaw = math.atan2(float(r[1, 0]), float(r[0, 0]))
         self._yaw.append(wrap_angle(estimation.estimate.yaw - true_yaw))
@@ -95,6 +113,7 @@ class EstimationRecorder:
         if not len(com):
             com = velocity = yaw = np.zeros(1)
         tracking = np.array(self._tracking) if self._tracking else np.zeros(1)
+        frame = np.array(self._frame) if self._frame else np.zeros((1, 2))
         sensing = self.robot.executor.estimation is not None
         return EstimationMetrics(
             estimation_source="sensors" if sensing else "ground_truth",
@@ -106,4 +125,6 @@ class EstimationRecorder:
             estimation_final_yaw_error_rad=float(yaw[-1]),
             estimation_com_tracking_rms_m=float(np.sqrt(np.mean(tracking**2))),
             estimation_com_tracking_max_m=float(np.max(tracking)),
+            estimation_plan_frame_error_max_m=float(np.max(frame[:, 0])),
+            estimation_plan_frame_yaw_error_max_rad=float(np.max(frame[:, 1])),
         )

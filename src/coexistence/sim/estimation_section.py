@@ -27,7 +27,9 @@ class EstimationSection:
         source: "ground_truth" or "sensors".
         gyro_std: gyro noise (rad/s); gyro_bias_std: std of its constant bias (rad/s).
         accelerometer_std: m/s^2.
-        joint_position_std: encoder noise (rad); joint_velocity_std: rad/s.
+        joint_position_std: encoder noise (rad); joint_velocity_std: extra white noise (rad/s)
+            on the joint velocities, which are the encoder difference over the period (its
+            noise included).
         foot_force_std: sole force noise (N).
         seed: the noise's seed.
         tilt_time_constant: the orientation filter's tilt correction (s).
@@ -39,7 +41,7 @@ class EstimationSection:
     gyro_bias_std: float = 0.0
     accelerometer_std: float = 0.05
     joint_position_std: float = 0.00044
-    joint_velocity_std: float = 0.05
+    joint_velocity_std: float = 0.0
     foot_force_std: float = 0.5
     seed: int = 0
     tilt_time_constant: float = 5.0

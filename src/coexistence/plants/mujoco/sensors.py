@@ -11,9 +11,12 @@
   instantaneous ``gyro`` and ``accelerometer`` of one physics step alias the servos' vibration
   (NAO, weight shift: 0.05 rad/s read against 0.02 rad/s mean; the tilt estimate drifted
   0.01 rad in 0.3 s on a noise-free gyro); they give the first reading;
-- an encoder on every hinge joint: ``jointpos`` (rad), and the joint velocity (rad/s) as the
-  mean over the period (the encoder difference; the instantaneous ``jointvel`` vibrates with
-  the servos and gave the kinematic CoM velocity 0.2 m/s rms of error);
+- an encoder on every hinge joint: ``jointpos`` (rad); the joint velocity (rad/s) is the
+  difference of the (noisy) encoder readings over the period, as NAO computes it (the
+  instantaneous ``jointvel`` vibrates with the servos and gave the kinematic CoM velocity
+  0.2 m/s rms of error; independent white noise of 0.05 rad/s on each joint velocity, about
+  the differentiated encoders' level but not anti-correlated, made JVRC-1 fall at 39 s of its
+  45 s walk);
 - a force sensor under each sole: ``touch`` on a box site enclosing the foot's collision box
   (the normal forces of the contacts inside it, N), like NAO's sole FSRs summed.
 
@@ -119,7 +122,8 @@ class SensorNoise:
         gyro: rad/s per axis; gyro_bias: rad/s, std of the constant bias drawn per axis.
         accelerometer: m/s^2 per axis.
         joint_position: rad (NAO's 12-bit magnetic encoders: a 1.5 mrad step, 0.44 mrad std).
-        joint_velocity: rad/s.
+        joint_velocity: rad/s, white noise added to the encoder difference (which carries the
+            encoders' noise already: sqrt(2) joint_position / dt, anti-correlated).
         foot_force: N per foot.
         seed: the noise generator's seed.
     """
@@ -194,14 +198,13 @@ class SimulatedSensors:
         force = (velocity - last[2]) / dt - self._gravity  # world
         return omega, rotation.reshape(3, 3).T @ force
 
-    def _joint_velocities(self, time: float) -> FloatArray:
-        """Mean joint velocities (rad/s) since the last reading (the encoders' difference, as
-        NAO computes them; the instantaneous ``jointvel`` at the first reading)."""
-        d = self._data.sensordata
-        q = d[self._positions].copy()
-        last, self._last_joints = self._last_joints, (time, q)
+    def _joint_velocities(self, time: float, q: FloatArray) -> FloatArray:
+        """Joint velocities (rad/s): the difference of the encoder readings ``q`` (noise
+        included) since the last reading, as NAO computes them (the instantaneous
+        ``jointvel`` at the first reading)."""
+        last, self._last_joints = self._last_joints, (time, q.copy())
         if last is None or time <= last[0]:
-            return d[self._velocities].copy()
+            return self._data.sensordata[self._velocities].copy()
         return (q - last[1]) / (time - last[0])
 
     def read(self) -> SensorReadings:
@@ -211,12 +214,13 @@ class SimulatedSensors:
         k = len(self._positions)
         time = float(self._data.time)
         omega, force = self._imu(time)
+        q = d[self._positions] + rng.normal(0.0, n.joint_position, k)
         return SensorReadings(
             time=time,
             gyro=omega + self._bias + rng.normal(0.0, n.gyro, 3),
             accelerometer=force + rng.normal(0.0, n.accelerometer, 3),
-            joint_positions=d[self._positions] + rng.normal(0.0, n.joint_position, k),
-            joint_velocities=self._joint_velocities(time) + rng.normal(0.0, n.joint_velocity, k),
+            joint_positions=q,
+            joint_velocities=self._joint_velocities(time, q) + rng.normal(0.0, n.joint_velocity, k),
             foot_forces=(
                 float(d[self._forces[0]] + rng.normal(0.0, n.foot_force)),
                 float(d[self._forces[1]] + rng.normal(0.0, n.foot_force)),
