@@ -235,7 +235,12 @@ MANEUVERS = {
 @pytest.mark.slow
 @pytest.mark.parametrize("maneuver", sorted(MANEUVERS))
 @pytest.mark.parametrize("name", ["nao", "jvrc1"])
-def test_ismpc_maneuvers(name, maneuver):
+def test_ismpc_maneuvers(name, maneuver, request):
+    if (name, maneuver) == ("jvrc1", "velocity_steps"):
+        # issue 14: within the URDF's 100 N m the step from 0.15 m/s to 0 at 12 s falls at
+        # 13.8 s (QP fallbacks from 13.0 s); the same with the motors unlimited walks (its knees
+        # exceed 100 N m 7 % of the time), and so did the stiffer gains of before only unlimited
+        request.applymarker(pytest.mark.xfail(strict=True, reason="JVRC-1 knee torque limit"))
     commands, duration = MANEUVERS[maneuver]
     result = ismpc(name, duration, commands=commands)
     assert_walked(result, duration)
