@@ -351,8 +351,8 @@ def separation_metrics(
     :func:`separation_per_tick`."""
     speed = np.hypot(recording.com_vel[:, 0], recording.com_vel[:, 1])
     moving = speed > MOVING_SPEED
-    worst = np.nanmin(separation, axis=1) if separation.shape[1] else np.full(len(ticks), np.inf)
-    worst = np.where(np.isnan(worst), np.inf, worst)
+    present = np.where(np.isnan(separation), np.inf, separation)  # NaN: the person is absent
+    worst = present.min(axis=1) if separation.shape[1] else np.full(len(ticks), np.inf)
     have = bool(np.isfinite(worst).any())
     k = int(np.argmin(worst)) if have else None
     contact = worst < 0.0
