@@ -7,7 +7,8 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from coexistence.campaigns.statistics import Z95, MetricStats, wilson_interval
+from coexistence.campaigns.records import EpisodeRecord
+from coexistence.campaigns.statistics import Z95, MetricStats, summarize, wilson_interval
 from coexistence.campaigns.verdicts import Criterion
 from coexistence.errors import ParameterError
 
@@ -69,3 +70,18 @@ def test_expectation_verdicts_not_evaluated_is_not_a_pass():
     ]}  # fmt: skip
     got = [(v.name, v.passed) for v in expectation_verdicts(metrics)]
     assert got == [("expect: a", True), ("expect: b", False), ("expect: c", False)]
+
+
+def _summary(n_run):
+    records = [EpisodeRecord(i, 0, {}, True, None, wall_time_s=1.0) for i in range(4)]
+    return summarize(records, campaign="c", description="", scenario="s", metrics=(),
+                     executor="local", workers=2, wall_time_s=30.0, n_run=n_run)  # fmt: skip
+
+
+def test_the_rate_counts_the_episodes_run_now():
+    assert "4 episodes, 0 errors, 30.0 s on 2 local worker(s) (8.0 episodes/min)" in (
+        _summary(None).table()
+    )
+    assert "4 episodes (3 resumed), 0 errors" in _summary(1).table()
+    assert "(2.0 episodes/min)" in _summary(1).table()  # 1 episode in 30 s
+    assert "(none run now)" in _summary(0).table()

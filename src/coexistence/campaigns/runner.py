@@ -173,6 +173,7 @@ def run_campaign(
         executor=runner.name,
         workers=int(runner.workers or 1),
         wall_time_s=wall,
+        n_run=len(records) - len(done),
     )
     (folder / "summary.json").write_text(
         json.dumps(summary.to_json(), indent=2, allow_nan=False) + "\n", encoding="utf-8"

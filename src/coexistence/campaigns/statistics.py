@@ -109,6 +109,8 @@ class CampaignSummary:
     wall_time_s: float
     episode_wall_time_s: MetricStats
     errors: tuple[tuple[int, str], ...]
+    n_run: int | None = None
+    """Episodes run by this invocation in ``wall_time_s`` (the rest were resumed); None: all."""
 
     def to_json(self) -> dict[str, object]:
         out = asdict(self)
@@ -118,10 +120,17 @@ class CampaignSummary:
     def table(self) -> str:
         """The printed table: rates with Wilson 95% intervals, then metric percentiles."""
         rate_w = max([len("passed"), *(len(v.name) for v in self.verdicts)]) + 2
+        run = self.n_episodes if self.n_run is None else self.n_run
+        resumed = "" if run == self.n_episodes else f" ({self.n_episodes - run} resumed)"
+        rate = (
+            f"{60.0 * run / max(self.wall_time_s, 1e-9):.1f} episodes/min"
+            if run
+            else "none run now"
+        )
         lines = [
-            f"campaign {self.campaign}: {self.n_episodes} episodes, {self.n_errors} errors, "
-            f"{self.wall_time_s:.1f} s on {self.workers} {self.executor} worker(s) "
-            f"({60.0 * self.n_episodes / max(self.wall_time_s, 1e-9):.1f} episodes/min)",
+            f"campaign {self.campaign}: {self.n_episodes} episodes{resumed}, {self.n_errors} "
+            f"errors, {self.wall_time_s:.1f} s on {self.workers} {self.executor} worker(s) "
+            f"({rate})",
             f"{'verdict':{rate_w}s} {'k/n':>9s} {'rate':>6s}  95% CI (Wilson)",
         ]
         for r in (self.passed, *self.verdicts):
@@ -154,8 +163,10 @@ def summarize(
     executor: str,
     workers: int,
     wall_time_s: float,
+    n_run: int | None = None,
 ) -> CampaignSummary:
-    """The summary of a campaign's records."""
+    """The summary of a campaign's records; ``n_run`` of them were run in ``wall_time_s`` (s)
+    by this invocation (None: all of them)."""
     names: list[str] = []
     for r in records:
         names.extend(v.name for v in r.verdicts if v.name not in names)
@@ -178,4 +189,5 @@ def summarize(
         wall_time_s=wall_time_s,
         episode_wall_time_s=MetricStats.of("wall_time_s", [r.wall_time_s for r in records]),
         errors=errors,
+        n_run=n_run,
     )
