@@ -267,9 +267,10 @@ def stance_centre(t: FloatArray, footsteps: FloatArray) -> FloatArray | None:
 def run_navigation(scenario: Scenario, recording: Recording) -> NavigationMetrics | None:
     """The metrics of a finished robot run (None without people and goal, or with fewer than
     two samples): the robot is the CoM projection with the CoM velocity, its path the stance
-    centre (:func:`stance_centre`), its heading the latest footstep's yaw, its disc the ``[perception] robot_radius``, the goal the last
-    ``walking_goal`` event within ``[goal_reaching] tolerance``; people from the recording's
-    ``humans`` (n, h, 2) with their ``radius``."""
+    centre (:func:`stance_centre`), its heading the latest footstep's yaw, its disc the
+    ``[perception] robot_radius``, the goal the last ``walking_goal`` event within
+    ``[goal_reaching] tolerance``; people from the recording's ``humans`` (n, h, 2) with their
+    ``radius``."""
     if not has_navigation(scenario):
         return None
     return recording_navigation(scenario, recording)
