@@ -6,7 +6,8 @@ whole-body IK -> MuJoCo physics, no rendering, one core, single-threaded BLAS (a
 
 ``cpu_real_time_factor`` divides the simulated time by the process CPU time of the loop (the
 one-core figure on a machine shared with other jobs); ``real_time_factor`` by its wall time.
-The IS-MPC figures are per solve (median, p99, max: the first cycle included); ``replan_hz``
+The IS-MPC figures are per solve (median, p99, max: the first cycle included), in wall time
+(``mpc_solve_*``) and in thread CPU time (``mpc_cycle_cpu_*``); ``replan_hz``
 is the rate at which the IS-MPC replans.
 
 Side by side, in the same run: the public DIAG-Robotics-Lab/ismpc HRP-4 simulation
@@ -42,6 +43,13 @@ def bench(name: str, duration: float) -> dict[str, float]:
     }  # fmt: skip
     body = get_fullbody(name)
     out["replan_hz"] = 1.0 / (body.control_period * body.replan_every)
+    timings = m.get("mpc_cycle_timing") or []
+    assert isinstance(timings, list)
+    if timings:  # the walk's IS-MPC cycles in thread CPU time (the wall ones above are preempted)
+        for stat in ("median", "p99", "max", "first"):
+            value = timings[0].get(f"cycle_cpu_time_{stat}_s")
+            if value is not None:
+                out[f"mpc_cycle_cpu_{stat}_ms"] = 1e3 * float(value)
     return out
 
 
