@@ -180,8 +180,8 @@ def campaign_plots(campaign: Campaign, records: Sequence[EpisodeRecord], out: Pa
                 f"{campaign.name}: pass rate",
             )
         )
-        for metric in campaign.metrics:
-            safe = metric.replace(".", "_")
+        for summarised in campaign.metrics:
+            safe = summarised.replace(".", "_")
             written.append(
                 plot_heat_map(
                     records,
@@ -190,8 +190,8 @@ def campaign_plots(campaign: Campaign, records: Sequence[EpisodeRecord], out: Pa
                     y.name,
                     y.values,
                     out / f"heat_map_{x.name}_{y.name}_{safe}.png",
-                    f"{campaign.name}: median {metric}",
-                    metric=metric,
+                    f"{campaign.name}: median {summarised}",
+                    metric=summarised,
                 )
             )
     direction = campaign.direction_axis
