@@ -146,8 +146,8 @@ def _tick_split(scenario: Scenario, repeats: int = 3) -> dict[str, float]:
         out[f"us_per_tick_{part}"] = cumulative * scale
     inside = sum(out[f"us_per_tick_{part}"] for part in IN_LOOP)
     out["us_per_tick_loop_other"] = out["us_per_tick_loop_tick_total"] - inside
-    timing = result.metrics_json().get("mpc_cycle_timing") or []
-    if timing:
+    timing = result.metrics_json().get("mpc_cycle_timing")
+    if isinstance(timing, list) and timing:
         first = timing[0]
         out["ismpc_cycles"] = float(first.get("n_cycles") or 0)
         for key in ("median", "p99", "max"):
@@ -208,8 +208,7 @@ def _pool(tmp: Path) -> tuple[dict[str, float], Scenario]:
     serial = [run_episode(task) for _ in range(3)]
     figures["serial_episode_wall_time_median_s"] = statistics.median(r.wall_time_s for r in serial)
     figures["serial_simulation_median_s"] = statistics.median(
-        float(r.metrics["wall_time_s"])
-        for r in serial  # type: ignore[arg-type]
+        float(r.metrics["wall_time_s"]) for r in serial
     )
     scenario = parsed_scenario(episode0.table)
     assert isinstance(scenario, Scenario)
