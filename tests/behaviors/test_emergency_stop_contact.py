@@ -14,7 +14,7 @@ from coexistence.behaviors.emergency_stop import (
     StopMode,
 )
 from coexistence.errors import ParameterError
-from coexistence.gait.footsteps import PhaseKind, Side
+from coexistence.gait.footsteps import Footstep, PhaseKind, Side
 from coexistence.gait.ismpc import IsMpc
 from coexistence.gait.ismpc.stance import HeldSwingTrajectory
 from coexistence.gait.lipm import LipState
@@ -185,3 +185,22 @@ def test_sense_contact_is_validated() -> None:
         stop.sense_contact(frozenset({"left"}))  # type: ignore[arg-type]
     stop.sense_contact(None)
     stop.sense_contact(frozenset({Side.LEFT}))
+
+
+def test_a_landed_foot_stands_where_its_sole_is_measured() -> None:
+    """With the soles measured, the landed swing foot is the measured sole (not its commanded
+    pose: a foot that landed early stops while its command would still move on)."""
+    stop = EmergencyStop(IsMpc.standing(P))
+    t, state, out = _walk_to(1.2, stop)
+    while out.phase.kind is not PhaseKind.SINGLE_SUPPORT or out.swing.t_touch - t > 0.02 + 1e-9:
+        out = stop.step(t, state, WALK)
+        state = step_lip(state, P.lip, out.zmp_velocity, t, DT, (), 1.0)
+        t = round(t + DT, 9)
+    side = out.swing.touch_down.side
+    sole = Footstep(0.123, -0.045 if side is Side.RIGHT else 0.045, 0.01, side)
+    stop.request_stop(t)
+    stop.sense_contact(frozenset(Side), (sole,))
+    held = stop.step(t, state, WALK)
+    assert held.phase.kind is PhaseKind.DOUBLE_SUPPORT and sole in held.phase.support
+    with pytest.raises(ParameterError, match="Footsteps"):
+        stop.sense_contact(frozenset(Side), ((0.1, 0.0),))  # type: ignore[arg-type]

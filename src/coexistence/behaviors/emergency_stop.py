@@ -18,25 +18,26 @@
    stops the CoM over the stance region; a swing foot in the air is held where it was.
 4. ``LOWERING``: once static, a held swing foot goes back down to its lift-off placement in
    ``descent_duration`` (default: the single-support duration), the CoM kept static.
+5. ``STOPPED``: static with both feet down; the :class:`StopReport` is available. The
+   held-clock QP keeps running (it rejects small disturbances within the stance region).
 
 Measured support. The gait clock says when the swing foot should be on the ground; a robot
 with sole force sensing says when it is (:meth:`EmergencyStop.sense_contact`, fed by
 :mod:`coexistence.control.gait_phase`). A swing foot measured on the ground (landed before
 its planned touch-down, or not yet lifted off at the planned lift-off) is a stance foot: the
 support is then the double support of the stance foot and that foot where it is (its
-commanded pose now), in the capture-point test (2) and once held (3, 4: a held foot that
-lands ends its hold; it is not held in the air against the floor, which lifted the stance foot
-and fell the NAO-class full body when the stop came 10-20 ms before a touch-down). Without
-sensing (``sense_contact`` never called, or None) the gait clock alone decides.
-5. ``STOPPED``: static with both feet down; the :class:`StopReport` is available. The
-   held-clock QP keeps running (it rejects small disturbances within the stance region).
+measured sole, given with the contacts; else its commanded pose now), in the capture-point test
+(2) and once held (3, 4: a held foot that lands ends its hold; it is not held in the air against
+the floor, which lifted the stance foot and fell the NAO-class full body when the stop came
+10-20 ms before a touch-down). Without sensing (``sense_contact`` never called, or None) the
+gait clock alone decides.
 
 Static balance: |x_c'| <= ``velocity_tolerance``, |x_c - x_z| <= ``position_tolerance`` (the CoM
 acceleration eta^2 (x_c - x_z) is then below eta^2 times it) and the ZMP in the stance region.
 A step is a touch-down of a new footstep after the stop request (a swing foot measured on the
 ground nearer its touch-down than its lift-off placement counts); the held foot returning to
-its lift-off placement is not a step. A stop is final: to walk again build a new generator from the
-final feet.
+its lift-off placement is not a step. A stop is final: to walk again build a new generator from
+the final feet.
 """
 
 from __future__ import annotations
@@ -207,6 +208,7 @@ class EmergencyStop:
         self._steps = 0
         self._report: StopReport | None = None
         self._down: frozenset[Side] | None = None
+        self._soles: dict[Side, Footstep] = {}
 
     # ----------------------------------------------------------------------------------------
     @property
@@ -232,13 +234,18 @@ class EmergencyStop:
         if self._request is None:
             self._request = float(t)
 
-    def sense_contact(self, down: frozenset[Side] | None) -> None:
+    def sense_contact(self, down: frozenset[Side] | None, soles: Sequence[Footstep] = ()) -> None:
         """The feet measured on the ground now (e.g. :attr:`coexistence.control.gait_phase.
         FootContactState.down`), read by the next :meth:`step`; None: not measured (the gait
-        clock alone). See "Measured support" in the module docstring."""
+        clock alone). ``soles``: the measured sole poses (m, rad; frame of the plan), where a
+        landed foot stands (none given: its commanded pose). See "Measured support" in the
+        module docstring."""
         if down is not None and not all(isinstance(side, Side) for side in down):
             raise ParameterError(f"down must be a frozenset of Side, got {down!r}")
+        if not all(isinstance(f, Footstep) for f in soles):
+            raise ParameterError(f"soles must be Footsteps, got {soles!r}")
         self._down = down
+        self._soles = {f.side: f for f in soles}
 
     def handle(self, request: StopRequest, t: float) -> None:
         """Take a supervisor :class:`StopRequest` at time ``t`` (s): action A4 (stop walking
@@ -286,10 +293,13 @@ class EmergencyStop:
         return max(self.mpc.fixed_footsteps)
 
     def _landed(self, swing: SwingTrajectory | None, t: float) -> Footstep | None:
-        """The swing foot as a stance foot where it is commanded now (m, rad; plan frame) if it
-        is measured on the ground, else None."""
+        """The swing foot as a stance foot where it is measured (else commanded) now (m, rad;
+        plan frame) if it is measured on the ground, else None."""
         if swing is None or self._down is None or swing.touch_down.side not in self._down:
             return None
+        measured = self._soles.get(swing.touch_down.side)
+        if measured is not None:
+            return measured
         position, yaw = swing.evaluate(t)
         return Footstep(float(position[0]), float(position[1]), float(yaw), swing.touch_down.side)
 

@@ -191,9 +191,12 @@ class Robot(Protocol):
 class FootForceSensing(Protocol):
     """A robot with sole force sensing (the full body; the reduced model has none): the normal
     force under each sole now (N) and its weight (N), from which the loop detects touch-down
-    and lift-off (:mod:`coexistence.control.gait_phase`) for the emergency stop."""
+    and lift-off (:mod:`coexistence.control.gait_phase`) for the emergency stop, and the
+    (left, right) soles measured now (frame of the plan), where a landed foot stands."""
 
     def foot_forces(self) -> FootForces: ...
+
+    def standing_feet(self) -> tuple[Footstep, Footstep]: ...
 
     @property
     def weight(self) -> float: ...
@@ -764,7 +767,8 @@ class FrameworkLoop:
             costs, planes = hooks.orientation_costs, hooks.half_planes
         assert self._walk_generator is not None
         if self._gait_phase is not None:
-            walk.sense_contact(self._gait_phase.state.down)
+            assert isinstance(self.robot, FootForceSensing)
+            walk.sense_contact(self._gait_phase.state.down, self.robot.standing_feet())
         output = self._walk_generator.step(
             t, state, reference, orientation_costs=costs, half_planes=planes
         )
