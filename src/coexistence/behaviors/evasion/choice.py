@@ -242,7 +242,7 @@ def forecast(
 def horizon_times(t: float, safety: EvasionSafety) -> FloatArray:
     """Sample times from ``t`` over the horizon (s), shape (n,)."""
     n = math.ceil(safety.horizon / safety.sample_period) + 1
-    return t + safety.sample_period * np.arange(n)
+    return t + safety.sample_period * np.arange(n, dtype=np.float64)
 
 
 def maneuver_path(
@@ -293,7 +293,7 @@ def recheck(
     """The remainder of a maneuver in progress against the new estimates (module docstring),
     over the check window only; its ``keeps_protective_separation`` is f_evasion."""
     n = math.ceil(safety.check_window / safety.sample_period) + 1
-    times = t + safety.sample_period * np.arange(n)
+    times = t + safety.sample_period * np.arange(n, dtype=np.float64)
     xy, v, moving = maneuver_path(maneuver, times, path)
     return forecast(times, xy, v, moving, people, safety)
 
