@@ -79,8 +79,9 @@ _DUAL_TOL = 1e-10  # sign tolerance of the multipliers
 _REPAIR_ITERATIONS = 10  # primal-dual active-set steps before DAQP (measured: docs/ismpc.md)
 _REPAIR_STALL = 3  # steps in a row that only drop one or two rows: DAQP finishes instead
 #: Memory (bytes) for M and M M^T kept per repeating phase offset (allocated and touched when
-#: the solver is prepared, so no cycle takes their page faults); beyond it (HRP-4-class
-#: horizons) M is rebuilt into one scratch buffer every cycle that needs it
+#: the solver is prepared, so no cycle takes their page faults; one copy for both sides of the
+#: next footstep except in the single stage); beyond it (HRP-4-class horizons: 69 MB) M is
+#: rebuilt into one scratch buffer every cycle that needs it
 _STORE_BYTES = 40 * 2**20
 _potrf = scipy.linalg.lapack.dpotrf
 _potrs = scipy.linalg.lapack.dpotrs
@@ -131,6 +132,14 @@ class _Transform:
         for sl, t in self.blocks:
             out[:, sl] = a[:, sl] @ t
         return out
+
+
+def _touched(shape: tuple[int, int]) -> FloatArray:
+    """A zero array whose pages are written now (``np.zeros`` maps them lazily: the first
+    cycle writing them would take the page faults)."""
+    out = np.empty(shape)
+    out.fill(0.0)
+    return out
 
 
 def _inverse_factor(h: FloatArray) -> FloatArray:
@@ -243,6 +252,19 @@ class _AffineSolution:
 
 
 @dataclass
+class _Stored:
+    """M (and, within the budget, MMᵀ) kept for one phase offset, allocated when the solver
+    is prepared, with the footstep-yaw key of the workspace whose values they hold (mutable:
+    shared by the left- and right-side workspaces of the offset, whose M are equal when their
+    yaws are: the two-stage M does not depend on the sides)."""
+
+    matrix: FloatArray = field(repr=False)
+    gram: FloatArray | None = field(repr=False)
+    matrix_key: tuple[float, ...] | None = None
+    gram_key: tuple[float, ...] | None = None
+
+
+@dataclass
 class _Workspace:
     """What is kept of one phase offset (mutable: the solver's workspace, not a value): the
     horizon pattern, the yaws it was built for (``key``), the bound buffers, the last optimal
@@ -264,11 +286,8 @@ class _Workspace:
     affine: _AffineSolution | None = None
     rebuilds: int = 0  # times this offset's workspace was rebuilt for new yaws
     confirmed: bool = False  # ``active`` was optimal again on a later visit (affine map pays)
-    #: M and M M^T kept for this offset (buffers allocated when the solver was prepared; None:
-    #: M is rebuilt into the shared scratch buffer), and whether they hold this key's values
-    stored: tuple[FloatArray, FloatArray] | None = field(default=None, repr=False)
-    matrix_ready: bool = False
-    gram_ready: bool = False
+    #: M (and MMᵀ) kept for this offset (None: M is rebuilt into the shared scratch buffer)
+    stored: _Stored | None = field(default=None, repr=False)
 
 
 @dataclass(frozen=True)
@@ -330,8 +349,8 @@ class FastSolver:
         self._seeded = False
         self._scratch: dict[tuple[int, int], FloatArray] = {}
         self._scratch_owner: dict[tuple[int, int], tuple[int, tuple[float, ...]]] = {}
-        #: per workspace offset: (M, M M^T) buffers, see :attr:`_Workspace.stored`
-        self._stored: dict[int, tuple[FloatArray, FloatArray]] = {}
+        #: per workspace offset: the kept M (and MMᵀ), see :attr:`_Workspace.stored`
+        self._stored: dict[int, _Stored] = {}
         #: cycles solved by a cached or shifted active set / by DAQP (diagnostics)
         self.cached_solves = 0
         self.daqp_solves = 0
@@ -399,11 +418,20 @@ class FastSolver:
             key = clock.offset_key(sample)
             if key >= clock.n_initial + clock.n_step:  # visited once every step from step 2
                 repeating.append((key, n_rows, tr.layout.size))
-        size = sum(8 * 2 * rows * (rows + cols) for _, rows, cols in repeating)
-        if size <= _STORE_BYTES:
-            for key, rows, cols in repeating:
-                for side in (0, 1):  # the workspace offsets of :meth:`solve`
-                    self._stored[2 * key + side] = (np.zeros((rows, cols)), np.zeros((rows, rows)))
+        # the single stage's M depends on the sides (one store per side), the others' not
+        copies = 2 if self._single else 1
+        matrices = copies * sum(8 * rows * cols for _, rows, cols in repeating)
+        grams = copies * sum(8 * rows * rows for _, rows, _ in repeating)
+        if matrices + grams > _STORE_BYTES:
+            # M alone pays nothing: reading a kept M (HRP-4: 0.34 MB each) costs the cache
+            # misses its rebuild in the hot scratch buffer costs (measured side by side)
+            return
+        for key, rows, cols in repeating:
+            stores = [
+                _Stored(_touched((rows, cols)), _touched((rows, rows))) for _ in range(copies)
+            ]
+            for side in (0, 1):  # the workspace offsets of :meth:`solve`
+                self._stored[2 * key + side] = stores[side % copies]
 
     # ----------------------------------------------------------------------------------------
     def _transform_for(self, structure: HorizonStructure) -> tuple[_Transform, FloatArray]:
@@ -461,12 +489,12 @@ class FastSolver:
     def _matrix(self, offset: int, space: _Workspace, inp: StageInput) -> FloatArray:
         """M = A T of ``space`` (in the scratch buffer of its shape): the ZMP rows by row
         scaling of the prepared products, the others by :meth:`_Transform.right`."""
-        if space.stored is not None:
-            out = space.stored[0]
-            if space.matrix_ready:
-                return out
-            space.matrix_ready = True
-            return self._build_matrix(space, inp, out)
+        stored = space.stored
+        if stored is not None:
+            if stored.matrix_key != space.key:
+                self._build_matrix(space, inp, stored.matrix)
+                stored.matrix_key = space.key
+            return stored.matrix
         shape = (space.n_rows, space.layout.size)
         out = self._buffer(*shape)
         owner = (offset, space.key)
@@ -500,15 +528,22 @@ class FastSolver:
         return out
 
     def _gram(self, space: _Workspace, a: FloatArray) -> FloatArray | None:
-        """M M^T of ``space`` when it keeps its M: computed on the first visit that reuses M
-        (a workspace whose yaws change every cycle never pays for it), None otherwise."""
+        """MMᵀ of ``space`` when it keeps M and MMᵀ: computed on the first visit that reuses
+        M (a workspace whose yaws change every cycle never pays for it), None otherwise."""
         stored = space.stored
-        if stored is None:
+        if stored is None or stored.gram is None:
             return None
-        if not space.gram_ready:
-            np.matmul(a, a.T, out=stored[1])
-            space.gram_ready = True
-        return stored[1]
+        if stored.gram_key != space.key:
+            np.matmul(a, a.T, out=stored.gram)
+            stored.gram_key = space.key
+        return stored.gram
+
+    def _kept_gram(self, space: _Workspace) -> FloatArray | None:
+        """MMᵀ of ``space`` if it is kept and current (nothing computed)."""
+        stored = space.stored
+        if stored is None or stored.gram is None or stored.gram_key != space.key:
+            return None
+        return stored.gram
 
     def _key(self, inp: StageInput) -> tuple[float, ...]:
         planes = tuple(
@@ -548,7 +583,7 @@ class FastSolver:
             rebuilds=rebuilds,
         )
         stored = self._stored.get(offset) if not inp.half_planes else None
-        if stored is not None and stored[0].shape == (n_rows, layout.size):
+        if stored is not None and stored.matrix.shape == (n_rows, layout.size):
             space.stored = stored
         self._spaces[offset] = space
         return space
@@ -616,7 +651,7 @@ class FastSolver:
                     return SolveResult(v[: affine.n], 1, 0), layout
             active = None  # the same active set would fail the explicit check too
             space.confirmed = False
-        reused = space.matrix_ready
+        reused = space.stored is not None and space.stored.matrix_key == space.key
         a = self._matrix(offset, space, inp)
         gram = self._gram(space, a) if reused else None
         q, lower, upper = self._data(space, inp)
@@ -734,7 +769,7 @@ class FastSolver:
         built or reused), kept in the workspace; None if the active set is degenerate."""
         assert space.active is not None
         a = self._matrix(offset, space, inp)
-        gram = space.stored[1] if space.stored is not None and space.gram_ready else None
+        gram = self._kept_gram(space)
         kkt = _factorise(a, space.equality, space.active, gram)
         if kkt is None:
             return None
