@@ -61,11 +61,30 @@ def test_the_recorded_separation_is_the_disc_clearance_at_every_tick() -> None:
     assert min(m["min_separation_m"].values()) == pytest.approx(float(np.nanmin(sep)))
 
 
-def test_a_slow_walker_from_the_side_is_evaded_without_contact() -> None:
-    result = run(encounter(90.0, 0.3, **{"scenario.duration": 25.0}))
-    m = result.metrics_json()
+def test_a_slow_walker_at_it_is_infeasible_at_d_evasion_1_m() -> None:
+    """From 1.4 m (centre) a 0.3 m/s walker passes a sidestepping NAO at 0.21 m: below
+    S_p = 0.38 m (docs/evasion.md), so the robot stands and the walker walks into it."""
+    m = run(encounter(90.0, 0.3, **{"scenario.duration": 20.0})).metrics_json()
+    assert m["evasions"] == 0 and m["evasion_choices"] == {"infeasible": 1}
+    assert m["contact_at_standstill"] and not m["contact_while_moving"]
+
+
+@pytest.mark.parametrize("angle", [0.0, 90.0, 180.0])
+def test_a_slow_walker_at_it_is_evaded_from_d_evasion_2_m(angle: float) -> None:
+    table = encounter(
+        angle,
+        0.3,
+        **{
+            "scenario.duration": 22.0,
+            "thresholds.d_evasion": 2.0,
+            "thresholds.d_footstep": 2.0,
+            "thresholds.d_track": 3.0,
+        },
+    )
+    m = run(table).metrics_json()
     assert m["evasions"] >= 1
-    assert m["contact_while_moving"] is False
+    assert m["contact_while_moving"] is False and m["contact_at_standstill"] is False
+    assert m["min_separation_overall_m"] > 0.2
 
 
 def test_the_new_metrics_are_known_to_expectations() -> None:

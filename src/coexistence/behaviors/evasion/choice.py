@@ -18,7 +18,8 @@ perception latency plus the perception and control periods. A maneuver *keeps th
 separation* when c_i(t) >= max(S_p,i(t), d_stop) at every sample at which the robot still moves:
 if the robot must stop at any of them it is at standstill before person i, at its current speed,
 reaches it, and no E1 interrupts the maneuver. After the robot stands, contact is allowed (it
-happens at standstill).
+happens at standstill). The choice requires it over the whole maneuver, the recheck during the
+maneuver over the next ``check_window`` s.
 
 Choice (:func:`choose_maneuver`):
 
@@ -88,11 +89,12 @@ class EvasionSafety:
         straight_distances: straight path lengths of the candidates (m), each >= 0.
         min_observations: below this many samples a track's speed is unknown (ISO default).
         speed_sigmas: standard deviations of the velocity estimate added to v_h, >= 0.
-        check_window: the protective separation is required over this much of the forecast
-            (s), > 0: a constant-velocity prediction is not credible for long, and the
-            remainder is checked again as the maneuver proceeds (:func:`recheck`), so a
-            violation ahead stops the robot at least ``check_window`` before it (keep it above
-            T_r + T_s).
+        check_window: during the maneuver (:func:`recheck`) the protective separation is
+            required over this much of the forecast (s), > 0: a constant-velocity prediction
+            is not credible for long (a walker who turns or stops is not predicted through the
+            robot seconds ahead), and a violation is caught at least ``check_window`` before
+            it (keep it above T_r + T_s). The choice requires it over the whole maneuver, so a
+            maneuver is not started only to be stopped when a violation comes in sight.
         approach_tolerance: how much the thesis maneuver may shrink the distance to a
             person's current position (m, the CoM's sway) and still count as not stepping
             towards it, >= 0.
@@ -205,9 +207,12 @@ def forecast(
     moving: BoolArray,
     people: Sequence[PersonEstimate],
     safety: EvasionSafety,
+    *,
+    window: float | None = None,
 ) -> ClearanceForecast:
     """:class:`ClearanceForecast` of a robot path: positions and velocities (n, 2) (m, m/s,
-    world) at ``times`` (n,) (s), ``moving`` (n,)."""
+    world) at ``times`` (n,) (s), ``moving`` (n,); the protective separation is required on
+    the moving samples within ``window`` (s) of the first (None: on all of them)."""
     n, m = times.size, len(people)
     if robot_xy.shape != (n, 2) or robot_velocity.shape != (n, 2) or moving.shape != (n,):
         raise ParameterError(
@@ -235,7 +240,7 @@ def forecast(
             stopping_distance=v_r * safety.stopping_time,
         )
         protective[:, i] = np.maximum(s_p, safety.d_stop)
-    checked = moving & (times <= times[0] + safety.check_window) if n else moving
+    checked = moving & (times <= times[0] + window) if n and window is not None else moving
     return ClearanceForecast(times, clearance, protective, checked)
 
 
@@ -295,7 +300,7 @@ def recheck(
     n = math.ceil(safety.check_window / safety.sample_period) + 1
     times = t + safety.sample_period * np.arange(n, dtype=np.float64)
     xy, v, moving = maneuver_path(maneuver, times, path)
-    return forecast(times, xy, v, moving, people, safety)
+    return forecast(times, xy, v, moving, people, safety, window=safety.check_window)
 
 
 def steps_towards(
