@@ -46,10 +46,27 @@ from coexistence.framework.body import Hand
 from coexistence.framework.head import HeadMode
 from coexistence.framework.loop import LoopStats, LoopTick
 from coexistence.plants.mujoco.framework_robot import FullBodyRobot, chain_joints
-from coexistence.safety import Behavior, RobotState, StopAction
+from coexistence.safety import Behavior, KinematicChain, RobotState, StopAction
 from coexistence.sim.scenario import Scenario
 
 FloatArray = NDArray[np.float64]
+
+BODY_METRIC_NAMES = frozenset(
+    {
+        "head_scan_fraction_idle", "tracking_image_fraction", "tracking_error_median_px",
+        "tracking_error_p90_px", "max_hand_speed_excess_mps", "max_hand_speed_excess_scaled_mps",
+        "mean_hand_speed_unscaled_mps", "mean_hand_speed_scaled_mps", "max_hand_force_n",
+        "max_hand_force_excess_n", "add_contact_started_s", "contact_established_s",
+        "contact_force_mean_n", "r_fall_before_contact", "r_fall_with_contact",
+        "a2_other_stiffness_min", "stiffness_min_at_end", "a1_fold_error_rad",
+        "a2_deflection_max_rad", "max_person_contact_force_n", "safe_fall_started_s",
+        "fall_direction_rad", "natural_fall_direction_rad", "fall_plan_clearance_m",
+        "head_impact_speed_mps", "torso_impact_speed_mps", "min_person_clearance_after_fall_m",
+    }
+    | {f"a2_{chain.value}_stiffness_min" for chain in KinematicChain}
+)  # fmt: skip
+"""Every key :meth:`BodyRecorder.metrics` may write (module docstring; the hand keys only with
+a manipulation task, ``a2_*`` only when a chain was made compliant)."""
 
 HAND_WINDOW = 0.1
 """Averaging window (s) of the hand's measured speed and force (module docstring)."""

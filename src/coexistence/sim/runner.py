@@ -37,6 +37,7 @@ from coexistence.framework.recording import Recording
 from coexistence.plants.mujoco.threads import single_threaded_blas
 from coexistence.robots import RobotConstants
 from coexistence.safety import Timeline
+from coexistence.sim.body_recorder import BODY_METRIC_NAMES
 from coexistence.sim.build import RunSetup, build_run
 from coexistence.sim.collect import (
     SeparationMetrics,
@@ -51,12 +52,14 @@ from coexistence.sim.collect import (
     timeline,
     world_metrics,
 )
+from coexistence.sim.estimation_metrics import EstimationMetrics
 from coexistence.sim.metrics import GaitMetrics, gait_metrics
 from coexistence.sim.mpc_metrics import MpcMetrics, mpc_metrics
 from coexistence.sim.navigation_metrics import has_navigation, run_navigation
 from coexistence.sim.pursuit_agents import HumanoidPursuer
 from coexistence.sim.run_kind import RunKind
 from coexistence.sim.scenario import IsMpcSection, SafeFallSection, Scenario, robot_of
+from coexistence.sim.walk_recorder import FullBodyMetrics
 
 #: Called with the fraction of the run done (0..1).
 ProgressCallback = Callable[[float], None]
@@ -338,20 +341,35 @@ HEADER_METRICS = frozenset(
 """The keys every robot run's ``metrics.json`` starts with."""
 
 
-def metric_names(scenario: Scenario) -> frozenset[str] | None:
-    """The top-level ``metrics.json`` keys a run of ``scenario`` writes, None where they are
-    not known before the run (the full body's chapter 6 keys, pursuit-evasion)."""
+PURSUIT_METRICS = frozenset(
+    {"scenario", "kind", "duration_s", "final_relative_orientation_rad",
+     "relative_orientation_error_rad", "final_radius_m", "pursuer_radius_m", "evader_radius_m",
+     "turning_radius_m", "tail_s", "revolution_s", "final_separation_m", "min_separation_m",
+     "min_footstep_clearance_m", "min_half_plane_margin_m", "wall_time_s"}
+)  # fmt: skip
+"""The keys of a pursuit-evasion's ``metrics.json`` (:mod:`coexistence.sim.pursuit_run`; the
+last two with humanoids among obstacles)."""
+
+
+def metric_names(scenario: Scenario) -> frozenset[str]:
+    """The top-level ``metrics.json`` keys a run of ``scenario`` may write (a key that some
+    runs leave out, such as the hand figures without a manipulation task, is included)."""
     kind = scenario.kind
-    if kind is RunKind.PURSUIT_EVASION or scenario.scenario.model == "fullbody":
-        return None
+    if kind is RunKind.PURSUIT_EVASION:
+        return PURSUIT_METRICS
     names = set(HEADER_METRICS) | {"world", "mpc_cycle_timing"} | _fields(GaitMetrics)
+    full_body = scenario.scenario.model == "fullbody"
     if scenario.humans or scenario.obstacles or kind is RunKind.FRAMEWORK:
         names |= _fields(WorldMetrics)
-    if kind is RunKind.WALK:
+    if full_body:
+        names |= _fields(FullBodyMetrics) | _fields(EstimationMetrics)
+    elif kind is RunKind.WALK:
         names |= _fields(MpcMetrics)
     if kind is RunKind.FRAMEWORK:
         names |= _fields(SupervisionMetrics) - {"body"}
         names |= _fields(SeparationMetrics)
+        if full_body:
+            names |= BODY_METRIC_NAMES
     if has_navigation(scenario):
         names.add("navigation")
     return frozenset(names)
@@ -365,8 +383,6 @@ def check_metric_keys(scenario: Scenario) -> None:
     """Refuse, before the run, a ``kind = "metric"`` expectation on a key the run does not
     write (its first dotted part; per-person keys must name a person)."""
     names = metric_names(scenario)
-    if names is None:
-        return
     people = {h.name for h in scenario.humans}
     for i, e in enumerate(scenario.expect):
         if e.kind != "metric" or e.key is None:
