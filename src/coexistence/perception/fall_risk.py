@@ -63,6 +63,7 @@ from coexistence.errors import (
 )
 from coexistence.gait.lipm import GRAVITY
 from coexistence.gait.support import MIN_EDGE
+from coexistence.robots import get_fullbody, get_robot
 
 FloatArray = NDArray[np.float64]
 
@@ -289,8 +290,6 @@ class FallRiskParameters:
         fall threshold. Tuned on the full body (sim/fall_study.py): the capture-point
         excursions of recovered pushes on the standing robots scale with the sole width (NAO
         up to 0.43 w outside, JVRC-1 0.49 w), not with the CoM height."""
-        from coexistence.robots import get_fullbody, get_robot
-
         w = get_robot(name).foot.width
         return cls(
             capture_safe_margin=0.25 * w,
