@@ -319,9 +319,9 @@ class SeparationMetrics:
         evasion_choices: the predicted choices by outcome (thesis, predicted, infeasible).
         final_stop_events: the latched stop events at the end ([]: not stopping).
         ended_stopped_clear: the run ended stopping on self-releasing events only (E1,
-            evasion-infeasible) whose release conditions hold by the true clearance (every
-            person farther than d_stop, and than d_evasion for evasion-infeasible): a
-            deadlock.
+            evasion-infeasible) whose release conditions hold by the true clearance and the
+            last d_uo (every person and object farther than d_stop, and than d_evasion for
+            evasion-infeasible, plus the release hysteresis): a deadlock.
     """
 
     min_separation_overall_m: float | None
@@ -369,9 +369,11 @@ def separation_metrics(
     last = ticks[-1].supervisor
     stop = last.request(StopRequest) if last.state is RobotState.STOPPING else None
     events = sorted(e.value for e in stop.events) if stop is not None else []
-    th = scenario.supervisor_config().thresholds
+    config = scenario.supervisor_config()
+    th = config.thresholds
     self_released = {StopEvent.E1.value, StopEvent.EVASION_INFEASIBLE.value}
     release = th.d_evasion if StopEvent.EVASION_INFEASIBLE.value in events else th.d_stop
+    release += config.release_hysteresis  # the supervisor releases strictly above it
     people_clear = not have or not np.isfinite(worst[-1]) or worst[-1] > release
     clear_at_end = people_clear and ticks[-1].d_uo > release  # nor an unmapped obstacle
     return SeparationMetrics(
