@@ -19,6 +19,7 @@ sections of the run's kind; :meth:`RunResult.metrics_json` is the one content of
 from __future__ import annotations
 
 import dataclasses
+import gc
 import math
 import time
 from collections.abc import Callable
@@ -267,6 +268,11 @@ def _tick(
     after_fall = (scenario.safe_fall or SafeFallSection()).after_fall
     fall_time: float | None = None
     diverged_at: float | None = None
+    # what was built before the loop leaves the collector's generations: a full (gen-2)
+    # collection inside a control cycle then scans only the loop's own objects (it took up to
+    # 60 ms of a cycle when it scanned the models and solvers too)
+    gc.collect()
+    gc.freeze()
     with single_threaded_blas():
         for k in range(n):
             t = setup.start_time + k * dt
@@ -297,6 +303,7 @@ def _tick(
                 fall_time = t
             if fall_time is not None and t >= fall_time + after_fall:
                 break  # the body lies on the floor: the impact has been recorded
+    gc.unfreeze()
     if full is not None:
         full.close()
     if progress is not None:
