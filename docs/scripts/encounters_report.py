@@ -24,6 +24,12 @@ import math
 from collections import Counter
 from pathlib import Path
 
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+
 
 def outcome(record: dict) -> str:
     if record.get("error"):
@@ -61,8 +67,10 @@ def main() -> None:
     angles = sorted({k[2] for k in cells})
     for motion in sorted({k[0] for k in cells}):
         for people in sorted({k[1] for k in cells}):
-            print(f"\n**{motion}, {people} {'person' if people == 1 else 'people'}**"
-                  " (min separation m / outcome)\n")
+            print(
+                f"\n**{motion}, {people} {'person' if people == 1 else 'people'}**"
+                " (min separation m / outcome)\n"
+            )
             print("| angle | " + " | ".join(f"{s} m/s" for s in speeds) + " |")
             print("|---:|" + "---|" * len(speeds))
             for a in angles:
@@ -76,17 +84,15 @@ def main() -> None:
 
 
 def plot(cells, angles, speeds, path: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    import numpy as np
-
     motions = sorted({k[0] for k in cells})
     peoples = sorted({k[1] for k in cells})
     fig, axes = plt.subplots(
-        len(motions), len(peoples), figsize=(4.2 * len(peoples), 3.2 * len(motions)),
-        squeeze=False, sharex=True, sharey=True,
+        len(motions),
+        len(peoples),
+        figsize=(4.2 * len(peoples), 3.2 * len(motions)),
+        squeeze=False,
+        sharex=True,
+        sharey=True,
     )
     image = None
     for i, motion in enumerate(motions):
@@ -101,10 +107,10 @@ def plot(cells, angles, speeds, path: Path) -> None:
                     if o in "EMDCF!S":
                         color = "red" if o in "MDF!" else "black"
                         ax.text(a_i, s_i, o, ha="center", va="center", fontsize=6, color=color)
-            image = ax.imshow(grid, origin="lower", aspect="auto", cmap="RdYlGn",
-                              vmin=-0.4, vmax=1.0)
-            ax.set_title(f"{motion}, {people} {'person' if people == 1 else 'people'}",
-                         fontsize=9)
+            image = ax.imshow(
+                grid, origin="lower", aspect="auto", cmap="RdYlGn", vmin=-0.4, vmax=1.0
+            )
+            ax.set_title(f"{motion}, {people} {'person' if people == 1 else 'people'}", fontsize=9)
             ax.set_xticks(range(0, len(angles), 3), [str(a) for a in angles[::3]], fontsize=7)
             ax.set_yticks(range(len(speeds)), [str(s) for s in speeds], fontsize=7)
             if i == len(motions) - 1:
@@ -112,8 +118,9 @@ def plot(cells, angles, speeds, path: Path) -> None:
             if j == 0:
                 ax.set_ylabel("person speed (m/s)", fontsize=8)
     fig.colorbar(image, ax=axes, shrink=0.8, label="min separation (m)")
-    fig.suptitle("encounters: NAO-class reduced model, predicted evasion with the S_p test",
-                 fontsize=10)
+    fig.suptitle(
+        "encounters: NAO-class reduced model, predicted evasion with the S_p test", fontsize=10
+    )
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)
 
