@@ -23,11 +23,13 @@ DOUBLE_SUPPORT = {"nao": (2.9, 0.3, 0.1, 4.2), "jvrc1": (4.0, 1.0, 0.3, 8.0)}
 
 
 def _records(folders: list[Path]) -> list[dict]:
-    out = []
+    """The episodes of every folder, one per (motion, trigger time): a later folder's wins."""
+    out: dict[tuple[int, float], dict] = {}
     for folder in folders:
         for line in (folder / "episodes.jsonl").read_text().splitlines():
-            out.append(json.loads(line))
-    return out
+            r = json.loads(line)
+            out[(int(r["params"]["motion"]), round(float(r["params"]["stop_time"]), 4))] = r
+    return list(out.values())
 
 
 def main() -> None:
