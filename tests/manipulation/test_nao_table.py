@@ -81,10 +81,11 @@ def test_wiping_keeps_balance_and_clears_the_table(wiping):
 
 PRESS = ForceLimitParameters(max_force=4.0, desired_force=4.0)
 # scale: 1, a step to 0.5, a ramp to 0.25 at -0.5 /s (a person approaching through the scaling
-# area), a ramp back to 1 at 1 /s
+# area), a ramp back to 1 at 1 /s and 1.75 s at 1 (the set points ramp over each control period
+# since the actuator work of issue 14: the force settles within 3 % in about a second)
 PRESS_SCALES = np.concatenate([
     np.ones(150), np.full(150, 0.5), np.maximum(0.25, 0.5 - 0.5 * DT * np.arange(200)),
-    np.minimum(1.0, 0.25 + DT * np.arange(150)),
+    np.minimum(1.0, 0.25 + DT * np.arange(250)),
 ])  # fmt: skip
 PRESS_POINT = np.array([0.15, 0.05, TABLE.height + HAND_OFFSET + 0.005])
 
@@ -178,10 +179,10 @@ def test_adding_the_contact_keeps_balance(reaching):
     assert rig.com_drift() < 0.002
 
 
-@pytest.mark.xfail(strict=True, reason="known: the default capture-point gain 0.5 and the "
-                   "servo velocity feed-forward oscillate at the control period with the hand "
-                   "in contact (0.25 or no feed-forward is steady)")  # fmt: skip
 def test_default_loop_settings_press_steadily():
+    """The default capture-point gain 0.5 and the servo velocity feed-forward used to oscillate
+    at the control period with the hand in contact (a strict xfail); since the set points ramp
+    over the control period (issue 14) the press is steady with them too."""
     rig = make_rig()
     rig.move([VIA, PRESS_POINT + np.array([0.0, 0.06, 0.02]), PRESS_POINT])
     forces = []

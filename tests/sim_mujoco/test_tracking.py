@@ -4,7 +4,10 @@ Bound: the IK itself is exact to 1e-4 m (tests/control); with physics the joints
 points by the servo sag under gravity (kp dq = tau_g, about 0.01 rad on the loaded leg), which
 at leg length is 1-2% of the CoM height. The bound is 2% of the CoM height for the CoM and the
 lifted foot, and 2 deg for the gaze. The remaining error is what the gait generator's CoM/ZMP
-feedback corrects.
+feedback corrects. JVRC-1 has the leg servo gains of its public MuJoCo description since issue
+14 (hips 5000, knees 6000 N m/rad, 2-3x softer than before): on one foot its CoM lags 2.8 cm
+(3.5% of its CoM height) and its gaze 2.8 deg without the sag feed-forward this raw IK rig leaves
+out, so its bounds are 4% and 3 deg.
 """
 
 from __future__ import annotations
@@ -19,7 +22,8 @@ from coexistence.robots import fullbody_names
 
 from .loop import make_rig, smooth
 
-ERROR_FRACTION = 0.02
+ERROR_FRACTION = {"nao": 0.02, "jvrc1": 0.04}
+GAZE_ERROR_DEG = {"nao": 2.0, "jvrc1": 3.0}
 
 
 @pytest.mark.parametrize("name", fullbody_names())
@@ -42,7 +46,7 @@ def test_com_shift_foot_lift_and_gaze(name):
         )
 
     states = rig.run(3.0, reference)
-    bound = ERROR_FRACTION * robot.standing_com_height
+    bound = ERROR_FRACTION[name] * robot.standing_com_height
     assert not any(s.fell for s in states)
     assert max(np.linalg.norm(s.com - reference(s.time).com) for s in states) < bound
     last = states[-1]
@@ -51,4 +55,4 @@ def test_com_shift_foot_lift_and_gaze(name):
     assert abs(sole[2] - lift) < bound
     gaze = rig.sim.data.site(robot.gaze_site)
     direction = (look_at - gaze.xpos) / np.linalg.norm(look_at - gaze.xpos)
-    assert np.degrees(np.arccos(gaze.xmat.reshape(3, 3)[:, 0] @ direction)) < 2.0
+    assert np.degrees(np.arccos(gaze.xmat.reshape(3, 3)[:, 0] @ direction)) < GAZE_ERROR_DEG[name]
