@@ -29,7 +29,7 @@ from typing import Protocol
 
 import numpy as np
 
-from coexistence.behaviors.emergency_stop import StopReport
+from coexistence.behaviors.emergency_stop import EmergencyStop, StopReport
 from coexistence.behaviors.evasion import EvasionManeuver
 from coexistence.behaviors.push_recovery import RecoveryCriteria, assess_recovery
 from coexistence.errors import ScenarioError
@@ -182,6 +182,8 @@ def run_scenario(
             )
         )
         sections.append(setup.walk_recorder.estimation.metrics())
+        if walks and walks[0].requested_time is not None:  # steps to stop etc. (sec. 5.3)
+            sections.append(_Extra({"stop": _stop_summary(walks[0])}))
     else:
         recording = record(ticks, humans, robot)
     recording.extra.update(fall_risk_arrays(ticks))
@@ -198,12 +200,7 @@ def run_scenario(
         if scenario.pushes:
             extra["push_recovered"] = _push_recovered(scenario, ticks, setup, diverged_at)
         if scenario.emergency_stop is not None:
-            walk = walks[0]
-            extra["stop"] = (
-                stop_json(walk.report)
-                if walk.report is not None
-                else {"reached_static_balance": False, "mode": walk.mode.value}
-            )
+            extra["stop"] = _stop_summary(walks[0])
         sections.append(dataclasses.replace(mpc, **extra))  # type: ignore[arg-type]
     if kind is RunKind.PURSUIT_EVASION:
         margin = stats.min_half_plane_margin
@@ -311,6 +308,14 @@ def _tick(
     return ticks, humans[: len(ticks)], fall_time, diverged_at
 
 
+def _stop_summary(walk: EmergencyStop) -> dict[str, object]:
+    """The ``stop`` section of metrics.json: the stop's report, or that it did not reach static
+    balance and its final mode."""
+    if walk.report is not None:
+        return stop_json(walk.report)
+    return {"reached_static_balance": False, "mode": walk.mode.value}
+
+
 def _push_recovered(
     scenario: Scenario, ticks: list[LoopTick], setup: RunSetup, diverged_at: float | None
 ) -> bool | None:
@@ -369,7 +374,7 @@ def metric_names(scenario: Scenario) -> frozenset[str]:
     if scenario.humans or scenario.obstacles or kind is RunKind.FRAMEWORK:
         names |= _fields(WorldMetrics)
     if full_body:
-        names |= _fields(FullBodyMetrics) | _fields(EstimationMetrics)
+        names |= _fields(FullBodyMetrics) | _fields(EstimationMetrics) | {"stop"}
     elif kind is RunKind.WALK:
         names |= _fields(MpcMetrics)
     if kind is RunKind.FRAMEWORK:
