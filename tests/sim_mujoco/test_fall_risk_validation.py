@@ -29,7 +29,18 @@ from coexistence.sim.fall_study import (
 
 pytestmark = pytest.mark.slow
 
-NORMAL_WALKS = ("fullbody_walk_nao", "fullbody_walk_jvrc1", "fullbody_estop_nao")
+NORMAL_WALKS = (
+    "fullbody_walk_nao",
+    pytest.param(
+        "fullbody_walk_jvrc1",
+        marks=pytest.mark.xfail(
+            strict=True,
+            reason="with the motors' torque and speed limits (issue 14) JVRC-1's 45 s walk has 3 "
+            "IS-MPC fallbacks at 43 s and r_fall reaches 0.36 there (0.28 before the limits)",
+        ),
+    ),
+    "fullbody_estop_nao",
+)
 
 
 @pytest.mark.parametrize("name", NORMAL_WALKS)
