@@ -123,6 +123,8 @@ class FullBodyConstants:
         replan_every: the IS-MPC replans every this many control periods on the full body
             and plays its plan back in between (:class:`~coexistence.gait.multirate.
             MultiRateGenerator`; 1 = every period).
+        gaze_yaw_max: the largest gaze yaw from the feet heading (rad) the head task asks for
+            (:mod:`coexistence.control.gaze`); None: the neck's yaw range less 0.1 rad.
     """
 
     name: str
@@ -153,8 +155,11 @@ class FullBodyConstants:
     fall_posture: FallPosture | None = None
     replan_every: int = 1
     swing_height: float | None = None
+    gaze_yaw_max: float | None = None
 
     def __post_init__(self) -> None:
+        if self.gaze_yaw_max is not None and not 0.0 < self.gaze_yaw_max <= math.pi:
+            raise ParameterError(f"gaze_yaw_max must be in (0, pi] rad, got {self.gaze_yaw_max}")
         if self.replan_every < 1:
             raise ParameterError(f"replan_every must be >= 1 period, got {self.replan_every}")
         for side, folded, joints in (

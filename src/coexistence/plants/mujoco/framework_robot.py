@@ -227,8 +227,11 @@ class FullBodyRobot:
         self._head_target: FloatArray | None = None
         self._gaze_site = simulation.model.site(controller.robot.gaze_site).id
         yaw = simulation.model.joint(controller.robot.head_joints[0]).range
-        # the neck's yaw range (rad, +-) about the torso (the first head joint is the yaw)
-        self._gaze = GazeFilter(GazeParameters(neck_yaw=float(min(abs(yaw[0]), abs(yaw[1])))))
+        # the neck's yaw range (rad, +-) about the torso (the first head joint is the yaw),
+        # within the robot's gaze limit
+        neck = float(min(abs(yaw[0]), abs(yaw[1])))
+        limit = min(controller.robot.gaze_yaw_max or neck - 0.1, neck - 0.1)
+        self._gaze = GazeFilter(GazeParameters(neck_yaw=neck, neck_margin=neck - limit))
         self._observed = self.executor.observe()
         self._fall_logged = False
         self.last_reference: WholeBodyReference | None = None
