@@ -54,6 +54,7 @@ from coexistence.sim.collect import (
     world_metrics,
 )
 from coexistence.sim.estimation_metrics import EstimationMetrics
+from coexistence.sim.foot_balance import BalanceFigures
 from coexistence.sim.metrics import GaitMetrics, gait_metrics
 from coexistence.sim.mpc_metrics import MpcMetrics, mpc_metrics
 from coexistence.sim.navigation_metrics import has_navigation, run_navigation
@@ -374,7 +375,8 @@ def metric_names(scenario: Scenario) -> frozenset[str]:
     if scenario.humans or scenario.obstacles or kind is RunKind.FRAMEWORK:
         names |= _fields(WorldMetrics)
     if full_body:
-        names |= _fields(FullBodyMetrics) | _fields(EstimationMetrics) | {"stop"}
+        names |= _fields(FullBodyMetrics) - {"balance"} | _fields(BalanceFigures)
+        names |= _fields(EstimationMetrics) | {"stop"}
     elif kind is RunKind.WALK:
         names |= _fields(MpcMetrics)
     if kind is RunKind.FRAMEWORK:

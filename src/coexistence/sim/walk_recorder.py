@@ -40,7 +40,7 @@ from coexistence.plants.mujoco.simulation import FullBodySimulation
 from coexistence.safety import RobotState
 from coexistence.sim.collect import behavior_flags, touched_down_footsteps
 from coexistence.sim.estimation_metrics import EstimationRecorder
-from coexistence.sim.foot_balance import FootBalance
+from coexistence.sim.foot_balance import BalanceFigures, FootBalance
 from coexistence.world.frames import PlanFrame
 
 FloatArray = NDArray[np.float64]
@@ -102,7 +102,7 @@ class FullBodyMetrics:
         stop_requested_s: time of the emergency stop (None: no stop); stop_mode: the stop's
             final mode; time_to_stop_s: from the trigger to static balance (None if not).
         drift: final plan frame in the world (x m, y m, yaw rad).
-        cop_vs_plan_rms_m ... max_tilt_rad: :class:`BalanceFigures` (flattened).
+        balance: :class:`BalanceFigures` (its fields flattened into metrics.json).
         max_com_cop_distance_m: max per-axis |CoM - measured CoP| (what ``com_bounded`` of
             the gait metrics read on the full body before: the CoP jumps to the sole edges,
             so it exceeded the 0.1 m divergence distance on normal walks; ``com_bounded`` is
@@ -145,17 +145,7 @@ class FullBodyMetrics:
     stop_mode: str | None
     time_to_stop_s: float | None
     drift: tuple[float, float, float]
-    cop_vs_plan_rms_m: float
-    cop_vs_plan_p95_m: float
-    cop_vs_plan_max_m: float
-    cop_on_edge_share: float
-    cop_on_edge_single_support_share: float
-    max_slip_m: float
-    max_slip_yaw_rad: float
-    max_friction_use: float
-    friction_use_p99: float
-    friction_limit_share: float
-    max_tilt_rad: float
+    balance: BalanceFigures
     max_com_cop_distance_m: float
     actuators: dict[str, dict[str, float]]
     max_torque_ratio: float
@@ -167,7 +157,9 @@ class FullBodyMetrics:
     saturated_joint: str | None
 
     def to_json(self) -> dict[str, object]:
-        return asdict(self)
+        out = asdict(self)
+        out.update(out.pop("balance"))
+        return out
 
 
 def _actuator_figures(
@@ -342,7 +334,6 @@ class WalkRecorder:
         drift = r["drift"][-1]
         assert isinstance(drift, np.ndarray)
         requested, mode, time_to_stop = stop
-        balance = asdict(self._balance.figures())
         load = self.robot.simulation.load
         summary = load.summary() if load is not None else {}
         torque, rms, speed, torque_joint, speed_joint = _actuator_figures(summary)
@@ -377,7 +368,7 @@ class WalkRecorder:
             stop_mode=mode,
             time_to_stop_s=time_to_stop,
             drift=(float(drift[0]), float(drift[1]), float(drift[2])),
-            **balance,
+            balance=self._balance.figures(),
             max_com_cop_distance_m=float(np.max(com_cop)) if com_cop.size else 0.0,
             actuators=summary,
             max_torque_ratio=torque,
