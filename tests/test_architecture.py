@@ -36,10 +36,7 @@ LAYERS: tuple[frozenset[str], ...] = (
 
 KNOWN_LAYER_DEBT: frozenset[tuple[str, str]] = frozenset()
 
-KNOWN_CYCLES: frozenset[frozenset[str]] = frozenset(
-    {
-    }
-)
+KNOWN_CYCLES: frozenset[frozenset[str]] = frozenset()
 
 
 def _modules() -> dict[str, pathlib.Path]:
