@@ -284,9 +284,12 @@ def timeline(
     )
 
 
-MOVING_SPEED = 0.02
-"""CoM speed (m/s) above which the robot counts as moving in :class:`SeparationMetrics` (the
-reduced model stands exactly still; a stepping NAO-class CoM stays above 0.05 m/s)."""
+def commanded_motion(ticks: Sequence[LoopTick]) -> NDArray[np.bool_]:
+    """Per tick, whether the robot's locomotion commands motion (a swing foot or footsteps
+    still to touch down): what "moving" means in :class:`SeparationMetrics`, on both plants.
+    The CoM speed would not do on the full body: a person walking into the standing robot
+    moves its CoM."""
+    return np.array([k.output.swing is not None or bool(k.output.next_footsteps) for k in ticks])
 
 
 def separation_per_tick(recording: Recording, scenario: Scenario) -> FloatArray:
@@ -308,13 +311,13 @@ class SeparationMetrics:
     Attributes:
         min_separation_overall_m: smallest clearance to any person (m; None: no people).
         closest_approach_time_s: when it happened (s).
-        moving_at_closest_approach: the robot's CoM speed then exceeded MOVING_SPEED.
+        moving_at_closest_approach: the robot's locomotion then commanded motion
+            (:func:`commanded_motion`).
         speed_at_closest_approach_mps: that speed (m/s).
         contact_while_moving: a person's disc overlapped the robot's while it moved.
         contact_at_standstill: one overlapped it while it stood.
         trigger_to_standstill_s: from the first entry into stopping to the first tick after it
-            with the CoM speed below MOVING_SPEED (s; 0: it stood already; None: no stop, or
-            never still).
+            without commanded motion (s; 0: it stood already; None: no stop, or never still).
         early_stops: maneuvers stopped because their remainder no longer kept S_p.
         evasion_choices: the predicted choices by outcome (thesis, predicted, infeasible).
         final_stop_events: the latched stop events at the end ([]: not stopping).
@@ -350,7 +353,7 @@ def separation_metrics(
     """:class:`SeparationMetrics` of a framework run; ``separation`` from
     :func:`separation_per_tick`."""
     speed = np.hypot(recording.com_vel[:, 0], recording.com_vel[:, 1])
-    moving = speed > MOVING_SPEED
+    moving = commanded_motion(ticks)
     present = np.where(np.isnan(separation), np.inf, separation)  # NaN: the person is absent
     worst = present.min(axis=1) if separation.shape[1] else np.full(len(ticks), np.inf)
     have = bool(np.isfinite(worst).any())
