@@ -8,6 +8,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from coexistence.behaviors.pursuit_evasion import (
+    LimitCycle,
     PursuitEvasionParameters,
     PursuitEvasionResult,
     UnicycleGains,
@@ -56,6 +57,30 @@ def test_simulation_applies_the_public_laws() -> None:
         np.testing.assert_allclose(r.evader[i], e, atol=1e-12)
 
 
+def _settled_cycle(
+    speed: float,
+    k: float,
+    distance: float,
+    bearing: float,
+    pursuer_heading: float,
+    evader_heading: float,
+) -> tuple[LimitCycle, LimitCycle]:
+    """The limit cycle over the 8th and over the 7th revolution of a game started ``distance``
+    turning radii apart (bearing and headings in rad)."""
+    d = distance * speed / k
+    params = PursuitEvasionParameters.identical(speed, k, control_period=0.02 / k)
+    start_e = (d * math.cos(bearing), d * math.sin(bearing), evader_heading)
+    revolution = 2 * math.pi / k
+    r = simulate_pursuit_evasion((0, 0, pursuer_heading), start_e, params, duration=8 * revolution)
+    assert np.all(np.isfinite(r.pursuer)) and np.all(np.isfinite(r.evader))
+    last = measure_limit_cycle(r, tail=revolution)
+    n = round(revolution / params.control_period)
+    previous = measure_limit_cycle(
+        PursuitEvasionResult(r.t[:-n], r.pursuer[:-n], r.evader[:-n], params), tail=revolution
+    )
+    return last, previous
+
+
 @given(
     speed=st.floats(0.03, 0.3),
     k=st.floats(0.2, 1.0),
@@ -64,7 +89,7 @@ def test_simulation_applies_the_public_laws() -> None:
     pursuer_heading=st.floats(-math.pi, math.pi),
     evader_heading_=st.floats(-math.pi, math.pi),
 )
-def test_converges_to_the_quarter_turn_limit_cycle(
+def test_every_start_settles_on_circles_of_radius_v_over_k(
     speed: float,
     k: float,
     distance: float,
@@ -73,27 +98,40 @@ def test_converges_to_the_quarter_turn_limit_cycle(
     evader_heading_: float,
 ) -> None:
     """Identical unicycles starting 4-12 turning radii (v / k) apart, any headings: after 8
-    revolutions (2 pi / k each) the relative orientation is within 0.05 rad of pi/2 and both
-    travel on circles of radius v / k, the same over the last two revolutions (settled).
-
-    Closer starts are excluded on purpose: see test_close_misaligned_start_locks_elsewhere."""
+    revolutions (2 pi / k each) both travel on circles of radius v / k, the same over the last
+    two revolutions (settled). Which relative orientation they settle at: see the next two
+    tests."""
+    last, previous = _settled_cycle(speed, k, distance, bearing, pursuer_heading, evader_heading_)
     radius = speed / k
-    d = distance * radius
-    params = PursuitEvasionParameters.identical(speed, k, control_period=0.02 / k)
-    start_e = (d * math.cos(bearing), d * math.sin(bearing), evader_heading_)
-    revolution = 2 * math.pi / k
-    r = simulate_pursuit_evasion((0, 0, pursuer_heading), start_e, params, duration=8 * revolution)
-    last = measure_limit_cycle(r, tail=revolution)
-    n = round(revolution / params.control_period)
-    previous = measure_limit_cycle(
-        PursuitEvasionResult(r.t[:-n], r.pursuer[:-n], r.evader[:-n], params), tail=revolution
-    )
-    assert abs(last.relative_orientation - math.pi / 2) < 0.05
     assert last.pursuer_circle.radius == pytest.approx(radius, rel=0.01)
     assert last.evader_circle.radius == pytest.approx(radius, rel=0.01)
     assert last.radius == pytest.approx(previous.radius, rel=0.01)
     assert last.separation == pytest.approx(previous.separation, rel=0.02)
-    assert np.all(np.isfinite(r.pursuer)) and np.all(np.isfinite(r.evader))
+
+
+def test_almost_every_start_converges_to_the_quarter_turn() -> None:
+    """The pi/2 cycle of the thesis (Fig. 5.5) from 100 seeded random starts 4-12 turning radii
+    apart (speeds 0.03-0.3 m/s, k 0.2-1 rad/s, any bearing and headings): at least 98 within
+    0.05 rad of pi/2 after 8 revolutions (measured: 300 of 300 such starts). It is not global:
+    see test_symmetric_start_locks_elsewhere and test_close_misaligned_start_locks_elsewhere."""
+    rng = np.random.default_rng(5)
+    quarter = 0
+    for _ in range(100):
+        speed, k, distance = rng.uniform(0.03, 0.3), rng.uniform(0.2, 1.0), rng.uniform(4, 12)
+        bearing, ph, eh = rng.uniform(-math.pi, math.pi, 3)
+        last, _ = _settled_cycle(speed, k, distance, bearing, ph, eh)
+        quarter += abs(last.relative_orientation - math.pi / 2) < 0.05
+    assert quarter >= 98
+
+
+def test_symmetric_start_locks_elsewhere() -> None:
+    """Pins a finding of the property test: 4 turning radii apart, bearing 2.5 rad, headings +1
+    and -1 rad, the pair settles on a co-rotating cycle at a relative orientation of 1.763 rad
+    (0.19 rad from pi/2), separation 1.70 turning radii, unchanged from 8 to 32 revolutions."""
+    last, previous = _settled_cycle(0.25, 1.0, 4.0, 2.5, 1.0, -1.0)
+    assert last.relative_orientation == pytest.approx(1.763, abs=0.005)
+    assert last.separation == pytest.approx(1.70 * 0.25, rel=0.01)
+    assert last.relative_orientation == pytest.approx(previous.relative_orientation, abs=1e-3)
 
 
 def test_close_misaligned_start_locks_elsewhere() -> None:
