@@ -62,3 +62,23 @@ def test_bad_parameters_and_inputs_are_refused() -> None:
     f = GazeFilter(NECK)
     with pytest.raises(ParameterError, match="finite"):
         f.step(0.01, [1.0, 0.0, 0.5], [math.nan, 0.0, 0.5], [0.0, 0.0], 0.0)
+
+
+def test_a_target_behind_keeps_the_side_the_head_looks_to() -> None:
+    """A target nearly behind, its bearing flickering across the back (perception noise), is
+    held at one end of the range: the goal does not jump between the two ends."""
+    f = GazeFilter(NECK)
+    head, heading = np.array([0.0, 0.0]), 0.0
+    ahead = np.array([1.0, 0.0, 0.5])
+    f.step(0.01, ahead, None, head, heading)
+    f.step(0.01, ahead, np.array([-0.2, 1.0, 0.5]), head, heading)  # look left first
+    goals = []
+    for k in range(40):
+        y = 0.05 if k % 2 else -0.05  # right behind, flickering left and right
+        goals.append(f.step(0.01, ahead, np.array([-3.0, y, 0.5]), head, heading))
+    assert all(g[1] > 0.0 for g in goals[5:])  # stays on the left
+    limit = NECK.neck_yaw - NECK.neck_margin
+    out = within_neck_range([-3.0, -0.05, 0.5], head, heading, NECK, side=1.0)
+    assert math.atan2(out[1], out[0]) == pytest.approx(limit, abs=1e-9)
+    out = within_neck_range([-3.0, -0.05, 0.5], head, heading, NECK)  # no side: the nearer end
+    assert math.atan2(out[1], out[0]) == pytest.approx(-limit, abs=1e-9)

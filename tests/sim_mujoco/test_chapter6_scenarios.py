@@ -53,13 +53,15 @@ def test_estop_idle_contact_arm_meets_its_expectations() -> None:
 
 def test_a2_compliance_lowers_the_contact_force_and_keeps_the_robot_up() -> None:
     """The same poke with the arm kept stiff (a2_stiffness = 1): the pole pushes on the arm
-    much harder, and the robot is pushed over."""
+    much harder. With the motors' torque limits (issue 14) the stiff arm's force is capped by
+    its motors: measured 16.5 N compliant against 27.0 N stiff (12.2 against 40.4 N without
+    the limits), so the bound is 0.7 of the stiff force."""
     compliant = run_shipped("estop_idle_contact_arm").metrics_json()
     scenario = run_shipped("estop_idle_contact_arm").scenario
     stiff = run_scenario(
         dataclasses.replace(scenario, stop_actions=StopActionsSection(a2_stiffness=1.0))
     ).metrics_json()
-    assert compliant["max_person_contact_force_n"] < 0.5 * stiff["max_person_contact_force_n"]
+    assert compliant["max_person_contact_force_n"] < 0.7 * stiff["max_person_contact_force_n"]
     assert compliant["fell"] is False
     assert stiff["max_r_fall"] > compliant["max_r_fall"]
 

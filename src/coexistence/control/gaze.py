@@ -9,7 +9,11 @@ follows its goal through a first-order filter of time constant ``time_constant``
 
 A target beyond the neck's yaw range is turned about the head, horizontally, to within the
 range less ``neck_margin``: beyond it the whole-body IK twists the waist and legs to look
-(JVRC-1, neck +-70 deg, fell looking at a person at 90 deg).
+(JVRC-1, neck +-70 deg, fell looking at a person at 90 deg). A target nearly behind
+(within ``behind_band`` of the back) is held on the side the head already looks to: with the
+nearest side chosen from the noisy bearing alone, the goal jumped between the two ends of the
+range at every perception sample and the whipping head made NAO fall (a person approaching
+from behind, the encounters_fullbody campaign).
 
 All points are in one horizontal frame (the frame of the plan on the robot), m; angles rad.
 """
@@ -33,15 +37,20 @@ class GazeParameters:
     time_constant: of the gaze point's first-order filter (s), > 0.
     neck_yaw: the neck's yaw range about the torso (rad, +-), > 0 (the robot's joint range).
     neck_margin: the gaze stays this far (rad) inside that range, in [0, neck_yaw).
+    behind_band: half-width (rad) of the band about the back in which a target keeps the
+        side the head looks to, in [0, pi).
     """
 
     neck_yaw: float
     time_constant: float = 0.3
     neck_margin: float = 0.1
+    behind_band: float = 0.5
 
     def __post_init__(self) -> None:
         require_positive("gaze time_constant (s)", self.time_constant)
         require_positive("neck_yaw (rad)", self.neck_yaw)
+        if not 0.0 <= self.behind_band < math.pi:
+            raise ParameterError(f"behind_band must be in [0, pi) rad, got {self.behind_band!r}")
         if not 0.0 <= self.neck_margin < self.neck_yaw:
             raise ParameterError(
                 f"neck_margin must be in [0, neck_yaw = {self.neck_yaw:g}) rad, got "
@@ -59,10 +68,16 @@ def point_ahead(com: ArrayLike, heading: float, distance: float, height: float) 
 
 
 def within_neck_range(
-    goal: ArrayLike, head: ArrayLike, heading: float, params: GazeParameters
+    goal: ArrayLike,
+    head: ArrayLike,
+    heading: float,
+    params: GazeParameters,
+    side: float | None = None,
 ) -> FloatArray:
     """``goal`` (3,) turned about ``head`` (x, y of the head, m), horizontally, to within
-    ``params.neck_yaw - params.neck_margin`` of ``heading`` (rad); unchanged if within it."""
+    ``params.neck_yaw - params.neck_margin`` of ``heading`` (rad); unchanged if within it.
+    ``side`` (+1 left, -1 right): the end of the range a target within ``params.behind_band``
+    of the back is held at (None: the nearer end)."""
     g = np.array(goal, dtype=float)
     centre = np.asarray(head, dtype=float)[:2]
     d = g[:2] - centre
@@ -71,7 +86,10 @@ def within_neck_range(
     limit = params.neck_yaw - params.neck_margin
     if abs(relative) <= limit:
         return g
-    turned = heading + math.copysign(limit, relative)
+    sign = math.copysign(1.0, relative)
+    if side is not None and abs(relative) > math.pi - params.behind_band:
+        sign = math.copysign(1.0, side)
+    turned = heading + sign * limit
     r = math.hypot(d[0], d[1])
     return np.array([centre[0] + r * math.cos(turned), centre[1] + r * math.sin(turned), g[2]])
 
@@ -97,7 +115,13 @@ class GazeFilter:
         ``target`` is None."""
         require_positive("dt (s)", dt)
         ahead = np.array(ahead, dtype=float)
-        goal = ahead if target is None else within_neck_range(target, head, heading, self.params)
+        side = None
+        if self._gaze is not None:  # the side the head looks to now
+            d = self._gaze[:2] - np.asarray(head, dtype=float)[:2]
+            side = math.sin(math.atan2(d[1], d[0]) - heading) or None
+        goal = (
+            ahead if target is None else within_neck_range(target, head, heading, self.params, side)
+        )
         if not np.all(np.isfinite(goal)) or goal.shape != (3,):
             raise ParameterError(f"gaze goal must be a finite (3,) point, got {goal!r}")
         if self._gaze is None:

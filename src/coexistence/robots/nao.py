@@ -132,10 +132,6 @@ NAO_FULLBODY = FullBodyConstants(
     # robot walks backwards (-0.06 m/s at a 0.1 m/s command); 0.025 m does the same. Without the
     # limits and with set points held over the period, 0.02 m scuffed (the 0.03 m of before).
     swing_height=0.02,
-    # visual tracking of a person right behind turned the head to the neck's 113 deg and the
-    # robot fell within 0.5 s (encounters_fullbody campaign, every approach from behind); at
-    # 62 deg it stands (at 90 deg it still fell)
-    gaze_yaw_max=1.05,
 )  # fmt: skip
 
 
