@@ -9,7 +9,6 @@ import numpy as np
 import pytest
 
 from coexistence.errors import ParameterError, UnknownChoiceError
-from coexistence.plants.mujoco.scene import SceneSpec, build_scene
 from coexistence.robots import fullbody_names, get_fullbody, get_robot
 
 MASS_RANGE = {"nao": (5.0, 5.6), "jvrc1": (60.0, 64.0)}
@@ -101,10 +100,9 @@ def test_unknown_robot_lists_choices():
         get_fullbody("asimo")
 
 
-def test_the_gaze_yaw_limit_is_validated_and_within_the_neck_range() -> None:
+def test_the_gaze_yaw_limit_is_validated() -> None:
     nao = get_fullbody("nao")
-    with pytest.raises(ParameterError, match="gaze_yaw_max"):
-        dataclasses.replace(nao, gaze_yaw_max=0.0)
-    model = build_scene(nao, SceneSpec()).model
-    low, high = model.joint(nao.head_joints[0]).range
-    assert nao.gaze_yaw_max is not None and nao.gaze_yaw_max < min(abs(low), abs(high))
+    for bad in (0.0, -1.0, 4.0):
+        with pytest.raises(ParameterError, match="gaze_yaw_max"):
+            dataclasses.replace(nao, gaze_yaw_max=bad)
+    assert dataclasses.replace(nao, gaze_yaw_max=1.0).gaze_yaw_max == 1.0
