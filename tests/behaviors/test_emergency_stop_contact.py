@@ -18,7 +18,12 @@ from coexistence.gait.footsteps import Footstep, PhaseKind, Side
 from coexistence.gait.ismpc import IsMpc
 from coexistence.gait.ismpc.stance import HeldSwingTrajectory
 from coexistence.gait.lipm import LipState
-from coexistence.gait.locomotion import LocomotionOutput, SolveStatus, VelocityReference
+from coexistence.gait.locomotion import (
+    LocomotionGenerator,
+    LocomotionOutput,
+    SolveStatus,
+    VelocityReference,
+)
 from coexistence.gait.support import signed_distance
 from coexistence.plants.reduced import step_lip
 from coexistence.robots.nao import NAO_MPC
@@ -28,14 +33,21 @@ DT = P.delta
 WALK = VelocityReference(0.1, 0.0, 0.0)
 
 
+def _tick(
+    generator: LocomotionGenerator, t: float, state: LipState, reference: VelocityReference = WALK
+) -> tuple[float, LipState, LocomotionOutput]:
+    """One control period of ``generator`` on the exact LIP: the next time (s), state and the
+    period's output."""
+    out = generator.step(t, state, reference)
+    return round(t + DT, 9), step_lip(state, P.lip, out.zmp_velocity, t, DT, (), 1.0), out
+
+
 def _walk_to(t_end: float, stop: EmergencyStop) -> tuple[float, LipState, LocomotionOutput]:
     """Walk at 0.1 m/s up to ``t_end`` (s); returns the time, state and last output."""
     state = LipState(np.zeros(2), np.zeros(2), np.zeros(2))
     t, out = 0.0, None
     while t < t_end - 1e-9:
-        out = stop.step(t, state, WALK)
-        state = step_lip(state, P.lip, out.zmp_velocity, t, DT, (), 1.0)
-        t = round(t + DT, 9)
+        t, state, out = _tick(stop, t, state)
     assert out is not None
     return t, state, out
 
@@ -45,10 +57,9 @@ def _run(stop: EmergencyStop, t: float, state: LipState, until: float, down=None
     while t < until - 1e-9 and stop.mode is not StopMode.STOPPED:
         if down is not None:
             stop.sense_contact(down(t, stop))
-        out = stop.step(t, state, WALK)
+        t_next, state_next, out = _tick(stop, t, state)
         outs.append((t, state, out))
-        state = step_lip(state, P.lip, out.zmp_velocity, t, DT, (), 1.0)
-        t = round(t + DT, 9)
+        t, state = t_next, state_next
     return outs
 
 
@@ -59,9 +70,7 @@ def test_a_swing_foot_measured_down_is_a_stance_foot() -> None:
     probe = EmergencyStop(IsMpc.standing(P))
     t, state, out = _walk_to(1.2, probe)
     while out.phase.kind is not PhaseKind.SINGLE_SUPPORT or out.swing.t_touch - t > 0.02 + 1e-9:
-        out = probe.step(t, state, WALK)
-        state = step_lip(state, P.lip, out.zmp_velocity, t, DT, (), 1.0)
-        t = round(t + DT, 9)
+        t, state, out = _tick(probe, t, state)
     trigger = t
     stop = EmergencyStop(IsMpc.standing(P))
     t, state, before = _walk_to(trigger, stop)
@@ -74,9 +83,7 @@ def test_a_swing_foot_measured_down_is_a_stance_foot() -> None:
     bare = IsMpc.standing(P)
     tt, st = 0.0, LipState(np.zeros(2), np.zeros(2), np.zeros(2))
     while tt < trigger - 1e-9:
-        o = bare.step(tt, st, WALK)
-        st = step_lip(st, P.lip, o.zmp_velocity, tt, DT, (), 1.0)
-        tt = round(tt + DT, 9)
+        tt, st, _ = _tick(bare, tt, st)
     swing = bare.step(tt, st, VelocityReference()).swing
     assert swing is not None and before.swing is not None
     assert first.phase.kind is PhaseKind.DOUBLE_SUPPORT and first.swing is None
@@ -97,9 +104,7 @@ def test_a_held_foot_that_lands_ends_its_hold() -> None:
     probe = EmergencyStop(IsMpc.standing(P))
     t, state, out = _walk_to(1.2, probe)
     while out.phase.kind is not PhaseKind.SINGLE_SUPPORT or t - out.swing.t_lift < 0.02 - 1e-9:
-        out = probe.step(t, state, WALK)
-        state = step_lip(state, P.lip, out.zmp_velocity, t, DT, (), 1.0)
-        t = round(t + DT, 9)
+        t, state, out = _tick(probe, t, state)
     trigger = t
     stop = EmergencyStop(IsMpc.standing(P))
     t, state, _ = _walk_to(trigger, stop)
@@ -131,9 +136,7 @@ def test_single_support_margin_keeps_stepping_to_the_touch_down() -> None:
     probe = EmergencyStop(IsMpc.standing(P))
     t, state, out = _walk_to(1.2, probe)
     while out.phase.kind is not PhaseKind.SINGLE_SUPPORT or t - out.swing.t_lift < 0.02 - 1e-9:
-        out = probe.step(t, state, WALK)
-        state = step_lip(state, P.lip, out.zmp_velocity, t, DT, (), 1.0)
-        t = round(t + DT, 9)
+        t, state, out = _tick(probe, t, state)
     trigger = t
     reports = []
     for margin in (0.0, 0.1):
@@ -158,9 +161,7 @@ def test_infeasible_hold_on_one_foot_puts_the_foot_down_where_it_is() -> None:
     probe = EmergencyStop(IsMpc.standing(P))
     t, state, out = _walk_to(1.2, probe)
     while out.phase.kind is not PhaseKind.SINGLE_SUPPORT or t - out.swing.t_lift < 0.02 - 1e-9:
-        out = probe.step(t, state, WALK)
-        state = step_lip(state, P.lip, out.zmp_velocity, t, DT, (), 1.0)
-        t = round(t + DT, 9)
+        t, state, out = _tick(probe, t, state)
     stop = EmergencyStop(IsMpc.standing(P))
     t, state, _ = _walk_to(t, stop)
     stop.request_stop(t)
@@ -193,9 +194,7 @@ def test_a_landed_foot_stands_where_its_sole_is_measured() -> None:
     stop = EmergencyStop(IsMpc.standing(P))
     t, state, out = _walk_to(1.2, stop)
     while out.phase.kind is not PhaseKind.SINGLE_SUPPORT or out.swing.t_touch - t > 0.02 + 1e-9:
-        out = stop.step(t, state, WALK)
-        state = step_lip(state, P.lip, out.zmp_velocity, t, DT, (), 1.0)
-        t = round(t + DT, 9)
+        t, state, out = _tick(stop, t, state)
     side = out.swing.touch_down.side
     sole = Footstep(0.123, -0.045 if side is Side.RIGHT else 0.045, 0.01, side)
     stop.request_stop(t)

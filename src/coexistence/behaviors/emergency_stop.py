@@ -42,6 +42,7 @@ the final feet.
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import math
 import time
@@ -518,17 +519,7 @@ def _put_down(swing: HeldSwingTrajectory, t: float) -> HeldSwingTrajectory:
     """``swing`` released at ``t`` (s) straight down onto the floor below where it is held."""
     x, y, _ = swing.held_position
     here = Footstep(float(x), float(y), swing.held_yaw, swing.lift_off.side)
-    return HeldSwingTrajectory(
-        lift_off=here,
-        touch_down=here,
-        t_lift=swing.t_lift,
-        t_touch=t + swing.descent_duration,
-        apex=swing.apex,
-        held_position=swing.held_position,
-        held_yaw=swing.held_yaw,
-        release_time=t,
-        descent_duration=swing.descent_duration,
-    )
+    return dataclasses.replace(swing, lift_off=here, touch_down=here).released(t)
 
 
 def _distance(a: Footstep, b: Footstep) -> float:

@@ -169,31 +169,17 @@ def campaign_plots(campaign: Campaign, records: Sequence[EpisodeRecord], out: Pa
         x, y = varied[0], varied[1]
         if len(y.values) > len(x.values):  # the longer axis across the page
             x, y = y, x
-        written.append(
-            plot_heat_map(
-                records,
-                x.name,
-                x.values,
-                y.name,
-                y.values,
-                out / f"heat_map_{x.name}_{y.name}.png",
-                f"{campaign.name}: pass rate",
-            )
-        )
-        for summarised in campaign.metrics:
-            safe = summarised.replace(".", "_")
+        # the pass rate, then the median of each summarised metric
+        for metric in (None, *campaign.metrics):
+            suffix = "" if metric is None else "_" + metric.replace(".", "_")
+            title = "pass rate" if metric is None else f"median {metric}"
             written.append(
                 plot_heat_map(
-                    records,
-                    x.name,
-                    x.values,
-                    y.name,
-                    y.values,
-                    out / f"heat_map_{x.name}_{y.name}_{safe}.png",
-                    f"{campaign.name}: median {summarised}",
-                    metric=summarised,
+                    records, x.name, x.values, y.name, y.values,
+                    out / f"heat_map_{x.name}_{y.name}{suffix}.png",
+                    f"{campaign.name}: {title}", metric=metric,
                 )
-            )
+            )  # fmt: skip
     direction = campaign.direction_axis
     if direction is not None:
         metric = campaign.metrics[0] if campaign.metrics else None
