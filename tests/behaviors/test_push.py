@@ -35,7 +35,9 @@ def test_unpushed_stepping_in_place_stays_put() -> None:
 
 
 def test_a_huge_push_is_not_recovered() -> None:
-    _, verdict = push_run("nao", Push(2.2, impulse=(3.0, 0.0)))
+    # 6 N s: 1.1 m/s on 5.3 kg, beyond the IS-MPC's recovery ladder (whose widened rung
+    # recovers 2 N s from behind, where the nominal QP recovered 1 N s: docs/ismpc.md)
+    _, verdict = push_run("nao", Push(2.2, impulse=(6.0, 0.0)))
     assert not verdict.recovered
 
 
@@ -56,14 +58,14 @@ def test_sweep_finds_a_bracketed_limit_in_one_direction() -> None:
         mass=5.3,
         n_directions=1,
         phases=(PhaseKind.DOUBLE_SUPPORT,),
-        max_impulse=2.0,
+        max_impulse=6.0,  # 2 N s is recovered since the IS-MPC's recovery ladder
         iterations=3,
         criteria=RecoveryCriteria(settle_time=2.0),
     )
     (entry,) = sweep.entries
-    assert 0.25 <= entry.impulse < 2.0 and not entry.saturated
+    assert 0.75 <= entry.impulse < 6.0 and not entry.saturated
     assert entry.velocity_jump == pytest.approx(entry.impulse / 5.3)
-    assert sweep.trials == 4 and sweep.resolution == pytest.approx(0.25)
+    assert sweep.trials == 4 and sweep.resolution == pytest.approx(0.75)
 
 
 def test_criteria_are_validated() -> None:

@@ -217,6 +217,13 @@ class EmergencyStop:
         return self._mode
 
     @property
+    def fall_requested(self) -> bool:
+        """The IS-MPC's fall condition (:attr:`IsMpc.fall_requested`): its QP had no plan
+        within the sole for ``fall_after`` cycles in a row (walking or stepping to a stop);
+        the framework turns it into the safe-fall request."""
+        return self.mpc.fall_requested
+
+    @property
     def requested_time(self) -> float | None:
         """Time the stop was requested for (s), None if never."""
         return self._request

@@ -138,8 +138,8 @@ def test_fast_and_reference_solvers_walk_identically():
     np.testing.assert_allclose(np.array(fast.com), np.array(ref.com), atol=1e-6)
 
 
-def test_infeasible_push_falls_back_without_raising():
-    gen = IsMpc.standing(NAO)
+def test_infeasible_push_falls_back_without_raising_without_the_ladder():
+    gen = IsMpc.standing(NAO, recovery=None)
     state = LipState.at_rest([0.0, 0.0])
     out = gen.step(0.0, state, VelocityReference())
     assert out.status is SolveStatus.OK
@@ -147,7 +147,7 @@ def test_infeasible_push_falls_back_without_raising():
     out = gen.step(NAO.delta, kicked, VelocityReference())
     assert out.status is SolveStatus.FALLBACK
     assert out.com_plan.shape == (NAO.n_samples, 2)
-    fresh = IsMpc.standing(NAO)
+    fresh = IsMpc.standing(NAO, recovery=None)
     out = fresh.step(0.0, kicked, VelocityReference())
     assert out.status is SolveStatus.FAILED and np.all(out.zmp_velocity == 0.0)
 

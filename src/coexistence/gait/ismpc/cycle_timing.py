@@ -1,6 +1,7 @@
 """Per-cycle timing of the IS-MPC generator: how long each :meth:`IsMpc.step` took (wall
 clock and thread CPU time, s) and which solve path served it (:class:`.solver.SolvePath`, or
-``reference`` / ``error``), summarised as a :class:`CycleTiming` for a run's metrics.
+``reference`` / ``recovery`` / ``error``), summarised as a :class:`CycleTiming` for a run's
+metrics.
 
 A 100 Hz controller has a deadline in every cycle, so the summary gives the maximum and the
 first cycle next to the median and p99; the generator's build time (everything prepared ahead
@@ -18,6 +19,9 @@ import numpy as np
 
 #: Path name of a cycle in which the generator raised (it then fell back).
 ERROR_PATH = "error"
+#: Path name of a cycle whose QP was infeasible and went down the recovery ladder
+#: (:mod:`.recovery`).
+RECOVERY_PATH = "recovery"
 #: Path name of a cycle solved by the dense reference solver.
 REFERENCE_PATH = "reference"
 

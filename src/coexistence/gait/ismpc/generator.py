@@ -12,9 +12,19 @@ Every control period ``step(t, state, reference)``:
    (:mod:`.solver`) or the dense reference (:mod:`.reference_solver`);
 5. returns the first ZMP velocity, the CoM/ZMP plan, the next footsteps, the swing trajectory.
 
-Fallback order (never raises in the loop): solved -> OK; QP infeasible, solver failure or any
-error -> the previous plan shifted by the elapsed samples, status FALLBACK (logged once on the
-transition); no previous plan or horizon exhausted -> zero ZMP velocity, status FAILED.
+Fallback order (never raises in the loop; :mod:`.recovery` for the ladder and its logs):
+
+1. the nominal QP solved -> OK;
+2. infeasible -> the same cycle re-solved with the ZMP box widened to the sole and the footstep
+   box to the robot's reach (a capture step) -> OK;
+3. still infeasible -> the widened QP with ZMP slack (the ZMP asked beyond the sole) ->
+   FALLBACK, its plan used; ``fall_after`` such cycles in a row raise the fall condition
+   (:attr:`IsMpc.fall_requested`, latched) for the framework's safe fall;
+4. no solve at all (solver failure or any error) -> the previous plan shifted by the elapsed
+   samples, FALLBACK (logged once on the transition); no previous plan or horizon exhausted ->
+   zero ZMP velocity, FAILED.
+
+Without the ladder (``recovery=None``) an infeasible QP goes straight to 4.
 
 Extension points: ``orientation_costs`` (eq. 5.13) and ``half_planes`` (eq. 5.14) keyword
 arguments of :meth:`IsMpc.step` (footstep adaptation), and the gait clock ``sample`` which an
@@ -36,8 +46,10 @@ from numpy.typing import NDArray
 from coexistence.errors import ParameterError
 from coexistence.gait.footsteps import Footstep, GaitPhase, PhaseKind, Side
 from coexistence.gait.ismpc.assembly import assemble_qp
+from coexistence.gait.ismpc.checks import feasibility_violation
 from coexistence.gait.ismpc.cycle_timing import (
     ERROR_PATH,
+    RECOVERY_PATH,
     REFERENCE_PATH,
     CycleRecorder,
     CycleTiming,
@@ -52,6 +64,7 @@ from coexistence.gait.ismpc.orientation_stage import OrientationCost, plan_orien
 from coexistence.gait.ismpc.parameters import Formulation, MpcParameters, TailKind
 from coexistence.gait.ismpc.prediction import Prediction, prediction_matrices
 from coexistence.gait.ismpc.problem import FootstepHalfPlane, StageInput
+from coexistence.gait.ismpc.recovery import RecoveryLadder, RecoveryParameters, RecoveryRung
 from coexistence.gait.ismpc.reference_solver import solve_dense
 from coexistence.gait.ismpc.solver import FastSolver
 from coexistence.gait.ismpc.stability import anticipative_tail, stability_rows
@@ -142,6 +155,8 @@ class IsMpc:
         initial_support: f_0, the other standing foot, support of the first step (world).
         start_time: time of gait sample 0 (s); the gait opens with a double support.
         solver: fast path or the dense reference.
+        recovery: the ladder of infeasible cycles (:mod:`.recovery`); None: an infeasible
+            cycle falls back on the previous plan at once.
     """
 
     def __init__(
@@ -152,6 +167,7 @@ class IsMpc:
         initial_support: Footstep,
         start_time: float = 0.0,
         solver: SolverChoice = SolverChoice.FAST,
+        recovery: RecoveryParameters | None = RecoveryParameters(),  # noqa: B008 (frozen)
     ) -> None:
         built = time.perf_counter()
         if initial_swing.side == initial_support.side:
@@ -163,6 +179,13 @@ class IsMpc:
         self._row = stability_rows(p.eta, p.delta, p.n_samples, p.tail, n_step=p.n_step)
         self._solver_choice = solver
         self._fast = FastSolver(p, self.prediction, self._row, self.clock)
+        self._ladder = (
+            RecoveryLadder(p, self.prediction, self._row, recovery)
+            if recovery is not None
+            else None
+        )
+        #: the last cycle's data, kept by :meth:`plan` for the ladder's re-solve
+        self._pending: tuple[int, StageInput, PlanningFrame] | None = None
         self._start = float(start_time)
         self._feet: dict[int, Footstep] = {-1: initial_swing, 0: initial_support}
         gap = np.array([initial_swing.x - initial_support.x, initial_swing.y - initial_support.y])
@@ -227,6 +250,7 @@ class IsMpc:
         first_swing: Side = Side.LEFT,
         start_time: float = 0.0,
         solver: SolverChoice = SolverChoice.FAST,
+        recovery: RecoveryParameters | None = RecoveryParameters(),  # noqa: B008 (frozen)
     ) -> IsMpc:
         """A generator for a robot standing at (x, y, yaw) (m, rad) with its feet ell apart."""
         half = 0.5 * parameters.lateral_distance
@@ -241,6 +265,7 @@ class IsMpc:
             initial_support=foot(Side(first_swing).other),
             start_time=start_time,
             solver=solver,
+            recovery=recovery,
         )
 
     # ----------------------------------------------------------------------------------------
@@ -259,6 +284,17 @@ class IsMpc:
     def cycle_cpu_times(self) -> FloatArray:
         """Thread CPU time (s) of every :meth:`step` so far, shape (n,)."""
         return self._cycles.cpu_times
+
+    @property
+    def recovery(self) -> RecoveryLadder | None:
+        """The ladder of infeasible cycles, its counts and fall condition (None: off)."""
+        return self._ladder
+
+    @property
+    def fall_requested(self) -> bool:
+        """The ladder's fall condition (:mod:`.recovery`): ``fall_after`` consecutive cycles
+        without a plan within the sole; the framework turns it into the safe fall."""
+        return self._ladder is not None and self._ladder.fall_requested
 
     @property
     def last_solution(self) -> MpcSolution | None:
@@ -298,6 +334,7 @@ class IsMpc:
         started, cpu_started = time.perf_counter(), time.thread_time()
         n = self.sample_at(t)
         self._freeze(n)
+        self._pending = None
         try:
             solution = self.plan(n, state, reference, orientation_costs, half_planes)
             if self._solver_choice is SolverChoice.FAST:
@@ -308,16 +345,24 @@ class IsMpc:
             self.last_error = error
             solution = None
             path = ERROR_PATH
+        status = SolveStatus.OK
+        ladder = self._ladder
+        if ladder is not None:
+            if solution is None:
+                solution, status = self._recover(n, t)
+                path = RECOVERY_PATH
+            elif ladder.in_episode:
+                ladder.record(t, RecoveryRung.NOMINAL)
         self.last_iteration_time = time.perf_counter() - started
         if solution is not None:
-            if self._status is not SolveStatus.OK:
+            if self._status is not SolveStatus.OK and status is SolveStatus.OK:
                 _log.info("IS-MPC recovered at t = %.3f s", t)
-            self._status = SolveStatus.OK
+            self._status = status
             self._last = solution
             self._plan.update(
                 {solution.first_footstep + k: f for k, f in enumerate(solution.footsteps)}
             )
-            out = self._output(n, solution.zmp_velocities[0], solution, 0, SolveStatus.OK)
+            out = self._output(n, solution.zmp_velocities[0], solution, 0, status)
         else:
             out = self._fallback(n, t)
         elapsed = time.perf_counter() - started
@@ -325,14 +370,41 @@ class IsMpc:
         self._cycles.record(elapsed, path, time.thread_time() - cpu_started)
         return out
 
+    def _recover(self, n: int, t: float) -> tuple[MpcSolution | None, SolveStatus]:
+        """Rungs 2-3 of the fallback order for the infeasible cycle ``n`` at ``t`` (s): the
+        solution (None: rung 4) and its status (OK widened, FALLBACK softened)."""
+        ladder = self._ladder
+        assert ladder is not None
+        pending = self._pending
+        if pending is None or pending[0] != n:  # the cycle raised before its data was built
+            ladder.record(t, RecoveryRung.FAILED, cause=f"no cycle data: {self.last_error}")
+            return None, SolveStatus.FALLBACK
+        _, inp, frame = pending
+        try:
+            result = ladder.solve(t, inp)
+        except Exception as error:  # the loop never raises
+            self.last_error = error
+            ladder.record(t, RecoveryRung.FAILED, inp=inp, cause=f"re-solve raised: {error}")
+            return None, SolveStatus.FALLBACK
+        if result.x is None:
+            return None, SolveStatus.FALLBACK
+        status = SolveStatus.OK if result.rung is RecoveryRung.WIDENED else SolveStatus.FALLBACK
+        return self._solution(n, result.x, result.layout, inp, frame), status
+
     def _freeze(self, n: int) -> None:
-        """Fix the footsteps whose touch-down sample has been reached (from the last plan)."""
+        """Fix the footsteps whose touch-down sample has been reached (from the last plan);
+        one outside the nominal feasibility box (placed by the ladder) is a capture step."""
         j = self._last_fixed + 1
         while self.clock.touchdown_sample(j) <= n:
             planned = self._plan.get(j)
             if planned is None:  # never planned (e.g. a jump in time): step in place
                 prev = self._feet[j - 2]
                 planned = Footstep(prev.x, prev.y, prev.yaw, prev.side)
+            elif self._ladder is not None and j >= 2:
+                excess = feasibility_violation(self.parameters, self._feet[j - 1], planned)
+                if excess > 1e-6:
+                    t = self._start + self.clock.touchdown_sample(j) * self.parameters.delta
+                    self._ladder.touchdown(t, excess)
             self._feet[j] = planned
             self._plan.pop(j, None)  # kept only for footsteps not yet on the ground
             self._last_fixed = j
@@ -481,6 +553,7 @@ class IsMpc:
         """One MPC iteration at gait sample ``n`` (both stages and the solve); None if the QP
         is infeasible or the solver fails. Footsteps must be frozen up to ``n``."""
         inp, frame, offset = self.stage_input(n, state, reference, orientation_costs, half_planes)
+        self._pending = (n, inp, frame)
         if self._solver_choice is SolverChoice.FAST:
             result, layout = self._fast.solve(offset, inp)
             x = result.x
