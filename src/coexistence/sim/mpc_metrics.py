@@ -10,7 +10,8 @@ foot), and the turning rate; the largest violation of the ZMP constraint (eq. 3.
 Fig. 3.5); solver fallbacks and failures (the cycle times are the run's ``mpc_cycle_timing``:
 median, p99, max and the first cycle, from :attr:`IsMpc.cycle_stats`); whether a push
 was recovered (:func:`~coexistence.behaviors.push_recovery.assess_recovery`) and the emergency
-stop's outcome (sec. 5.3).
+stop's outcome (sec. 5.3); what the recovery ladder of infeasible cycles did
+(:mod:`coexistence.gait.ismpc.recovery`: ``mpc_recovery``, :func:`recovery_json`).
 """
 
 from __future__ import annotations
@@ -31,6 +32,7 @@ from coexistence.gait.ismpc.checks import (
     yaw_step_violation,
     zmp_box_violation,
 )
+from coexistence.gait.ismpc.recovery import RecoveryCounts
 from coexistence.gait.locomotion import SolveStatus
 from coexistence.sim.scenario import IsMpcSection
 
@@ -53,6 +55,7 @@ class MpcMetrics:
     diverged_at_s: float | None
     solver_fallbacks: int
     solver_failures: int
+    mpc_recovery: dict[str, object] | None = None
     push_recovered: bool | None = None
     stop: dict[str, object] | None = None
 
@@ -106,4 +109,32 @@ def mpc_metrics(
         diverged_at_s=diverged_at,
         solver_fallbacks=statuses.count(SolveStatus.FALLBACK),
         solver_failures=statuses.count(SolveStatus.FAILED),
+        mpc_recovery=recovery_json(walks),
     )
+
+
+def recovery_counts(walks: Sequence[EmergencyStop]) -> RecoveryCounts | None:
+    """The recovery ladder's :class:`RecoveryCounts` summed over ``walks`` (the largest
+    slack, the first fall-condition time); None if no walk had the ladder on."""
+    counts = [w.mpc.recovery.counts for w in walks if w.mpc.recovery is not None]
+    if not counts:
+        return None
+    falls = [c.fall_requested_at_s for c in counts if c.fall_requested_at_s is not None]
+    return RecoveryCounts(
+        widened_cycles=sum(c.widened_cycles for c in counts),
+        softened_cycles=sum(c.softened_cycles for c in counts),
+        failed_cycles=sum(c.failed_cycles for c in counts),
+        capture_steps=sum(c.capture_steps for c in counts),
+        episodes=sum(c.episodes for c in counts),
+        max_slack_m=max(c.max_slack_m for c in counts),
+        fall_requested_at_s=min(falls) if falls else None,
+    )
+
+
+def recovery_json(walks: Sequence[EmergencyStop]) -> dict[str, object] | None:
+    """``metrics.json``'s ``mpc_recovery``: :meth:`RecoveryCounts.to_json` of
+    :func:`recovery_counts` (``widened_cycles``, ``softened_cycles``, ``failed_cycles``,
+    ``unrecovered_cycles``, ``capture_steps``, ``episodes``, ``max_slack_m``,
+    ``fall_requested``, ``fall_requested_at_s``); None without the ladder."""
+    counts = recovery_counts(walks)
+    return None if counts is None else counts.to_json()
