@@ -15,7 +15,9 @@ from coexistence.behaviors.emergency_stop import (
 from coexistence.errors import LifecycleError, ParameterError
 from coexistence.gait.footsteps import PhaseKind
 from coexistence.gait.ismpc import IsMpc
+from coexistence.gait.ismpc.recovery import RecoveryParameters
 from coexistence.gait.ismpc.stance import HeldSwingTrajectory
+from coexistence.gait.lipm import LipState, propagate
 from coexistence.gait.locomotion import SolveStatus, VelocityReference
 from coexistence.gait.support import signed_distance, support_polygon
 from coexistence.robots.nao import NAO_MPC
@@ -132,3 +134,24 @@ def test_supervisor_request_and_lifecycle() -> None:
     assert stop.requested_time == 1.0
     with pytest.raises(ParameterError):
         EmergencyStopParameters(velocity_tolerance=0.0)
+
+
+def test_a_push_beyond_the_ladder_while_stepping_to_a_stop_raises_the_fall_condition() -> None:
+    """The stop steps with the IS-MPC (zero reference): its recovery ladder runs there too,
+    and its fall condition is the stop's (:attr:`EmergencyStop.fall_requested`)."""
+    mpc = IsMpc.standing(NAO, recovery=RecoveryParameters(fall_slack=0.0, fall_after=3))
+    stop = EmergencyStop(mpc)
+    state = LipState.at_rest([0.0, 0.0])
+    push = round(2.2 / NAO.delta)
+    stop.request_stop(push * NAO.delta)
+    raised = []
+    for k in range(push + 4):
+        if k == push:  # 1.1 m/s from behind at the stop's first cycle
+            state = LipState(state.com, state.com_velocity + np.array([1.1, 0.0]), state.zmp)
+        out = stop.step(k * NAO.delta, state, VelocityReference(0.1))
+        raised.append(stop.fall_requested)
+        state = propagate(state, NAO.lip, out.zmp_velocity, NAO.delta)
+    assert stop.mode is StopMode.STEPPING
+    assert raised[push + 1] is False and raised[push + 2] is True and raised[-1] is True
+    ladder = mpc.recovery
+    assert ladder is not None and ladder.counts.softened_cycles == 4

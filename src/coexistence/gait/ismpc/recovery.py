@@ -105,10 +105,12 @@ class RecoveryParameters:
         require_non_negative("RecoveryParameters.sole_margin (m)", self.sole_margin)
         require_non_negative("RecoveryParameters.foot_clearance (m)", self.foot_clearance)
         require_positive("RecoveryParameters.slack_weight (1/s^2)", self.slack_weight)
-        for name in ("sagittal_reach", "lateral_reach", "fall_slack"):
+        for name in ("sagittal_reach", "lateral_reach"):
             value = getattr(self, name)
             if value is not None:
                 require_positive(f"RecoveryParameters.{name} (m)", value)
+        if self.fall_slack is not None:
+            require_non_negative("RecoveryParameters.fall_slack (m)", self.fall_slack)
         if isinstance(self.fall_after, bool) or not isinstance(self.fall_after, int):
             raise ParameterError(
                 f"RecoveryParameters.fall_after must be an int >= 1, got {self.fall_after!r}"
