@@ -218,9 +218,9 @@ class EmergencyStop:
 
     @property
     def fall_requested(self) -> bool:
-        """The IS-MPC's fall condition (:attr:`IsMpc.fall_requested`): its QP had no plan
-        within the sole for ``fall_after`` cycles in a row (walking or stepping to a stop);
-        the framework turns it into the safe-fall request."""
+        """The IS-MPC's fall condition (:attr:`IsMpc.fall_requested`): its recovery ladder
+        had no plan within ``fall_slack`` of the widened ZMP box for ``fall_after`` cycles in
+        a row (walking, or stepping to a stop); the framework turns it into the safe fall."""
         return self.mpc.fall_requested
 
     @property

@@ -80,8 +80,8 @@ def _stability_residual(gen: IsMpc) -> float:
 def test_widened_set_is_the_sole_and_the_reach() -> None:
     w = RecoveryParameters().widened(NAO)
     foot, ell, yf = NAO.foot, NAO.lateral_distance, NAO.feasibility_y
-    assert w.zmp_box_x == pytest.approx(foot.length - 0.01)
-    assert w.zmp_box_y == pytest.approx(foot.width - 0.01)
+    assert w.zmp_box_x == pytest.approx(foot.length - 0.03)
+    assert w.zmp_box_y == pytest.approx(foot.width - 0.03)
     assert w.feasibility_x == pytest.approx(1.5 * NAO.feasibility_x)
     inner, outer = min(ell - yf, foot.width + 0.02), ell + 3.0 * yf
     assert w.lateral_distance - w.feasibility_y == pytest.approx(inner)

@@ -17,7 +17,7 @@ Fallback order (never raises in the loop; :mod:`.recovery` for the ladder and it
 1. the nominal QP solved -> OK;
 2. infeasible -> the same cycle re-solved with the ZMP box widened to the sole and the footstep
    box to the robot's reach (a capture step) -> OK;
-3. still infeasible -> the widened QP with ZMP slack (the ZMP asked beyond the sole) ->
+3. still infeasible -> the widened QP with ZMP slack (the ZMP asked beyond that box) ->
    FALLBACK, its plan used; ``fall_after`` such cycles in a row raise the fall condition
    (:attr:`IsMpc.fall_requested`, latched) for the framework's safe fall;
 4. no solve at all (solver failure or any error) -> the previous plan shifted by the elapsed
@@ -293,7 +293,8 @@ class IsMpc:
     @property
     def fall_requested(self) -> bool:
         """The ladder's fall condition (:mod:`.recovery`): ``fall_after`` consecutive cycles
-        without a plan within the sole; the framework turns it into the safe fall."""
+        softened beyond ``fall_slack`` or failed; the framework turns it into the safe
+        fall."""
         return self._ladder is not None and self._ladder.fall_requested
 
     @property

@@ -13,14 +13,14 @@ where the planned footsteps can catch it. Every such cycle climbs the ladder, in
    *capture step*. The decision footsteps keep the nominal ZMP box, so the plan steps under
    the CoM and the nominal QP is feasible again a step or two later (widened boxes on every
    footstep let NAO's plan settle standing on its toes, the ZMP 6.5 cm ahead of the sole
-   centre, and never return). Its plan keeps the ZMP on the sole and the footsteps within
-   reach: a valid plan (status OK).
+   centre, and never return). Its plan keeps the ZMP on the sole (``sole_margin`` inside
+   its edges) and the footsteps within reach: a valid plan (status OK).
 2. ``SOFTENED``: still infeasible: the widened QP with one slack per axis s = (s_x, s_y) >= 0
-   added to both sides of every ZMP row (the box grows by s beyond the sole), weighted by
-   ``slack_weight`` (s_x^2 + s_y^2) in the cost. Always feasible (the ZMP rows are the only
-   ones that conflict with eq. 3.15); its plan asks the ZMP to leave the sole by s, which the
-   robot cannot realise (status FALLBACK; the plan is the best effort from the measured state,
-   not the old plan shifted).
+   added to both sides of every ZMP row (every box grows by s), weighted by ``slack_weight``
+   (s_x^2 + s_y^2) in the cost. Always feasible (the ZMP rows are the only ones that conflict
+   with eq. 3.15); its plan asks the ZMP s beyond the widened box, within ``sole_margin`` of
+   the sole's edge or off the sole, which the robot cannot realise (status FALLBACK; the plan
+   is the best effort from the measured state, not the old plan shifted).
 3. ``FAILED``: the softened QP failed too (a numerical failure, or the generator raised): the
    previous plan shifted, as before the ladder (status FALLBACK or FAILED).
 
@@ -28,8 +28,9 @@ After ``fall_after`` consecutive cycles that are either FAILED or SOFTENED with 
 ``fall_slack`` the ladder raises the *fall condition* (:attr:`RecoveryLadder.fall_requested`,
 latched): the framework turns it into the safe-fall request (r_fall = 1). A small slack is
 left to the full body (its CoP feedback and upper body absorb a plan a few centimetres beyond
-the sole): on JVRC-1 pushed sideways, pushes it recovered peaked at 36 mm of slack, the first
-it did not passed 58 mm within 0.15 s and kept growing (docs/ismpc.md, "Infeasible cycles").
+the box): on JVRC-1 pushed sideways at 4.0 s, the pushes it recovered peaked at 17 and 41 mm of
+slack, the first it did not passed 63 mm within 0.15 s and kept growing (docs/ismpc.md,
+"Infeasible cycles: the recovery ladder").
 A footstep that touches down outside the nominal feasibility box (placed by a rung-1/2 plan)
 is a capture step.
 
@@ -77,7 +78,10 @@ class RecoveryParameters:
     """The widened limits and the fall condition of the ladder, SI units.
 
     Attributes:
-        sole_margin: the widened ZMP box is the sole shrunk by this on every side (m).
+        sole_margin: the widened ZMP box is the sole shrunk by this on every side (m): a
+            plan with the ZMP on the sole's edge asks the full body to balance on it (JVRC-1
+            pushed sideways fell 0.4-2.5 s later with 15 mm than with 5 mm in 2 of 12 pushes,
+            the same otherwise: docs/ismpc.md).
         sagittal_reach: x half-side of the widened footstep box in the previous foot's frame
             (m); None: 1.5 x_f^max.
         lateral_reach: largest lateral distance between consecutive footstep centres (m);
@@ -88,12 +92,13 @@ class RecoveryParameters:
             m^2/s^2): 1 cm of slack costs as much as 1 m/s of ZMP velocity held for 100
             samples.
         fall_slack: slack (m) of a softened plan beyond which the cycle counts towards the
-            fall condition; None: 0.4 sole width (JVRC-1: 48 mm, NAO: 35 mm).
+            fall condition; None: 0.4 sole width (JVRC-1: 48 mm, NAO: 35 mm; module
+            docstring).
         fall_after: K, consecutive cycles FAILED or softened beyond ``fall_slack`` after which
             the fall condition is raised.
     """
 
-    sole_margin: float = 0.005
+    sole_margin: float = 0.015
     sagittal_reach: float | None = None
     lateral_reach: float | None = None
     foot_clearance: float = 0.02
@@ -257,7 +262,7 @@ class RecoveryCounts:
         widened_cycles: cycles solved by the widened QP (rung 1).
         softened_cycles: cycles whose plan needed ZMP slack (rung 2).
         failed_cycles: cycles with no solve (rung 3: the previous plan shifted).
-        unrecovered_cycles: softened + failed: cycles without a plan within the sole.
+        unrecovered_cycles: softened + failed: cycles without a plan within the widened box.
         capture_steps: footsteps touched down outside the nominal feasibility box (eq. 3.14).
         episodes: runs of consecutive non-nominal cycles.
         max_slack_m: the largest slack of a softened plan (m; 0 if none).
@@ -401,11 +406,12 @@ class RecoveryLadder:
                 if first:
                     _log.warning(
                         "IS-MPC QP infeasible at t = %.3f s even widened (%s): softened, the "
-                        "plan asks the ZMP %.1f / %.1f mm (x / y) beyond the sole",
+                        "plan asks the ZMP %.1f / %.1f mm (x / y) beyond the sole less %.0f mm",
                         t,
                         where,
                         1e3 * slack[0],
                         1e3 * slack[1],
+                        1e3 * self.parameters.sole_margin,
                     )
             else:
                 c = dataclasses.replace(c, failed_cycles=c.failed_cycles + 1)
@@ -420,7 +426,7 @@ class RecoveryLadder:
             if self._consecutive >= self.parameters.fall_after and c.fall_requested_at_s is None:
                 c = dataclasses.replace(c, fall_requested_at_s=float(t))
                 _log.warning(
-                    "IS-MPC: %d consecutive cycles without a plan within %.0f mm of the sole "
+                    "IS-MPC: %d consecutive cycles without a plan within %.0f mm of the box "
                     "(t = %.3f s, slack %.0f mm): fall condition raised",
                     self._consecutive,
                     1e3 * self.fall_slack,
