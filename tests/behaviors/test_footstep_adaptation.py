@@ -15,6 +15,7 @@ from coexistence.behaviors.footstep_adaptation import (
     avoidance_heading,
     obstacle_term,
     obstacle_weight,
+    relaxed_point_b,
     sole_circumradius,
     sole_clearance,
 )
@@ -98,6 +99,22 @@ def test_a_sole_allowed_by_the_half_plane_keeps_lambda(
     term = obstacle_term(shape, np.zeros(2), 0.0, params)
     if term.margin([x, y]) >= 0.0:
         assert sole_clearance([(x, y, yaw)], mpc.foot, [shape]) >= 0.05 - 1e-9
+
+
+def test_a_stance_inside_the_half_plane_moves_b_back_to_it() -> None:
+    params = FootstepAdaptationParameters(safety_distance=0.1, sole_radius=0.1)
+    disc = Disc(np.array([1.0, 0.0]), 0.2)
+    term = obstacle_term(disc, np.array([0.0, 0.0]), 0.0, params)  # B = (0.6, 0), n = (-1, 0)
+    np.testing.assert_allclose(term.point_b, [0.6, 0.0])
+    clear = np.array([[0.5, 0.05], [0.4, -0.05]])
+    np.testing.assert_allclose(relaxed_point_b(term, clear), [0.6, 0.0])  # the thesis's B
+    inside = np.array([[0.7, 0.05], [0.55, -0.05]])  # the left foot 0.1 m past B
+    b = relaxed_point_b(term, inside)
+    np.testing.assert_allclose(b, [0.7, 0.0])
+    assert min(term.normal @ (f - b) for f in inside) == pytest.approx(0.0)  # feasible now
+    hooks = FootstepAdaptation(params).hooks(np.zeros(2), 0.0, [disc], 3, stance=inside)
+    assert all(np.allclose(h.point, [0.7, 0.0]) for h in hooks.half_planes)
+    assert len(hooks.half_planes) == 3
 
 
 def test_far_obstacles_are_ignored_and_parameters_validated() -> None:

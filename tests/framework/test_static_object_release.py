@@ -29,7 +29,7 @@ def _states(*, mapping: bool) -> list[RobotState]:
     scenario = parse_scenario(SCENARIO, source="static cylinder test")
     setup = build_run(scenario, robot_of(scenario))
     if not mapping:
-        setup.loop.static_map = None  # the behavior before issue #15
+        setup.loop._map_static = lambda *args: None  # type: ignore[method-assign]  # before #15
     ticks, *_ = _tick(setup, scenario, None)
     return [k.supervisor.state for k in ticks]
 

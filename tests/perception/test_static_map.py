@@ -63,6 +63,25 @@ def test_mapped_objects_leave_d_uo() -> None:
     assert m.unexpected([near], 10.0) == ((), 10.0)
 
 
+def test_an_inanimate_object_holding_e1_is_mapped_at_once_and_covers_its_surface() -> None:
+    m = StaticObjectMap(StaticMapParameters(static_time=10.0))  # no waiting for inanimate ones
+    wall = UnexpectedObject(0.15, (0.3, 0.0, 0.0), static=True)
+    person = UnexpectedObject(0.15, (0.0, 0.3, 0.0))  # not marked static: never mapped here
+    assert m.update_inanimate([wall, person], stopped_by_e1=False, d_stop=0.2) == 0
+    assert m.update_inanimate([wall, person], stopped_by_e1=True, d_stop=0.2) == 1
+    assert m.update_inanimate([wall], stopped_by_e1=True, d_stop=0.2) == 0  # once
+    far = UnexpectedObject(0.35, (0.5, 0.0, 0.0), static=True)  # 0.35 >= d_stop + 0.1
+    assert m.update_inanimate([far], stopped_by_e1=True, d_stop=0.2) == 0
+    (disc,) = m.shapes
+    assert disc.radius < 0.05  # a surface point: footstep adaptation adds lambda + rho
+    # its closest point slides 8 cm along the surface: still the mapped object (within the
+    # 0.1 m disc_radius); 15 cm: a part of the surface not mapped yet
+    slid = UnexpectedObject(0.16, (0.3, 0.08, 0.0), static=True)
+    beyond = UnexpectedObject(0.17, (0.3, 0.15, 0.0), static=True)
+    assert m.unexpected([slid], 10.0) == ((), 10.0)
+    assert m.unexpected([beyond], 10.0) == ((beyond,), 0.17)
+
+
 def test_bad_parameters() -> None:
     with pytest.raises(ParameterError):
         StaticMapParameters(static_speed=0.0)

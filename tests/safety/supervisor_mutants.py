@@ -152,13 +152,13 @@ MUTANTS: tuple[Mutant, ...] = (
     ),
     Mutant(
         "scaling at any distance",
-        "elif (state is _MANIP or state is _LOCO) and d < self._d_scale:",
+        "elif (state is _MANIP or state is _LOCO) and d_moving < self._d_scale:",
         "elif state is _MANIP or state is _LOCO:",
     ),
     Mutant(
         "scaling released at d_uo == d_scale",
-        "elif d > self._d_scale + self._hysteresis:",
-        "elif d >= self._d_scale + self._hysteresis:",
+        "elif d_moving > self._d_scale + self._hysteresis:",
+        "elif d_moving >= self._d_scale + self._hysteresis:",
     ),
     Mutant(
         "scale factor ignores d_stop",

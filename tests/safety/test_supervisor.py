@@ -30,6 +30,7 @@ from coexistence.safety import (
     SupervisorState,
     TaskKind,
     Thresholds,
+    UnexpectedObject,
     scale_factor,
 )
 
@@ -417,6 +418,38 @@ def test_scaling_in_manipulation_or_locomotion(drv: Driver, start: RobotState) -
     assert request is not None and request.factor == pytest.approx(0.5)
     out = drv.tick(d_uo=1.51, task=task)
     assert Behavior.VELOCITY_FORCE_SCALING not in out.behaviors and out.scale_factor == 1.0
+
+
+def _objects(*items: tuple[float, bool]) -> tuple[UnexpectedObject, ...]:
+    """Objects at the given (distance m, static) on the x axis, closest first."""
+    return tuple(UnexpectedObject(d, (d, 0.0, 0.0), static=s) for d, s in sorted(items))
+
+
+@pytest.mark.parametrize("start", [MANIP, LOCO])
+def test_scaling_reads_the_closest_object_not_marked_static(drv: Driver, start: RobotState) -> None:
+    to_state(drv, start)
+    task = TaskKind.MANIPULATION if start is MANIP else TaskKind.WALKING_GOAL
+    # a static object at 0.8 m (would give 0.3) and a person at 1.25 m: (1.25 - 0.5) / 1.0
+    out = drv.tick(d_uo=0.8, task=task, objects=_objects((0.8, True), (1.25, False)))
+    assert out.state is start and Behavior.VELOCITY_FORCE_SCALING in out.behaviors
+    assert out.scale_factor == pytest.approx(0.75)
+    # only the static object inside d_scale: no scaling, but footstep adaptation/E1 still see it
+    out = drv.tick(d_uo=0.8, task=task, objects=_objects((0.8, True), (2.0, False)))
+    assert Behavior.VELOCITY_FORCE_SCALING not in out.behaviors and out.scale_factor == 1.0
+    out = drv.tick(d_uo=0.4, task=task, objects=_objects((0.4, True)))
+    assert out.state is STOPPING  # E1 acts on a static object too
+
+
+def test_scaling_on_static_objects_when_configured() -> None:
+    drv = Driver(SupervisorConfig(thresholds=TH, scale_static_objects=True))
+    to_state(drv, LOCO)
+    out = drv.tick(d_uo=0.8, task=TaskKind.WALKING_GOAL, objects=_objects((0.8, True)))
+    assert out.scale_factor == pytest.approx(0.3)
+
+
+def test_scale_static_objects_must_be_a_bool() -> None:
+    with pytest.raises(ParameterError, match="scale_static_objects must be a bool"):
+        SupervisorConfig(scale_static_objects=1)  # type: ignore[arg-type]
 
 
 def test_no_scaling_in_idle(drv: Driver) -> None:

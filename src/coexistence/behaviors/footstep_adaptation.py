@@ -19,7 +19,9 @@ disc, thick segment, convex polygon; a moving obstacle is passed as its current 
   :class:`~coexistence.gait.ismpc.OrientationCost`, target unwrapped next to ``theta``);
 - the forbidden half-plane of eq. 5.14: ``n_obs = (c - p_obs) / d`` (from the obstacle to the
   robot) and ``B = p_obs + (lambda + rho) n_obs``; every decision footstep centre obeys
-  ``n_obs^T (p_f - B) >= 0``. For a convex obstacle the whole obstacle lies in
+  ``n_obs^T (p_f - B) >= 0`` (B moved back to the stance when the feet on the ground already
+  violate it: no closer than they are, so the QP stays feasible). For a convex obstacle the
+  whole obstacle lies in
   ``n_obs^T (x - p_obs) <= 0`` (``p_obs`` is its projection of ``c``), so a sole whose
   circumradius is ``rho`` and whose centre satisfies the constraint keeps a clearance of at
   least ``lambda`` from the obstacle: ``lambda`` is the clearance of the *sole*, the thesis's B
@@ -224,10 +226,22 @@ class FootstepAdaptation:
         return tuple(t for t in terms if t.distance <= p.activation_distance)
 
     def hooks(
-        self, com: ArrayLike, heading: float, obstacles: Sequence[Shape], n_footsteps: int
+        self,
+        com: ArrayLike,
+        heading: float,
+        obstacles: Sequence[Shape],
+        n_footsteps: int,
+        *,
+        stance: FloatArray | None = None,
     ) -> AdaptationHooks:
         """``orientation_costs`` and ``half_planes`` for the ``n_footsteps`` (M) decision
-        footsteps of a cycle: every term applies to every footstep j = 0..M-1."""
+        footsteps of a cycle: every term applies to every footstep j = 0..M-1.
+
+        ``stance`` (m, world, shape (k, 2)): the footsteps on the ground. A robot whose stance
+        is already inside a forbidden half-plane (an object perceived late, or mapped next to
+        a stopped robot) could not leave it in one step, and eq. 5.14 would make the QP
+        infeasible; B is then moved back to the stance foot nearest the obstacle, so that the
+        decision footsteps may not come closer than it (:func:`relaxed_point_b`)."""
         terms = self.terms(com, heading, obstacles)
         if not terms:
             return AdaptationHooks.empty()
@@ -238,15 +252,32 @@ class FootstepAdaptation:
             for j in range(n_footsteps)
         )
         planes = tuple(
-            half_plane(j, t.normal, t.point_b) for t in terms for j in range(n_footsteps)
+            half_plane(j, t.normal, relaxed_point_b(t, stance))
+            for t in terms
+            for j in range(n_footsteps)
         )
         return AdaptationHooks(costs, planes, terms)
 
     def hooks_for(
         self, mpc: IsMpc, t: float, com: ArrayLike, heading: float, obstacles: Sequence[Shape]
     ) -> AdaptationHooks:
-        """:meth:`hooks` with M taken from ``mpc``'s horizon at time ``t`` (s)."""
-        return self.hooks(com, heading, obstacles, decision_footsteps(mpc, t))
+        """:meth:`hooks` with M taken from ``mpc``'s horizon at time ``t`` (s) and the stance
+        from its two latest touched-down footsteps."""
+        feet = mpc.fixed_footsteps
+        latest = sorted(feet)[-2:]
+        stance = np.array([feet[j].position for j in latest], dtype=float).reshape(-1, 2)
+        return self.hooks(com, heading, obstacles, decision_footsteps(mpc, t), stance=stance)
+
+
+def relaxed_point_b(term: ObstacleTerm, stance: FloatArray | None) -> FloatArray:
+    """B of eq. 5.14, moved back along n_obs to the stance foot nearest the obstacle when that
+    foot violates the half-plane (m, world, shape (2,)); the thesis's B otherwise."""
+    if stance is None or not len(stance):
+        return term.point_b
+    margin = float(np.min((stance - term.point_b) @ term.normal))
+    if margin >= 0.0:
+        return term.point_b
+    return term.point_b + margin * term.normal
 
 
 def decision_footsteps(mpc: IsMpc, t: float) -> int:

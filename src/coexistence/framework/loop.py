@@ -86,7 +86,13 @@ from coexistence.control.gait_phase import (
 from coexistence.control.heading_hold import HeadingHold, HeadingHoldParameters
 from coexistence.errors import CoexistenceError
 from coexistence.framework.body import ArmSensing, BodyCommand, CameraView, HandSetPoint
-from coexistence.framework.goal import GoalReachingParameters, goal_reached, goal_reference
+from coexistence.framework.goal import (
+    Detour,
+    GoalReachingParameters,
+    detour_direction,
+    goal_reached,
+    goal_reference,
+)
 from coexistence.framework.head import HeadSettings, HeadStep, HeadTaskGenerator
 from coexistence.framework.manipulation import ContactInputs, ManipulationTaskGenerator
 from coexistence.framework.tracking import ClosestObjectTracker
@@ -410,8 +416,8 @@ class FrameworkLoop:
         )
         """The velocity estimates of every perceived object within d_track (None: off)."""
         self._rechecked_at: float | None = None
-        self.static_map = StaticObjectMap(evasion.static_map) if self.people is not None else None
-        """The static objects mapped after they stopped the robot (None: no tracking)."""
+        self.static_map = StaticObjectMap(evasion.static_map)
+        """The static objects mapped after they stopped the robot."""
         self.stats = LoopStats()
         self._standing = StandingGenerator(feet, robot.measure().com)
         self.planned_gait = planned
@@ -434,6 +440,8 @@ class FrameworkLoop:
             else None
         )
         self._done_goal: tuple[float, float] | None = None
+        self._detour: Detour | None = None  # goal reaching's way around an obstacle
+        self._objects: tuple[UnexpectedObject, ...] = ()  # the unexpected objects of the tick
         self._evading: EvasionManeuver | None = None  # MPC-based evasion in progress
         self._last_walk_output: LocomotionOutput | None = None
         self.body = body or BodySettings()
@@ -474,7 +482,7 @@ class FrameworkLoop:
         if self.people is not None:
             self.people.update(seen.time, self.robot.world_com[:2], seen.objects)
         objects, d_uo = seen.objects, seen.d_uo
-        if self.static_map is not None and self.static_map.points:
+        if self.static_map.points:
             objects, d_uo = self.static_map.unexpected(seen.objects, NOTHING_SEEN)
         op = self.operator(t)
         f_uc, chain = op.f_uc, op.contact_chain
@@ -508,7 +516,8 @@ class FrameworkLoop:
             robot_speed=float(np.linalg.norm(state.com_velocity)),
         )
         out = self.supervisor.tick(inputs)
-        self._map_static(t, out, state)
+        self._objects = objects
+        self._map_static(t, out, state, seen.objects)
         left, right = self.feet
         # the camera is read (rendered) only while visual tracking asks for the head
         view = self._camera_view(t) if out.request(HeadTarget) is not None else None
@@ -721,6 +730,20 @@ class FrameworkLoop:
                 )
             )
         )
+        costs: tuple[OrientationCost, ...] = ()
+        planes: tuple[FootstepHalfPlane, ...] = ()
+        request = out.request(FootstepAdaptationRequest)
+        shapes: list[Shape] = list(self.walking.map_obstacles)
+        shapes += self.static_map.shapes
+        if request is not None:
+            shapes += [
+                Disc(np.array(o.position[:2]), self.walking.obstacle_radius)
+                for o in request.obstacles
+            ]
+        hooks = None
+        if self._adaptation is not None and shapes:
+            hooks = self._adaptation.hooks_for(walk.mpc, t, state.com, heading, shapes)
+            costs, planes = hooks.orientation_costs, hooks.half_planes
         if evading is not None:
             if not must_stop:
                 reference = evading.velocity_reference(t)  # (v, omega) of eq. 5.4-5.5
@@ -730,7 +753,23 @@ class FrameworkLoop:
                 self.stats.goals_reached.append(t)
                 must_stop = True
             else:
-                reference = goal_reference(state.com, heading, op.goal, self.walking.goal)
+                self._detour = (
+                    detour_direction(
+                        state.com,
+                        op.goal,
+                        hooks.terms,
+                        shapes,
+                        self._adaptation.parameters.boundary_offset + self.step_width,
+                        previous=self._detour,
+                        farther=self._farther_objects(state.com),
+                    )
+                    if hooks is not None and self._adaptation is not None
+                    else None
+                )
+                aim = self._detour.direction if self._detour is not None else None
+                reference = goal_reference(
+                    state.com, heading, op.goal, self.walking.goal, direction=aim
+                )
         elif not must_stop and op.velocity is not None:
             reference = op.velocity
         if must_stop:
@@ -750,21 +789,6 @@ class FrameworkLoop:
                 frame_yaw=self.robot.plan_frame.yaw,
                 dt=self.dt,
             )
-        costs: tuple[OrientationCost, ...] = ()
-        planes: tuple[FootstepHalfPlane, ...] = ()
-        request = out.request(FootstepAdaptationRequest)
-        shapes: list[Shape] = list(self.walking.map_obstacles)
-        if self.static_map is not None:
-            shapes += self.static_map.shapes
-        if request is not None:
-            shapes += [
-                Disc(np.array(o.position[:2]), self.walking.obstacle_radius)
-                for o in request.obstacles
-            ]
-        hooks = None
-        if self._adaptation is not None and shapes:
-            hooks = self._adaptation.hooks_for(walk.mpc, t, state.com, heading, shapes)
-            costs, planes = hooks.orientation_costs, hooks.half_planes
         assert self._walk_generator is not None
         if self._gait_phase is not None:
             assert isinstance(self.robot, FootForceSensing)
@@ -778,6 +802,19 @@ class FrameworkLoop:
             self.stats.min_half_plane_margin = min(self.stats.min_half_plane_margin, margin)
         self._last_walk_output = output
         return output, reference
+
+    def _farther_objects(self, com: FloatArray) -> tuple[Shape, ...]:
+        """The unexpected objects perceived beyond footstep adaptation's range (discs of
+        ``obstacle_radius`` at their closest points): goal reaching's detour avoids the gaps
+        they close (:func:`~coexistence.framework.goal.detour_direction`)."""
+        assert self.walking is not None and self._adaptation is not None
+        reach = self._adaptation.parameters.activation_distance
+        radius = self.walking.obstacle_radius
+        return tuple(
+            Disc(np.array(o.position[:2]), radius)
+            for o in self._objects
+            if math.hypot(o.position[0] - com[0], o.position[1] - com[1]) > reach
+        )
 
     def _walking_support(self) -> tuple[Footstep, ...]:
         """The support feet of the last walking cycle (the standing feet before the first)."""
@@ -800,21 +837,28 @@ class FrameworkLoop:
         self._last_walk_output = None
         self._evading = None
 
-    def _map_static(self, t: float, out: SupervisorOutput, state: LipState) -> None:
-        """Map the static objects holding an E1 stop of a robot at standstill."""
-        if self.static_map is None or self.people is None:
-            return
+    def _map_static(
+        self,
+        t: float,
+        out: SupervisorOutput,
+        state: LipState,
+        seen: tuple[UnexpectedObject, ...],
+    ) -> None:
+        """Map the static objects holding an E1 stop of a robot at standstill: the ones
+        perception marks ``static`` at once, the others once their tracks stood still."""
         stop = out.request(StopRequest)
         if stop is None or StopEvent.E1 not in stop.events:
             return
         still = float(np.linalg.norm(state.com_velocity)) < 0.02
-        added = self.static_map.update(
-            t,
-            self.people.estimates(t),
-            np.asarray(self.robot.world_com[:2], dtype=float),
-            stopped_by_e1=still,
-            d_stop=out.d_stop,
-        )
+        added = self.static_map.update_inanimate(seen, stopped_by_e1=still, d_stop=out.d_stop)
+        if self.people is not None:
+            added += self.static_map.update(
+                t,
+                self.people.estimates(t),
+                np.asarray(self.robot.world_com[:2], dtype=float),
+                stopped_by_e1=still,
+                d_stop=out.d_stop,
+            )
         if added:
             _log.info("t = %.2f s: %d static object(s) mapped", t, added)
 

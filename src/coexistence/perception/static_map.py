@@ -12,6 +12,10 @@ no longer unexpected: they leave d_uo and
 the objects given to the supervisor (so E1 releases once nothing *unexpected* is within
 d_stop) and join the map the footstep adaptation plans around.
 
+Objects that perception marks ``static`` (inanimate, e.g. the unmapped obstacles of the
+simulated scene) are mapped at once when they hold the E1 stop of a robot at standstill
+(:meth:`StaticObjectMap.update_inanimate`); this needs no person tracking.
+
 Limitation: a person who came slower than ``max_object_speed`` and then stands still within
 d_stop of a stopped robot for ``static_time`` is mapped like an object (the robot then walks
 around it with the footstep adaptation's clearance).
@@ -31,6 +35,11 @@ from coexistence.safety.inputs import UnexpectedObject
 from coexistence.world.shapes import Disc
 
 FloatArray = NDArray[np.float64]
+
+#: Radius (m) of the disc mapped at a surface point of an inanimate object: the point itself
+#: (footstep adaptation's lambda + rho keeps the soles off it); a larger disc would put the
+#: stopped robot's feet inside the half-planes of eq. 5.14 at once.
+SURFACE_POINT_RADIUS = 0.01
 
 
 @dataclass(frozen=True)
@@ -69,6 +78,7 @@ class StaticObjectMap:
     def __init__(self, params: StaticMapParameters) -> None:
         self.params = params
         self._points: list[FloatArray] = []
+        self._radii: list[float] = []
         self._still_since: dict[int, float] = {}
 
     @property
@@ -78,8 +88,9 @@ class StaticObjectMap:
 
     @property
     def shapes(self) -> tuple[Disc, ...]:
-        """The mapped objects as discs (world)."""
-        return tuple(Disc(p, self.params.disc_radius) for p in self._points)
+        """The mapped objects as discs (world): ``disc_radius`` for a tracked object,
+        :data:`SURFACE_POINT_RADIUS` for a point of an inanimate one's surface."""
+        return tuple(Disc(p, r) for p, r in zip(self._points, self._radii, strict=True))
 
     def update(
         self,
@@ -110,19 +121,48 @@ class StaticObjectMap:
                 and not self._matches(e.position)
             ):
                 self._points.append(np.array(e.position, dtype=float))
+                self._radii.append(p.disc_radius)
                 added += 1
         return added
 
-    def _matches(self, position: FloatArray) -> bool:
-        r = self.params.match_radius
+    def update_inanimate(
+        self, objects: Sequence[UnexpectedObject], *, stopped_by_e1: bool, d_stop: float
+    ) -> int:
+        """Map the objects perception marks ``static`` (inanimate) that hold the robot's E1
+        stop: their clearance (``distance``, m) below d_stop plus ``release_margin``. They
+        need no standing-still time (they cannot move); returns how many were mapped now."""
+        if not stopped_by_e1:
+            return 0
+        added = 0
+        for o in objects:
+            if not o.static or o.distance >= d_stop + self.params.release_margin:
+                continue
+            point = np.array(o.position[:2], dtype=float)
+            if not self._matches(point, self.params.disc_radius):
+                self._points.append(point)
+                self._radii.append(SURFACE_POINT_RADIUS)
+                added += 1
+        return added
+
+    def _matches(self, position: FloatArray, radius: float | None = None) -> bool:
+        r = self.params.match_radius if radius is None else max(radius, self.params.match_radius)
         return any(float(np.hypot(*(q - position))) <= r for q in self._points)
 
     def unexpected(
         self, objects: Sequence[UnexpectedObject], sensing_range: float
     ) -> tuple[tuple[UnexpectedObject, ...], float]:
-        """The objects not mapped here, and their d_uo (m; ``sensing_range`` if none)."""
+        """The objects not mapped here, and their d_uo (m; ``sensing_range`` if none). A
+        ``static`` object's closest point slides along its surface as the robot moves: it is
+        mapped while it lies on a mapped disc (within ``disc_radius`` of its centre)."""
         if not self._points:
             d = min((o.distance for o in objects), default=sensing_range)
             return tuple(objects), d
-        kept = tuple(o for o in objects if not self._matches(np.array(o.position[:2], dtype=float)))
+        covered = self.params.disc_radius
+        kept = tuple(
+            o
+            for o in objects
+            if not self._matches(
+                np.array(o.position[:2], dtype=float), covered if o.static else None
+            )
+        )
         return kept, min((o.distance for o in kept), default=sensing_range)

@@ -28,6 +28,11 @@ class SupervisorConfig:
             ``d_uo > d_stop + h``, evasion ``d_uo > d_evasion + h``, tracking, footstep
             adaptation, scaling); 0 reproduces the thesis. A few centimetres stop noisy
             distance measurements from toggling a behavior at its threshold.
+        scale_static_objects: velocity/force scaling acts on every unexpected object (true)
+            or only on those perception does not mark ``static`` (false, default). Fig. 4.4
+            defines the scaling area for an unexpected *moving* obstacle; scaling next to a
+            static one that footstep adaptation passes at 0.23-0.30 m with d_stop = 0.2 m
+            holds the walk at 4-12 % of its speed (the ``obstacle_layouts`` campaign).
         approach_rate: evasion needs ``d_uo_rate < -approach_rate``, m/s (>= 0; 0 is the
             thesis's ``d_uo_rate < 0``); a small positive value keeps measurement noise on a
             standing object from triggering evasion.
@@ -42,6 +47,7 @@ class SupervisorConfig:
     separation: SeparationParameters | None = None
     release_hysteresis: float = 0.0
     approach_rate: float = 0.0
+    scale_static_objects: bool = False
 
     def __post_init__(self) -> None:
         if not isinstance(self.thresholds, Thresholds):
@@ -58,6 +64,10 @@ class SupervisorConfig:
         require_non_negative("scale_floor", self.scale_floor)
         require_non_negative("release_hysteresis (m)", self.release_hysteresis)
         require_non_negative("approach_rate (m/s)", self.approach_rate)
+        if not isinstance(self.scale_static_objects, bool):
+            raise ParameterError(
+                f"scale_static_objects must be a bool, got {self.scale_static_objects!r}"
+            )
         if self.scale_floor >= 1.0:
             raise ParameterError(f"scale_floor must be in [0, 1), got {self.scale_floor!r}")
         if self.limits.d_uo_max <= self.thresholds.d_track:

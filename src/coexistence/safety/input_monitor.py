@@ -484,7 +484,7 @@ def _valid_object(obj: object) -> bool:
     distance: float | None = obj.distance
     if distance.__class__ is not float:
         distance = _real(distance)
-    return distance is not None and math.isfinite(distance)
+    return distance is not None and math.isfinite(distance) and obj.static.__class__ is bool
 
 
 #: The neutral value of each field a fault may make unusable (see :func:`sanitized`).

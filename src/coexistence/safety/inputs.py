@@ -72,11 +72,17 @@ class UnexpectedObject:
         distance: minimum distance to the robot, m.
         position: (x, y, z) of its closest point, m, world frame.
         velocity: (vx, vy, vz), m/s, world frame.
+        static: perception knows the object is inanimate and cannot move (an obstacle, not a
+            person). Velocity/force scaling ignores it (the scaling area of Fig. 4.4 is for an
+            unexpected *moving* obstacle; see ``SupervisorConfig.scale_static_objects``); the
+            stop area and footstep adaptation still act on it. Default false: anything
+            perception cannot classify counts as possibly a person.
     """
 
     distance: float
     position: tuple[float, float, float]
     velocity: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    static: bool = False
 
 
 @dataclass(frozen=True, slots=True)

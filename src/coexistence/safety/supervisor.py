@@ -32,7 +32,9 @@ at most one transition happens per tick):
 5. nominal task: with no behavior holding the state, the state follows the task (none ->
    idle, manipulation -> manipulation, walking goal / reference velocity -> locomotion);
 6. self-loop proactive behaviors, on the state reached this tick: visual tracking (idle only),
-   footstep adaptation (locomotion), velocity/force scaling (manipulation or locomotion).
+   footstep adaptation (locomotion), velocity/force scaling (manipulation or locomotion; on
+   the distance of the closest object not marked ``static`` unless
+   ``SupervisorConfig.scale_static_objects``: the area of Fig. 4.4 is for moving obstacles).
 
 A condition exactly at its threshold neither triggers nor releases (the thesis uses strict
 inequalities on both sides), so the behavior keeps its current status.
@@ -40,6 +42,7 @@ inequalities on both sides), so the behavior keeps its current status.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import TypeVar
 
@@ -47,7 +50,7 @@ from coexistence.errors import ParameterError
 from coexistence.safety.config import SupervisorConfig
 from coexistence.safety.events import Cause, EventKind, SupervisorEvent
 from coexistence.safety.input_monitor import InputFault, InputMonitor, sanitized
-from coexistence.safety.inputs import KinematicChain, SafetyInputs, TaskKind
+from coexistence.safety.inputs import KinematicChain, SafetyInputs, TaskKind, UnexpectedObject
 from coexistence.safety.requests import (
     AddContactRequest,
     EvasionRequest,
@@ -81,6 +84,19 @@ _EVASION_INFEASIBLE = StopEvent.EVASION_INFEASIBLE
 _AUTO_RELEASED = frozenset({_E1, _EVASION_INFEASIBLE})
 
 R = TypeVar("R")
+
+
+def _moving_distance(objects: tuple[UnexpectedObject, ...], d_uo: float) -> float:
+    """The distance velocity/force scaling reads (m): d_uo, or the distance of the closest
+    object not marked ``static`` when perception lists the objects (+inf if all are static).
+    Never below d_uo. Sanitized inputs: a faulty object list is already ``()``."""
+    if not objects:
+        return d_uo
+    nearest = math.inf
+    for o in objects:
+        if not o.static and o.distance < nearest:
+            nearest = o.distance
+    return nearest if nearest > d_uo else d_uo
 
 
 def scale_factor(d_uo: float, d_stop: float, d_scale: float, floor: float = 0.0) -> float:
@@ -289,6 +305,7 @@ class SafetySupervisor:
         self._standstill_timeout = cfg.standstill_timeout
         self._standstill_speed = cfg.standstill_speed
         self._separation = cfg.separation
+        self._scale_static = cfg.scale_static_objects
         self._log: list[SupervisorEvent] = []
         self._events: list[SupervisorEvent] = []
         self._behavior_sets: dict[tuple[object, ...], frozenset[Behavior]] = {}
@@ -507,12 +524,13 @@ class SafetySupervisor:
                 self._end(Behavior.FOOTSTEP_ADAPTATION, Cause.FOOTSTEP_AREA_LEFT)
         elif state is _LOCO and d < self._d_footstep and not x.footsteps_adapted:
             self._start(Behavior.FOOTSTEP_ADAPTATION, Cause.FOOTSTEP_AREA_ENTERED)
+        d_moving = d if self._scale_static else _moving_distance(x.objects, d)
         if self._scaling:
             if state is not _MANIP and state is not _LOCO:
                 self._end(Behavior.VELOCITY_FORCE_SCALING, Cause.STATE_LEFT)
-            elif d > self._d_scale + self._hysteresis:
+            elif d_moving > self._d_scale + self._hysteresis:
                 self._end(Behavior.VELOCITY_FORCE_SCALING, Cause.SCALE_AREA_LEFT)
-        elif (state is _MANIP or state is _LOCO) and d < self._d_scale:
+        elif (state is _MANIP or state is _LOCO) and d_moving < self._d_scale:
             self._start(Behavior.VELOCITY_FORCE_SCALING, Cause.SCALE_AREA_ENTERED)
 
         # Requests to the task generators.
@@ -540,7 +558,7 @@ class SafetySupervisor:
                     FootstepAdaptationRequest(tuple(o for o in x.objects if o.distance < d_fs))
                 )
             if self._scaling:
-                factor = scale_factor(d, d_stop, self._d_scale, self._floor)
+                factor = scale_factor(d_moving, d_stop, self._d_scale, self._floor)
                 out.append(ScaleRequest(factor))
             requests = tuple(out)
         return SupervisorOutput(

@@ -481,6 +481,8 @@ def build_run(scenario: Scenario, robot: RobotConstants, *, video: bool = False)
         operator = ScriptedOperator(scenario.events, dt)
         th = config.thresholds
         areas = (th.d_stop, th.d_evasion, th.d_footstep, th.d_track)
+        if section.model != "fullbody":  # a diverging LIPM is a fall of the reduced model
+            divergence = (scenario.ismpc or IsMpcSection()).divergence_distance
     else:
         stop = scenario.emergency_stop
         stop_time = stop.time if stop is not None else None

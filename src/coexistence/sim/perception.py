@@ -3,9 +3,10 @@
 People are footprint discs, obstacles planar shapes (:mod:`coexistence.world.shapes`); the robot
 is a disc of ``robot_radius`` around its CoM ground projection. d_uo is the clearance between
 the robot's disc and the closest *unexpected* object (people, and obstacles with
-``mapped = false``), 0 when they overlap. Positions are observed at ``rate`` with Gaussian noise
-``noise_std`` and a ``latency`` (the observation of time t is the scene at t - latency). With
-nothing in range d_uo is the sensing range.
+``mapped = false``, which perception reports as inanimate: ``static``), 0 when they overlap.
+Positions are observed at ``rate`` with Gaussian noise ``noise_std`` and a ``latency`` (the
+observation of time t is the scene at t - latency). With nothing in range d_uo is the sensing
+range.
 """
 
 from __future__ import annotations
@@ -108,7 +109,9 @@ class ScenePerception:
             d = max(0.0, float(shape.distance(robot_xy)) - s.robot_radius)
             if d <= s.sensing_range:
                 cp = shape.closest_point(robot_xy)
-                objects.append(UnexpectedObject(d, (float(cp[0]), float(cp[1]), 0.0)))
+                objects.append(
+                    UnexpectedObject(d, (float(cp[0]), float(cp[1]), 0.0), static=True)
+                )
         objects.sort(key=lambda o: o.distance)
         d_uo = objects[0].distance if objects else s.sensing_range
         closest = -1

@@ -8,7 +8,8 @@ people move (:meth:`~coexistence.sim.world_spec.Crowd.step`, pursuers steer at t
 run ends early when
 
 - a walk diverges: the CoM farther than ``[ismpc] divergence_distance`` from the support feet
-  (the standard MPC at a short horizon, Fig. 3.5), or
+  (the standard MPC at a short horizon, Fig. 3.5; in a framework run of the reduced model this
+  is its fall: ``fell`` and ``fall_time_s``), or
 - the full body has lain on the floor for ``[safe_fall] after_fall`` after a fall.
 
 The :class:`RunResult` carries the recording (:mod:`coexistence.sim.collect`) and the metrics
@@ -213,7 +214,8 @@ def run_scenario(
         sections.append(_Extra({"mpc_cycle_timing": timing}))
     if setup.supervised:
         events = setup.loop.supervisor.event_log
-        supervision = supervision_metrics(ticks, stats, events, fall_time)
+        fallen = fall_time if fall_time is not None else diverged_at  # reduced model: diverged
+        supervision = supervision_metrics(ticks, stats, events, fallen)
         if setup.recorder is not None:
             supervision = dataclasses.replace(supervision, body=setup.recorder.metrics(stats))
             recording.extra.update(setup.recorder.arrays())

@@ -144,16 +144,21 @@ class SupervisorSection:
     """``[supervisor]``: the safety supervisor's extensions beyond the thesis (see
     :class:`~coexistence.safety.SupervisorConfig`): the release hysteresis (m), the
     velocity-scaling floor, the window of the d_uo rate estimate (s) and the approach rate that
-    evasion needs (m/s); with 1 cm perception noise at 30 Hz the defaults keep noise from
-    toggling behaviors. The thresholds of sec. 4.4 are the ``[thresholds]`` table
+    evasion needs (m/s), and whether velocity scaling acts on static obstacles
+    (``scale_static_objects``, default false: on people and unclassified objects only); with
+    1 cm perception noise at 30 Hz the defaults keep noise from toggling behaviors. The
+    thresholds of sec. 4.4 are the ``[thresholds]`` table
     (:class:`~coexistence.safety.Thresholds`). Either table runs the whole framework loop."""
 
     release_hysteresis: float = 0.05
     scale_floor: float = 0.0
     rate_window: float = 0.5
     approach_rate: float = 0.05
+    scale_static_objects: bool = False
 
     def __post_init__(self) -> None:
+        _expect("scale_static_objects", isinstance(self.scale_static_objects, bool),
+                "true or false", self.scale_static_objects)  # fmt: skip
         if self.release_hysteresis < 0.0 or self.approach_rate < 0.0:
             raise ParameterError("release_hysteresis (m) and approach_rate (m/s) must be >= 0")
         _expect("scale_floor", 0.0 <= self.scale_floor <= 1.0, "a fraction in [0, 1]",
@@ -167,6 +172,7 @@ class SupervisorSection:
             scale_floor=self.scale_floor,
             rate_window=self.rate_window,
             approach_rate=self.approach_rate,
+            scale_static_objects=self.scale_static_objects,
         )
 
 
