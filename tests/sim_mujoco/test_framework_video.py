@@ -172,6 +172,7 @@ def test_a_recorded_state_renders_the_live_scene(robot: FullBodyRobot, states) -
     reference.update_scene(data, camera=camera)
     expected = label(reference.render(), "live", corner="bottom")
     reference.close()
+    # the skybox and the haze, which the video leaves out, are not in view from its camera
     renderer = FrameRenderer(model, width=W, height=H)
     try:
         now = FrameState(1.0, Kinematics.of(data), com.copy(), (), "live")

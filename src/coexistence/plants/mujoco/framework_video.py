@@ -17,6 +17,7 @@ frames evenly spaced over the run, time-labelled).
 from __future__ import annotations
 
 import math
+import multiprocessing
 import shutil
 import tempfile
 from collections.abc import Sequence
@@ -100,7 +101,8 @@ class FrameworkVideo:
             frame size (pixels).
         ring_width: width of the area rings (m).
         process: render and encode in a child process (default), or in this one, in
-            :meth:`capture`.
+            :meth:`capture` (always so in a daemonic process, such as a pool worker, which may
+            not start children).
     """
 
     def __init__(
@@ -120,6 +122,7 @@ class FrameworkVideo:
         """The rate (Hz) frames are captured and written at."""
         model = robot.simulation.model
         self._dir = Path(tempfile.mkdtemp(prefix="coexistence_video_"))
+        process = process and not multiprocessing.current_process().daemon
         sink = RenderProcess if process else InProcessRendering
         if process:
             # fail here, as in-process rendering does, when no GL back end works (the child

@@ -202,7 +202,10 @@ class FrameRenderer:
 
     Rendered without multisampling, shadows or reflections: with software rendering
     (llvmpipe) they cost 5.6x per frame (640 x 480: 270 -> 48 ms measured on the loaded 2-core
-    machine).
+    machine). Without the skybox and the haze either: from the video camera, 40 deg down, the
+    floor (40 m wide) fills the frame unless the robot stands near its edge, and the demo's
+    frames are the same pixel for pixel; the skybox is a textured full-frame pass (19 -> 17 ms
+    per frame).
 
     Args:
         model: the scene model (not changed: its multisampling setting is restored).
@@ -224,6 +227,8 @@ class FrameRenderer:
             quality.offsamples = samples
         renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = False
         renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = False
+        renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SKYBOX] = False
+        renderer.scene.flags[mujoco.mjtRndFlag.mjRND_HAZE] = False
         self._renderer: mujoco.Renderer | None = renderer
         self._data = mujoco.MjData(model)
         self._camera = mujoco.MjvCamera()
