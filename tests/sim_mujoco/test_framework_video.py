@@ -34,8 +34,10 @@ from coexistence.plants.mujoco.video_frame import (
     FrameRenderer,
     FrameState,
     Kinematics,
+    camera_inset,
     chord_boxes,
     chord_count,
+    inset_scale,
     ring_segments,
 )
 from coexistence.plants.mujoco.video_writer import VideoWriter
@@ -152,6 +154,22 @@ def test_chord_boxes_cover_the_chords_end_to_end() -> None:
             tip = c + sign * s[0] * x_axis
             np.testing.assert_allclose(tip, end + sign * 0.5 * width * x_axis, atol=1e-12)
         assert s[1] == pytest.approx(0.5 * width) and rotation[2, 2] == 1.0
+
+
+def test_the_inset_stays_clear_of_the_robot_in_the_middle_of_the_frame() -> None:
+    scale = inset_scale(640, 160)
+    assert scale == pytest.approx((0.38 * 640 - 10) / 160)  # below twice, the former size
+    rng = np.random.default_rng(3)
+    image = rng.integers(0, 256, (120, 160, 3), dtype=np.uint8)
+    out = camera_inset(np.zeros((480, 640, 3), np.uint8), image, (10, 20, 50, 60), scale=scale)
+    drawn = np.nonzero(out.any(axis=(0, 2)))[0]
+    assert drawn.min() >= 320 + 0.12 * 640 - 1  # border included
+    w = round(160 * scale)
+    x0 = 640 - 8 - w
+    assert out[8 + round(20 * scale) + 1, x0 + round(30 * scale)].tolist() == [230, 30, 30]
+    # a whole scale enlarges by repeating pixels (reference: numpy's repeat)
+    big = camera_inset(np.zeros((480, 640, 3), np.uint8), image, None, scale=2)
+    np.testing.assert_array_equal(big[8:248, 312:632], image.repeat(2, 0).repeat(2, 1))
 
 
 def test_a_recorded_state_renders_the_live_scene(robot: FullBodyRobot, states) -> None:

@@ -1,7 +1,8 @@
 """Video of a framework run on the full body: the scene with the concentric safety areas around
 the robot (thesis Fig. 4.4) drawn on the floor and the supervisor's state and active behaviors
 written on every frame; when the robot has a head camera, its latest image as an inset in the
-top-right corner (twice its size) with the box of the tracked (closest) detection in red.
+top-right corner (up to twice its size, clear of the robot in the middle) with the box of the
+tracked (closest) detection in red.
 
 :class:`FrameworkVideo` decides which control periods are frames (:func:`capture_rate`) and
 records each frame's :class:`~.video_frame.FrameState` (the scene's poses, the CoM, the areas,

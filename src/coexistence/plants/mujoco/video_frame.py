@@ -13,7 +13,8 @@ The image: the scene from a free camera looking at the robot's CoM (world) from
 :data:`CAMERA_AZIMUTH` / :data:`CAMERA_ELEVATION` deg, backed off to keep the largest safety area
 in view; the areas (thesis Fig. 4.4) as rings of radius ``areas[i]`` (m) around the CoM's ground
 projection, coloured inner to outer by :data:`AREA_COLOURS`; the state text at the bottom; the
-head camera's image as an inset in the top-right corner, with the tracked detection's box.
+head camera's image as an inset in the top-right corner, clear of the robot in the middle
+(:func:`inset_scale`), with the tracked detection's box.
 
 The rings are opaque flat boxes (visual only: user geoms added to the rendered scene, not to
 the model), one per chord of a polygon whose chords stay within :data:`RING_SAGITTA` of the
@@ -53,6 +54,16 @@ RING_SAGITTA = 0.003
 
 RING_HEIGHT = 0.002
 """Height (m) of the rings' centre line above the floor; they are 1 mm thick."""
+
+INSET_SCALE = 2.0
+INSET_MARGIN = 8
+"""The head camera's image is drawn at most this many times its size, this many px from the
+frame's top and right edges."""
+
+INSET_CENTRE_CLEARANCE = 0.12
+"""The inset's left edge stays this fraction of the frame's width right of its centre, where
+the camera draws the robot (it looks at the CoM): at twice its size the head camera's 160 x
+120 image covered the robot in the 640 x 480 frames (now 1.45 times, 233 x 175 px)."""
 
 CAMERA_AZIMUTH = -60.0
 CAMERA_ELEVATION = -40.0
@@ -165,21 +176,36 @@ def chord_boxes(segments: FloatArray, width: float) -> tuple[FloatArray, FloatAr
     return 0.5 * (a + b), sizes, mats
 
 
+def inset_scale(frame_width: int, image_width: int, *, margin: int = INSET_MARGIN) -> float:
+    """The inset's enlargement: :data:`INSET_SCALE`, or less so that its left edge (white
+    border included) stays :data:`INSET_CENTRE_CLEARANCE` of ``frame_width`` (px) right of the
+    frame's centre."""
+    room = (0.5 - INSET_CENTRE_CLEARANCE) * frame_width - margin - 2
+    return max(min(INSET_SCALE, room / image_width), 1.0 / image_width)
+
+
 def camera_inset(
     frame: NDArray[np.uint8],
     image: NDArray[np.uint8],
     box: tuple[int, int, int, int] | None,
     *,
-    scale: int = 2,
-    margin: int = 8,
+    scale: float = INSET_SCALE,
+    margin: int = INSET_MARGIN,
 ) -> NDArray[np.uint8]:
-    """``frame`` (H, W, 3) with ``image`` (h, w, 3) enlarged ``scale`` times (nearest pixel) in
-    its top-right corner, a white border, and ``box`` (u0, v0, u1, v1) (px of ``image``) drawn
-    in red; the image is shrunk to fit if needed."""
-    big = np.repeat(np.repeat(np.asarray(image, dtype=np.uint8), scale, axis=0), scale, axis=1)
-    big = big.copy()
+    """``frame`` (H, W, 3) with ``image`` (h, w, 3) enlarged ``scale`` times (nearest pixel
+    for a whole ``scale``, bilinear otherwise) in its top-right corner, a white border, and
+    ``box`` (u0, v0, u1, v1) (px of ``image``) drawn in red; the image is cut to fit if
+    needed."""
+    from PIL import Image
+
+    image = np.asarray(image, dtype=np.uint8)
+    size = (max(1, round(scale * image.shape[1])), max(1, round(scale * image.shape[0])))
+    whole = float(scale).is_integer()
+    resample = Image.Resampling.NEAREST if whole else Image.Resampling.BILINEAR
+    big = np.array(Image.fromarray(image).resize(size, resample))
     if box is not None:
-        u0, v0, u1, v1 = (scale * int(b) for b in box)
+        u0, v0, u1, v1 = (round(scale * b) for b in box)
+        u0, v0 = min(u0, big.shape[1] - 2), min(v0, big.shape[0] - 2)
         u1, v1 = min(u1, big.shape[1]) - 1, min(v1, big.shape[0]) - 1
         red = np.array([230, 30, 30], dtype=np.uint8)
         for w in range(2):
@@ -250,7 +276,8 @@ class FrameRenderer:
         self._draw_rings(r.scene, com[:2], state.areas)
         frame = label(r.render(), state.text, corner="bottom")
         if state.inset is not None:
-            frame = camera_inset(frame, state.inset, state.box)
+            scale = inset_scale(frame.shape[1], state.inset.shape[1])
+            frame = camera_inset(frame, state.inset, state.box, scale=scale)
         return frame
 
     def _draw_rings(
