@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -115,6 +116,13 @@ def test_a_stance_inside_the_half_plane_moves_b_back_to_it() -> None:
     hooks = FootstepAdaptation(params).hooks(np.zeros(2), 0.0, [disc], 3, stance=inside)
     assert all(np.allclose(h.point, [0.7, 0.0]) for h in hooks.half_planes)
     assert len(hooks.half_planes) == 3
+    # steps of 0.04 m: footstep j may be (j + 1) 0.04 m short of the stance's 0.1 m shortfall
+    np.testing.assert_allclose(relaxed_point_b(term, inside, 0.04), [0.66, 0.0])
+    np.testing.assert_allclose(relaxed_point_b(term, inside, 0.1), [0.6, 0.0])  # recoverable
+    reach = dataclasses.replace(params, step_reach=0.04)
+    planes = FootstepAdaptation(reach).hooks(np.zeros(2), 0.0, [disc], 3, stance=inside)
+    xs = [h.point[0] for h in planes.half_planes]
+    np.testing.assert_allclose(xs, [0.66, 0.62, 0.6])
 
 
 def test_far_obstacles_are_ignored_and_parameters_validated() -> None:

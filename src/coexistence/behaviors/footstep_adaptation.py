@@ -19,8 +19,8 @@ disc, thick segment, convex polygon; a moving obstacle is passed as its current 
   :class:`~coexistence.gait.ismpc.OrientationCost`, target unwrapped next to ``theta``);
 - the forbidden half-plane of eq. 5.14: ``n_obs = (c - p_obs) / d`` (from the obstacle to the
   robot) and ``B = p_obs + (lambda + rho) n_obs``; every decision footstep centre obeys
-  ``n_obs^T (p_f - B) >= 0`` (B moved back to the stance when the feet on the ground already
-  violate it: no closer than they are, so the QP stays feasible). For a convex obstacle the
+  ``n_obs^T (p_f - B) >= 0`` (B moved back when the feet on the ground are deeper inside it
+  than the horizon's steps can recover, so the QP stays feasible). For a convex obstacle the
   whole obstacle lies in
   ``n_obs^T (x - p_obs) <= 0`` (``p_obs`` is its projection of ``c``), so a sole whose
   circumradius is ``rho`` and whose centre satisfies the constraint keeps a clearance of at
@@ -78,12 +78,17 @@ class FootstepAdaptationParameters:
         sole_radius: rho, circumradius of the sole (m); B is placed at lambda + rho.
         activation_distance: obstacles whose closest point is farther than this from the CoM
             are ignored (m).
+        step_reach: how far (m) every step can move away from an obstacle whatever the
+            direction: min(x_f^max, y_f^max) of eq. 3.14; B is moved back for a stance inside
+            the half-plane only beyond what the steps of the horizon can recover
+            (:func:`relaxed_point_b`).
     """
 
     k_obs: float = 0.05
     safety_distance: float = 0.05
     sole_radius: float = 0.0
     activation_distance: float = 1.0
+    step_reach: float = 0.0
 
     def __post_init__(self) -> None:
         require_non_negative("FootstepAdaptationParameters.k_obs", self.k_obs)
@@ -92,6 +97,7 @@ class FootstepAdaptationParameters:
         require_positive(
             "FootstepAdaptationParameters.activation_distance", self.activation_distance
         )
+        require_non_negative("FootstepAdaptationParameters.step_reach", self.step_reach)
 
     @classmethod
     def for_mpc(
@@ -102,8 +108,15 @@ class FootstepAdaptationParameters:
         safety_distance: float = 0.05,
         activation_distance: float = 1.0,
     ) -> FootstepAdaptationParameters:
-        """The set for a gait generator: ``sole_radius`` from its sole geometry."""
-        return cls(k_obs, safety_distance, sole_circumradius(parameters.foot), activation_distance)
+        """The set for a gait generator: ``sole_radius`` from its sole geometry, ``step_reach``
+        from its footstep box (eq. 3.14)."""
+        return cls(
+            k_obs,
+            safety_distance,
+            sole_circumradius(parameters.foot),
+            activation_distance,
+            min(parameters.feasibility_x, parameters.feasibility_y),
+        )
 
     @property
     def boundary_offset(self) -> float:
@@ -238,10 +251,10 @@ class FootstepAdaptation:
         footsteps of a cycle: every term applies to every footstep j = 0..M-1.
 
         ``stance`` (m, world, shape (k, 2)): the footsteps on the ground. A robot whose stance
-        is already inside a forbidden half-plane (an object perceived late, or mapped next to
-        a stopped robot) could not leave it in one step, and eq. 5.14 would make the QP
-        infeasible; B is then moved back to the stance foot nearest the obstacle, so that the
-        decision footsteps may not come closer than it (:func:`relaxed_point_b`)."""
+        is already deep inside a forbidden half-plane (an object perceived late, or mapped
+        next to a stopped robot) cannot leave it in one step, and eq. 5.14 would make the QP
+        infeasible; B of decision footstep j is then moved back to where j + 1 steps of
+        ``step_reach`` from the stance foot nearest the obstacle get (:func:`relaxed_point_b`)."""
         terms = self.terms(com, heading, obstacles)
         if not terms:
             return AdaptationHooks.empty()
@@ -251,8 +264,9 @@ class FootstepAdaptation:
             if t.cost_weight > 0.0
             for j in range(n_footsteps)
         )
+        reach = self.parameters.step_reach
         planes = tuple(
-            half_plane(j, t.normal, relaxed_point_b(t, stance))
+            half_plane(j, t.normal, relaxed_point_b(t, stance, (j + 1) * reach))
             for t in terms
             for j in range(n_footsteps)
         )
@@ -269,15 +283,18 @@ class FootstepAdaptation:
         return self.hooks(com, heading, obstacles, decision_footsteps(mpc, t), stance=stance)
 
 
-def relaxed_point_b(term: ObstacleTerm, stance: FloatArray | None) -> FloatArray:
-    """B of eq. 5.14, moved back along n_obs to the stance foot nearest the obstacle when that
-    foot violates the half-plane (m, world, shape (2,)); the thesis's B otherwise."""
+def relaxed_point_b(
+    term: ObstacleTerm, stance: FloatArray | None, reach: float = 0.0
+) -> FloatArray:
+    """B of eq. 5.14 for a footstep that can get ``reach`` (m) farther from the obstacle than
+    the stance foot nearest it (m, world, shape (2,)): the thesis's B when that is enough
+    (margin + reach >= 0), else moved back along n_obs by the shortfall."""
     if stance is None or not len(stance):
         return term.point_b
-    margin = float(np.min((stance - term.point_b) @ term.normal))
-    if margin >= 0.0:
+    shortfall = float(np.min((stance - term.point_b) @ term.normal)) + reach
+    if shortfall >= 0.0:
         return term.point_b
-    return term.point_b + margin * term.normal
+    return term.point_b + shortfall * term.normal
 
 
 def decision_footsteps(mpc: IsMpc, t: float) -> int:

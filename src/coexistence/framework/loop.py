@@ -441,6 +441,7 @@ class FrameworkLoop:
         )
         self._done_goal: tuple[float, float] | None = None
         self._detour: Detour | None = None  # goal reaching's way around an obstacle
+        self._fall_requested = False  # the IS-MPC's fall condition was raised
         self._objects: tuple[UnexpectedObject, ...] = ()  # the unexpected objects of the tick
         self._evading: EvasionManeuver | None = None  # MPC-based evasion in progress
         self._last_walk_output: LocomotionOutput | None = None
@@ -493,6 +494,13 @@ class FrameworkLoop:
         if task is TaskKind.WALKING_GOAL and op.goal is not None and op.goal == self._done_goal:
             task = TaskKind.NONE  # the goal was reached: no task until a new one
         r_fall, r_fall_unsupported = self._fall_risk()
+        if self._walk is not None and self._walk.fall_requested:
+            # the IS-MPC's recovery ladder found no plan for fall_after cycles (issue 14):
+            # a fall is certain, r_fall = 1 puts the supervisor in falling (the safe fall)
+            if not self._fall_requested:
+                _log.warning("t = %.2f s: the IS-MPC has no balanced plan: safe fall", t)
+            self._fall_requested = True
+            r_fall = 1.0
         arms = self.robot.arms()
         contact = (
             self.manipulation.sense(t, arms, r_fall_unsupported, state)

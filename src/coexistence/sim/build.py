@@ -535,7 +535,7 @@ def build_run(scenario: Scenario, robot: RobotConstants, *, video: bool = False)
         )
         plant = ReducedModelRobot(
             robot.lip, robot.mass, LipState.at_rest([pose[0], pose[1]]), scenario.pushes,
-            people=touch, start_time=start_time,
+            people=touch, start_time=start_time, foot=robot.foot,
         )  # fmt: skip
     if kind is RunKind.PLANNED_WALK:
         assert scenario.zmp_plan is not None  # Scenario.__post_init__

@@ -57,7 +57,7 @@ from coexistence.sim.collect import (
 from coexistence.sim.estimation_metrics import EstimationMetrics
 from coexistence.sim.foot_balance import BalanceFigures
 from coexistence.sim.metrics import GaitMetrics, gait_metrics
-from coexistence.sim.mpc_metrics import MpcMetrics, mpc_metrics
+from coexistence.sim.mpc_metrics import MpcMetrics, mpc_metrics, recovery_json
 from coexistence.sim.navigation_metrics import has_navigation, run_navigation
 from coexistence.sim.pursuit_agents import HumanoidPursuer
 from coexistence.sim.run_kind import RunKind
@@ -212,6 +212,9 @@ def run_scenario(
         # per walk: median, p99, max and first IS-MPC cycle, build time, solve-path shares
         timing = [w.mpc.cycle_stats.to_json() for w in walks]
         sections.append(_Extra({"mpc_cycle_timing": timing}))
+        recovery = recovery_json(walks)  # the IS-MPC recovery ladder (a reduced walk has it)
+        if recovery is not None and not (kind is RunKind.WALK and setup.walk_recorder is None):
+            sections.append(_Extra({"mpc_recovery": recovery}))
     if setup.supervised:
         events = setup.loop.supervisor.event_log
         fallen = fall_time if fall_time is not None else diverged_at  # reduced model: diverged
@@ -372,7 +375,8 @@ def metric_names(scenario: Scenario) -> frozenset[str]:
     kind = scenario.kind
     if kind is RunKind.PURSUIT_EVASION:
         return PURSUIT_METRICS
-    names = set(HEADER_METRICS) | {"world", "mpc_cycle_timing"} | _fields(GaitMetrics)
+    names = set(HEADER_METRICS) | {"world", "mpc_cycle_timing", "mpc_recovery"}
+    names |= _fields(GaitMetrics)
     full_body = scenario.scenario.model == "fullbody"
     if scenario.humans or scenario.obstacles or kind is RunKind.FRAMEWORK:
         names |= _fields(WorldMetrics)
