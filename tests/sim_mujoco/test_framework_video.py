@@ -305,6 +305,22 @@ def test_a_render_process_that_dies_while_starting_is_reported_not_waited_for(
         sink.close()
 
 
+def test_a_render_process_left_without_close_is_stopped_when_collected(
+    tmp_path, robot, states
+) -> None:
+    import gc
+
+    sink = RenderProcess(
+        robot.simulation.model, tmp_path, fps=25.0, width=W, height=H, ring_width=0.012
+    )
+    sink.submit(states[0])
+    child = sink._process  # what a run that raised leaves behind
+    assert child.is_alive()
+    del sink
+    gc.collect()
+    assert not child.is_alive()
+
+
 def test_video_writer_counts_frames_and_refuses_writes_after_finish(tmp_path) -> None:
     writer = VideoWriter(tmp_path, fps=10.0)
     frame = np.zeros((48, 64, 3), dtype=np.uint8)

@@ -21,6 +21,7 @@ import math
 import multiprocessing
 import shutil
 import tempfile
+import weakref
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Protocol
@@ -123,6 +124,9 @@ class FrameworkVideo:
         """The rate (Hz) frames are captured and written at."""
         model = robot.simulation.model
         self._dir = Path(tempfile.mkdtemp(prefix="coexistence_video_"))
+        # removed also when a run that raised drops the video (or at exit, after the render
+        # process is stopped: finalizers run newest first)
+        self._remove_dir = weakref.finalize(self, shutil.rmtree, self._dir, ignore_errors=True)
         process = process and not multiprocessing.current_process().daemon
         sink = RenderProcess if process else InProcessRendering
         if process:
@@ -189,4 +193,4 @@ class FrameworkVideo:
         if self._sink is not None:
             self._sink.close()
             self._sink = None
-        shutil.rmtree(self._dir, ignore_errors=True)
+        self._remove_dir()

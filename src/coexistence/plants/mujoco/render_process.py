@@ -23,6 +23,7 @@ import os
 import queue
 import tempfile
 import traceback
+import weakref
 from multiprocessing.connection import Connection
 from pathlib import Path
 from typing import NoReturn, Protocol
@@ -126,6 +127,10 @@ class RenderProcess:
         self._results = receive
         self._done: tuple[Path, Path] | None = None
         self._closed = False
+        # a run that raised never calls close(): the child is stopped when this is collected
+        self._stop = weakref.finalize(
+            self, _stop, self._process, self._queue, self._results, self._model_file
+        )
 
     def submit(self, state: FrameState) -> None:
         self._put(state)
@@ -143,16 +148,8 @@ class RenderProcess:
 
     def close(self) -> None:
         """Stop the child if it still runs (the files it wrote stay)."""
-        if self._closed:
-            return
         self._closed = True
-        if self._process.is_alive():
-            self._process.terminate()
-        self._process.join()
-        self._queue.close()
-        self._queue.cancel_join_thread()  # states not yet sent are dropped
-        self._results.close()
-        self._model_file.unlink(missing_ok=True)
+        self._stop()
 
     def _put(self, state: FrameState | None) -> None:
         if self._closed:
@@ -186,6 +183,22 @@ class RenderProcess:
         raise RenderProcessError(
             f"the render process ended (exit code {self._process.exitcode}) without a report"
         )
+
+
+def _stop(
+    process: multiprocessing.process.BaseProcess,
+    states: multiprocessing.Queue[FrameState | None],
+    results: Connection,
+    model_file: Path,
+) -> None:
+    """Stop ``process`` if it still runs and free the channels and the model file."""
+    if process.is_alive():
+        process.terminate()
+    process.join()
+    states.close()
+    states.cancel_join_thread()  # states not yet sent are dropped
+    results.close()
+    model_file.unlink(missing_ok=True)
 
 
 def _paths(message: tuple[str, str, str]) -> tuple[Path, Path]:
