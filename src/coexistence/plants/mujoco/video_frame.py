@@ -18,11 +18,12 @@ head camera's image as an inset in the top-right corner, clear of the robot in t
 
 The rings are opaque flat boxes (visual only: user geoms added to the rendered scene, not to
 the model), one per chord of a polygon whose chords stay within :data:`RING_SAGITTA` of the
-circle (64 chords at 2.5 m, as before); a ring of the same radius as an inner one (d_evasion =
-d_footstep) is drawn once, in the inner one's colour. In software rendering (llvmpipe) each
-user geom is a draw call: the 4 rings of 64 translucent capsules cost 4x the whole frame
-(640 x 480: 53 ms per frame, 9 ms without rings); as 64-chord translucent boxes 23 ms, opaque
-19 ms; capsules and boxes look the same on the floor.
+circle (65 chords at 2.5 m, as fine as the 64 drawn before); a ring of the same radius as an
+inner one (d_evasion = d_footstep) is drawn once, in the inner one's colour. In software
+rendering (llvmpipe) each user geom is a draw call: the 4 rings of 64 translucent capsules
+(tessellated tubes) made a 640 x 480 frame 6x dearer (53 ms, 9 ms without rings); the frame
+now costs 19.8 ms of CPU instead of 75.6 (``coexistence bench video``, at load average 4);
+capsules and boxes look the same on the floor.
 """
 
 from __future__ import annotations
