@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 
+import mink
 import mujoco
 import numpy as np
 import pytest
@@ -139,3 +140,27 @@ def test_nao_one_step_stays_within_limits_and_coupled(dx, dy, dz, yaw):
     assert cmd.q[left] == pytest.approx(cmd.q[right], abs=1e-9)
     assert cmd.actuator_targets.shape == (m.nu,)
     assert np.all(np.isfinite(cmd.qvel))
+
+
+@pytest.mark.parametrize("name", fullbody_names())
+def test_direct_daqp_solve_is_minks_qpsolvers_solve(name):
+    """The step's DAQP call (no qpsolvers dispatch) gives mink.solve_ik's velocity through
+    qpsolvers' DAQP backend, on a reference that moves every task, gaze included."""
+    ctl = controller(name)
+    ref = ctl.standing_reference()
+    target = replace(
+        ref,
+        com=ref.com + np.array([0.01, -0.005, -0.004]),
+        right_foot=FootPose(ref.right_foot.position + np.array([0.01, 0.0, 0.01]), 0.05),
+        head_target=ref.com + np.array([2.0, -1.0, 0.3]),
+    )
+    q = ctl.rest_q.copy()
+    for _ in range(3):
+        command = ctl.step(q, target, DT)
+        tasks = [ctl.left_foot.task, ctl.right_foot.task, ctl.com.task, ctl.torso.task,
+                 ctl.posture.task, ctl.gaze.task]  # fmt: skip
+        v = mink.solve_ik(ctl.configuration, tasks, DT, "daqp", damping=ctl.weights.damping,
+                          limits=ctl.limits, constraints=ctl.constraints)  # fmt: skip
+        assert np.linalg.norm(v) > 1e-3  # the tasks really move the robot
+        np.testing.assert_allclose(command.qvel, v, rtol=1e-9, atol=1e-9)
+        q = command.q

@@ -144,3 +144,40 @@ def test_limits_off_switches_the_force_range_off(nao_scene):
     sim = FullBodySimulation(nao_scene, actuator_limits=False)
     assert not np.any(sim.model.actuator_forcelimited)
     assert np.all(nao_scene.model.actuator_forcelimited)
+
+
+def test_envelope_and_load_match_their_formulas_at_random_speeds(nao_scene):
+    """The in-place envelope and load against the formulas written out with np.clip."""
+    sim = FullBodySimulation(nao_scene)
+    lim = sim.limits
+    assert lim is not None
+    envelope = MotorEnvelope(sim.model, lim)
+    load = ActuatorLoad(lim)
+    rng = np.random.default_rng(3)
+    peak, square, speed, saturated = (np.zeros(sim.model.nu) for _ in range(4))
+    for _ in range(20):
+        sim.data.qvel[:] = rng.uniform(-1.5, 1.5, sim.model.nv) * lim.no_load_speed.max()
+        envelope.apply(sim.data)
+        w = sim.data.qvel[lim.dof] * (1.0 / lim.no_load_speed)  # w / w0
+        np.testing.assert_array_equal(
+            sim.model.actuator_forcerange[:, 1], np.clip(lim.peak * (1 - w), -lim.peak, lim.peak)
+        )
+        np.testing.assert_array_equal(
+            sim.model.actuator_forcerange[:, 0], np.clip(-lim.peak * (1 + w), -lim.peak, lim.peak)
+        )
+        tau = rng.uniform(-1.2, 1.2, sim.model.nu) * lim.peak
+        tau[::5] = sim.model.actuator_forcerange[::5, 1]  # some at the envelope
+        sim.data.actuator_force[:] = tau
+        load.add(sim.model, sim.data)
+        peak = np.maximum(peak, np.abs(tau))
+        square += tau * tau
+        speed = np.maximum(speed, np.abs(sim.data.qvel[lim.dof]))
+        fr = sim.model.actuator_forcerange
+        saturated += (tau >= fr[:, 1] - 1e-9) | (tau <= fr[:, 0] + 1e-9)
+    s = load.summary()
+    for i, name in enumerate(lim.names):
+        assert s[name]["peak_torque_nm"] == peak[i]
+        assert s[name]["rms_torque_nm"] == np.sqrt(square[i] / 20)
+        assert s[name]["peak_speed_rad_s"] == speed[i]
+        assert s[name]["saturated_share"] == saturated[i] / 20
+    assert max(v["saturated_share"] for v in s.values()) >= 0.2

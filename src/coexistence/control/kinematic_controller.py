@@ -28,8 +28,10 @@ feet or the CoM off.
 from __future__ import annotations
 
 import time
+from ctypes import c_int
 from dataclasses import dataclass
 
+import daqp
 import mink
 import mujoco
 import numpy as np
@@ -217,16 +219,19 @@ class KinematicController:
             if active:
                 tasks.append(hand)
         self.posture.update(reference, gaze_active=gaze, reaching=reaching)
-        v = mink.solve_ik(
-            self.configuration,
-            tasks,
-            dt,
-            self.solver,
-            damping=self.weights.damping,
-            safety_break=False,
-            limits=self.limits,
-            constraints=self.constraints,
-        )
+        if self.solver == "daqp":
+            v = self._solve_daqp(tasks, dt)
+        else:
+            v = mink.solve_ik(
+                self.configuration,
+                tasks,
+                dt,
+                self.solver,
+                damping=self.weights.damping,
+                safety_break=False,
+                limits=self.limits,
+                constraints=self.constraints,
+            )
         q_next = self.configuration.integrate(v, dt)
         return JointCommand(
             q=q_next,
@@ -234,3 +239,49 @@ class KinematicController:
             actuator_targets=self.actuator_targets(q_next),
             solve_time=time.perf_counter() - start,
         )
+
+    def _solve_daqp(self, tasks: list[mink.Task], dt: float) -> np.ndarray:
+        """:func:`mink.solve_ik` with DAQP called directly: the same problem
+        (:func:`mink.build_ik`) and the same DAQP call as qpsolvers' ``daqp`` backend (limits
+        as upper bounds, couplings as equalities: sense 5), without qpsolvers' dispatch."""
+        self.configuration.check_limits(safety_break=False)
+        problem = mink.build_ik(
+            self.configuration, tasks, dt, damping=self.weights.damping, limits=self.limits,
+            constraints=self.constraints,
+        )  # fmt: skip
+        x = _daqp_solve(problem.P, problem.q, problem.G, problem.h, problem.A, problem.b)
+        if x is None:
+            raise mink.NoSolutionFound(self.solver)
+        v: np.ndarray = x / dt
+        return v
+
+
+def _daqp_solve(
+    H: np.ndarray,
+    f: np.ndarray,
+    G: np.ndarray | None,
+    h: np.ndarray | None,
+    A: np.ndarray | None,
+    b: np.ndarray | None,
+) -> np.ndarray | None:
+    """min 1/2 x' H x + f' x s.t. G x <= h, A x = b by DAQP (dense), as qpsolvers'
+    ``daqp_solve_problem`` builds it; None when DAQP reports no solution."""
+    meq = A.shape[0] if A is not None else 0
+    mineq = G.shape[0] if G is not None else 0
+    if mineq == 0 or meq == 0:
+        bupper = h if (mineq > 0 and h is not None) else (b if b is not None else np.zeros(0))
+        blower = np.full(mineq + meq, -1e30)
+        Atot = G if mineq > 0 else (A if A is not None else np.zeros((0, f.size)))
+    else:
+        assert G is not None and A is not None and h is not None and b is not None
+        bupper = np.empty(mineq + meq)
+        blower = np.full(mineq + meq, -1e30)
+        bupper[:mineq] = h
+        bupper[mineq:] = b
+        Atot = np.empty((mineq + meq, f.size))
+        Atot[:mineq] = G
+        Atot[mineq:] = A
+    sense = np.zeros(mineq + meq, dtype=c_int)
+    sense[mineq:] = 5
+    x, _, exitflag, _ = daqp.solve(H, f, Atot, bupper, blower, sense, primal_start=None)
+    return x if exitflag > 0 else None

@@ -35,6 +35,7 @@ from coexistence.gait.footsteps import Footstep, Side
 from coexistence.gait.locomotion import SolveStatus
 from coexistence.gait.support import convex_hull, foot_rectangle, signed_distance
 from coexistence.gait.timing import FootGeometry
+from coexistence.plants.mujoco.balance import sole_site_ids
 from coexistence.plants.mujoco.framework_robot import FullBodyRobot
 from coexistence.plants.mujoco.simulation import FullBodySimulation
 from coexistence.safety import RobotState
@@ -179,14 +180,14 @@ def measured_support_margin(
 ) -> float:
     """Signed distance (m) of ``zmp`` to the polygon of the soles in contact at their
     measured poses (both soles when none is)."""
-    robot = sim.scene.robot
+    data = sim.data
     feet = []
-    for frames, down in ((robot.left_foot, left), (robot.right_foot, right)):
+    for site, down in zip(sole_site_ids(sim.scene), (left, right), strict=True):
         if down or not (left or right):
-            site = sim.data.site(frames.sole_site)
-            rot = site.xmat.reshape(3, 3)
-            yaw = float(np.arctan2(rot[1, 0], rot[0, 0]))
-            feet.append(Footstep(float(site.xpos[0]), float(site.xpos[1]), yaw, Side.LEFT))
+            rot = data.site_xmat[site]  # row-major 3 x 3
+            yaw = math.atan2(rot[3], rot[0])
+            xpos = data.site_xpos[site]
+            feet.append(Footstep(float(xpos[0]), float(xpos[1]), yaw, Side.LEFT))
     corners = np.vstack([foot_rectangle(f, foot) for f in feet])
     return float(signed_distance(zmp, convex_hull(corners)))
 

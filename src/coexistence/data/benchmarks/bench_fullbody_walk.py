@@ -6,6 +6,8 @@ whole-body IK -> MuJoCo physics, no rendering, one core, single-threaded BLAS (a
 
 ``cpu_real_time_factor`` divides the simulated time by the process CPU time of the loop (the
 one-core figure on a machine shared with other jobs); ``real_time_factor`` by its wall time.
+With ``--repeats n`` each walk runs n times and every figure is the median over the runs
+(``cpu_real_time_factor_runs`` lists the n CPU factors; the CPU is shared, so single runs vary).
 The IS-MPC figures are per solve (median, p99, max: the first cycle included), in wall time
 (``mpc_solve_*``) and in thread CPU time (``mpc_cycle_cpu_*``); ``replan_hz``
 is the rate at which the IS-MPC replans.
@@ -21,6 +23,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import statistics
 
 import diag_ismpc  # benchmarks/ is on sys.path
 from coexistence.robots import get_fullbody
@@ -53,12 +56,28 @@ def bench(name: str, duration: float) -> dict[str, float]:
     return out
 
 
+def bench_repeated(name: str, duration: float, repeats: int) -> dict[str, float | list[float]]:
+    """:func:`bench` ``repeats`` times: the median of every figure, and the CPU factors."""
+    if repeats < 1:
+        raise ValueError(f"repeats must be >= 1, got {repeats}")
+    runs = [bench(name, duration) for _ in range(repeats)]
+    out: dict[str, float | list[float]] = {
+        key: float(statistics.median(r[key] for r in runs)) for key in runs[0]
+    }
+    out["cpu_real_time_factor_runs"] = [r["cpu_real_time_factor"] for r in runs]
+    return out
+
+
 def run_benchmark(
-    duration: float = 5.0, diag: str | None = None, diag_python: str | None = None
+    duration: float = 5.0,
+    diag: str | None = None,
+    diag_python: str | None = None,
+    repeats: int = 1,
 ) -> dict[str, object]:
-    """Every robot: {robot: figures}, DIAG's simulation when a copy is given, the machine's
-    load average."""
-    out: dict[str, object] = {n: bench(n, duration) for n in SCENARIOS}
+    """Every robot: {robot: figures} (medians over ``repeats`` runs), DIAG's simulation when a
+    copy is given, the machine's load average before and after."""
+    load_before = os.getloadavg()[0]
+    out: dict[str, object] = {n: bench_repeated(n, duration, repeats) for n in SCENARIOS}
     found = diag_ismpc.locate(diag, diag_python)
     if isinstance(found, str):
         out["diag_hrp4"] = {"skipped": found}
@@ -71,6 +90,8 @@ def run_benchmark(
                 ours = out[name]
                 assert isinstance(ours, dict)
                 ours["cpu_ratio_to_diag"] = ours["cpu_real_time_factor"] / rtf
+    out["repeats"] = repeats
+    out["load_average_1min_before"] = load_before
     out["load_average_1min"] = os.getloadavg()[0]
     return out
 
@@ -79,6 +100,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--duration", type=float, default=5.0, help="simulated seconds")
     parser.add_argument("--json", action="store_true", help="print JSON")
+    parser.add_argument("--repeats", type=int, default=1, help="runs per robot (figures: medians)")
     parser.add_argument(
         "--diag", help=f"local copy of DIAG-Robotics-Lab/ismpc ({diag_ismpc.DIR_VARIABLE})"
     )
@@ -86,7 +108,9 @@ def main() -> None:
         "--diag-python", help=f"interpreter with its dependencies ({diag_ismpc.PYTHON_VARIABLE})"
     )
     args = parser.parse_args()
-    results = run_benchmark(args.duration, args.diag, args.diag_python)
+    if args.repeats < 1:
+        parser.error(f"--repeats must be >= 1, got {args.repeats}")
+    results = run_benchmark(args.duration, args.diag, args.diag_python, args.repeats)
     if args.json:
         print(json.dumps(results, indent=2))
         return

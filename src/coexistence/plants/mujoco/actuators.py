@@ -74,14 +74,24 @@ class MotorEnvelope:
         self._model = model
         self._limits = limits
         self._inv_speed = 1.0 / limits.no_load_speed
+        self._peak = limits.peak
+        self._neg_peak = -limits.peak
+        self._dof = limits.dof
+        n = len(limits.names)
+        self._ratio, self._bound = np.empty(n), np.empty(n)
 
     def apply(self, data: mujoco.MjData) -> None:
         """Set the torque range of every actuator for the joint speeds in ``data``."""
-        lim = self._limits
-        ratio = data.qvel[lim.dof] * self._inv_speed
+        peak, neg, ratio, bound = self._peak, self._neg_peak, self._ratio, self._bound
+        np.multiply(data.qvel[self._dof], self._inv_speed, out=ratio)
         fr = self._model.actuator_forcerange
-        fr[:, 1] = np.clip(lim.peak * (1.0 - ratio), -lim.peak, lim.peak)
-        fr[:, 0] = np.clip(-lim.peak * (1.0 + ratio), -lim.peak, lim.peak)
+        # clip(tau_p (1 - w / w0), -tau_p, tau_p), then the lower bound likewise (in place)
+        np.subtract(1.0, ratio, out=bound)
+        bound *= peak
+        fr[:, 1] = np.minimum(np.maximum(bound, neg, out=bound), peak, out=bound)
+        np.add(1.0, ratio, out=bound)
+        bound *= neg
+        fr[:, 0] = np.minimum(np.maximum(bound, neg, out=bound), peak, out=bound)
 
 
 class ActuatorLoad:
@@ -96,6 +106,8 @@ class ActuatorLoad:
         self._speed = np.zeros(n)
         self._saturated = np.zeros(n)
         self._steps = 0
+        self._dof = limits.dof
+        self._abs, self._hit, self._hit2 = np.empty(n), np.empty(n, dtype=bool), np.empty(n, bool)
 
     def reset(self) -> None:
         """Forget every step folded in so far."""
@@ -106,11 +118,15 @@ class ActuatorLoad:
     def add(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
         """Fold in the actuator torques and joint speeds of ``data`` (after a physics step)."""
         tau = data.actuator_force
-        np.maximum(self._peak, np.abs(tau), out=self._peak)
-        self._square += tau * tau
-        np.maximum(self._speed, np.abs(data.qvel[self.limits.dof]), out=self._speed)
+        a, hit, hit2 = self._abs, self._hit, self._hit2
+        np.maximum(self._peak, np.abs(tau, out=a), out=self._peak)
+        np.multiply(tau, tau, out=a)
+        self._square += a
+        np.maximum(self._speed, np.abs(data.qvel[self._dof], out=a), out=self._speed)
         fr = model.actuator_forcerange
-        self._saturated += (tau >= fr[:, 1] - 1e-9) | (tau <= fr[:, 0] + 1e-9)
+        np.greater_equal(tau, np.subtract(fr[:, 1], 1e-9, out=a), out=hit)
+        np.less_equal(tau, np.add(fr[:, 0], 1e-9, out=a), out=hit2)
+        self._saturated += np.logical_or(hit, hit2, out=hit)
         self._steps += 1
 
     @property

@@ -61,6 +61,23 @@ def _scratch(model: mujoco.MjModel) -> mujoco.MjData:
     return entry[1]
 
 
+_SOLE_SITES: dict[int, tuple[FullBodyScene, tuple[int, int]]] = {}
+
+
+def sole_site_ids(scene: FullBodyScene) -> tuple[int, int]:
+    """(left, right) sole site ids of ``scene``'s model (looked up once per scene; the same in
+    a simulation's copy of the model)."""
+    entry = _SOLE_SITES.get(id(scene))
+    if entry is None or entry[0] is not scene:
+        robot, model = scene.robot, scene.model
+        ids = (model.site(robot.left_foot.sole_site).id, model.site(robot.right_foot.sole_site).id)
+        if len(_SOLE_SITES) >= _SCRATCH_SIZE:
+            _SOLE_SITES.pop(next(iter(_SOLE_SITES)))
+        entry = (scene, ids)
+        _SOLE_SITES[id(scene)] = entry
+    return entry[1]
+
+
 def _soles(
     scene: FullBodyScene, qpos: ArrayLike, foot: FootGeometry
 ) -> tuple[FloatArray, FloatArray, float, tuple[bool, bool]]:
@@ -70,13 +87,19 @@ def _soles(
     data = _scratch(model)
     data.qpos[:] = qpos
     mujoco.mj_kinematics(model, data)
+    return _soles_of(scene, data, foot)
+
+
+def _soles_of(
+    scene: FullBodyScene, data: mujoco.MjData, foot: FootGeometry
+) -> tuple[FloatArray, FloatArray, float, tuple[bool, bool]]:
+    """:func:`_soles` of ``data`` whose kinematics are computed."""
     hx, hy = 0.5 * foot.length, 0.5 * foot.width
     local = np.array([[-hx, -hy, 0.0], [hx, -hy, 0.0], [hx, hy, 0.0], [-hx, hy, 0.0]])
     corners = []
     flat = []
     sin = cos = 0.0
-    for frames in (scene.robot.left_foot, scene.robot.right_foot):
-        site = model.site(frames.sole_site).id
+    for site in sole_site_ids(scene):
         rot = data.site_xmat[site].reshape(3, 3)
         world = data.site_xpos[site] + local @ rot.T
         corners.append(world[:, :2].copy())
@@ -111,11 +134,19 @@ def torso_tilt_rate(scene: FullBodyScene, qpos: ArrayLike, qvel: ArrayLike) -> f
     mujoco.mj_kinematics(model, data)
     mujoco.mj_comPos(model, data)
     mujoco.mj_comVel(model, data)
+    return _tilt_rate_of(scene, data)
+
+
+def _tilt_rate_of(scene: FullBodyScene, data: mujoco.MjData) -> float:
+    """:func:`torso_tilt_rate` of ``data`` whose kinematics and com velocities are computed."""
+    model = scene.model
     velocity = np.zeros(6)
     mujoco.mj_objectVelocity(model, data, mujoco.mjtObj.mjOBJ_BODY, scene.torso_body,
                              velocity, 0)  # fmt: skip
     z = data.xmat[scene.torso_body].reshape(3, 3)[:, 2]
-    zdot = np.cross(velocity[:3], z)
+    w = velocity[:3]
+    zdot = np.array([w[1] * z[2] - w[2] * z[1], w[2] * z[0] - w[0] * z[2],
+                     w[0] * z[1] - w[1] * z[0]])  # w x z  # fmt: skip
     t, tdot = z[:2], zdot[:2]
     sin = float(np.hypot(t[0], t[1]))
     if sin < 1e-9:
@@ -165,7 +196,14 @@ def balance_sample(
             :func:`next_touchdown`); None standing or in double support.
         extra_contacts: ground projections (j, 2) (m, world) of established hand contacts.
     """
-    left, right, yaw, flat = _soles(scene, state.qpos, foot)
+    model = scene.model
+    data = _scratch(model)  # one kinematics pass of the measured state for soles and tilt rate
+    data.qpos[:] = state.qpos
+    data.qvel[:] = state.qvel
+    mujoco.mj_kinematics(model, data)
+    mujoco.mj_comPos(model, data)
+    mujoco.mj_comVel(model, data)
+    left, right, yaw, flat = _soles_of(scene, data, foot)
     down = (state.feet.left or flat[0], state.feet.right or flat[1])
     soles = [c for c, d in zip((left, right), down, strict=True) if d]
     support = np.vstack(soles) if soles else np.zeros((0, 2))
@@ -181,5 +219,5 @@ def balance_sample(
         torso_tilt=float(state.torso_tilt),
         com_height=max(MIN_COM_HEIGHT, float(state.com[2])),
         heading=yaw,
-        torso_tilt_rate=torso_tilt_rate(scene, state.qpos, state.qvel),
+        torso_tilt_rate=_tilt_rate_of(scene, data),
     )

@@ -55,6 +55,24 @@ def subtree_geoms(model: mujoco.MjModel, body: int) -> frozenset[int]:
     return frozenset(out)
 
 
+_SUBTREES: dict[tuple[int, int], tuple[mujoco.MjModel, frozenset[int], NDArray[np.bool_]]] = {}
+_SUBTREES_SIZE = 16
+
+
+def _subtree(model: mujoco.MjModel, body: int) -> tuple[frozenset[int], NDArray[np.bool_]]:
+    """:func:`subtree_geoms` of ``body`` as a set and as a mask (ngeom,) (kept per model)."""
+    entry = _SUBTREES.get((id(model), body))
+    if entry is None or entry[0] is not model:
+        geoms = subtree_geoms(model, body)
+        if len(_SUBTREES) >= _SUBTREES_SIZE:
+            _SUBTREES.pop(next(iter(_SUBTREES)))
+        mask = np.zeros(model.ngeom, dtype=bool)
+        mask[list(geoms)] = True
+        entry = (model, geoms, mask)
+        _SUBTREES[(id(model), body)] = entry
+    return entry[1], entry[2]
+
+
 def hand_contact_force(
     simulation: FullBodySimulation, hand_body: str, geoms: Iterable[int] | None = None
 ) -> HandContact:
@@ -66,14 +84,17 @@ def hand_contact_force(
     if body < 0:
         names = [model.body(i).name for i in range(model.nbody)]
         raise UnknownChoiceError("hand body", hand_body, names)
-    hand = subtree_geoms(model, body)
+    hand, on_hand = _subtree(model, body)
     others = None if geoms is None else frozenset(int(g) for g in geoms)
     wrench = np.zeros(6)
     total = np.zeros(3)
     weighted = np.zeros(3)
     normal_sum = 0.0
     best, best_force = None, 0.0
-    for i in range(data.ncon):
+    pairs = data.contact.geom  # (ncon, 2)
+    # the contacts with exactly one geom on the hand (the others are skipped below anyway)
+    touching = on_hand[pairs[:, 0]] != on_hand[pairs[:, 1]]
+    for i in np.flatnonzero(touching).tolist():
         c = data.contact[i]
         g1, g2 = int(c.geom1), int(c.geom2)
         if g1 in hand and (others is None or g2 in others) and g2 not in hand:

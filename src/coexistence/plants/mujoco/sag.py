@@ -69,9 +69,11 @@ class SagFeedForward:
             rot = d.site_xmat[site].reshape(3, 3)
             local = rot[:2, :2].T @ (zmp - centre[:2])
             cop = rot[:2, :2] @ np.clip(local, -self._half, self._half) if share >= 1.0 else 0.0
-            force = np.array([0.0, 0.0, share * self._weight])
-            arm = np.array([*(np.zeros(2) + cop), 0.0])
-            wrench = np.concatenate([force, np.cross(arm, force)])
+            fz = share * self._weight
+            ax, ay = (np.zeros(2) + cop).tolist()
+            # force (0, 0, fz) and its moment arm x force about the sole site, arm = (ax, ay, 0)
+            wrench = np.array([0.0, 0.0, fz, ay * fz - 0.0 * 0.0, 0.0 * 0.0 - ax * fz,
+                               ax * 0.0 - ay * 0.0])  # fmt: skip
             mujoco.mj_jacSite(m, d, self._jac[:3], self._jac[3:], site)
             tau -= self._jac.T @ wrench
         return tau[self._dof] * self._inv_kp

@@ -41,6 +41,15 @@ class Push:
     rise_time: float = 0.0
 
 
+class _RampTable(dict[int, FloatArray]):
+    """``table[n]``: the interpolation fractions (k / n for k = 1..n) as an (n, 1) column."""
+
+    def __missing__(self, n: int) -> FloatArray:
+        column = (np.arange(1, n + 1, dtype=float) / n)[:, None]
+        self[n] = column
+        return column
+
+
 class FullBodySimulation:
     """MuJoCo data of one scene; starts standing in the robot's ``stand`` keyframe.
 
@@ -76,7 +85,10 @@ class FullBodySimulation:
             self.model.body_subtreemass[scene.root_body] * -self.model.opt.gravity[2]
         )
         self._push: Push | None = None
+        self._push_applied = True  # xfrc_applied may hold a force (cleared at the next step)
         self._fall_reason: state.FallReason | None = None
+        self._contacts: list[state.FloorContact] | None = None
+        self._ramp = _RampTable()
         self.reset()
 
     @property
@@ -98,11 +110,21 @@ class FullBodySimulation:
             mocap = self.model.body_mocapid[self.scene.person_bodies[p.name]]
             self.data.mocap_pos[mocap] = [*p.position, 0.0]
         self._push = None
+        self._push_applied = True
         self._fall_reason = None
+        self._contacts = None
         self.set_stiffness(None, 1.0)
         if self.load is not None:
             self.load.reset()
         mujoco.mj_forward(self.model, self.data)
+
+    def floor_contacts(self) -> list[state.FloorContact]:
+        """The robot-floor contacts now (:func:`state.robot_floor_contacts`), computed once
+        per :meth:`step` (or :meth:`reset`) and shared by the fall check and :meth:`state`; do
+        not modify them."""
+        if self._contacts is None:
+            self._contacts = state.robot_floor_contacts(self.scene, self.data)
+        return self._contacts
 
     def step(self, command: JointCommand | np.ndarray) -> None:
         """Move the set points from the last ones to ``command`` (or actuator targets (nu,),
@@ -110,20 +132,26 @@ class FullBodySimulation:
         targets = command.actuator_targets if isinstance(command, JointCommand) else command
         m, d = self.model, self.data
         n = self.scene.control_substeps
-        start = d.ctrl.copy() if self._interpolate else np.asarray(targets, dtype=float)
-        change = np.asarray(targets, dtype=float) - start
+        end = np.asarray(targets, dtype=float)
+        if self._interpolate:
+            start = d.ctrl.copy()
+            ramp_ = start + self._ramp[n] * (end - start)  # (n, nu): set point of each step
+        else:
+            ramp_ = np.broadcast_to(end, (n, end.shape[0]))
         envelope, load = self._envelope, self.load
-        for k in range(1, n + 1):
-            d.ctrl[:] = start + (k / n) * change
+        step = mujoco.mj_step
+        ctrl = d.ctrl
+        for k in range(n):
+            ctrl[:] = ramp_[k]
             self._apply_push()
             if envelope is not None:
                 envelope.apply(d)
-            mujoco.mj_step(m, d)
+            step(m, d)
             if load is not None:
                 load.add(m, d)
+        self._contacts = None
         if self._fall_reason is None:
-            contacts = state.robot_floor_contacts(self.scene, self.data)
-            self._fall_reason = state.detect_fall(self.scene, self.data, contacts)
+            self._fall_reason = state.detect_fall(self.scene, self.data, self.floor_contacts())
 
     def push(
         self, force: np.ndarray, duration: float, *, start: float | None = None,
@@ -140,12 +168,14 @@ class FullBodySimulation:
         self._push = Push(force, t0, t0 + duration, rise_time)
 
     def _apply_push(self) -> None:
-        xfrc = self.data.xfrc_applied[self.scene.torso_body]
         push = self._push
         if push is not None and push.start <= self.data.time < push.end:
+            xfrc = self.data.xfrc_applied[self.scene.torso_body]
             xfrc[:3] = ramp(self.data.time - push.start, push.rise_time) * push.force
-        else:
-            xfrc[:3] = 0.0
+            self._push_applied = True
+        elif self._push_applied:  # clear the force once, not at every step
+            self.data.xfrc_applied[self.scene.torso_body, :3] = 0.0
+            self._push_applied = False
 
     def actuators_of(self, joints: Iterable[str], *, strict: bool = True) -> NDArray[np.int64]:
         """Ids of the actuators driving ``joints`` (MuJoCo joint names), in that order;
@@ -193,7 +223,7 @@ class FullBodySimulation:
         """The measured robot state now (calls ``mj_subtreeVel`` for the CoM velocity)."""
         m, d, sc = self.model, self.data, self.scene
         mujoco.mj_subtreeVel(m, d)
-        contacts = state.robot_floor_contacts(sc, d)
+        contacts = self.floor_contacts()
         return state.RobotState(
             time=self.time,
             com=d.subtree_com[sc.root_body].copy(),

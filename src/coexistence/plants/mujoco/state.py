@@ -96,30 +96,33 @@ class RobotState:
                         zmp=np.asarray(zmp, dtype=float).copy())  # fmt: skip
 
 
-def robot_floor_contacts(
-    scene: FullBodyScene, data: mujoco.MjData
-) -> list[tuple[int, FloatArray, FloatArray]]:
+FloorContact = tuple[int, FloatArray, FloatArray]
+"""One robot-floor contact: (robot geom id, point (3,) m, force on the robot (3,) N, world)."""
+
+
+def robot_floor_contacts(scene: FullBodyScene, data: mujoco.MjData) -> list[FloorContact]:
     """Every robot-floor contact as (robot geom id, point (3,) m, force on the robot (3,) N)."""
-    out = []
+    out: list[FloorContact] = []
+    if data.ncon == 0:
+        return out
     floor = scene.floor_geom
+    contact = data.contact
+    geom = contact.geom  # (ncon, 2)
     force6 = np.zeros(6)
-    for i in range(data.ncon):
-        c = data.contact[i]
-        if c.geom1 == floor:
-            robot_geom, sign = int(c.geom2), 1.0
-        elif c.geom2 == floor:
-            robot_geom, sign = int(c.geom1), -1.0
+    for i in np.flatnonzero((geom[:, 0] == floor) | (geom[:, 1] == floor)).tolist():
+        if geom[i, 0] == floor:
+            robot_geom, sign = int(geom[i, 1]), 1.0
         else:
-            continue
+            robot_geom, sign = int(geom[i, 0]), -1.0
         mujoco.mj_contactForce(scene.model, data, i, force6)
         # Contact frame rows: normal (from geom1 to geom2) then tangents; the force acts on geom2.
-        world = c.frame.reshape(3, 3).T @ force6[:3]
-        out.append((robot_geom, c.pos.copy(), sign * world))
+        world = contact.frame[i].reshape(3, 3).T @ force6[:3]
+        out.append((robot_geom, contact.pos[i].copy(), sign * world))
     return out
 
 
 def measure_zmp(
-    contacts: list[tuple[int, FloatArray, FloatArray]], *, floor_height: float = 0.0,
+    contacts: list[FloorContact], *, floor_height: float = 0.0,
     min_force: float = 1e-6,
 ) -> FloatArray | None:  # fmt: skip
     """The ZMP (2,) (m) of the contact forces (formula in the module docstring), or ``None``
@@ -134,9 +137,7 @@ def measure_zmp(
     return moment / total
 
 
-def foot_contact(
-    scene: FullBodyScene, contacts: list[tuple[int, FloatArray, FloatArray]], weight: float
-) -> FootContact:
+def foot_contact(scene: FullBodyScene, contacts: list[FloorContact], weight: float) -> FootContact:
     """Normal force on each foot geom and the contact flags (force > threshold x weight)."""
     left_geom, right_geom = scene.foot_geoms
     left = sum(f[2] for g, _, f in contacts if g == left_geom)
@@ -152,7 +153,7 @@ def torso_tilt(scene: FullBodyScene, data: mujoco.MjData) -> float:
 
 
 def detect_fall(
-    scene: FullBodyScene, data: mujoco.MjData, contacts: list[tuple[int, FloatArray, FloatArray]]
+    scene: FullBodyScene, data: mujoco.MjData, contacts: list[FloorContact]
 ) -> FallReason | None:
     """The first fall condition that holds (thresholds from the robot constants), or None."""
     fall = scene.robot.fall
