@@ -241,7 +241,10 @@ def evasion_parameters(section: EvasionSection, robot: RobotConstants) -> Evasio
         speed=section.speed,
         k=section.k,
         step_size=section.step_size,
-        timing=GaitTiming(section.single_support, section.double_support),
+        timing=GaitTiming(
+            section.single_support or robot.evasion_timing.single_support,
+            section.double_support or robot.evasion_timing.double_support,
+        ),
         step_width=robot.step.step_width,
         foot=robot.foot,
         lip=robot.lip,

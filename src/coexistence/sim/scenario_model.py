@@ -184,7 +184,9 @@ class EvasionSection:
     ``"mpc"``: the unicycle velocities (v, omega) as references to the IS-MPC.
 
     ``speed`` |v_bar| (m/s), ``k`` (rad/s), ``step_size`` Delta (m), ``single_support`` /
-    ``double_support`` (s), ``straight_distance`` walked after the arc (m),
+    ``double_support`` (s; default the robot's evasion timing, ``RobotConstants.
+    evasion_timing``: NAO 0.425 / 0.122 s of ch. 7.1, JVRC-1 0.7 / 0.3 s, whose full body
+    fell on NAO's timing), ``straight_distance`` walked after the arc (m),
     ``initial_double_support`` (s), ``map_clearance`` kept by the soles from mapped obstacles
     (m).
 
@@ -200,8 +202,8 @@ class EvasionSection:
     speed: float = 0.04
     k: float = 0.2
     step_size: float = 0.08
-    single_support: float = 0.425
-    double_support: float = 0.122
+    single_support: float | None = None
+    double_support: float | None = None
     straight_distance: float = 0.4
     initial_double_support: float = 0.3
     map_clearance: float = 0.02
@@ -209,7 +211,8 @@ class EvasionSection:
     def __post_init__(self) -> None:
         for key, unit in (("speed", "m/s"), ("k", "rad/s"), ("step_size", "m"),
                           ("single_support", "s"), ("double_support", "s")):  # fmt: skip
-            _expect(key, getattr(self, key) > 0.0, f"a number > 0 ({unit})", getattr(self, key))
+            value = getattr(self, key)
+            _expect(key, value is None or value > 0.0, f"a number > 0 ({unit})", value)
         for key in ("straight_distance", "initial_double_support", "map_clearance"):
             _expect(key, getattr(self, key) >= 0.0, "a number >= 0 (m, s)", getattr(self, key))
 
