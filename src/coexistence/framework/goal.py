@@ -124,11 +124,10 @@ def detour_direction(
         return None
     nearest = min(blocking, key=lambda t: t.distance)
     offset = math.asin(min(1.0, clearance / max(nearest.distance, 1e-9)))
-    same = previous is not None and (
+    if previous is not None and (
         float(np.hypot(*(previous.obstacle_point - nearest.closest_point))) < SAME_OBSTACLE
-    )
-    if previous is not None and same:
-        preferred = previous.turn
+    ):
+        preferred = previous.turn  # the same obstacle: keep the side
     else:
         preferred = -1 if nearest.bearing > 0.0 else 1  # theta_avo's side
     others = [obstacles[t.obstacle] for t in terms if t is not nearest] + list(farther)
