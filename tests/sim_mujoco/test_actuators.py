@@ -181,3 +181,25 @@ def test_envelope_and_load_match_their_formulas_at_random_speeds(nao_scene):
         assert s[name]["peak_speed_rad_s"] == speed[i]
         assert s[name]["saturated_share"] == saturated[i] / 20
     assert max(v["saturated_share"] for v in s.values()) >= 0.2
+
+
+def test_steps_folded_at_once_are_the_steps_folded_one_by_one(nao_scene):
+    """ActuatorLoad.add_steps (the simulation's per-period fold) equals add per step, exactly."""
+    sim = FullBodySimulation(nao_scene)
+    lim = sim.limits
+    assert lim is not None
+    one, batch = ActuatorLoad(lim), ActuatorLoad(lim)
+    rng = np.random.default_rng(5)
+    for n in (10, 1, 7):
+        taus, speeds, ranges = np.empty((n, sim.model.nu)), np.empty((n, sim.model.nv)), []
+        for k in range(n):
+            sim.data.qvel[:] = rng.normal(size=sim.model.nv) * 3.0
+            MotorEnvelope(sim.model, lim).apply(sim.data)
+            sim.data.actuator_force[:] = rng.uniform(-1.1, 1.1, sim.model.nu) * lim.peak
+            one.add(sim.model, sim.data)
+            taus[k], speeds[k] = sim.data.actuator_force, sim.data.qvel
+            ranges.append(sim.model.actuator_forcerange.copy())
+        r = np.array(ranges)
+        batch.add_steps(taus, speeds, r[:, :, 1], r[:, :, 0])
+    assert one.steps == batch.steps == 18
+    assert one.summary() == batch.summary()

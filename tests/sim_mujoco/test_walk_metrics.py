@@ -59,3 +59,29 @@ def test_balance_figures_are_consistent_with_the_recording(walk):
     com_plan = np.abs(rec.com[:, :2] - rec.extra["zmp_planned_world"]).max()
     assert m["max_com_zmp_distance_m"] == pytest.approx(float(com_plan))
     assert m["com_bounded"] is True
+
+
+def test_support_margin_of_one_sole_and_of_two():
+    """The ZMP margin against analytic distances: one sole (a rectangle), two soles side by
+    side (their convex hull), none in contact (both soles)."""
+    from coexistence.robots import get_robot
+    from coexistence.sim.walk_recorder import support_margin
+
+    foot = get_robot("nao").foot
+    hx, hy = 0.5 * foot.length, 0.5 * foot.width
+    soles = np.array([[0.0, 0.05, 0.0], [0.0, -0.05, 0.0]])  # left, right: x, y, yaw
+    centre_left = np.array([0.0, 0.05])
+    assert support_margin(centre_left, soles, True, False, foot) == pytest.approx(min(hx, hy))
+    outside = np.array([hx + 0.01, 0.05])
+    assert support_margin(outside, soles, True, False, foot) == pytest.approx(-0.01)
+    # between the feet: inside the hull of both, 0.05 + hy from its long sides, hx from the ends
+    middle = np.zeros(2)
+    assert support_margin(middle, soles, True, True, foot) == pytest.approx(min(hx, 0.05 + hy))
+    assert support_margin(middle, soles, False, False, foot) == pytest.approx(min(hx, 0.05 + hy))
+    assert support_margin(middle, soles, False, True, foot) == pytest.approx(-(0.05 - hy))
+    turned = soles.copy()
+    turned[0, 2] = np.pi / 2  # the left sole turned a quarter: its long side along y
+    assert support_margin(centre_left, turned, True, False, foot) == pytest.approx(min(hx, hy))
+    assert support_margin(np.array([hy + 0.002, 0.05]), turned, True, False, foot) == (
+        pytest.approx(-0.002)
+    )

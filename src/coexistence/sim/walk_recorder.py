@@ -6,7 +6,8 @@ the simulation (world frame, measured, at the *end* of each period):
 - the :class:`~coexistence.framework.recording.Recording`: ``com`` (n, 3) and ``com_vel`` (n, 3)
   measured; ``zmp`` (n, 2) the *measured* ZMP (the CoM ground projection when no foot touches
   the floor); ``zmp_margin`` (n,) its signed distance to the polygon of the feet measured in
-  contact at their measured sole poses (m, positive inside; against both soles when none is);
+  contact at their measured sole poses (m, positive inside; against both soles when none is;
+  the poses are logged every tick, the distances computed once the run is over);
   ``footsteps`` (k, 5) the planned footsteps in the order they touched down; the extra arrays
   of :data:`EXTRA_ARRAYS`;
 - :class:`FullBodyMetrics`.
@@ -35,8 +36,8 @@ from coexistence.gait.footsteps import Footstep, Side
 from coexistence.gait.locomotion import SolveStatus
 from coexistence.gait.support import convex_hull, foot_rectangle, signed_distance
 from coexistence.gait.timing import FootGeometry
-from coexistence.plants.mujoco.balance import sole_site_ids
 from coexistence.plants.mujoco.framework_robot import FullBodyRobot
+from coexistence.plants.mujoco.scene import sole_site_ids
 from coexistence.plants.mujoco.simulation import FullBodySimulation
 from coexistence.safety import RobotState
 from coexistence.sim.collect import behavior_flags, touched_down_footsteps
@@ -175,21 +176,39 @@ def _actuator_figures(
     return summary[torque]["peak_ratio"], rms, summary[speed]["speed_ratio"], torque, speed
 
 
+def sole_poses(sim: FullBodySimulation) -> FloatArray:
+    """(left, right) measured sole sites now, rows (x m, y m, yaw rad) (world), shape (2, 3)."""
+    data = sim.data
+    out = np.empty((2, 3))
+    for row, site in enumerate(sole_site_ids(sim.scene)):
+        rot = data.site_xmat[site]  # row-major 3 x 3
+        out[row, :2] = data.site_xpos[site, :2]
+        out[row, 2] = float(np.arctan2(rot[3], rot[0]))
+    return out
+
+
+def support_margin(
+    zmp: FloatArray, soles: FloatArray, left: bool, right: bool, foot: FootGeometry
+) -> float:
+    """Signed distance (m) of ``zmp`` (2,) to the polygon of the soles in contact at the poses
+    ``soles`` (2, 3) (:func:`sole_poses`; both soles when none is in contact)."""
+    feet = [
+        Footstep(float(soles[i, 0]), float(soles[i, 1]), float(soles[i, 2]), Side.LEFT)
+        for i, down in enumerate((left, right))
+        if down or not (left or right)
+    ]
+    if len(feet) == 1:  # a sole rectangle is convex and counter-clockwise already
+        return float(signed_distance(zmp, foot_rectangle(feet[0], foot)))
+    corners = np.vstack([foot_rectangle(f, foot) for f in feet])
+    return float(signed_distance(zmp, convex_hull(corners)))
+
+
 def measured_support_margin(
     sim: FullBodySimulation, zmp: FloatArray, left: bool, right: bool, foot: FootGeometry
 ) -> float:
     """Signed distance (m) of ``zmp`` to the polygon of the soles in contact at their
     measured poses (both soles when none is)."""
-    data = sim.data
-    feet = []
-    for site, down in zip(sole_site_ids(sim.scene), (left, right), strict=True):
-        if down or not (left or right):
-            rot = data.site_xmat[site]  # row-major 3 x 3
-            yaw = math.atan2(rot[3], rot[0])
-            xpos = data.site_xpos[site]
-            feet.append(Footstep(float(xpos[0]), float(xpos[1]), yaw, Side.LEFT))
-    corners = np.vstack([foot_rectangle(f, foot) for f in feet])
-    return float(signed_distance(zmp, convex_hull(corners)))
+    return support_margin(zmp, sole_poses(sim), left, right, foot)
 
 
 class WalkRecorder:
@@ -222,11 +241,8 @@ class WalkRecorder:
         r["com"].append(state.com.copy())
         r["com_vel"].append(state.com_velocity.copy())
         r["zmp"].append(np.asarray(zmp, dtype=float).copy())
-        r["margin"].append(
-            measured_support_margin(
-                robot.simulation, zmp, state.feet.left, state.feet.right, self.foot
-            )
-        )
+        # the margin itself is computed after the run (recording()), from what it needs
+        r["margin"].append((sole_poses(robot.simulation), state.feet.left, state.feet.right))
         r["q"].append(state.qpos.copy())
         r["fell"].append(float(state.fell))
         r["feet"].append((float(state.feet.left), float(state.feet.right)))
@@ -298,10 +314,20 @@ class WalkRecorder:
             com=np.array(r["com"]).reshape(n, 3),
             com_vel=np.array(r["com_vel"]).reshape(n, 3),
             zmp=np.array(r["zmp"]).reshape(n, 2),
-            zmp_margin=np.array(r["margin"], dtype=float),
+            zmp_margin=self._margins(),
             footsteps=touched_down_footsteps(ticks),
             extra=extra,
         )
+
+    def _margins(self) -> FloatArray:
+        """(n,) :func:`support_margin` of every tick's measured ZMP (m)."""
+        zmps = self._rows["zmp"]
+        rows = self._rows["margin"]
+        return np.array(
+            [support_margin(z, soles, left, right, self.foot)  # type: ignore[arg-type]
+             for z, (soles, left, right) in zip(zmps, rows, strict=True)],  # type: ignore[misc]
+            dtype=float,
+        )  # fmt: skip
 
     def metrics(
         self,

@@ -22,7 +22,12 @@ class FootTask:
         self.task = mink.FrameTask(
             sole_site, "site", position_cost=position_cost, orientation_cost=orientation_cost
         )
+        self._last: tuple[float, ...] | None = None
 
     def update(self, pose: FootPose) -> None:
-        """Set the target sole pose."""
-        self.task.set_target(flat_pose(pose))
+        """Set the target sole pose (a support foot's is the same for a whole stance: it is
+        built only when it changes)."""
+        key = (float(pose.yaw), *np.asarray(pose.position, dtype=float).tolist())
+        if key != self._last:
+            self.task.set_target(flat_pose(pose))
+            self._last = key

@@ -61,6 +61,8 @@ class ArmsAndRestPostureTask:
         self._reaching_cost = arm_cost if reaching_arm_cost is None else reaching_arm_cost
         self._cost = cost.copy()
         self.task.set_cost(self._cost_rest)
+        self._nominal: tuple[bool, bool, bool] | None = None
+        """(gaze, left reaching, right reaching) of the nominal target set last (None: none)."""
 
     def update(
         self,
@@ -70,9 +72,14 @@ class ArmsAndRestPostureTask:
         reaching: tuple[bool, bool] = (False, False),
     ) -> None:
         """Set the arm targets from ``reference.arm_posture`` (nominal when ``None``);
-        ``reaching``: (left, right) hand has a position target (lower arm cost)."""
-        self._target[:] = self._rest_q
+        ``reaching``: (left, right) hand has a position target (lower arm cost). The nominal
+        target with the same costs as the last step is left as it is."""
         posture = reference.arm_posture
+        key = (bool(gaze_active), bool(reaching[0]), bool(reaching[1]))
+        if posture is None and key == self._nominal:
+            return
+        self._nominal = key if posture is None else None
+        self._target[:] = self._rest_q
         if posture is not None:
             if posture.left.shape != self._left_q.shape or posture.right.shape != (
                 self._right_q.shape

@@ -74,24 +74,28 @@ class MotorEnvelope:
         self._model = model
         self._limits = limits
         self._inv_speed = 1.0 / limits.no_load_speed
-        self._peak = limits.peak
-        self._neg_peak = -limits.peak
         self._dof = limits.dof
         n = len(limits.names)
-        self._ratio, self._bound = np.empty(n), np.empty(n)
+        # columns (lower, upper): 1 + s w / w0 with s = (+1, -1), times (-tau_p, tau_p)
+        self._sign = np.array([1.0, -1.0])
+        self._signed_peak = np.column_stack([-limits.peak, limits.peak])
+        self._low = np.column_stack([-limits.peak, -limits.peak])
+        self._high = np.column_stack([limits.peak, limits.peak])
+        self._ratio = np.empty(n)
+        self._bounds = np.empty((n, 2))
+        if model.actuator_forcerange.shape != (n, 2):
+            raise ParameterError(f"model has {model.nu} actuators, the limits {n}")
 
     def apply(self, data: mujoco.MjData) -> None:
-        """Set the torque range of every actuator for the joint speeds in ``data``."""
-        peak, neg, ratio, bound = self._peak, self._neg_peak, self._ratio, self._bound
+        """Set the torque range of every actuator for the joint speeds in ``data``: lower
+        clip(-tau_p (1 + w / w0)), upper clip(tau_p (1 - w / w0)), both to [-tau_p, tau_p]."""
+        ratio, bounds = self._ratio, self._bounds
         np.multiply(data.qvel[self._dof], self._inv_speed, out=ratio)
-        fr = self._model.actuator_forcerange
-        # clip(tau_p (1 - w / w0), -tau_p, tau_p), then the lower bound likewise (in place)
-        np.subtract(1.0, ratio, out=bound)
-        bound *= peak
-        fr[:, 1] = np.minimum(np.maximum(bound, neg, out=bound), peak, out=bound)
-        np.add(1.0, ratio, out=bound)
-        bound *= neg
-        fr[:, 0] = np.minimum(np.maximum(bound, neg, out=bound), peak, out=bound)
+        np.multiply(ratio[:, None], self._sign, out=bounds)
+        bounds += 1.0
+        bounds *= self._signed_peak
+        np.maximum(bounds, self._low, out=bounds)
+        np.minimum(bounds, self._high, out=self._model.actuator_forcerange)
 
 
 class ActuatorLoad:
@@ -128,6 +132,26 @@ class ActuatorLoad:
         np.less_equal(tau, np.add(fr[:, 0], 1e-9, out=a), out=hit2)
         self._saturated += np.logical_or(hit, hit2, out=hit)
         self._steps += 1
+
+    def add_steps(
+        self, tau: FloatArray, qvel: FloatArray, upper: FloatArray, lower: FloatArray
+    ) -> None:
+        """Fold in ``n`` physics steps at once, in their order (the same sums as ``n`` calls of
+        :meth:`add`): the actuator torques ``tau`` (n, nu) (N m), the joint velocities
+        ``qvel`` (n, nv) (rad/s) and the torque range ``lower``, ``upper`` (n, nu) (N m) of
+        each step."""
+        n = tau.shape[0]
+        if n == 0:
+            return
+        np.maximum(self._peak, np.abs(tau).max(axis=0), out=self._peak)
+        stacked = np.empty((n + 1, tau.shape[1]))
+        stacked[0] = self._square
+        np.multiply(tau, tau, out=stacked[1:])
+        np.add.reduce(stacked, axis=0, out=self._square)  # row by row: ((s + t0^2) + t1^2) ...
+        np.maximum(self._speed, np.abs(qvel[:, self._dof]).max(axis=0), out=self._speed)
+        hit = (tau >= upper - 1e-9) | (tau <= lower + 1e-9)
+        self._saturated += hit.sum(axis=0)
+        self._steps += n
 
     @property
     def steps(self) -> int:

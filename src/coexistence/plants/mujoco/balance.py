@@ -34,7 +34,7 @@ from coexistence.gait.support import foot_rectangle
 from coexistence.gait.timing import FootGeometry
 from coexistence.perception.fall_risk import BalanceSample
 from coexistence.plants.mujoco.fullbody_loop import to_world
-from coexistence.plants.mujoco.scene import FullBodyScene
+from coexistence.plants.mujoco.scene import FullBodyScene, sole_site_ids
 from coexistence.plants.mujoco.state import FootContact, RobotState
 from coexistence.robots import get_robot
 
@@ -58,23 +58,6 @@ def _scratch(model: mujoco.MjModel) -> mujoco.MjData:
             _SCRATCH.pop(next(iter(_SCRATCH)))
         entry = (model, mujoco.MjData(model))
         _SCRATCH[id(model)] = entry
-    return entry[1]
-
-
-_SOLE_SITES: dict[int, tuple[FullBodyScene, tuple[int, int]]] = {}
-
-
-def sole_site_ids(scene: FullBodyScene) -> tuple[int, int]:
-    """(left, right) sole site ids of ``scene``'s model (looked up once per scene; the same in
-    a simulation's copy of the model)."""
-    entry = _SOLE_SITES.get(id(scene))
-    if entry is None or entry[0] is not scene:
-        robot, model = scene.robot, scene.model
-        ids = (model.site(robot.left_foot.sole_site).id, model.site(robot.right_foot.sole_site).id)
-        if len(_SOLE_SITES) >= _SCRATCH_SIZE:
-            _SOLE_SITES.pop(next(iter(_SOLE_SITES)))
-        entry = (scene, ids)
-        _SOLE_SITES[id(scene)] = entry
     return entry[1]
 
 

@@ -92,6 +92,7 @@ from coexistence.gait.lipm import GRAVITY, LipState
 from coexistence.gait.locomotion import LocomotionOutput
 from coexistence.plants.disturbances import Push
 from coexistence.plants.mujoco.sag import SagFeedForward
+from coexistence.plants.mujoco.scene import sole_site_ids
 from coexistence.plants.mujoco.sensors import SensorEstimation
 from coexistence.plants.mujoco.simulation import FullBodySimulation
 from coexistence.plants.mujoco.state import RobotState
@@ -108,16 +109,14 @@ def _rotation(yaw: float) -> FloatArray:
 
 def measured_soles(simulation: FullBodySimulation, state: RobotState) -> dict[Side, MeasuredSole]:
     """The sole sites now (m, rad, world) with the feet's measured contact in ``state``."""
-    robot = simulation.scene.robot
+    data = simulation.data
+    left, right = sole_site_ids(simulation.scene)
     out = {}
-    for frames, side, down in (
-        (robot.left_foot, Side.LEFT, state.feet.left),
-        (robot.right_foot, Side.RIGHT, state.feet.right),
-    ):
-        site = simulation.data.site(frames.sole_site)
-        rot = site.xmat.reshape(3, 3)
-        yaw = math.atan2(rot[1, 0], rot[0, 0])
-        out[side] = MeasuredSole(site.xpos[:2].copy(), yaw, bool(down))
+    for site, side, down in ((left, Side.LEFT, state.feet.left),
+                             (right, Side.RIGHT, state.feet.right)):  # fmt: skip
+        rot = data.site_xmat[site]  # row-major 3 x 3
+        yaw = math.atan2(rot[3], rot[0])
+        out[side] = MeasuredSole(data.site_xpos[site, :2].copy(), yaw, bool(down))
     return out
 
 

@@ -165,6 +165,24 @@ class FullBodyScene:
         return max(1, round(self.robot.control_period / self.model.opt.timestep))
 
 
+_SOLE_SITES_SIZE = 8
+_SOLE_SITES: dict[int, tuple[FullBodyScene, tuple[int, int]]] = {}
+
+
+def sole_site_ids(scene: FullBodyScene) -> tuple[int, int]:
+    """(left, right) sole site ids of ``scene``'s model (looked up once per scene; the same in
+    a simulation's copy of the model)."""
+    entry = _SOLE_SITES.get(id(scene))
+    if entry is None or entry[0] is not scene:
+        robot, model = scene.robot, scene.model
+        ids = (model.site(robot.left_foot.sole_site).id, model.site(robot.right_foot.sole_site).id)
+        if len(_SOLE_SITES) >= _SOLE_SITES_SIZE:
+            _SOLE_SITES.pop(next(iter(_SOLE_SITES)))
+        entry = (scene, ids)
+        _SOLE_SITES[id(scene)] = entry
+    return entry[1]
+
+
 def look_at_quat(forward: np.ndarray) -> np.ndarray:
     """Quaternion (w, x, y, z) of a MuJoCo camera looking along ``forward`` (3,), z up."""
     f = forward / np.linalg.norm(forward)
