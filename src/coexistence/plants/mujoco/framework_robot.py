@@ -454,11 +454,12 @@ class FullBodyRobot:
         head = self.simulation.data.site_xpos[self._gaze_site]
         ahead = point_ahead(self._observed.com, heading, self.executor.settings.gaze_distance,
                             float(head[2]))  # fmt: skip
+        frame = self.plan_frame
         target = None
         if self._head_target is not None:
             target = self._head_target.copy()
-            target[:2] = self.plan_frame.to_plan(target[:2])
-        return self._gaze.step(self.dt, ahead, target, self.plan_frame.to_plan(head[:2]), heading)
+            target[:2] = frame.to_plan(target[:2])
+        return self._gaze.step(self.dt, ahead, target, frame.to_plan(head[:2]), heading)
 
     # ----------------------------------------------------------------- the loop's extras
     def set_head_target(self, point: ArrayLike | None) -> None:

@@ -73,6 +73,20 @@ def _subtree(model: mujoco.MjModel, body: int) -> tuple[frozenset[int], NDArray[
     return entry[1], entry[2]
 
 
+_BODY_IDS: dict[tuple[int, str], tuple[mujoco.MjModel, int]] = {}
+
+
+def _body_id(model: mujoco.MjModel, name: str) -> int:
+    """``mj_name2id`` of body ``name`` (-1: none), kept per model."""
+    entry = _BODY_IDS.get((id(model), name))
+    if entry is None or entry[0] is not model:
+        if len(_BODY_IDS) >= _SUBTREES_SIZE:
+            _BODY_IDS.pop(next(iter(_BODY_IDS)))
+        entry = (model, mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name))
+        _BODY_IDS[(id(model), name)] = entry
+    return entry[1]
+
+
 def hand_contact_force(
     simulation: FullBodySimulation, hand_body: str, geoms: Iterable[int] | None = None
 ) -> HandContact:
@@ -80,7 +94,7 @@ def hand_contact_force(
     MuJoCo name) with ``geoms`` (ids; None: with anything) now (after the last physics
     step)."""
     model, data = simulation.model, simulation.data
-    body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, hand_body)
+    body = _body_id(model, hand_body)
     if body < 0:
         names = [model.body(i).name for i in range(model.nbody)]
         raise UnknownChoiceError("hand body", hand_body, names)

@@ -155,7 +155,8 @@ class FullBodySimulation:
             taus, speeds, ranges = self._load_buffers(n)
         for k in range(n):
             ctrl[:] = ramp_[k]
-            self._apply_push()
+            if self._push is not None or self._push_applied:
+                self._apply_push()
             if envelope is not None:
                 envelope.apply(d)
             step(m, d)

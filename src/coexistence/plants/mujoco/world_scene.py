@@ -31,6 +31,8 @@ class People(Protocol):
 def place_people(simulation: FullBodySimulation, people: People, t: float) -> FloatArray:
     """Move every person's capsule to ``people.positions(t)`` (absent ones to :data:`PARKED`);
     returns the positions (h, 2) (m, world; NaN rows for absent people)."""
+    if not people.names:  # nobody to move (an empty crowd)
+        return np.zeros((0, 2))
     positions = people.positions(t)
     for name, p in zip(people.names, positions, strict=True):
         simulation.set_person_position(name, np.array(PARKED if np.isnan(p[0]) else p))
