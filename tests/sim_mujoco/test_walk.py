@@ -238,9 +238,14 @@ MANEUVERS = {
 def test_ismpc_maneuvers(name, maneuver, request):
     if (name, maneuver) == ("jvrc1", "velocity_steps"):
         # issue 14: within the URDF's 100 N m the step from 0.15 m/s to 0 at 12 s falls at
-        # 13.8 s (QP fallbacks from 13.0 s); the same with the motors unlimited walks (its knees
-        # exceed 100 N m 7 % of the time), and so did the stiffer gains of before only unlimited
-        request.applymarker(pytest.mark.xfail(strict=True, reason="JVRC-1 knee torque limit"))
+        # 13.96 s, the recovery ladder notwithstanding (5 widened and 8 softened cycles from
+        # 13.0 s, fall condition at 14.0 s); unlimited motors walk it. Through the reference-rate
+        # limit (gait/reference_limiter.py, 0.16 m/s^2 on JVRC-1) it walks with 0 fallbacks:
+        # remove this xfail when the framework loop applies the limit (docs/fullbody.md,
+        # "Velocity steps on JVRC-1").
+        request.applymarker(
+            pytest.mark.xfail(strict=True, reason="reference-rate limit not wired into the loop")
+        )
     commands, duration = MANEUVERS[maneuver]
     result = ismpc(name, duration, commands=commands)
     assert_walked(result, duration)
