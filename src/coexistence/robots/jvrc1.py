@@ -96,6 +96,16 @@ JVRC1_FALL_POSTURE = FallPosture(
 CoM z 0.80 m)."""
 
 
+JVRC1_ZMP_TRACKING_ERROR = 0.037
+"""m, the full body's sagittal ZMP tracking error: p95 of |measured CoP - planned ZMP| over 1-12 s
+of the velocity-step walk of tests/sim_mujoco/test_walk.py within the motors' limits (19 / 33 /
+44 mm at 0.05 / 0.1 / 0.15 m/s, rms 19 mm). The reference-rate limit keeps the planned ZMP this
+far inside the 0.1 m box: a_max = eta^2 (0.05 - 0.037) = 0.16 m/s^2
+(:meth:`~coexistence.gait.reference_limiter.ReferenceRateLimits.for_mpc`; docs/fullbody.md,
+"Velocity steps on JVRC-1"): 0 falls and 0 recovery rungs over 8 stop phases at 0.15 m/s, where
+the unlimited step fell once and 0.3 m/s^2 had softened cycles in 3 of 8."""
+
+
 JVRC1_FULLBODY = FullBodyConstants(
     name="jvrc1",
     model_file="jvrc1/jvrc1.xml",
@@ -135,16 +145,6 @@ JVRC1_FULLBODY = FullBodyConstants(
     # 50 ms, the plan played back in between
     replan_every=5,
 )  # fmt: skip
-
-
-JVRC1_ZMP_TRACKING_ERROR = 0.037
-"""m, the full body's sagittal ZMP tracking error: p95 of |measured CoP - planned ZMP| over 1-12 s
-of the velocity-step walk of tests/sim_mujoco/test_walk.py within the motors' limits (19 / 33 /
-44 mm at 0.05 / 0.1 / 0.15 m/s, rms 19 mm). The reference-rate limit keeps the planned ZMP this
-far inside the 0.1 m box: a_max = eta^2 (0.05 - 0.037) = 0.16 m/s^2
-(:meth:`~coexistence.gait.reference_limiter.ReferenceRateLimits.for_mpc`; docs/fullbody.md,
-"Velocity steps on JVRC-1"): 0 falls and 0 recovery rungs over 8 stop phases at 0.15 m/s, where
-the unlimited step fell once and 0.3 m/s^2 had softened cycles in 3 of 8."""
 
 
 # ---------------------------------------------------------------------------------------------
