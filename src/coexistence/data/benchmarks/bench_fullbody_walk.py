@@ -6,8 +6,11 @@ whole-body IK -> MuJoCo physics, no rendering, one core, single-threaded BLAS (a
 
 ``cpu_real_time_factor`` divides the simulated time by the process CPU time of the loop (the
 one-core figure on a machine shared with other jobs); ``real_time_factor`` by its wall time.
-With ``--repeats n`` each walk runs n times and every figure is the median over the runs
-(``cpu_real_time_factor_runs`` lists the n CPU factors; the CPU is shared, so single runs vary).
+Each walk runs ``--repeats`` times (3; ``coexistence bench`` takes the default) and every
+figure is the median over the runs (``cpu_real_time_factor_runs`` lists the CPU factors; the
+CPU is shared, so single runs vary). ``run_cpu_s`` is the CPU time of the whole run: scene
+and controller build, the loop, the recording's post-processing (e.g. the ZMP support margin,
+computed after the loop from the logged sole poses) and the metrics.
 The IS-MPC figures are per solve (median, p99, max: the first cycle included), in wall time
 (``mpc_solve_*``) and in thread CPU time (``mpc_cycle_cpu_*``); ``replan_hz``
 is the rate at which the IS-MPC replans.
@@ -24,8 +27,10 @@ import argparse
 import json
 import os
 import statistics
+import time
 
 import diag_ismpc  # benchmarks/ is on sys.path
+from coexistence.errors import ParameterError
 from coexistence.robots import get_fullbody
 from coexistence.sim.runner import run_scenario
 from coexistence.sim.scenario import load_scenario, resolve_scenario_path, with_duration
@@ -36,7 +41,9 @@ SCENARIOS = {"nao": "fullbody_walk_nao", "jvrc1": "fullbody_walk_jvrc1"}
 def bench(name: str, duration: float) -> dict[str, float]:
     """Run the robot's walk scenario for ``duration`` (s) of simulated time."""
     scenario = with_duration(load_scenario(resolve_scenario_path(SCENARIOS[name])), duration)
+    cpu = time.process_time()
     m = run_scenario(scenario).metrics_json()
+    run_cpu = time.process_time() - cpu  # build, loop, recording and metrics
     out = {
         key: float(m[key])  # type: ignore[arg-type]
         for key in (
@@ -44,6 +51,7 @@ def bench(name: str, duration: float) -> dict[str, float]:
             "mpc_solve_median_ms", "mpc_solve_p99_ms", "mpc_solve_max_ms", "fell",
         )
     }  # fmt: skip
+    out["run_cpu_s"] = run_cpu
     body = get_fullbody(name)
     out["replan_hz"] = 1.0 / (body.control_period * body.replan_every)
     timings = m.get("mpc_cycle_timing") or []
@@ -59,7 +67,7 @@ def bench(name: str, duration: float) -> dict[str, float]:
 def bench_repeated(name: str, duration: float, repeats: int) -> dict[str, float | list[float]]:
     """:func:`bench` ``repeats`` times: the median of every figure, and the CPU factors."""
     if repeats < 1:
-        raise ValueError(f"repeats must be >= 1, got {repeats}")
+        raise ParameterError(f"repeats must be >= 1, got {repeats}")
     runs = [bench(name, duration) for _ in range(repeats)]
     out: dict[str, float | list[float]] = {
         key: float(statistics.median(r[key] for r in runs)) for key in runs[0]
@@ -72,7 +80,7 @@ def run_benchmark(
     duration: float = 5.0,
     diag: str | None = None,
     diag_python: str | None = None,
-    repeats: int = 1,
+    repeats: int = 3,
 ) -> dict[str, object]:
     """Every robot: {robot: figures} (medians over ``repeats`` runs), DIAG's simulation when a
     copy is given, the machine's load average before and after."""
@@ -100,7 +108,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--duration", type=float, default=5.0, help="simulated seconds")
     parser.add_argument("--json", action="store_true", help="print JSON")
-    parser.add_argument("--repeats", type=int, default=1, help="runs per robot (figures: medians)")
+    parser.add_argument("--repeats", type=int, default=3, help="runs per robot (figures: medians)")
     parser.add_argument(
         "--diag", help=f"local copy of DIAG-Robotics-Lab/ismpc ({diag_ismpc.DIR_VARIABLE})"
     )
