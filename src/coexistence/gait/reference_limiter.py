@@ -5,7 +5,7 @@ changes. A user's step (0.15 m/s to 0 at once) asks the plan for the fastest dec
 ZMP box allows; the LIP (eq. 3.1, x_c'' = eta^2 (x_c - x_z)) realises it only while the ZMP can
 sit d_x^z / 2 ahead of the CoM. The full body realises the planned ZMP with an error (JVRC-1:
 19 mm rms, 37 mm p95 sagittally), so near that bound its CoP reaches the sole border, the
-stance foot tips and the next cycles are infeasible (docs/fullbody.md, "Velocity steps").
+stance foot tips and the next cycles are infeasible (docs/fullbody.md, "Velocity steps on JVRC-1").
 
 :class:`ReferenceRateLimiter` passes the commanded reference through a bounded acceleration:
 each call moves (v_x, v_y) at most ``linear * dt`` (the 2-D change, its direction kept) and
