@@ -82,3 +82,40 @@ def test_a_target_behind_keeps_the_side_the_head_looks_to() -> None:
     assert math.atan2(out[1], out[0]) == pytest.approx(limit, abs=1e-9)
     out = within_neck_range([-3.0, -0.05, 0.5], head, heading, NECK)  # no side: the nearer end
     assert math.atan2(out[1], out[0]) == pytest.approx(-limit, abs=1e-9)
+
+
+def _target(bearing: float, r: float = 2.0) -> np.ndarray:
+    return np.array([r * math.cos(bearing), r * math.sin(bearing), 0.5])
+
+
+def test_two_targets_beyond_the_range_in_turn_do_not_swing_the_head() -> None:
+    """Two people behind at +-130 deg, the closest in turn every tick (NAO fell in the 2-3
+    people encounters): the gaze stays at one end of the range."""
+    f = GazeFilter(NECK)
+    ahead = np.array([1.0, 0.0, 0.5])
+    f.step(0.01, ahead, None, [0.0, 0.0], 0.0)
+    for _ in range(50):  # settle on the left: a target at 100 deg, beyond the 60 deg range
+        g = f.step(0.01, ahead, _target(math.radians(100.0)), [0.0, 0.0], 0.0)
+    sides = []
+    for k in range(300):
+        bearing = math.radians(130.0) if k % 2 else math.radians(-130.0)
+        g = f.step(0.01, ahead, _target(bearing), [0.0, 0.0], 0.0)
+        sides.append(math.atan2(g[1], g[0]))
+    limit = NECK.neck_yaw - NECK.neck_margin
+    assert min(sides) > 0.0  # never turned to the right
+    assert max(sides) == pytest.approx(limit, abs=1e-3)
+
+
+def test_a_target_that_stays_on_the_other_side_is_followed_after_the_switch_time() -> None:
+    f = GazeFilter(NECK)
+    ahead = np.array([1.0, 0.0, 0.5])
+    f.step(0.01, ahead, None, [0.0, 0.0], 0.0)
+    for _ in range(100):
+        f.step(0.01, ahead, _target(math.radians(120.0)), [0.0, 0.0], 0.0)
+    yaws = []
+    for _ in range(200):  # the target moves to -120 deg and stays there for 2 s
+        g = f.step(0.01, ahead, _target(math.radians(-120.0)), [0.0, 0.0], 0.0)
+        yaws.append(math.atan2(g[1], g[0]))
+    switch = NECK.side_switch_time
+    assert min(yaws[: int(switch / 0.01) - 1]) > 0.0  # held on the left for switch_time
+    assert yaws[-1] == pytest.approx(-(NECK.neck_yaw - NECK.neck_margin), abs=0.05)

@@ -13,7 +13,11 @@ range less ``neck_margin``: beyond it the whole-body IK twists the waist and leg
 (within ``behind_band`` of the back) is held on the side the head already looks to: with the
 nearest side chosen from the noisy bearing alone, the goal jumped between the two ends of the
 range at every perception sample and the whipping head made NAO fall (a person approaching
-from behind, the encounters_fullbody campaign).
+from behind, the encounters_fullbody campaign). And a target beyond the range moves to the
+other end only after it has stayed on that side for ``side_switch_time``: two people
+approaching from behind at +-50 deg are the closest object in turn, sample after sample, and
+the goal jumping between +-103 deg made NAO fall twice in the 2-3 people full-body encounters,
+before either person came within 1 m.
 
 All points are in one horizontal frame (the frame of the plan on the robot), m; angles rad.
 """
@@ -26,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from coexistence.errors import ParameterError, require_positive
+from coexistence.errors import ParameterError, require_non_negative, require_positive
 
 FloatArray = NDArray[np.float64]
 
@@ -39,16 +43,20 @@ class GazeParameters:
     neck_margin: the gaze stays this far (rad) inside that range, in [0, neck_yaw).
     behind_band: half-width (rad) of the band about the back in which a target keeps the
         side the head looks to, in [0, pi).
+    side_switch_time: a target beyond the range must stay nearer the other end this long (s)
+        before the gaze moves there, >= 0 (0: at once).
     """
 
     neck_yaw: float
     time_constant: float = 0.3
     neck_margin: float = 0.1
     behind_band: float = 0.5
+    side_switch_time: float = 1.0
 
     def __post_init__(self) -> None:
         require_positive("gaze time_constant (s)", self.time_constant)
         require_positive("neck_yaw (rad)", self.neck_yaw)
+        require_non_negative("side_switch_time (s)", self.side_switch_time)
         if not 0.0 <= self.behind_band < math.pi:
             raise ParameterError(f"behind_band must be in [0, pi) rad, got {self.behind_band!r}")
         if not 0.0 <= self.neck_margin < self.neck_yaw:
@@ -73,25 +81,35 @@ def within_neck_range(
     heading: float,
     params: GazeParameters,
     side: float | None = None,
+    *,
+    hold: bool = False,
 ) -> FloatArray:
     """``goal`` (3,) turned about ``head`` (x, y of the head, m), horizontally, to within
     ``params.neck_yaw - params.neck_margin`` of ``heading`` (rad); unchanged if within it.
     ``side`` (+1 left, -1 right): the end of the range a target within ``params.behind_band``
-    of the back is held at (None: the nearer end)."""
+    of the back is held at, or any target beyond the range with ``hold`` (None: the nearer
+    end)."""
     g = np.array(goal, dtype=float)
     centre = np.asarray(head, dtype=float)[:2]
     d = g[:2] - centre
-    bearing = math.atan2(d[1], d[0])
-    relative = math.atan2(math.sin(bearing - heading), math.cos(bearing - heading))
+    relative = relative_bearing(g, head, heading)
     limit = params.neck_yaw - params.neck_margin
     if abs(relative) <= limit:
         return g
     sign = math.copysign(1.0, relative)
-    if side is not None and abs(relative) > math.pi - params.behind_band:
+    if side is not None and (hold or abs(relative) > math.pi - params.behind_band):
         sign = math.copysign(1.0, side)
     turned = heading + sign * limit
     r = math.hypot(d[0], d[1])
     return np.array([centre[0] + r * math.cos(turned), centre[1] + r * math.sin(turned), g[2]])
+
+
+def relative_bearing(point: ArrayLike, head: ArrayLike, heading: float) -> float:
+    """The bearing (rad, in (-pi, pi]) of ``point`` (x, y used) seen from ``head`` (x, y)
+    relative to ``heading`` (rad)."""
+    p, c = np.asarray(point, dtype=float), np.asarray(head, dtype=float)
+    bearing = math.atan2(p[1] - c[1], p[0] - c[0])
+    return math.atan2(math.sin(bearing - heading), math.cos(bearing - heading))
 
 
 class GazeFilter:
@@ -101,6 +119,7 @@ class GazeFilter:
     def __init__(self, params: GazeParameters) -> None:
         self.params = params
         self._gaze: FloatArray | None = None
+        self._other_side = 0.0  # time (s) a target beyond the range has been on the other side
 
     def step(
         self,
@@ -117,10 +136,20 @@ class GazeFilter:
         ahead = np.array(ahead, dtype=float)
         side = None
         if self._gaze is not None:  # the side the head looks to now
-            d = self._gaze[:2] - np.asarray(head, dtype=float)[:2]
-            side = math.sin(math.atan2(d[1], d[0]) - heading) or None
+            side = math.sin(relative_bearing(self._gaze, head, heading)) or None
+        hold = False
+        if target is not None and side is not None:
+            relative = relative_bearing(target, head, heading)
+            beyond = abs(relative) > self.params.neck_yaw - self.params.neck_margin
+            if beyond and relative * side < 0.0:  # beyond the range, nearer the other end
+                self._other_side += dt
+                hold = self._other_side < self.params.side_switch_time
+            else:
+                self._other_side = 0.0
         goal = (
-            ahead if target is None else within_neck_range(target, head, heading, self.params, side)
+            ahead
+            if target is None
+            else within_neck_range(target, head, heading, self.params, side, hold=hold)
         )
         if not np.all(np.isfinite(goal)) or goal.shape != (3,):
             raise ParameterError(f"gaze goal must be a finite (3,) point, got {goal!r}")
