@@ -36,7 +36,8 @@ import pytest
 from coexistence.gait.footsteps import Side
 from coexistence.plants.mujoco import FullBodySimulation, SceneSpec, build_scene
 from coexistence.plants.mujoco.gaits import standing_feet
-from coexistence.robots import get_fullbody
+from coexistence.robots import get_fullbody, get_robot
+from coexistence.robots.jvrc1 import JVRC1_ZMP_TRACKING_ERROR
 from coexistence.sim.runner import RunResult, run_scenario
 from coexistence.sim.scenario import parse_scenario
 
@@ -210,6 +211,17 @@ def test_ismpc_stops_on_command(name):
     assert abs(walked_speed(result, after=3.5)) < 0.02
 
 
+def test_jvrc1_reference_reaches_the_ismpc_through_the_rate_limit():
+    # issue 14: a_max = eta^2 (d_x^z / 2 - e_zmp), JVRC-1 at 0.8 m: 0.16 m/s^2
+    lip = get_robot("jvrc1").lip
+    a_max = lip.gravity / lip.com_height * (0.1 / 2 - JVRC1_ZMP_TRACKING_ERROR)
+    result = ismpc("jvrc1", 0.6, commands="\n[[commands]]\ntime = 0.0\nvx = 0.15\n")
+    rec = result.recording
+    vx = rec.extra["reference"][:, 0]
+    assert np.max(np.diff(vx)) <= a_max * 0.01 + 1e-12
+    assert vx[-1] == pytest.approx(a_max * rec.t[-1], abs=2 * a_max * 0.01)
+
+
 def _push(time: float, force: float) -> str:
     return f"\n[[pushes]]\ntime = {time}\nforce = [{force}, 0.0]\nduration = 0.1\n"
 
@@ -235,17 +247,7 @@ MANEUVERS = {
 @pytest.mark.slow
 @pytest.mark.parametrize("maneuver", sorted(MANEUVERS))
 @pytest.mark.parametrize("name", ["nao", "jvrc1"])
-def test_ismpc_maneuvers(name, maneuver, request):
-    if (name, maneuver) == ("jvrc1", "velocity_steps"):
-        # issue 14: within the URDF's 100 N m the step from 0.15 m/s to 0 at 12 s falls at
-        # 13.96 s, the recovery ladder notwithstanding (5 widened and 8 softened cycles from
-        # 13.0 s, fall condition at 14.0 s); unlimited motors walk it. Through the reference-rate
-        # limit (gait/reference_limiter.py, 0.16 m/s^2 on JVRC-1) it walks with 0 fallbacks:
-        # remove this xfail when the framework loop applies the limit (docs/fullbody.md,
-        # "Velocity steps on JVRC-1").
-        request.applymarker(
-            pytest.mark.xfail(strict=True, reason="reference-rate limit not wired into the loop")
-        )
+def test_ismpc_maneuvers(name, maneuver):
     commands, duration = MANEUVERS[maneuver]
     result = ismpc(name, duration, commands=commands)
     assert_walked(result, duration)

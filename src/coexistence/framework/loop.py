@@ -103,6 +103,7 @@ from coexistence.gait.lipm import LipState
 from coexistence.gait.locomotion import LocomotionOutput, SolveStatus, VelocityReference
 from coexistence.gait.multirate import MultiRateGenerator, WalkingGenerator
 from coexistence.gait.planned_gait import PlannedGait, PlannedGaitGenerator, StandingGenerator
+from coexistence.gait.reference_limiter import ReferenceRateLimiter, ReferenceRateLimits
 from coexistence.perception.fall_risk import (
     BalanceSample,
     FallRisk,
@@ -297,6 +298,10 @@ class WalkingSettings:
     map_obstacles: tuple[Shape, ...] = ()
     """Known obstacles (world) the footstep adaptation always plans around, besides the
     unexpected objects the supervisor reports (eq. 5.13/5.14)."""
+    reference_limits: ReferenceRateLimits | None = None
+    """Rate limit of the operator's reference velocity: a ``[[commands]]`` step reaches the
+    IS-MPC through a bounded acceleration (:mod:`coexistence.gait.reference_limiter`); None:
+    off, the reference in force at once (the thesis's reduced model)."""
     solver: SolverChoice = SolverChoice.FAST
     """The IS-MPC's solver path (the dense reference is quicker when the obstacle terms change
     every cycle)."""
@@ -434,6 +439,7 @@ class FrameworkLoop:
         self._walk: EmergencyStop | None = None
         self._walk_generator: WalkingGenerator | None = None
         self._heading_hold: HeadingHold | None = None
+        self._reference_limiter: ReferenceRateLimiter | None = None
         self._adaptation = (
             FootstepAdaptation(walking.adaptation)
             if walking is not None and walking.adaptation is not None
@@ -714,6 +720,8 @@ class FrameworkLoop:
             if hold is not None
             else None
         )
+        limits = self.walking.reference_limits
+        self._reference_limiter = ReferenceRateLimiter(limits) if limits is not None else None
         self.stats.walks += 1
         self.stats.walk_generators.append(self._walk)
 
@@ -779,7 +787,8 @@ class FrameworkLoop:
                     state.com, heading, op.goal, self.walking.goal, direction=aim
                 )
         elif not must_stop and op.velocity is not None:
-            reference = op.velocity
+            limiter = self._reference_limiter
+            reference = op.velocity if limiter is None else limiter.limit(op.velocity, self.dt)
         if must_stop:
             walk.request_stop(t)
             reference = self._zero

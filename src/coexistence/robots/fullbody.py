@@ -16,7 +16,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
-from coexistence.errors import ParameterError, require_positive
+from coexistence.errors import ParameterError, require_non_negative, require_positive
 
 ASSETS = Path(__file__).resolve().parent / "assets"
 """Directory of the committed robot models."""
@@ -123,6 +123,10 @@ class FullBodyConstants:
         replan_every: the IS-MPC replans every this many control periods on the full body
             and plays its plan back in between (:class:`~coexistence.gait.multirate.
             MultiRateGenerator`; 1 = every period).
+        zmp_tracking_error: the full body's sagittal ZMP tracking error (m, p95 of the measured
+            CoP less the planned ZMP walking): the reference velocity's rate limit keeps the
+            planned ZMP this far inside its box (:meth:`~coexistence.gait.reference_limiter.
+            ReferenceRateLimits.for_mpc`; 0: the LIP's bound).
         gaze_yaw_max: the largest gaze yaw from the feet heading (rad) the head task asks for
             (:mod:`coexistence.control.gaze`); None: the neck's yaw range less 0.1 rad.
     """
@@ -155,11 +159,13 @@ class FullBodyConstants:
     fall_posture: FallPosture | None = None
     replan_every: int = 1
     swing_height: float | None = None
+    zmp_tracking_error: float = 0.0
     gaze_yaw_max: float | None = None
 
     def __post_init__(self) -> None:
         if self.gaze_yaw_max is not None and not 0.0 < self.gaze_yaw_max <= math.pi:
             raise ParameterError(f"gaze_yaw_max must be in (0, pi] rad, got {self.gaze_yaw_max}")
+        require_non_negative("zmp_tracking_error (m)", self.zmp_tracking_error)
         if self.replan_every < 1:
             raise ParameterError(f"replan_every must be >= 1 period, got {self.replan_every}")
         for side, folded, joints in (

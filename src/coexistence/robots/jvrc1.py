@@ -144,6 +144,7 @@ JVRC1_FULLBODY = FullBodyConstants(
     # the HRP-4 set (N = 100) solved in about 20 ms per cycle on one core here: replan every
     # 50 ms, the plan played back in between
     replan_every=5,
+    zmp_tracking_error=JVRC1_ZMP_TRACKING_ERROR,
 )  # fmt: skip
 
 

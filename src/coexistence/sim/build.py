@@ -54,6 +54,7 @@ from coexistence.gait.ismpc import MpcParameters, SolverChoice
 from coexistence.gait.lipm import LipState
 from coexistence.gait.locomotion import VelocityReference
 from coexistence.gait.planned_gait import PlannedGait
+from coexistence.gait.reference_limiter import ReferenceRateLimits
 from coexistence.gait.timing import GaitTiming
 from coexistence.perception.fall_risk import FallRiskParameters
 from coexistence.perception.person_velocity import VelocityFilterParameters
@@ -510,12 +511,14 @@ def build_run(scenario: Scenario, robot: RobotConstants, *, video: bool = False)
         full = build_framework_robot(scenario, robot, crowd=crowd)
         body = full.controller.robot
         plant, feet = full, full.standing_feet()
+        mpc = fullbody_parameters(scenario.ismpc or IsMpcSection(), robot)
         walking = dataclasses.replace(
             walking,
-            mpc=fullbody_parameters(scenario.ismpc or IsMpcSection(), robot),
+            mpc=mpc,
             stop=_fullbody_stop(walking.stop),
             replan_every=body.replan_every,
             heading_hold=HeadingHoldParameters() if full.executor.has_drift else None,
+            reference_limits=ReferenceRateLimits.for_mpc(mpc, zmp_error=body.zmp_tracking_error),
         )
         operator = PlanFrameGoals(operator, full.to_plan)
         recorder = BodyRecorder(full, scenario)
