@@ -3,6 +3,7 @@ yaw range, against closed forms."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -22,15 +23,42 @@ def test_point_ahead_is_on_the_heading() -> None:
 
 
 def test_the_filter_starts_ahead_then_follows_with_its_time_constant() -> None:
-    f = GazeFilter(NECK)
+    """Bearing, range and height about the head each follow the first-order law (the yaw
+    rate limit out of the way)."""
+    f = GazeFilter(dataclasses.replace(NECK, max_yaw_rate=100.0))
     ahead = np.array([1.0, 0.0, 0.5])
-    target = np.array([1.0, 0.5, 0.5])  # 26.6 deg left: within the neck range
+    target = np.array([1.0, 0.5, 0.8])  # 26.6 deg left: within the neck range
     assert np.array_equal(f.step(0.01, ahead, target, [0.0, 0.0], 0.0), ahead)
     n = 30  # 0.3 s = one time constant: 1 - e^-1 of the way
     for _ in range(n):
         g = f.step(0.01, ahead, target, [0.0, 0.0], 0.0)
-    expected = ahead + (1.0 - math.exp(-n * 0.01 / 0.3)) * (target - ahead)
+    done = 1.0 - math.exp(-n * 0.01 / 0.3)
+    bearing = done * math.atan2(0.5, 1.0)
+    r = 1.0 + done * (math.hypot(1.0, 0.5) - 1.0)
+    expected = [r * math.cos(bearing), r * math.sin(bearing), 0.5 + done * 0.3]
     np.testing.assert_allclose(g, expected, atol=1e-12)
+
+
+def test_the_gaze_turns_through_the_front_at_most_at_its_yaw_rate() -> None:
+    """From the left end of the range to the right end (206 deg apart through the front, 154
+    through the back): never behind, never faster than max_yaw_rate (NAO fell when the head
+    swept from a person behind to the scan ahead, the point crossing the head)."""
+    neck = GazeParameters(neck_yaw=math.radians(113.0), side_switch_time=0.0)
+    f = GazeFilter(neck)
+    ahead = np.array([1.0, 0.0, 0.5])
+    f.step(0.01, ahead, None, [0.0, 0.0], 0.0)
+    limit = neck.neck_yaw - neck.neck_margin
+    for _ in range(300):
+        g = f.step(0.01, ahead, _target(math.radians(150.0)), [0.0, 0.0], 0.0)
+    assert math.atan2(g[1], g[0]) == pytest.approx(limit, abs=1e-3)
+    yaws = [math.atan2(g[1], g[0])]
+    for _ in range(400):
+        g = f.step(0.01, ahead, _target(math.radians(-150.0)), [0.0, 0.0], 0.0)
+        yaws.append(math.atan2(g[1], g[0]))
+    steps = np.diff(yaws)
+    assert np.all(steps <= 1e-12)  # monotonically to the right, through the front
+    assert np.max(np.abs(steps)) <= neck.max_yaw_rate * 0.01 + 1e-12
+    assert min(yaws) == pytest.approx(-limit, abs=5e-3) and max(map(abs, yaws)) <= limit + 1e-9
 
 
 @given(
@@ -113,7 +141,7 @@ def test_a_target_that_stays_on_the_other_side_is_followed_after_the_switch_time
     for _ in range(100):
         f.step(0.01, ahead, _target(math.radians(120.0)), [0.0, 0.0], 0.0)
     yaws = []
-    for _ in range(200):  # the target moves to -120 deg and stays there for 2 s
+    for _ in range(400):  # the target moves to -120 deg and stays there for 4 s
         g = f.step(0.01, ahead, _target(math.radians(-120.0)), [0.0, 0.0], 0.0)
         yaws.append(math.atan2(g[1], g[0]))
     switch = NECK.side_switch_time

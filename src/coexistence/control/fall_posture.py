@@ -13,7 +13,8 @@ period. Phases:
    ``posture_time`` (a C1 cubic in time), the servos at ``posture_stiffness`` of their nominal
    stiffness (moderate: fast enough to reach the posture, soft against the first contacts);
 2. ``IMPACT``: once a non-foot body touches the floor, every servo drops to
-   ``impact_stiffness`` (post-impact compliance, the motors as soft spring-dampers [44]) and the posture set points are held.
+   ``impact_stiffness`` (post-impact compliance, the motors as soft spring-dampers [44]) and
+   the posture set points are held.
 
 The posture (:class:`~coexistence.robots.fullbody.FallPosture`, ``FullBodyConstants.
 fall_posture`` of each robot) is a crouch that lowers

@@ -45,6 +45,7 @@ class GazeParameters:
         side the head looks to, in [0, pi).
     side_switch_time: a target beyond the range must stay nearer the other end this long (s)
         before the gaze moves there, >= 0 (0: at once).
+    max_yaw_rate: the gaze's bearing about the head turns at most this fast (rad/s), > 0.
     """
 
     neck_yaw: float
@@ -52,11 +53,13 @@ class GazeParameters:
     neck_margin: float = 0.1
     behind_band: float = 0.5
     side_switch_time: float = 1.0
+    max_yaw_rate: float = 1.5
 
     def __post_init__(self) -> None:
         require_positive("gaze time_constant (s)", self.time_constant)
         require_positive("neck_yaw (rad)", self.neck_yaw)
         require_non_negative("side_switch_time (s)", self.side_switch_time)
+        require_positive("max_yaw_rate (rad/s)", self.max_yaw_rate)
         if not 0.0 <= self.behind_band < math.pi:
             raise ParameterError(f"behind_band must be in [0, pi) rad, got {self.behind_band!r}")
         if not 0.0 <= self.neck_margin < self.neck_yaw:
@@ -156,6 +159,26 @@ class GazeFilter:
         if self._gaze is None:
             self._gaze = ahead
         else:
-            gain = 1.0 - math.exp(-dt / self.params.time_constant)
-            self._gaze = self._gaze + gain * (goal - self._gaze)
+            self._gaze = self._filtered(dt, goal, np.asarray(head, dtype=float)[:2], heading)
         return self._gaze.copy()
+
+    def _filtered(
+        self, dt: float, goal: FloatArray, head: FloatArray, heading: float
+    ) -> FloatArray:
+        """One filter step in polar coordinates about the head: the bearing (relative to
+        ``heading``, through the front) at most ``max_yaw_rate`` dt, range and height
+        first-order."""
+        assert self._gaze is not None
+        p = self.params
+        gain = 1.0 - math.exp(-dt / p.time_constant)
+        now, to = self._gaze[:2] - head, goal[:2] - head
+        r0, rg = math.hypot(now[0], now[1]), math.hypot(to[0], to[1])
+        if r0 < 1e-6 or rg < 1e-6:  # a point at the head: no bearing, filter the point
+            return self._gaze + gain * (goal - self._gaze)
+        b0 = relative_bearing(self._gaze, head, heading)
+        bg = relative_bearing(goal, head, heading)
+        limit = p.max_yaw_rate * dt
+        b = heading + b0 + max(-limit, min(limit, gain * (bg - b0)))
+        r = r0 + gain * (rg - r0)
+        z = self._gaze[2] + gain * (goal[2] - self._gaze[2])
+        return np.array([head[0] + r * math.cos(b), head[1] + r * math.sin(b), z])

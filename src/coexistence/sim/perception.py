@@ -109,9 +109,7 @@ class ScenePerception:
             d = max(0.0, float(shape.distance(robot_xy)) - s.robot_radius)
             if d <= s.sensing_range:
                 cp = shape.closest_point(robot_xy)
-                objects.append(
-                    UnexpectedObject(d, (float(cp[0]), float(cp[1]), 0.0), static=True)
-                )
+                objects.append(UnexpectedObject(d, (float(cp[0]), float(cp[1]), 0.0), static=True))
         objects.sort(key=lambda o: o.distance)
         d_uo = objects[0].distance if objects else s.sensing_range
         closest = -1
