@@ -500,9 +500,12 @@ class FrameworkLoop:
         if task is TaskKind.WALKING_GOAL and op.goal is not None and op.goal == self._done_goal:
             task = TaskKind.NONE  # the goal was reached: no task until a new one
         r_fall, r_fall_unsupported = self._fall_risk()
-        if self._walk is not None and self._walk.fall_requested:
-            # the IS-MPC's recovery ladder found no plan for fall_after cycles (issue 14):
-            # a fall is certain, r_fall = 1 puts the supervisor in falling (the safe fall)
+        if self._walk is not None and self._walk.fall_requested and self._risk is None:
+            # the IS-MPC's recovery ladder found no plan for fall_after cycles (issue 14) and
+            # no balance estimate says otherwise (the reduced model): r_fall = 1 puts the
+            # supervisor in falling (the safe fall). With a balance estimate (the full body)
+            # r_fall stays the estimate's: on the push sweeps the condition came in 35 of the
+            # 117 pushes JVRC-1 recovered, and after the fall in 18 of its 27 falls.
             if not self._fall_requested:
                 _log.warning("t = %.2f s: the IS-MPC has no balanced plan: safe fall", t)
             self._fall_requested = True
