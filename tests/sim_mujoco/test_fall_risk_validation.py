@@ -29,18 +29,9 @@ from coexistence.sim.fall_study import (
 
 pytestmark = pytest.mark.slow
 
-NORMAL_WALKS = (
-    "fullbody_walk_nao",
-    pytest.param(
-        "fullbody_walk_jvrc1",
-        marks=pytest.mark.xfail(
-            strict=True,
-            reason="with the motors' torque and speed limits (issue 14) JVRC-1's 45 s walk has 3 "
-            "IS-MPC fallbacks at 43 s and r_fall reaches 0.36 there (0.28 before the limits)",
-        ),
-    ),
-    "fullbody_estop_nao",
-)
+# fullbody_walk_jvrc1 was a strict xfail with the motors' limits (3 IS-MPC fallbacks at 43 s,
+# r_fall 0.36); with the recovery ladder and the reference-rate limit its max r_fall is 0.12
+NORMAL_WALKS = ("fullbody_walk_nao", "fullbody_walk_jvrc1", "fullbody_estop_nao")
 
 
 @pytest.mark.parametrize("name", NORMAL_WALKS)
