@@ -155,3 +155,28 @@ def test_a_push_beyond_the_ladder_while_stepping_to_a_stop_raises_the_fall_condi
     assert raised[push + 1] is False and raised[push + 2] is True and raised[-1] is True
     ladder = mpc.recovery
     assert ladder is not None and ladder.counts.softened_cycles == 4
+
+
+def test_without_holds_on_one_foot_the_stop_finishes_the_step() -> None:
+    """``hold_single_support = False`` (the JVRC-1 full body): the single-support stop of
+    ``estop_single_support``, which holds the swing foot above, finishes the step instead and
+    stops at its touch-down, balanced."""
+    import dataclasses
+
+    from coexistence.sim.build import build_run
+    from coexistence.sim.runner import _tick
+    from coexistence.sim.scenario import robot_of
+
+    scenario = load_scenario(resolve_scenario_path("estop_single_support"))
+    setup = build_run(scenario, robot_of(scenario))
+    walking = setup.loop.walking
+    assert walking is not None
+    no_hold = dataclasses.replace(walking.stop, hold_single_support=False)
+    setup.loop.walking = dataclasses.replace(walking, stop=no_hold)
+    _tick(setup, scenario, None)
+    (report,) = setup.loop.stats.stops
+    assert report.trigger_phase is PhaseKind.SINGLE_SUPPORT and report.capture_point_inside
+    assert not report.swing_held and report.held_phase is PhaseKind.DOUBLE_SUPPORT
+    assert report.steps_taken == 1 and report.reached_static_balance
+    with pytest.raises(ParameterError, match="hold_single_support"):
+        EmergencyStopParameters(hold_single_support=1)  # type: ignore[arg-type]

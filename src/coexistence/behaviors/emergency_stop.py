@@ -110,6 +110,10 @@ class EmergencyStopParameters:
             finishes the step and stops at its touch-down. 0 on the reduced model (the
             thesis); on the full body the measured capture point wanders by millimetres
             about the LIP's and a hold on the sole's edge did not reach static balance.
+        hold_single_support: False: a stop requested in single support never holds the
+            clock on one foot; the robot finishes the step and stops at its touch-down (the
+            JVRC-1 full body: holds late in a single support at 0.15 m/s fell, the measured
+            capture point leaving the sole while the held foot came down).
     """
 
     velocity_tolerance: float = 1e-3
@@ -119,8 +123,13 @@ class EmergencyStopParameters:
     region: StanceRegionKind = StanceRegionKind.SOLE
     sole_margin: float = 0.005
     single_support_margin: float = 0.0
+    hold_single_support: bool = True
 
     def __post_init__(self) -> None:
+        if not isinstance(self.hold_single_support, bool):
+            raise ParameterError(
+                f"hold_single_support must be a bool, got {self.hold_single_support!r}"
+            )
         require_positive("velocity_tolerance (m/s)", self.velocity_tolerance)
         require_positive("position_tolerance (m)", self.position_tolerance)
         if not math.isfinite(self.capture_margin):
@@ -335,8 +344,8 @@ class EmergencyStop:
             kind = ph.kind if landed is None else PhaseKind.DOUBLE_SUPPORT
             self._trigger = (t, kind, inside, self._last_fixed())
         self._steps = self._last_fixed() - self._trigger[3]
-        if not inside:
-            return out
+        if not inside or (len(support) == 1 and not self.parameters.hold_single_support):
+            return out  # keep stepping: the stop holds at a later (double-support) cycle
         started = time.perf_counter()
         plan = self._stance.solve(state, region)
         if plan is None:

@@ -129,6 +129,9 @@ class FullBodyConstants:
             ReferenceRateLimits.for_mpc`; 0: the LIP's bound).
         gaze_yaw_max: the largest gaze yaw from the feet heading (rad) the head task asks for
             (:mod:`coexistence.control.gaze`); None: the neck's yaw range less 0.1 rad.
+        stop_holds_single_support: the emergency stop may stop on one foot (hold the gait
+            clock in single support, ``EmergencyStopParameters.hold_single_support``); False:
+            it always finishes the step in progress.
     """
 
     name: str
@@ -161,6 +164,7 @@ class FullBodyConstants:
     swing_height: float | None = None
     zmp_tracking_error: float = 0.0
     gaze_yaw_max: float | None = None
+    stop_holds_single_support: bool = True
 
     def __post_init__(self) -> None:
         if self.gaze_yaw_max is not None and not 0.0 < self.gaze_yaw_max <= math.pi:

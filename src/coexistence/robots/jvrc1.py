@@ -145,6 +145,8 @@ JVRC1_FULLBODY = FullBodyConstants(
     # 50 ms, the plan played back in between
     replan_every=5,
     zmp_tracking_error=JVRC1_ZMP_TRACKING_ERROR,
+    # holds on one foot late in a single support at 0.15 m/s fell (docs/emergency_stop.md)
+    stop_holds_single_support=False,
 )  # fmt: skip
 
 

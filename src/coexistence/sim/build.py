@@ -131,10 +131,12 @@ def fullbody_parameters(section: IsMpcSection, robot: RobotConstants) -> MpcPara
     return params.replace(**changes)
 
 
-def _fullbody_stop(stop: EmergencyStopParameters) -> EmergencyStopParameters:
-    """The stop's tolerances on the full body: no tighter than :data:`STOP_PARAMETERS`."""
+def _fullbody_stop(stop: EmergencyStopParameters, hold: bool) -> EmergencyStopParameters:
+    """The stop's tolerances on the full body: no tighter than :data:`STOP_PARAMETERS`; a
+    stop on one foot only if ``hold`` (``FullBodyConstants.stop_holds_single_support``)."""
     return dataclasses.replace(
         stop,
+        hold_single_support=stop.hold_single_support and hold,
         velocity_tolerance=max(stop.velocity_tolerance, STOP_PARAMETERS.velocity_tolerance),
         position_tolerance=max(stop.position_tolerance, STOP_PARAMETERS.position_tolerance),
         single_support_margin=max(
@@ -515,7 +517,7 @@ def build_run(scenario: Scenario, robot: RobotConstants, *, video: bool = False)
         walking = dataclasses.replace(
             walking,
             mpc=mpc,
-            stop=_fullbody_stop(walking.stop),
+            stop=_fullbody_stop(walking.stop, body.stop_holds_single_support),
             replan_every=body.replan_every,
             heading_hold=HeadingHoldParameters() if full.executor.has_drift else None,
             reference_limits=ReferenceRateLimits.for_mpc(mpc, zmp_error=body.zmp_tracking_error),
