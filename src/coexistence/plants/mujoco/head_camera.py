@@ -207,12 +207,7 @@ class HeadCamera:
         # no multisampling: the segmentation and depth passes are the same without it, the RGB
         # image differs by anti-aliasing only (0.4 of 255 on average), and the three passes
         # cost 80 -> 52 ms per frame in software rendering (llvmpipe, loaded 2-core machine)
-        quality = model.vis.quality
-        samples, quality.offsamples = quality.offsamples, 0
-        try:
-            renderer = make_renderer(model, width=width, height=height)
-        finally:
-            quality.offsamples = samples
+        renderer = make_renderer(model, width=width, height=height, multisample=False)
         renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = shadows
         self._renderer: mujoco.Renderer | None = renderer
 

@@ -42,9 +42,20 @@ def capture_rate(fps: float, tick: float) -> float:
     return 1.0 / (ticks * tick)
 
 
-def make_renderer(model: mujoco.MjModel, *, width: int = 640, height: int = 480) -> mujoco.Renderer:
+def make_renderer(
+    model: mujoco.MjModel, *, width: int = 640, height: int = 480, multisample: bool = True
+) -> mujoco.Renderer:
     """A :class:`mujoco.Renderer` on the ``MUJOCO_GL`` back end (egl then osmesa if unset);
-    raises :class:`RenderingUnavailable` with the fix if none works."""
+    raises :class:`RenderingUnavailable` with the fix if none works. ``multisample = False``
+    builds its offscreen buffer without multisampling (``model.vis.quality.offsamples`` 0
+    while it is made; the model is left as it was): software rendering costs much less."""
+    if not multisample:
+        quality = model.vis.quality
+        samples, quality.offsamples = quality.offsamples, 0
+        try:
+            return make_renderer(model, width=width, height=height)
+        finally:
+            quality.offsamples = samples
     backend = os.environ.get("MUJOCO_GL", "").lower().strip()
     if backend and backend not in SUPPORTED_BACKENDS:
         raise RenderingUnavailable(

@@ -246,12 +246,7 @@ class FrameRenderer:
     ) -> None:  # fmt: skip
         require_positive("ring_width (m)", ring_width)
         self.ring_width = ring_width
-        quality = model.vis.quality
-        samples, quality.offsamples = quality.offsamples, 0
-        try:
-            renderer = make_renderer(model, width=width, height=height)
-        finally:
-            quality.offsamples = samples
+        renderer = make_renderer(model, width=width, height=height, multisample=False)
         renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = False
         renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = False
         renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SKYBOX] = False
