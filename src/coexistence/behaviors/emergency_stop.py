@@ -4,6 +4,9 @@
 :class:`~coexistence.gait.locomotion.LocomotionGenerator`. Its fallback order, every cycle:
 
 1. ``WALKING`` (no stop requested, or its time not reached): the IS-MPC, unchanged.
+   A stop requested while the swing foot is due to touch down within ``finish_step_within``
+   (a full-body robot whose foot, that near the floor, cannot be redirected) lets that step
+   finish as planned: the IS-MPC keeps the last walking reference until the touch-down.
 2. ``STEPPING`` (stop requested): the IS-MPC with the reference velocities set to zero; the
    capture point x_cp = x_c + x_c'/eta (eq. 5.15) of the measured state is checked against the
    current *stance region*: the support polygon (the support sole in single support, the hull
@@ -114,6 +117,14 @@ class EmergencyStopParameters:
             clock on one foot; the robot finishes the step and stops at its touch-down (the
             JVRC-1 full body: holds late in a single support at 0.15 m/s fell, the measured
             capture point leaving the sole while the held foot came down).
+        finish_step_within: a stop requested when the swing foot is due to touch down within
+            this time (s) acts from that touch-down; until then the IS-MPC walks on with the
+            last reference before the request (the trigger time of the report is still the
+            first cycle after the request). 0 (default, the reduced model and the thesis): the
+            stop acts at once. On the JVRC-1 full body a zero reference 50 ms before a
+            touch-down moved the landing footstep back by 10 cm: the foot, 4 mm above the
+            floor, landed where it was headed, the plan had it 10 cm behind, and the robot
+            fell (0.15 m/s, triggers 6.91-6.95 s of the 10 ms phase sweep).
     """
 
     velocity_tolerance: float = 1e-3
@@ -124,6 +135,7 @@ class EmergencyStopParameters:
     sole_margin: float = 0.005
     single_support_margin: float = 0.0
     hold_single_support: bool = True
+    finish_step_within: float = 0.0
 
     def __post_init__(self) -> None:
         if not isinstance(self.hold_single_support, bool):
@@ -138,6 +150,7 @@ class EmergencyStopParameters:
             require_positive("descent_duration (s)", self.descent_duration)
         require_non_negative("sole_margin (m)", self.sole_margin)
         require_non_negative("single_support_margin (m)", self.single_support_margin)
+        require_non_negative("finish_step_within (s)", self.finish_step_within)
         if not isinstance(self.region, StanceRegionKind):
             raise ParameterError(
                 f"region must be a StanceRegionKind ({list(StanceRegionKind)}), got {self.region!r}"
@@ -149,8 +162,9 @@ class StopReport:
     """Outcome of an emergency stop (times in s, distances in m, world frame).
 
     Attributes:
-        trigger_time: first cycle at which the stop acted.
-        trigger_phase: single or double support at the trigger.
+        trigger_time: first cycle at or after the requested time (the stop acted then, or
+            let the step in progress finish: ``finish_step_within``).
+        trigger_phase: single or double support at the first cycle the stop acted in.
         capture_point_inside: whether the capture point was in the stance region at the trigger.
         steps_taken: footsteps touched down after the trigger before the clock was held.
         hold_time: when the gait clock was held.
@@ -213,6 +227,9 @@ class EmergencyStop:
         self._stance = StanceStage(p, mpc.prediction)
         self._mode = StopMode.WALKING
         self._request: float | None = None
+        self._first_cycle: float | None = None  # first cycle at or after the request (s)
+        self._first_fixed: int | None = None  # the last touched-down footstep then
+        self._walking_reference = _ZERO
         self._trigger: tuple[float, PhaseKind, bool, int] | None = None
         self._held: _Held | None = None
         self._steps = 0
@@ -287,14 +304,31 @@ class EmergencyStop:
         """One control period (see the module docstring for the order)."""
         eps = 1e-9
         if self._mode is StopMode.WALKING:
-            if self._request is None or t < self._request - eps:
-                return self.mpc.step(
+            requested = self._request is not None and t >= self._request - eps
+            if requested and self._first_cycle is None:
+                self._first_cycle = t
+            remaining = self.mpc.time_to_touchdown(t) if requested else None
+            finishing = remaining is not None and remaining <= self.parameters.finish_step_within
+            if not requested or finishing:
+                if finishing and self._first_fixed is None:
+                    _log.info(
+                        "emergency stop at t = %.3f s: the swing foot touches down in %.0f ms, "
+                        "the step finishes as planned",
+                        t,
+                        1e3 * remaining,
+                    )
+                if not requested:
+                    self._walking_reference = reference
+                out = self.mpc.step(
                     t,
                     state,
-                    reference,
+                    self._walking_reference,
                     orientation_costs=orientation_costs,
                     half_planes=half_planes,
                 )
+                if finishing and self._first_fixed is None:
+                    self._first_fixed = self._last_fixed()
+                return out
             self._mode = StopMode.STEPPING
             _log.info("emergency stop triggered at t = %.3f s", t)
         if self._mode is StopMode.STEPPING:
@@ -342,7 +376,9 @@ class EmergencyStop:
         inside = signed_distance(cp, region) >= margin
         if self._trigger is None:
             kind = ph.kind if landed is None else PhaseKind.DOUBLE_SUPPORT
-            self._trigger = (t, kind, inside, self._last_fixed())
+            first = t if self._first_cycle is None else self._first_cycle
+            fixed = self._last_fixed() if self._first_fixed is None else self._first_fixed
+            self._trigger = (first, kind, inside, fixed)
         self._steps = self._last_fixed() - self._trigger[3]
         if not inside or (len(support) == 1 and not self.parameters.hold_single_support):
             return out  # keep stepping: the stop holds at a later (double-support) cycle

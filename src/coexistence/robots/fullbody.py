@@ -132,6 +132,9 @@ class FullBodyConstants:
         stop_holds_single_support: the emergency stop may stop on one foot (hold the gait
             clock in single support, ``EmergencyStopParameters.hold_single_support``); False:
             it always finishes the step in progress.
+        stop_finishes_step_within: a stop requested this close to a touch-down (s) lets the
+            step finish as planned (``EmergencyStopParameters.finish_step_within``): the swing
+            foot, near the floor, cannot be sent 10 cm back by a zero reference.
     """
 
     name: str
@@ -165,11 +168,13 @@ class FullBodyConstants:
     zmp_tracking_error: float = 0.0
     gaze_yaw_max: float | None = None
     stop_holds_single_support: bool = True
+    stop_finishes_step_within: float = 0.0
 
     def __post_init__(self) -> None:
         if self.gaze_yaw_max is not None and not 0.0 < self.gaze_yaw_max <= math.pi:
             raise ParameterError(f"gaze_yaw_max must be in (0, pi] rad, got {self.gaze_yaw_max}")
         require_non_negative("zmp_tracking_error (m)", self.zmp_tracking_error)
+        require_non_negative("stop_finishes_step_within (s)", self.stop_finishes_step_within)
         if self.replan_every < 1:
             raise ParameterError(f"replan_every must be >= 1 period, got {self.replan_every}")
         for side, folded, joints in (

@@ -147,6 +147,9 @@ JVRC1_FULLBODY = FullBodyConstants(
     zmp_tracking_error=JVRC1_ZMP_TRACKING_ERROR,
     # holds on one foot late in a single support at 0.15 m/s fell (docs/emergency_stop.md)
     stop_holds_single_support=False,
+    # a zero reference in the last replanning period (50 ms) before a touch-down moved the
+    # landing footstep 10 cm back and fell; two periods (docs/emergency_stop.md)
+    stop_finishes_step_within=0.1,
 )  # fmt: skip
 
 

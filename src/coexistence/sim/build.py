@@ -71,6 +71,7 @@ from coexistence.plants.mujoco.sensors import SensorEstimation
 from coexistence.plants.mujoco.world_scene import place_people
 from coexistence.plants.reduced import PeopleContact, ReducedModelRobot
 from coexistence.robots import RobotConstants, get_fullbody
+from coexistence.robots.fullbody import FullBodyConstants
 from coexistence.safety import KinematicChain, RobotState, SafetySupervisor, TaskKind
 from coexistence.safety.separation import SeparationParameters
 from coexistence.sim.body_recorder import BodyRecorder
@@ -131,12 +132,17 @@ def fullbody_parameters(section: IsMpcSection, robot: RobotConstants) -> MpcPara
     return params.replace(**changes)
 
 
-def _fullbody_stop(stop: EmergencyStopParameters, hold: bool) -> EmergencyStopParameters:
+def _fullbody_stop(
+    stop: EmergencyStopParameters, body: FullBodyConstants
+) -> EmergencyStopParameters:
     """The stop's tolerances on the full body: no tighter than :data:`STOP_PARAMETERS`; a
-    stop on one foot only if ``hold`` (``FullBodyConstants.stop_holds_single_support``)."""
+    stop on one foot only if the robot allows it (``FullBodyConstants.
+    stop_holds_single_support``); a step that close to its touch-down finishes first
+    (``stop_finishes_step_within``)."""
     return dataclasses.replace(
         stop,
-        hold_single_support=stop.hold_single_support and hold,
+        hold_single_support=stop.hold_single_support and body.stop_holds_single_support,
+        finish_step_within=max(stop.finish_step_within, body.stop_finishes_step_within),
         velocity_tolerance=max(stop.velocity_tolerance, STOP_PARAMETERS.velocity_tolerance),
         position_tolerance=max(stop.position_tolerance, STOP_PARAMETERS.position_tolerance),
         single_support_margin=max(
@@ -517,7 +523,7 @@ def build_run(scenario: Scenario, robot: RobotConstants, *, video: bool = False)
         walking = dataclasses.replace(
             walking,
             mpc=mpc,
-            stop=_fullbody_stop(walking.stop, body.stop_holds_single_support),
+            stop=_fullbody_stop(walking.stop, body),
             replan_every=body.replan_every,
             heading_hold=HeadingHoldParameters() if full.executor.has_drift else None,
             reference_limits=ReferenceRateLimits.for_mpc(mpc, zmp_error=body.zmp_tracking_error),

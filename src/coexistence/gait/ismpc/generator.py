@@ -311,6 +311,16 @@ class IsMpc:
         """Gait sample of time ``t`` (s)."""
         return max(0, round((t - self._start) / self.parameters.delta))
 
+    def time_to_touchdown(self, t: float) -> float | None:
+        """Time from ``t`` to the planned touch-down of the swing foot (s); None in a double
+        support (no foot in the air by the gait clock)."""
+        clock = self.clock
+        n = self.sample_at(t)
+        if clock.phase_kind(n) is not PhaseKind.SINGLE_SUPPORT:
+            return None
+        touch = self._start + clock.touchdown_sample(clock.step_at(n)) * self.parameters.delta
+        return touch - t
+
     def side(self, j: int) -> Side:
         """Side of footstep f_j."""
         s0 = int(self._feet[0].side)
