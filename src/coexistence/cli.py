@@ -389,6 +389,18 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     assert spec is not None and spec.loader is not None
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
+    options = args.options[1:] if args.options[:1] == ["--"] else args.options
+    if options:  # the benchmark's own options: its command line
+        main = getattr(module, "main", None)
+        if main is None:
+            raise ParameterError(f"benchmark {args.name} takes no options, got {options}")
+        saved = sys.argv
+        sys.argv = [str(path), *options, *(["--json"] if args.json else [])]
+        try:
+            main()
+        finally:
+            sys.argv = saved
+        return 0
     results = module.run_benchmark()
     if args.json:
         print(json.dumps(results, indent=2))
@@ -463,6 +475,12 @@ def build_parser() -> argparse.ArgumentParser:
     )
     bench.add_argument("name", help="benchmark name (listed below), e.g. closed_form")
     bench.add_argument("--json", action="store_true", help="print a JSON object")
+    bench.add_argument(
+        "options",
+        nargs=argparse.REMAINDER,
+        help="the benchmark's own options after --, e.g. "
+        "coexistence bench fullbody_walk --json -- --replan-every 1",
+    )
     bench.set_defaults(func=_cmd_bench)
     campaign_command.add_parser(sub)
     export_commands.add_parsers(sub)

@@ -3,6 +3,8 @@ each a walk with [emergency_stop] run through the one loop (:mod:`coexistence.si
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -13,7 +15,7 @@ from coexistence.behaviors.emergency_stop import (
     StopReport,
 )
 from coexistence.errors import LifecycleError, ParameterError
-from coexistence.gait.footsteps import PhaseKind
+from coexistence.gait.footsteps import Footstep, PhaseKind
 from coexistence.gait.ismpc import IsMpc
 from coexistence.gait.ismpc.recovery import RecoveryParameters
 from coexistence.gait.ismpc.stance import HeldSwingTrajectory
@@ -180,3 +182,55 @@ def test_without_holds_on_one_foot_the_stop_finishes_the_step() -> None:
     assert report.steps_taken == 1 and report.reached_static_balance
     with pytest.raises(ParameterError, match="hold_single_support"):
         EmergencyStopParameters(hold_single_support=1)  # type: ignore[arg-type]
+
+
+def _walk_to_stop(
+    finish_within: float, request: float, duration: float
+) -> tuple[EmergencyStop, IsMpc, dict[int, Footstep]]:
+    """A NAO-set LIP walk at 0.15 m/s with a stop requested at ``request`` (s); alongside, a
+    twin IS-MPC that never stops, stepped with the same states up to the request."""
+    parameters = EmergencyStopParameters(finish_step_within=finish_within)
+    stop = EmergencyStop(IsMpc.standing(NAO), parameters)
+    twin = IsMpc.standing(NAO)
+    stop.request_stop(request)
+    state = LipState.at_rest([0.0, 0.0])
+    reference = VelocityReference(0.15)
+    for k in range(round(duration / NAO.delta)):
+        t = k * NAO.delta
+        out = stop.step(t, state, reference)
+        if t < request + 0.2:
+            twin.step(t, state, reference)
+        state = propagate(state, NAO.lip, out.zmp_velocity, NAO.delta)
+    return stop, twin, stop.mpc.fixed_footsteps
+
+
+def test_a_stop_close_to_a_touch_down_lets_the_step_land_where_it_was_planned() -> None:
+    """``finish_step_within``: a stop requested 30 ms before a touch-down keeps the walking
+    reference until that touch-down, so the landing footstep is the one a generator that
+    never stops places (the twin); without it the zero reference moves that footstep."""
+    probe = IsMpc.standing(NAO)
+    t_request = None
+    state = LipState.at_rest([0.0, 0.0])
+    for k in range(400):  # find a touch-down after 2 s of walking
+        t = k * NAO.delta
+        remaining = probe.time_to_touchdown(t)
+        if t > 2.0 and remaining is not None and abs(remaining - 0.03) < 1e-9:
+            t_request = t
+            break
+        out = probe.step(t, state, VelocityReference(0.15))
+        state = propagate(state, NAO.lip, out.zmp_velocity, NAO.delta)
+    assert t_request is not None
+    for finish_within, same in ((0.05, True), (0.0, False)):
+        stop, twin, feet = _walk_to_stop(finish_within, t_request, t_request + 3.0)
+        j = max(twin.fixed_footsteps)  # the step in progress at the request, now landed
+        assert j in feet and j - 1 in twin.fixed_footsteps
+        landed, planned = feet[j], twin.fixed_footsteps[j]
+        gap = math.hypot(landed.x - planned.x, landed.y - planned.y)
+        assert (gap < 1e-9) is same, gap
+        report = stop.report
+        assert report is not None and report.reached_static_balance
+        assert report.trigger_time == pytest.approx(t_request)
+        if same:
+            assert report.steps_taken == 1 and report.trigger_phase is PhaseKind.DOUBLE_SUPPORT
+    with pytest.raises(ParameterError, match="finish_step_within"):
+        EmergencyStopParameters(finish_step_within=-0.1)

@@ -122,6 +122,10 @@ class _Track:
     radii: list[float] = field(default_factory=list)
     observations: int = 1
     max_speed: float = 0.0
+    contact_radius: float = math.nan  # median of radii, kept with them
+
+    def __post_init__(self) -> None:
+        self.contact_radius = float(np.median(self.radii)) if self.radii else math.nan
 
 
 def _predict(x: FloatArray, P: FloatArray, dt: float, q: float) -> tuple[FloatArray, FloatArray]:
@@ -182,6 +186,7 @@ class PersonVelocityEstimator:
             track.x, track.P, track.time = x, 0.5 * (P + P.T), scene_time
             track.radii.append(seen[j][1])
             del track.radii[:-31]
+            track.contact_radius = float(np.median(track.radii))
             track.observations += 1
             if track.observations >= 10:
                 track.max_speed = max(track.max_speed, float(np.hypot(*x[1])))
@@ -213,7 +218,7 @@ class PersonVelocityEstimator:
                     velocity=x[1],
                     position_std=math.sqrt(max(P[0, 0], 0.0)),
                     velocity_std=math.sqrt(max(P[1, 1], 0.0)),
-                    contact_radius=float(np.median(k.radii)),
+                    contact_radius=k.contact_radius,
                     observations=k.observations,
                     age=t - k.first_time,
                     max_speed=k.max_speed,

@@ -20,6 +20,7 @@ chains: the contact names none (stop action A2 then holds the pose).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
@@ -155,9 +156,15 @@ class ReducedModelRobot:
         people = self.people
         if people is None or not people.radii.size:
             return None
-        centres = people.positions(self._time)
-        gap = np.hypot(*(centres - self.state.com).T) - people.radii - people.robot_radius
-        return DiscContact(bool(np.any(gap < 0.0)))
+        cx, cy = self.state.com.tolist()
+        reach = people.robot_radius
+        centres = people.positions(self._time).tolist()  # NaN rows (absent people) never touch
+        return DiscContact(
+            any(
+                math.hypot(x - cx, y - cy) - r - reach < 0.0
+                for (x, y), r in zip(centres, people.radii.tolist(), strict=True)
+            )
+        )
 
     def set_head_target(self, point: FloatArray | None) -> None:
         """The reduced model has no head."""

@@ -151,6 +151,24 @@ def _fullbody_stop(
     )
 
 
+def _replan_every(
+    scenario: Scenario, body: FullBodyConstants, mpc: MpcParameters
+) -> int:
+    """``[ismpc] replan_every`` or the robot's rate; it must divide the single, double and
+    initial double support samples, so that every phase change is a replanning period."""
+    every = (scenario.ismpc or IsMpcSection()).replan_every or body.replan_every
+    phases = {"single": mpc.n_single, "double": mpc.n_double, "initial double": mpc.n_initial}
+    for name, samples in phases.items():
+        if samples % every:
+            divisors = [k for k in range(1, samples + 1) if samples % k == 0]
+            raise ScenarioError(
+                scenario.source, "ismpc.replan_every",
+                f"{every} periods must divide the {name} support's {samples} samples of "
+                f"{mpc.delta} s (divisors: {divisors})",
+            )  # fmt: skip
+    return every
+
+
 def build_planned_gait(
     section: ZmpPlanSection, robot: RobotConstants, feet: tuple[Footstep, Footstep]
 ) -> PlannedGait:
@@ -524,7 +542,7 @@ def build_run(scenario: Scenario, robot: RobotConstants, *, video: bool = False)
             walking,
             mpc=mpc,
             stop=_fullbody_stop(walking.stop, body),
-            replan_every=body.replan_every,
+            replan_every=_replan_every(scenario, body, mpc),
             heading_hold=HeadingHoldParameters() if full.executor.has_drift else None,
             reference_limits=ReferenceRateLimits.for_mpc(mpc, zmp_error=body.zmp_tracking_error),
         )

@@ -140,8 +140,12 @@ def world_json(scenario: Scenario) -> dict[str, object]:
 
 
 def _diverged(tick: LoopTick, distance: float) -> bool:
-    centre = np.mean([f.position for f in tick.support], axis=0)
-    return float(np.linalg.norm(tick.state.com - centre)) > distance
+    """The CoM farther than ``distance`` (m) from the centre of the support feet."""
+    support = tick.support
+    cx = sum(f.x for f in support) / len(support)
+    cy = sum(f.y for f in support) / len(support)
+    com = tick.state.com
+    return math.hypot(float(com[0]) - cx, float(com[1]) - cy) > distance
 
 
 def run_scenario(

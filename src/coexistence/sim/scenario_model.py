@@ -73,7 +73,9 @@ class IsMpcSection:
     ``initial_double_support`` (s), ``theta_max`` (rad). ``start_time`` (s) is when the gait
     clock (and the run) starts, the robot at rest at the origin facing +x: it sets the gait
     phase at a given time. ``divergence_distance`` (m) ends the run once the CoM is that far
-    from the support feet.
+    from the support feet. ``replan_every`` (full body): replan every this many control
+    periods, the plan played back in between (default the robot's
+    ``FullBodyConstants.replan_every``: NAO 1, JVRC-1 5).
     """
 
     parameter_set: Literal["nao", "hrp4"] | None = None
@@ -88,8 +90,11 @@ class IsMpcSection:
     theta_max: float | None = None
     divergence_distance: float = 0.25
     start_time: float = 0.0
+    replan_every: int | None = None
 
     def __post_init__(self) -> None:
+        _expect("replan_every", self.replan_every is None or self.replan_every >= 1,
+                "a whole number of control periods >= 1", self.replan_every)  # fmt: skip
         _expect("divergence_distance", self.divergence_distance > 0.0, "a number > 0 m",
                 self.divergence_distance)  # fmt: skip
         _expect("start_time", self.start_time >= 0.0, "a time >= 0 s", self.start_time)

@@ -220,6 +220,9 @@ class Crowd:
         self._obstacles = obstacles
         self._robot_last: FloatArray | None = None
         self._robot_heading = 0.0
+        # positions(t) of the last few times: the runner, the contact sensing and perception
+        # ask for the same tick's positions; cleared whenever step() moves anyone
+        self._positions: dict[float, FloatArray] = {}
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -233,6 +236,8 @@ class Crowd:
         for state in self._pursuers.values():
             if t >= state.motion.start_time:
                 state.step(dt, target)
+        if self._pursuers:
+            self._positions.clear()
         if not self._walkers:
             return
         robot_xy = np.asarray(target, dtype=float)[:2]
@@ -249,8 +254,19 @@ class Crowd:
             others = np.arange(len(self.humans)) != i
             radii = np.array([h.radius for h in self.humans])[others]
             walker.step(dt, robot, xy[others], v[others], self._obstacles, radii)
+        self._positions.clear()
 
     def positions(self, t: float) -> FloatArray:
+        cached = self._positions.get(t)
+        if cached is not None:
+            return cached.copy()
+        out = self._compute_positions(t)
+        if len(self._positions) >= 4:
+            self._positions.clear()
+        self._positions[t] = out.copy()
+        return out
+
+    def _compute_positions(self, t: float) -> FloatArray:
         out = np.full((len(self.humans), 2), math.nan)
         for i, (spec, motion) in enumerate(zip(self.humans, self._motions, strict=True)):
             if not spec.present(t):

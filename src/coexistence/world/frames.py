@@ -30,6 +30,13 @@ def wrap_angles(angles: ArrayLike) -> FloatArray:
 def mean_angle(angles: ArrayLike) -> float:
     """Circular mean (rad) of ``angles`` (n,) (rad): atan2(sum sin, sum cos), e.g. the heading
     of a pair of feet (the arithmetic mean is wrong across +-pi)."""
+    if isinstance(angles, list | tuple) and angles and all(type(v) is float for v in angles):
+        # the loop's pair of yaws: the same sums as below, from 0.0 in the same order
+        s = c = 0.0
+        for v in angles:
+            s += math.sin(v)
+            c += math.cos(v)
+        return math.atan2(s, c)
     a = np.asarray(angles, dtype=float)
     return math.atan2(float(np.sum(np.sin(a))), float(np.sum(np.cos(a))))
 

@@ -101,11 +101,15 @@ class StraightLineMotion:
         return cls(s, d / norm * speed, start_time)
 
     def position(self, t: ArrayLike) -> FloatArray:
+        if isinstance(t, float) and math.isfinite(t):  # the loop's one time: no array checks
+            return self.start + max(t - self.start_time, 0.0) * self.velocity_vector
         tt, scalar = _times(t)
         elapsed = np.maximum(tt - self.start_time, 0.0)
         return _out(self.start + elapsed[:, None] * self.velocity_vector, scalar)
 
     def velocity(self, t: ArrayLike) -> FloatArray:
+        if isinstance(t, float) and math.isfinite(t):
+            return self.velocity_vector.copy() if t >= self.start_time else np.zeros(2)
         tt, scalar = _times(t)
         moving = (tt >= self.start_time)[:, None]
         return _out(np.where(moving, self.velocity_vector, 0.0), scalar)

@@ -1,8 +1,9 @@
 """Real-time factor of the full-body closed loop: the one framework loop (supervisor off, the
 IS-MPC walking 0.1 m/s: ``fullbody_walk_nao`` / ``fullbody_walk_jvrc1``) -> task mapping ->
 whole-body IK -> MuJoCo physics, no rendering, one core, single-threaded BLAS (as
-``coexistence run``). NAO's set replans every period, the HRP-4 set every
-``FullBodyConstants.replan_every`` periods (5).
+``coexistence run``). By default each robot replans at its own rate (NAO's set every period,
+the HRP-4 set every ``FullBodyConstants.replan_every`` = 5 periods); ``--replan-every N`` runs
+both at the same rate (``[ismpc] replan_every``; 1 = 100 Hz, DIAG's rate).
 
 ``cpu_real_time_factor`` divides the simulated time by the process CPU time of the loop (the
 one-core figure on a machine shared with other jobs); ``real_time_factor`` by its wall time.
@@ -24,6 +25,7 @@ fetched. ``cpu_ratio_to_diag`` is each robot's CPU real-time factor over DIAG's.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import os
 import statistics
@@ -33,14 +35,23 @@ import diag_ismpc  # benchmarks/ is on sys.path
 from coexistence.errors import ParameterError
 from coexistence.robots import get_fullbody
 from coexistence.sim.runner import run_scenario
-from coexistence.sim.scenario import load_scenario, resolve_scenario_path, with_duration
+from coexistence.sim.scenario import (
+    IsMpcSection,
+    load_scenario,
+    resolve_scenario_path,
+    with_duration,
+)
 
 SCENARIOS = {"nao": "fullbody_walk_nao", "jvrc1": "fullbody_walk_jvrc1"}
 
 
-def bench(name: str, duration: float) -> dict[str, float]:
-    """Run the robot's walk scenario for ``duration`` (s) of simulated time."""
+def bench(name: str, duration: float, replan_every: int | None = None) -> dict[str, float]:
+    """Run the robot's walk scenario for ``duration`` (s) of simulated time, replanning every
+    ``replan_every`` control periods (None: the robot's rate)."""
     scenario = with_duration(load_scenario(resolve_scenario_path(SCENARIOS[name])), duration)
+    if replan_every is not None:
+        section = dataclasses.replace(scenario.ismpc or IsMpcSection(), replan_every=replan_every)
+        scenario = dataclasses.replace(scenario, ismpc=section)
     cpu = time.process_time()
     m = run_scenario(scenario).metrics_json()
     run_cpu = time.process_time() - cpu  # build, loop, recording and metrics
@@ -53,7 +64,8 @@ def bench(name: str, duration: float) -> dict[str, float]:
     }  # fmt: skip
     out["run_cpu_s"] = run_cpu
     body = get_fullbody(name)
-    out["replan_hz"] = 1.0 / (body.control_period * body.replan_every)
+    every = replan_every or body.replan_every
+    out["replan_hz"] = 1.0 / (body.control_period * every)
     timings = m.get("mpc_cycle_timing") or []
     assert isinstance(timings, list)
     if timings:  # the walk's IS-MPC cycles in thread CPU time (the wall ones above are preempted)
@@ -64,11 +76,13 @@ def bench(name: str, duration: float) -> dict[str, float]:
     return out
 
 
-def bench_repeated(name: str, duration: float, repeats: int) -> dict[str, float | list[float]]:
+def bench_repeated(
+    name: str, duration: float, repeats: int, replan_every: int | None = None
+) -> dict[str, float | list[float]]:
     """:func:`bench` ``repeats`` times: the median of every figure, and the CPU factors."""
     if repeats < 1:
         raise ParameterError(f"repeats must be >= 1, got {repeats}")
-    runs = [bench(name, duration) for _ in range(repeats)]
+    runs = [bench(name, duration, replan_every) for _ in range(repeats)]
     out: dict[str, float | list[float]] = {
         key: float(statistics.median(r[key] for r in runs)) for key in runs[0]
     }
@@ -81,11 +95,14 @@ def run_benchmark(
     diag: str | None = None,
     diag_python: str | None = None,
     repeats: int = 3,
+    replan_every: int | None = None,
 ) -> dict[str, object]:
     """Every robot: {robot: figures} (medians over ``repeats`` runs), DIAG's simulation when a
     copy is given, the machine's load average before and after."""
     load_before = os.getloadavg()[0]
-    out: dict[str, object] = {n: bench_repeated(n, duration, repeats) for n in SCENARIOS}
+    out: dict[str, object] = {
+        n: bench_repeated(n, duration, repeats, replan_every) for n in SCENARIOS
+    }
     found = diag_ismpc.locate(diag, diag_python)
     if isinstance(found, str):
         out["diag_hrp4"] = {"skipped": found}
@@ -99,6 +116,7 @@ def run_benchmark(
                 assert isinstance(ours, dict)
                 ours["cpu_ratio_to_diag"] = ours["cpu_real_time_factor"] / rtf
     out["repeats"] = repeats
+    out["replan_every"] = replan_every  # None: each robot's own rate
     out["load_average_1min_before"] = load_before
     out["load_average_1min"] = os.getloadavg()[0]
     return out
@@ -115,10 +133,19 @@ def main() -> None:
     parser.add_argument(
         "--diag-python", help=f"interpreter with its dependencies ({diag_ismpc.PYTHON_VARIABLE})"
     )
+    parser.add_argument(
+        "--replan-every",
+        type=int,
+        help="replan both robots every N control periods (default: each robot's own rate)",
+    )
     args = parser.parse_args()
     if args.repeats < 1:
         parser.error(f"--repeats must be >= 1, got {args.repeats}")
-    results = run_benchmark(args.duration, args.diag, args.diag_python, args.repeats)
+    if args.replan_every is not None and args.replan_every < 1:
+        parser.error(f"--replan-every must be >= 1, got {args.replan_every}")
+    results = run_benchmark(
+        args.duration, args.diag, args.diag_python, args.repeats, args.replan_every
+    )
     if args.json:
         print(json.dumps(results, indent=2))
         return
