@@ -23,7 +23,8 @@ the reachable behaviors).
 d_track 3.0), rates -, 0, +, r_fall 0.1, 0.3, 0.5, 0.7, 0.9 (r_fall_low 0.3, r_fall_high 0.7),
 battery 0.05, 0.15, 0.9 (l_battery_low 0.15), contact none / upper body / lower body / chain
 unknown, every task, every operator release, f_cs, f_evasion, contact established, footsteps
-adapted, robot speed below / at / above the standstill speed, and the faults of
+adapted, robot speed below / at / above the standstill speed, the protective separation
+margin unknown / negative / positive (a stop of a moving robot; its release), and the faults of
 :data:`FAULTS`. The product is taken over the inputs the thesis makes relevant in the state
 the memory is in (:data:`RELEVANT`); every other input is varied one at a time, at every
 distance and with every task, the rest at their defaults, so that an input that must not
@@ -70,6 +71,7 @@ EV, AC = Behavior.EVASION, Behavior.ADD_CONTACT
 TR, FS, SC = Behavior.VISUAL_TRACKING, Behavior.FOOTSTEP_ADAPTATION, Behavior.VELOCITY_FORCE_SCALING
 E1, E2, E3 = StopEvent.E1, StopEvent.E2, StopEvent.E3
 IF, MW, EI = StopEvent.INPUT_FAULT, StopEvent.MOTION_WHILE_STOPPED, StopEvent.EVASION_INFEASIBLE
+PR = StopEvent.PROTECTIVE_SEPARATION
 OPERATOR_EVENTS = frozenset({E2, E3, IF, MW})  # released only by the operator (thesis: E2, E3)
 
 #: Thresholds of the check: every area distinct (d_evasion < d_footstep < d_scale < d_track).
@@ -109,6 +111,7 @@ DOMAINS: dict[str, tuple[Any, ...]] = {
     "ce": (False, True),
     "fa": (False, True),
     "speed": (0.0, STANDSTILL_SPEED, 0.5),
+    "margin": (None, -0.1, 0.0, 0.1),
 }
 #: Default of an input outside the product (the value that provokes the most behaviors).
 DEFAULT: dict[str, Any] = {
@@ -124,6 +127,7 @@ DEFAULT: dict[str, Any] = {
     "ce": False,
     "fa": False,
     "speed": 0.0,
+    "margin": None,
 }
 #: The inputs the thesis reads in each state (their product is enumerated).
 RELEVANT: dict[RobotState, tuple[str, ...]] = {
@@ -133,6 +137,8 @@ RELEVANT: dict[RobotState, tuple[str, ...]] = {
     F: ("d", "r", "b", "contact", "release"),
     S: ("d", "r", "b", "contact", "release", "speed"),
 }
+#: A stop with the protective separation latched reads its margin (its release).
+PROTECTIVE_RELEVANT = ("margin",)
 #: While stopping, the release condition of the interrupted behavior is read too (resumption).
 RESUMED: dict[Behavior | None, tuple[str, ...]] = {None: (), EV: ("f_ev",), AC: ("ce",)}
 #: In falling and stopping only r_fall_high is read: r_fall at r_fall_low, at and above the high.
@@ -154,6 +160,7 @@ FAULTS: dict[str, tuple[str, Any]] = {
     "operator release falling": ("operator_release", F),
     "task str": ("task", "walk"),
     "robot_speed NaN": ("robot_speed", math.nan),
+    "separation_margin NaN": ("separation_margin", math.nan),
     "stale sample": ("timestamp", T_STALE),
     "timestamp not increasing": ("timestamp", T0),
 }
@@ -179,6 +186,7 @@ class Input:
     ce: bool
     fa: bool
     speed: float
+    margin: float | None = None
     fault: str | None = None
     held: tuple[float, float, float] = (5.0, 0.1, 0.9)
 
@@ -200,6 +208,7 @@ class Input:
             contact_established=self.ce,
             footsteps_adapted=self.fa,
             robot_speed=self.speed,
+            separation_margin=self.margin,
         )
         if self.fault is not None:
             name, value = FAULTS[self.fault]
@@ -213,7 +222,7 @@ class Input:
             f"f_uc={f_uc}{'/' + chain.value if chain else ''} f_cs={self.f_cs} "
             f"task={self.task.value} release={self.release.value if self.release else None} "
             f"f_evasion={self.f_ev} contact_established={self.ce} footsteps_adapted={self.fa} "
-            f"speed={self.speed}"
+            f"speed={self.speed} separation_margin={self.margin}"
         )
         if self.fault is not None:
             text += f" FAULT {self.fault} (held d_uo, r_fall, l_battery = {self.held})"
@@ -245,6 +254,7 @@ class Effective:
     release: RobotState | None
     present: frozenset[StopEvent]
     discarded: bool
+    margin: float | None  # None: not monitored (or a faulty value, read as unknown)
 
     @staticmethod
     def of(x: Input) -> Effective:
@@ -283,6 +293,7 @@ class Effective:
             release=x.release if ok("operator_release") else None,
             present=frozenset(present),
             discarded=discarded,
+            margin=x.margin if ok("separation_margin") else None,
         )
 
 
@@ -317,6 +328,8 @@ def inputs_for(memory: SupervisorState, reduced: bool = False) -> list[Input]:
     if state is S:
         assert memory.stop is not None
         relevant += RESUMED[memory.stop.previous_behavior]
+        if PR in memory.stop.events:
+            relevant += PROTECTIVE_RELEVANT
     if state is S or state is F:
         domains["r"] = OVERRIDE_R
         if reduced:
@@ -510,6 +523,12 @@ def check_edge(
 
     add_contact_trigger = p in (ID, M) and TH.r_fall_low < r < TH.r_fall_high and f_cs
 
+    # The protective separation (ISO/TS 15066) stops a moving robot: walking or manipulating,
+    # not evading (the evasion has its own test, f_evasion).
+    margin = e.margin
+    if margin is not None and margin < 0.0 and p in (M, L) and not P.ev:
+        present = present | {PR}
+
     # Emergency stop: E1/E2/E3 (and faults) imply stopping or falling in the same tick.
     if present:
         need(q in (S, F), "a stop condition present leads to stopping or falling, same tick")
@@ -541,7 +560,7 @@ def check_edge(
         )
     if p is S and q is S:
         assert pre.stop is not None and post.stop is not None
-        now = set(present)
+        now = set(present)  # (the protective separation triggers only while moving)
         if speed > STANDSTILL_SPEED:
             now.add(MW)
         low = pre.stop.events | now
@@ -565,6 +584,11 @@ def check_edge(
         assert pre.stop is not None
         latched = pre.stop.events
         need(not present and speed <= STANDSTILL_SPEED, "no release while a stop condition holds")
+        if PR in latched:
+            need(
+                margin is None or margin > 0.0,
+                "a protective-separation stop is released only once the margin is positive",
+            )
         if latched & OPERATOR_EVENTS:
             need(q is release, "E2/E3/fault/motion stops are released only by the operator")
         elif q is not release:
@@ -572,8 +596,11 @@ def check_edge(
                 need(d > TH.d_evasion and q is ID, "evasion-infeasible stop: to idle, d > d_ev")
             if E1 in latched:
                 need(d > TH.d_stop, "E1 released only when d_uo > d_stop")
-    if p is S and pre.stop is not None and pre.stop.events == frozenset({E1}):
-        if d > TH.d_stop and not present and speed <= STANDSTILL_SPEED and r <= TH.r_fall_high:
+    auto = pre.stop.events if p is S and pre.stop is not None else None
+    if auto == frozenset({E1}) or auto == frozenset({PR}):
+        assert pre.stop is not None
+        cleared = d > TH.d_stop if auto == frozenset({E1}) else margin is None or margin > 0.0
+        if cleared and not present and speed <= STANDSTILL_SPEED and r <= TH.r_fall_high:
             stop = pre.stop
             expected_state = stop.previous_state
             if stop.previous_behavior is EV and d > TH.d_evasion:
@@ -582,7 +609,11 @@ def check_edge(
                 expected_state = S
             elif stop.previous_behavior is AC and e.ce:
                 expected_state = stop.previous_return
-            need(q is expected_state, "E1 released when d_uo > d_stop, to the previous state")
+            need(
+                q is expected_state,
+                "E1 (d_uo > d_stop) or the protective separation (margin > 0) released, "
+                "to the previous state",
+            )
 
     # Proactive behaviors: active only between trigger and release.
     release_holds = (

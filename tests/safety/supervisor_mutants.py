@@ -82,8 +82,8 @@ MUTANTS: tuple[Mutant, ...] = (
     ),
     Mutant(
         "E2 released without the operator",
-        "_AUTO_RELEASED = frozenset({_E1, _EVASION_INFEASIBLE})",
-        "_AUTO_RELEASED = frozenset({_E1, _EVASION_INFEASIBLE, StopEvent.E2})",
+        "_AUTO_RELEASED = frozenset({_E1, _EVASION_INFEASIBLE, _PROTECTIVE})",
+        "_AUTO_RELEASED = frozenset({_E1, _EVASION_INFEASIBLE, _PROTECTIVE, StopEvent.E2})",
     ),
     Mutant(
         "stop events not accumulated",
@@ -124,6 +124,22 @@ MUTANTS: tuple[Mutant, ...] = (
         "f_evasion = FALSE ignored",
         "elif self._holding is Behavior.EVASION and not x.f_evasion:",
         "elif False:",
+    ),
+    Mutant(
+        "protective separation ignored",
+        "                and margin < 0.0\n                and (state is _LOCO",
+        "                and margin < -1e9\n                and (state is _LOCO",
+    ),
+    Mutant(
+        "protective separation also while evading",
+        "                and self._holding is not Behavior.EVASION\n"
+        "            ):\n                new = _add(new, _PROTECTIVE)",
+        "            ):\n                new = _add(new, _PROTECTIVE)",
+    ),
+    Mutant(
+        "protective-separation stop released with a negative margin",
+        "e1_clear = e1_clear and (margin is None or margin > self._hysteresis)",
+        "e1_clear = e1_clear and (margin is None or margin > -1.0)",
     ),
     Mutant(
         "tracking never released",

@@ -310,7 +310,7 @@ class EmergencyStop:
             remaining = self.mpc.time_to_touchdown(t) if requested else None
             finishing = remaining is not None and remaining <= self.parameters.finish_step_within
             if not requested or finishing:
-                if finishing and self._first_fixed is None:
+                if remaining is not None and finishing and self._first_fixed is None:
                     _log.info(
                         "emergency stop at t = %.3f s: the swing foot touches down in %.0f ms, "
                         "the step finishes as planned",

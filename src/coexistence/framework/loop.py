@@ -69,6 +69,7 @@ from coexistence.behaviors.evasion.choice import (
     EvasionChoice,
     EvasionSafety,
     choose_maneuver,
+    forecast,
     recheck,
 )
 from coexistence.behaviors.evasion.feasibility import MapClearance
@@ -140,6 +141,9 @@ _log = logging.getLogger(__name__)
 
 NOTHING_SEEN = 10.0
 """d_uo (m) when every perceived object is mapped (the scene perception's sensing range)."""
+
+_SEPARATION_MONITORED = frozenset({RobotState.LOCOMOTION, RobotState.MANIPULATION})
+"""The states in which the protective separation can stop the robot (it moves)."""
 
 HAZARD_RADIUS = 0.25
 """The safe fall takes each perceived object as a disc of this radius (m, a person's footprint)
@@ -309,6 +313,13 @@ class WalkingSettings:
     """Contact-based touch-down / lift-off detection on a robot with sole force sensing
     (:class:`FootForceSensing`): the emergency stop takes a foot measured on the ground as a
     stance foot (None, or a robot without sensing: the gait clock alone)."""
+    protective: EvasionSafety | None = None
+    """Speed and separation monitoring of a walking robot (ISO/TS 15066): every tick the
+    clearance to each tracked moving object less its protective separation S_p (its estimated
+    approach speed, the robot's velocity towards it, ``stopping_time`` of the walking gait) is
+    ``SafetyInputs.separation_margin``; the supervisor stops the walk when it is negative
+    (``StopEvent.PROTECTIVE_SEPARATION``). None: off (the thesis: E1 at d_stop only). Needs
+    the person-velocity estimator (``EvasionSettings.tracking``)."""
 
 
 @dataclass(frozen=True)
@@ -344,6 +355,8 @@ class LoopTick:
     head: HeadStep | None = None
     body: BodyCommand = field(default_factory=BodyCommand)
     contact: ContactInputs | None = None
+    separation_margin: float | None = None
+    """``SafetyInputs.separation_margin`` of the period (m; None: not monitored)."""
 
     @property
     def support(self) -> tuple[Footstep, ...]:
@@ -421,6 +434,7 @@ class FrameworkLoop:
         )
         """The velocity estimates of every perceived object within d_track (None: off)."""
         self._rechecked_at: float | None = None
+        self._monitor_separation = True
         self.static_map = StaticObjectMap(evasion.static_map)
         """The static objects mapped after they stopped the robot."""
         self.stats = LoopStats()
@@ -510,6 +524,7 @@ class FrameworkLoop:
                 _log.warning("t = %.2f s: the IS-MPC has no balanced plan: safe fall", t)
             self._fall_requested = True
             r_fall = 1.0
+        margin = self._separation_margin(t, state)
         arms = self.robot.arms()
         contact = (
             self.manipulation.sense(t, arms, r_fall_unsupported, state)
@@ -531,8 +546,15 @@ class FrameworkLoop:
             f_evasion=self._f_evasion,
             objects=objects,
             robot_speed=float(np.linalg.norm(state.com_velocity)),
+            separation_margin=margin,
         )
         out = self.supervisor.tick(inputs)
+        # the margin matters (next tick) while the robot walks or manipulates, and to release
+        # a stop it caused
+        stop = out.request(StopRequest)
+        self._monitor_separation = out.state in _SEPARATION_MONITORED or (
+            stop is not None and StopEvent.PROTECTIVE_SEPARATION in stop.events
+        )
         self._objects = objects
         self._map_static(t, out, state, seen.objects)
         left, right = self.feet
@@ -579,6 +601,7 @@ class FrameworkLoop:
             head,
             body,
             contact,
+            margin,
         )
 
     @property
@@ -856,6 +879,31 @@ class FrameworkLoop:
         self._heading_hold = None
         self._last_walk_output = None
         self._evading = None
+
+    def _separation_margin(self, t: float, state: LipState) -> float | None:
+        """min over the tracked moving objects of clearance - S_p now (m), with the robot's
+        world velocity (``WalkingSettings.protective``); None: not monitored or none."""
+        walking, people = self.walking, self.people
+        if walking is None or walking.protective is None or people is None:
+            return None
+        if not self._monitor_separation:  # standing idle or stopped for another reason
+            return None
+        moving = [e for e in people.estimates(t) if not e.static]
+        if not moving:
+            return None
+        yaw = self.robot.plan_frame.yaw
+        c, s = math.cos(yaw), math.sin(yaw)
+        vx, vy = (float(v) for v in state.com_velocity)
+        velocity = np.array([[c * vx - s * vy, s * vx + c * vy]])
+        now = forecast(
+            np.array([t]),
+            np.asarray(self.robot.world_com[:2], dtype=float)[None],
+            velocity,
+            np.array([True]),
+            moving,
+            walking.protective,
+        )
+        return float(np.min(now.clearance[0] - now.protective[0]))
 
     def _map_static(
         self,

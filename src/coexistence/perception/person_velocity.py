@@ -89,6 +89,8 @@ class PersonEstimate:
         age: time since the track's first sample (s).
         max_speed: the largest estimated speed over the track once its velocity was known
             (from its 10th sample on; m/s).
+        static: perception marked the track's last object ``static`` (inanimate, e.g. an
+            unmapped obstacle: it cannot move).
     """
 
     track_id: int
@@ -101,6 +103,7 @@ class PersonEstimate:
     observations: int
     age: float
     max_speed: float = 0.0
+    static: bool = False
 
     @property
     def speed(self) -> float:
@@ -123,6 +126,7 @@ class _Track:
     observations: int = 1
     max_speed: float = 0.0
     contact_radius: float = math.nan  # median of radii, kept with them
+    static: bool = False  # the last object associated was marked static
 
     def __post_init__(self) -> None:
         self.contact_radius = float(np.median(self.radii)) if self.radii else math.nan
@@ -160,7 +164,7 @@ class PersonVelocityEstimator:
         for o in objects:
             z = np.array(o.position[:2], dtype=float)
             if o.distance <= p.track_range and np.all(np.isfinite(z)) and math.isfinite(o.distance):
-                seen.append((z, float(np.linalg.norm(z - robot)) - o.distance))
+                seen.append((z, float(np.linalg.norm(z - robot)) - o.distance, o.static))
         self._tracks = [k for k in self._tracks if scene_time - k.time <= p.lost_after]
         predicted = [
             _predict(k.x, k.P, scene_time - k.time, p.acceleration_noise) for k in self._tracks
@@ -168,7 +172,7 @@ class PersonVelocityEstimator:
         pairs = sorted(
             (float(np.linalg.norm(z - x[0])), i, j)
             for i, (x, _) in enumerate(predicted)
-            for j, (z, _) in enumerate(seen)
+            for j, (z, _, _) in enumerate(seen)
         )
         used_tracks: set[int] = set()
         used_seen: set[int] = set()
@@ -187,15 +191,18 @@ class PersonVelocityEstimator:
             track.radii.append(seen[j][1])
             del track.radii[:-31]
             track.contact_radius = float(np.median(track.radii))
+            track.static = seen[j][2]
             track.observations += 1
             if track.observations >= 10:
                 track.max_speed = max(track.max_speed, float(np.hypot(*x[1])))
-        for j, (z, radius) in enumerate(seen):
+        for j, (z, radius, static) in enumerate(seen):
             if j in used_seen:
                 continue
             x = np.vstack([z, np.zeros(2)])
             P = np.diag([r, p.initial_speed**2])
-            self._tracks.append(_Track(self._next_id, scene_time, x, P, scene_time, [radius]))
+            self._tracks.append(
+                _Track(self._next_id, scene_time, x, P, scene_time, [radius], static=static)
+            )
             self._next_id += 1
 
     @property
@@ -222,6 +229,7 @@ class PersonVelocityEstimator:
                     observations=k.observations,
                     age=t - k.first_time,
                     max_speed=k.max_speed,
+                    static=k.static,
                 )
             )
         return tuple(out)

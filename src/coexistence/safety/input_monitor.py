@@ -7,8 +7,8 @@ Checked every tick, before any behavior is evaluated:
 - ``d_uo``, ``r_fall`` and ``l_battery`` are finite and in their physical range; a missing one
   (``None``) holds its last valid value for at most ``timeout`` s, then it is stale; one that
   was never received is missing;
-- the optional quantities (``d_uo_rate``, speeds, stopping time and distance), when given, are
-  finite and in range;
+- the optional quantities (``d_uo_rate``, speeds, stopping time and distance, the protective
+  separation margin), when given, are finite and in range;
 - the operator release names an operational state (idle, manipulation or locomotion), the task
   is a ``TaskKind`` and the contact chain a ``KinematicChain`` (or ``None``);
 - every value has its type: a number (``int``, ``float`` or a NumPy scalar, never a ``bool``)
@@ -61,6 +61,7 @@ class InputChannel(Enum):
     HUMAN_SPEED = "human_speed"
     STOPPING_TIME = "stopping_time"
     STOPPING_DISTANCE = "stopping_distance"
+    SEPARATION_MARGIN = "separation_margin"
     OPERATOR_RELEASE = "operator_release"
     TASK = "task"
     CONTACT_CHAIN = "contact_chain"
@@ -348,6 +349,26 @@ class InputMonitor:
                 faults, InputChannel.STOPPING_DISTANCE, x.stopping_distance
             )
 
+        margin = x.separation_margin
+        if margin is not None:
+            if margin.__class__ is not float:
+                number = _real(margin)
+                if number is None:
+                    faults = _append(
+                        faults,
+                        _type_fault(InputChannel.SEPARATION_MARGIN, margin, "a number, m"),
+                    )
+                margin = number
+            if margin is not None and not -self._d_max <= margin <= self._d_max:
+                kind = FaultKind.NOT_FINITE if not math.isfinite(margin) else FaultKind.OUT_OF_RANGE
+                faults = _append(
+                    faults,
+                    InputFault(
+                        InputChannel.SEPARATION_MARGIN, kind, margin,
+                        f"finite, in [-{self._d_max}, {self._d_max}] m",
+                    ),
+                )  # fmt: skip
+
         # The flags: a bool each, never absent.
         if not (
             x.f_uc.__class__ is bool
@@ -494,6 +515,7 @@ _NEUTRAL: dict[InputChannel, tuple[str, object]] = {
     InputChannel.HUMAN_SPEED: ("human_speed", None),
     InputChannel.STOPPING_TIME: ("stopping_time", None),
     InputChannel.STOPPING_DISTANCE: ("stopping_distance", None),
+    InputChannel.SEPARATION_MARGIN: ("separation_margin", None),
     InputChannel.OPERATOR_RELEASE: ("operator_release", None),
     InputChannel.TASK: ("task", TaskKind.NONE),
     InputChannel.CONTACT_CHAIN: ("contact_chain", None),

@@ -137,6 +137,12 @@ class SafetyInputs:
         stopping_time: time the robot needs to stop from its current motion, s (separation
             mode; e.g. from the capture point and the gait).
         stopping_distance: distance travelled while stopping, m (separation mode).
+        separation_margin: the smallest clearance to a moving object less its protective
+            separation S_p (ISO/TS 15066, with that object's estimated approach speed, the
+            robot's velocity and stopping time), m; negative: too close for the robot to stop
+            before a contact. ``None``: not monitored. A moving robot (locomotion or
+            manipulation, not evading) stops when it is negative (``StopEvent.
+            PROTECTIVE_SEPARATION``).
     """
 
     timestamp: float
@@ -158,6 +164,7 @@ class SafetyInputs:
     human_speed: float | None = None
     stopping_time: float | None = None
     stopping_distance: float | None = None
+    separation_margin: float | None = None
 
     def closest_object(self) -> UnexpectedObject | None:
         """The tracked object with the smallest distance, or ``None`` if none is tracked."""

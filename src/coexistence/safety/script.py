@@ -31,7 +31,8 @@ TOML schema (every table but ``[script]`` optional; units: m, s, m/s)::
 
 Channels: ``d_uo``, ``r_fall``, ``l_battery`` (float, or ``"missing"``; TOML ``nan``/``inf``
 allowed to exercise the input monitor); ``d_uo_rate``, ``robot_speed``, ``human_speed``,
-``stopping_time``, ``stopping_distance`` (float or ``"missing"`` = not given); ``f_cs``,
+``stopping_time``, ``stopping_distance``, ``separation_margin`` (float or ``"missing"`` = not
+given); ``f_cs``,
 ``f_uc``, ``f_evasion``, ``contact_established``, ``footsteps_adapted`` (bool);
 ``contact_chain`` (a :class:`KinematicChain` value or ``"none"``); ``task`` (a
 :class:`TaskKind` value); ``object_position`` ([x, y, z] of the closest object, or ``"none"``);
@@ -85,6 +86,7 @@ class InputLevels:
     human_speed: float | None = None
     stopping_time: float | None = None
     stopping_distance: float | None = None
+    separation_margin: float | None = None
     object_position: tuple[float, float, float] | None = None
     clock_offset: float = 0.0
 
@@ -112,6 +114,7 @@ class InputLevels:
             human_speed=self.human_speed,
             stopping_time=self.stopping_time,
             stopping_distance=self.stopping_distance,
+            separation_margin=self.separation_margin,
         )
 
 
@@ -286,6 +289,7 @@ _OPTIONAL_FLOATS = (
     "human_speed",
     "stopping_time",
     "stopping_distance",
+    "separation_margin",
 )
 _BOOLS = ("f_cs", "f_uc", "f_evasion", "contact_established", "footsteps_adapted")
 _CHANNELS = (

@@ -61,7 +61,8 @@ class StopEvent(Enum):
     """Why an emergency stop was triggered (sec. 4.3.1, plus the faults the standards add).
 
     E1-E3 are the three events of the thesis. ``EVASION_INFEASIBLE`` is the stop invoked by the
-    evasion behavior when ``f_evasion`` becomes FALSE; ``INPUT_FAULT`` and
+    evasion behavior when ``f_evasion`` becomes FALSE; ``PROTECTIVE_SEPARATION`` the speed and
+    separation monitoring of ISO/TS 15066 on a moving robot; ``INPUT_FAULT`` and
     ``MOTION_WHILE_STOPPED`` are the fault stops of the input and standstill monitors.
     """
 
@@ -73,6 +74,11 @@ class StopEvent(Enum):
     """``l_battery < l_battery_low``: battery below the minimum for safe operation."""
     EVASION_INFEASIBLE = "evasion_infeasible"
     """``f_evasion = FALSE`` during an evasion maneuver."""
+    PROTECTIVE_SEPARATION = "protective_separation"
+    """The robot walks or manipulates (not evading) and a moving object is closer than the
+    protective separation S_p of ISO/TS 15066 (``SafetyInputs.separation_margin < 0``): the
+    robot stops so that a contact, if any, finds it at standstill. Released like E1, once the
+    margin is back above the release hysteresis."""
     INPUT_FAULT = "input_fault"
     """A perception input is NaN/infinite, out of range, missing, stale or out of order."""
     MOTION_WHILE_STOPPED = "motion_while_stopped"

@@ -13,15 +13,18 @@ at most one transition happens per tick):
    or an input fault is present; a release while E1/E2/E3 holds goes straight to stopping
    (the stop of the operator's state: its action, and the E1 release back to it);
 3. emergency stop (any state but falling): E1 ``d_uo < d_stop``, E2 ``f_uc``,
-   E3 ``l_battery < l_battery_low``, an input fault, ``f_evasion = FALSE`` during evasion, or
-   motion after the standstill timeout while stopping. Entering stopping picks A1-A4 from the
+   E3 ``l_battery < l_battery_low``, an input fault, ``f_evasion = FALSE`` during evasion,
+   ``separation_margin < 0`` while walking or manipulating (not evading: the protective
+   separation of ISO/TS 15066, ``PROTECTIVE_SEPARATION``), or motion after the standstill
+   timeout while stopping. Entering stopping picks A1-A4 from the
    state before the stop; further events while stopping are latched too. Release: when every
    latched event is cleared -- E1 by ``d_uo > d_stop`` (back to the previous state, resuming
    an interrupted evasion / add contact unless its own release holds in that tick: evasion
    with ``d_uo > d_evasion`` -> idle, with ``f_evasion = FALSE`` -> the stop stays with
    evasion-infeasible latched; add contact established -> its initial state),
-   evasion-infeasible by ``d_uo > d_evasion`` (to
-   idle), E2/E3/faults only by the operator (to the operator's state); an operator release is
+   evasion-infeasible by ``d_uo > d_evasion`` (to idle), the protective separation like E1
+   once ``separation_margin`` is above the release hysteresis (or no longer monitored),
+   E2/E3/faults only by the operator (to the operator's state); an operator release is
    refused while any stop condition is present;
 4. state-changing proactive behaviors: while evasion is active it is released to idle when
    ``d_uo > d_evasion``; while add contact is active it is released to its initial state when
@@ -81,7 +84,8 @@ _NOMINAL = {task: task.nominal_state for task in TaskKind}
 _SAFE_FALL_REQUEST = SafeFallRequest()
 _E1 = StopEvent.E1
 _EVASION_INFEASIBLE = StopEvent.EVASION_INFEASIBLE
-_AUTO_RELEASED = frozenset({_E1, _EVASION_INFEASIBLE})
+_PROTECTIVE = StopEvent.PROTECTIVE_SEPARATION
+_AUTO_RELEASED = frozenset({_E1, _EVASION_INFEASIBLE, _PROTECTIVE})
 
 R = TypeVar("R")
 
@@ -475,6 +479,14 @@ class SafetySupervisor:
                 new = _add(new, StopEvent.E3)
             if faults:
                 new = _add(new, StopEvent.INPUT_FAULT)
+            margin = x.separation_margin
+            if (
+                margin is not None
+                and margin < 0.0
+                and (state is _LOCO or state is _MANIP)
+                and self._holding is not Behavior.EVASION
+            ):
+                new = _add(new, _PROTECTIVE)
             if state is _STOPPING:
                 stop = self._stop
                 assert stop is not None
@@ -710,6 +722,9 @@ class SafetySupervisor:
     ) -> None:
         latched = stop.events
         e1_clear = _E1 not in latched or d > d_stop + self._hysteresis
+        if _PROTECTIVE in latched:
+            margin = x.separation_margin
+            e1_clear = e1_clear and (margin is None or margin > self._hysteresis)
         needs_operator = not (latched <= _AUTO_RELEASED) or (
             _EVASION_INFEASIBLE in latched and not d > self._d_evasion + self._hysteresis
         )

@@ -90,6 +90,7 @@ from coexistence.sim.scenario import (
     SafeFallSection,
     Scenario,
     StopActionsSection,
+    SupervisorSection,
     VisualTrackingSection,
     ZmpPlanSection,
 )
@@ -151,9 +152,7 @@ def _fullbody_stop(
     )
 
 
-def _replan_every(
-    scenario: Scenario, body: FullBodyConstants, mpc: MpcParameters
-) -> int:
+def _replan_every(scenario: Scenario, body: FullBodyConstants, mpc: MpcParameters) -> int:
     """``[ismpc] replan_every`` or the robot's rate; it must divide the single, double and
     initial double support samples, so that every phase change is a replanning period."""
     every = (scenario.ismpc or IsMpcSection()).replan_every or body.replan_every
@@ -305,6 +304,19 @@ def evasion_safety(
         track_range=th.d_track,
     )  # fmt: skip
     return safety, tracking
+
+
+def protective_separation(evasion: EvasionSafety, mpc: MpcParameters) -> EvasionSafety:
+    """The speed and separation monitoring of a walking robot (``[supervisor]
+    protective_stop``): the S_p terms of the evasion's test, with T_s the walking gait's
+    longest stop: the step in progress finishes and one more step brings the CoM over the
+    feet (two steps), or a swing foot held in the air comes down (one single support more)."""
+    timing = mpc.timing
+    return dataclasses.replace(
+        evasion,
+        stopping_time=2.0 * timing.step_duration + timing.single_support,
+        d_stop=0.0,  # E1 keeps d_stop; this is S_p alone
+    )
 
 
 def walking_settings(scenario: Scenario, robot: RobotConstants) -> WalkingSettings:
@@ -577,6 +589,10 @@ def build_run(scenario: Scenario, robot: RobotConstants, *, video: bool = False)
     safety, tracking = (
         evasion_safety(scenario, eva_params) if kind is RunKind.FRAMEWORK else (None, None)
     )
+    if safety is not None and (scenario.supervisor or SupervisorSection()).protective_stop:
+        walking = dataclasses.replace(
+            walking, protective=protective_separation(safety, walking.mpc)
+        )
     if evasion.choice != "predicted":
         safety = None  # the thesis rule; the tracks still map static objects (E1 deadlock)
     loop = FrameworkLoop(

@@ -374,11 +374,15 @@ def separation_metrics(
     events = sorted(e.value for e in stop.events) if stop is not None else []
     config = scenario.supervisor_config()
     th = config.thresholds
-    self_released = {StopEvent.E1.value, StopEvent.EVASION_INFEASIBLE.value}
+    protective = StopEvent.PROTECTIVE_SEPARATION.value
+    self_released = {StopEvent.E1.value, StopEvent.EVASION_INFEASIBLE.value, protective}
     release = th.d_evasion if StopEvent.EVASION_INFEASIBLE.value in events else th.d_stop
     release += config.release_hysteresis  # the supervisor releases strictly above it
     people_clear = not have or not np.isfinite(worst[-1]) or worst[-1] > release
     clear_at_end = people_clear and ticks[-1].d_uo > release  # nor an unmapped obstacle
+    if protective in events:  # released once the protective separation margin is positive
+        margin = ticks[-1].separation_margin
+        clear_at_end = clear_at_end and (margin is None or margin > config.release_hysteresis)
     return SeparationMetrics(
         min_separation_overall_m=float(worst[k]) if k is not None else None,
         closest_approach_time_s=float(recording.t[k]) if k is not None else None,

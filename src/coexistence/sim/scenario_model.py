@@ -151,7 +151,11 @@ class SupervisorSection:
     velocity-scaling floor, the window of the d_uo rate estimate (s) and the approach rate that
     evasion needs (m/s), and whether velocity scaling acts on static obstacles
     (``scale_static_objects``, default false: on people and unclassified objects only); with
-    1 cm perception noise at 30 Hz the defaults keep noise from toggling behaviors. The
+    1 cm perception noise at 30 Hz the defaults keep noise from toggling behaviors.
+    ``protective_stop`` (default true): a walking robot stops when a tracked moving object
+    comes closer than its protective separation S_p of ISO/TS 15066 (its estimated approach
+    speed; the walking gait's stopping time), so that a contact finds it at standstill
+    (``StopEvent.PROTECTIVE_SEPARATION``); false: the thesis, E1 at d_stop only. The
     thresholds of sec. 4.4 are the ``[thresholds]`` table
     (:class:`~coexistence.safety.Thresholds`). Either table runs the whole framework loop."""
 
@@ -160,8 +164,11 @@ class SupervisorSection:
     rate_window: float = 0.5
     approach_rate: float = 0.05
     scale_static_objects: bool = False
+    protective_stop: bool = True
 
     def __post_init__(self) -> None:
+        _expect("protective_stop", isinstance(self.protective_stop, bool), "true or false",
+                self.protective_stop)  # fmt: skip
         _expect("scale_static_objects", isinstance(self.scale_static_objects, bool),
                 "true or false", self.scale_static_objects)  # fmt: skip
         if self.release_hysteresis < 0.0 or self.approach_rate < 0.0:
