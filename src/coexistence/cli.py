@@ -389,7 +389,7 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     assert spec is not None and spec.loader is not None
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
-    options = args.options[1:] if args.options[:1] == ["--"] else args.options
+    options: list[str] = getattr(args, "options", [])
     if options:  # the benchmark's own options: its command line
         main = getattr(module, "main", None)
         if main is None:
@@ -469,18 +469,14 @@ def build_parser() -> argparse.ArgumentParser:
     bench = sub.add_parser(
         "bench",
         help="run a shipped benchmark (benchmarks/)",
-        description="Run a shipped benchmark and print its figures (medians, p99, max, ratios).",
+        description="Run a shipped benchmark and print its figures (medians, p99, max, ratios). "
+        "Its own options follow a --, e.g. coexistence bench fullbody_walk --json -- "
+        "--replan-every 1 (the script's --help lists them).",
         epilog=_benchmark_listing(),
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     bench.add_argument("name", help="benchmark name (listed below), e.g. closed_form")
     bench.add_argument("--json", action="store_true", help="print a JSON object")
-    bench.add_argument(
-        "options",
-        nargs=argparse.REMAINDER,
-        help="the benchmark's own options after --, e.g. "
-        "coexistence bench fullbody_walk --json -- --replan-every 1",
-    )
     bench.set_defaults(func=_cmd_bench)
     campaign_command.add_parser(sub)
     export_commands.add_parsers(sub)
@@ -510,7 +506,14 @@ def _quiet_broken_pipe() -> int:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit code (see the module docstring)."""
     try:
-        args = build_parser().parse_args(argv)
+        words = list(sys.argv[1:] if argv is None else argv)
+        options: list[str] = []
+        if words[:1] == ["bench"] and "--" in words:  # the benchmark's own options
+            cut = words.index("--")
+            words, options = words[:cut], words[cut + 1 :]
+        args = build_parser().parse_args(words)
+        if args.command == "bench":
+            args.options = options
         code = int(args.func(args))
         sys.stdout.flush()
         return code

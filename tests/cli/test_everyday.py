@@ -66,6 +66,23 @@ def test_bench_help_lists_the_shipped_benchmarks(capsys: pytest.CaptureFixture[s
     assert "valid choices: " + ", ".join(names) in capsys.readouterr().err
 
 
+def test_bench_passes_its_own_options_after_a_double_dash(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    """``coexistence bench NAME --json`` keeps its flag; what follows ``--`` is the
+    benchmark's command line (here its --help, which exits before any timing)."""
+    with pytest.raises(SystemExit) as done:
+        main(["bench", "closed_form", "--json", "--", "--help"])
+    assert done.value.code == 0
+    out = capsys.readouterr().out
+    assert "usage: bench_closed_form.py" in out and "--repeat" in out
+    assert main(["bench", "campaign", "--", "--anything"]) == 2  # it takes no options
+    assert "benchmark campaign takes no options, got ['--anything']" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as refused:  # an option of the benchmark before the --
+        main(["bench", "closed_form", "--repeat", "3"])
+    assert refused.value.code == 2
+
+
 def test_run_help_names_outputs_exit_codes_and_the_out_policy(
     capsys: pytest.CaptureFixture[str],
 ) -> None:
