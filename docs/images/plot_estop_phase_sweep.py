@@ -1,6 +1,6 @@
-"""Plot the full-body emergency-stop phase sweep (docs/emergency_stop.md): falls and time to
-stop over the trigger time x motion, from the campaigns' ``episodes.jsonl``, and print the
-table (markdown) per motion.
+"""Plot the full-body emergency-stop phase sweep (docs/emergency_stop.md): falls, steps to stop
+and time to stop over the trigger time x motion, from the campaigns' ``episodes.jsonl``, and
+print the table (markdown) per motion.
 
     python docs/images/plot_estop_phase_sweep.py OUT.png --robot nao RUN_DIR [RUN_DIR ...]
 """
@@ -18,6 +18,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 MOTIONS = ("0.05 m/s", "0.10 m/s", "0.15 m/s", "turning", "sideways")
+STEP_COLORS = {0: "tab:green", 1: "tab:blue"}
+"""Marker colour per number of steps to stop (``stop.steps_to_stop``)."""
 DOUBLE_SUPPORT = {"nao": (2.9, 0.3, 0.1, 4.2), "jvrc1": (4.0, 1.0, 0.3, 8.0)}
 """Planned double supports per robot: first start (s), period (s), duration (s), end (s)."""
 
@@ -45,14 +47,19 @@ def main() -> None:
         motion, t = int(r["params"]["motion"]), float(r["params"]["stop_time"])
         m = r["metrics"]
         fell = bool(m.get("fell")) or m.get("stop_mode") != "stopped"
-        axes[0].scatter(t, motion, marker="x" if fell else "o", s=14,
-                        c="red" if fell else "tab:green")  # fmt: skip
+        steps = (m.get("stop") or {}).get("steps_to_stop")
+        color = "red" if fell else STEP_COLORS.get(steps, "black")
+        axes[0].scatter(t, motion, marker="x" if fell else "o", s=14, c=color)
         tts = m.get("time_to_stop_s")
         if tts is not None:
             axes[1].scatter(t, tts, s=10, c=f"C{motion}", label=MOTIONS[motion])
     axes[0].set_yticks(range(len(MOTIONS)), MOTIONS)
     name = "NAO" if args.robot == "nao" else "JVRC-1"
-    axes[0].set_title(f"full-body {name}: stop at rest (o) or fall / not stopped (x)")
+    axes[0].set_title(
+        f"full-body {name}: at rest after 0 steps (green) / 1 step (blue) / 2+ (black), "
+        "fall or not stopped (red x)",
+        fontsize=10,
+    )
     handles, labels = axes[1].get_legend_handles_labels()
     unique = dict(zip(labels, handles, strict=True))
     axes[1].legend(unique.values(), unique.keys(), fontsize=8, ncol=5)
