@@ -181,11 +181,12 @@ class InputMonitor:
         self._rate_max = self._limits.d_uo_rate_max
         self._rate = DistanceRateEstimator(rate_window)
         lim = self._limits
-        self._bounds = {
-            InputChannel.ROBOT_SPEED: lim.speed_max,
-            InputChannel.HUMAN_SPEED: lim.speed_max,
-            InputChannel.STOPPING_TIME: lim.stopping_time_max,
-            InputChannel.STOPPING_DISTANCE: lim.stopping_distance_max,
+        self._bounds = {  # (lowest, highest) accepted value of each optional quantity
+            InputChannel.ROBOT_SPEED: (0.0, lim.speed_max),
+            InputChannel.HUMAN_SPEED: (0.0, lim.speed_max),
+            InputChannel.STOPPING_TIME: (0.0, lim.stopping_time_max),
+            InputChannel.STOPPING_DISTANCE: (0.0, lim.stopping_distance_max),
+            InputChannel.SEPARATION_MARGIN: (-lim.d_uo_max, lim.d_uo_max),  # signed, m
         }
         self._last_t: float | None = None
         self._last_d_uo_t: float | None = None
@@ -349,25 +350,7 @@ class InputMonitor:
                 faults, InputChannel.STOPPING_DISTANCE, x.stopping_distance
             )
 
-        margin = x.separation_margin
-        if margin is not None:
-            if margin.__class__ is not float:
-                number = _real(margin)
-                if number is None:
-                    faults = _append(
-                        faults,
-                        _type_fault(InputChannel.SEPARATION_MARGIN, margin, "a number, m"),
-                    )
-                margin = number
-            if margin is not None and not -self._d_max <= margin <= self._d_max:
-                kind = FaultKind.NOT_FINITE if not math.isfinite(margin) else FaultKind.OUT_OF_RANGE
-                faults = _append(
-                    faults,
-                    InputFault(
-                        InputChannel.SEPARATION_MARGIN, kind, margin,
-                        f"finite, in [-{self._d_max}, {self._d_max}] m",
-                    ),
-                )  # fmt: skip
+        faults = self._check_optional(faults, InputChannel.SEPARATION_MARGIN, x.separation_margin)
 
         # The flags: a bool each, never absent.
         if not (
@@ -446,12 +429,13 @@ class InputMonitor:
             if number is None:
                 return _append(faults, _type_fault(channel, value, "a number or None"))
             value = number
-        bound = self._bounds[channel]
+        low, high = self._bounds[channel]
         if not math.isfinite(value):
             return _append(faults, InputFault(channel, FaultKind.NOT_FINITE, value, "finite"))
-        if value < 0.0 or value > bound:
+        if value < low or value > high:
             return _append(
-                faults, InputFault(channel, FaultKind.OUT_OF_RANGE, value, f"in [0, {bound}]")
+                faults,
+                InputFault(channel, FaultKind.OUT_OF_RANGE, value, f"in [{low:g}, {high}]"),
             )
         return faults
 
