@@ -22,13 +22,14 @@ the reachable behaviors).
 1.75, 2.0, 2.5, 3.0, 5.0 m against d_stop 0.5, d_evasion 1.2, d_footstep 1.5, d_scale 2.0,
 d_track 3.0), rates -, 0, +, r_fall 0.1, 0.3, 0.5, 0.7, 0.9 (r_fall_low 0.3, r_fall_high 0.7),
 battery 0.05, 0.15, 0.9 (l_battery_low 0.15), contact none / upper body / lower body / chain
-unknown, every task, every operator release, f_cs, f_evasion, contact established, footsteps
-adapted, robot speed below / at / above the standstill speed, the protective separation
-margin unknown / negative / positive (a stop of a moving robot; its release), and the faults of
-:data:`FAULTS`. The product is taken over the inputs the thesis makes relevant in the state
-the memory is in (:data:`RELEVANT`); every other input is varied one at a time, at every
-distance and with every task, the rest at their defaults, so that an input that must not
-matter is still seen to change nothing unsafe.
+unknown, every task, every operator release, f_cs, f_evasion, approach predicted, contact
+established, footsteps adapted, robot speed below / at / above the standstill speed, the
+protective separation margin unknown / negative / positive (a stop of a moving robot; its
+release), and the faults of :data:`FAULTS`. The product is taken over the inputs the thesis
+makes relevant in the state the memory is in (:data:`RELEVANT`); every other input is varied
+one at a time, at every distance and with every task, the rest at their defaults (the pairs
+of :data:`PAIRS` together, at every distance), so that an input that must not matter is
+still seen to change nothing unsafe.
 """
 
 from __future__ import annotations
@@ -108,6 +109,7 @@ DOMAINS: dict[str, tuple[Any, ...]] = {
     "task": tuple(TaskKind),
     "release": (None, ID, M, L),
     "f_ev": (True, False),
+    "ap": (False, True),
     "ce": (False, True),
     "fa": (False, True),
     "speed": (0.0, STANDSTILL_SPEED, 0.5),
@@ -124,6 +126,7 @@ DEFAULT: dict[str, Any] = {
     "task": TaskKind.NONE,
     "release": None,
     "f_ev": True,
+    "ap": False,
     "ce": False,
     "fa": False,
     "speed": 0.0,
@@ -137,10 +140,13 @@ RELEVANT: dict[RobotState, tuple[str, ...]] = {
     F: ("d", "r", "b", "contact", "release"),
     S: ("d", "r", "b", "contact", "release", "speed"),
 }
+#: Inputs one condition reads together, varied together where they are not in the product
+#: (the early evasion trigger: a predicted approach and a feasible maneuver).
+PAIRS: tuple[tuple[str, ...], ...] = (("ap", "f_ev"),)
 #: A stop with the protective separation latched reads its margin (its release).
 PROTECTIVE_RELEVANT = ("margin",)
 #: While stopping, the release condition of the interrupted behavior is read too (resumption).
-RESUMED: dict[Behavior | None, tuple[str, ...]] = {None: (), EV: ("f_ev",), AC: ("ce",)}
+RESUMED: dict[Behavior | None, tuple[str, ...]] = {None: (), EV: ("f_ev", "ap"), AC: ("ce",)}
 #: In falling and stopping only r_fall_high is read: r_fall at r_fall_low, at and above the high.
 OVERRIDE_R = (0.3, 0.7, 0.9)
 
@@ -156,6 +162,7 @@ FAULTS: dict[str, tuple[str, Any]] = {
     "d_uo_rate NaN": ("d_uo_rate", math.nan),
     "f_uc missing": ("f_uc", None),
     "f_evasion str": ("f_evasion", "yes"),
+    "approach_predicted missing": ("approach_predicted", None),
     "f_cs missing": ("f_cs", None),
     "operator release falling": ("operator_release", F),
     "task str": ("task", "walk"),
@@ -183,6 +190,7 @@ class Input:
     task: TaskKind
     release: RobotState | None
     f_ev: bool
+    ap: bool
     ce: bool
     fa: bool
     speed: float
@@ -204,6 +212,7 @@ class Input:
             task=self.task,
             operator_release=self.release,
             f_evasion=self.f_ev,
+            approach_predicted=self.ap,
             d_uo_rate=self.rate,
             contact_established=self.ce,
             footsteps_adapted=self.fa,
@@ -221,7 +230,8 @@ class Input:
             f"d_uo={self.d} rate={self.rate} r_fall={self.r} l_battery={self.b} "
             f"f_uc={f_uc}{'/' + chain.value if chain else ''} f_cs={self.f_cs} "
             f"task={self.task.value} release={self.release.value if self.release else None} "
-            f"f_evasion={self.f_ev} contact_established={self.ce} footsteps_adapted={self.fa} "
+            f"f_evasion={self.f_ev} approach_predicted={self.ap} "
+            f"contact_established={self.ce} footsteps_adapted={self.fa} "
             f"speed={self.speed} separation_margin={self.margin}"
         )
         if self.fault is not None:
@@ -247,6 +257,7 @@ class Effective:
     chain: KinematicChain | None
     f_cs: bool
     f_ev: bool
+    ap: bool
     ce: bool
     fa: bool
     rate_negative: bool
@@ -287,6 +298,7 @@ class Effective:
             chain=x.contact[1] if f_uc and ok("contact_chain") else None,
             f_cs=x.f_cs and ok("f_cs"),
             f_ev=x.f_ev or not ok("f_evasion"),
+            ap=x.ap and ok("approach_predicted"),
             ce=x.ce and ok("contact_established"),
             fa=x.fa and ok("footsteps_adapted"),
             rate_negative=ok("d_uo_rate") and x.rate < 0.0,
@@ -357,6 +369,13 @@ def inputs_for(memory: SupervisorState, reduced: bool = False) -> list[Input]:
             continue
         for value, d, task in itertools.product(DOMAINS[name], DOMAINS["d"], DOMAINS["task"]):
             add({**base, name: value, "d": d, "task": task})
+    for pair in PAIRS:  # inputs read together, varied together
+        if set(pair) <= set(relevant):
+            continue
+        for values, d in itertools.product(
+            itertools.product(*(DOMAINS[name] for name in pair)), DOMAINS["d"]
+        ):
+            add({**base, **dict(zip(pair, values, strict=True)), "d": d})
     # Faults: the held values are those of the last valid sample, taken equal to the values
     # given in this one (so the effective d_uo, r_fall, l_battery are the same whichever
     # channel is corrupted), over the inputs a stop reads.
@@ -534,11 +553,14 @@ def check_edge(
     # Emergency stop: E1/E2/E3 (and faults) imply stopping or falling in the same tick.
     if present:
         need(q in (S, F), "a stop condition present leads to stopping or falling, same tick")
-    evasion_trigger = p is ID and TH.d_stop < d < TH.d_evasion and e.rate_negative
+    thesis_trigger = p is ID and TH.d_stop < d < TH.d_evasion and e.rate_negative
+    # The early trigger: an approach predicted that a feasible maneuver avoids.
+    predicted_trigger = p is ID and TH.d_stop < d < TH.d_track and e.ap and f_ev
+    evasion_trigger = thesis_trigger or predicted_trigger
     # Add contact is tried first (docs/supervisor.md); it is not re-triggered once established.
     add_contact_first = add_contact_trigger and not e.ce
     # An evasion known to be infeasible: active, or about to start (no stop condition first).
-    infeasible = not f_ev and (P.ev or (evasion_trigger and not add_contact_first and not present))
+    infeasible = not f_ev and (P.ev or (thesis_trigger and not add_contact_first and not present))
     if q is S and p is not S:
         need(bool(present) or infeasible, "no stop without a stop condition")
         expected = set(present)
@@ -608,7 +630,7 @@ def check_edge(
         if cleared and not present and speed <= STANDSTILL_SPEED and r <= TH.r_fall_high:
             stop = pre.stop
             expected_state = stop.previous_state
-            if stop.previous_behavior is EV and d > TH.d_evasion:
+            if stop.previous_behavior is EV and d > TH.d_evasion and not e.ap:
                 expected_state = ID
             elif stop.previous_behavior is EV and not f_ev:
                 expected_state = S
@@ -625,7 +647,7 @@ def check_edge(
         d > TH.d_track,
         d > TH.d_footstep or e.fa,
         d > TH.scale_distance,
-        d > TH.d_evasion or not f_ev,
+        (d > TH.d_evasion and not e.ap) or not f_ev,
         e.ce,
     )
     resumed = pre.stop.previous_behavior if p is S and pre.stop is not None else None
@@ -650,7 +672,10 @@ def check_edge(
     if q in (M, L) and d < TH.scale_distance:
         need(A.sc, "manipulation / locomotion below d_scale: scaling")
     if P.ev and not A.ev and q not in (F, S):
-        need(q is ID and d > TH.d_evasion, "evasion is released to idle when d_uo > d_evasion")
+        need(
+            q is ID and d > TH.d_evasion and not e.ap,
+            "evasion is released to idle when d_uo > d_evasion and no approach is predicted",
+        )
     if P.ev and q is not F and not f_ev:
         need(q is S, "f_evasion = FALSE invokes the emergency stop")
     if P.ac and not A.ac and q not in (F, S):

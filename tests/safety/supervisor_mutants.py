@@ -126,6 +126,35 @@ MUTANTS: tuple[Mutant, ...] = (
         "if d_stop < d < self._d_evasion:",
     ),
     Mutant(
+        "evasion released while an approach is predicted",
+        "            if d > self._d_evasion + self._hysteresis and not x.approach_predicted:\n"
+        "                self._release_holding",
+        "            if d > self._d_evasion + self._hysteresis:\n"
+        "                self._release_holding",
+    ),
+    Mutant(
+        "evasion resumed to idle while an approach is predicted",
+        "            if d > self._d_evasion + self._hysteresis and not x.approach_predicted:\n"
+        "                self._go_operational",
+        "            if d > self._d_evasion + self._hysteresis:\n"
+        "                self._go_operational",
+    ),
+    Mutant(
+        "early evasion although infeasible",
+        "and x.approach_predicted and x.f_evasion:",
+        "and x.approach_predicted:",
+    ),
+    Mutant(
+        "early evasion outside idle",
+        "if state is _IDLE and d_stop < d < self._d_track and x.approach_predicted",
+        "if d_stop < d < self._d_track and x.approach_predicted",
+    ),
+    Mutant(
+        "early evasion beyond d_track",
+        "d_stop < d < self._d_track and x.approach_predicted",
+        "d_stop < d and x.approach_predicted",
+    ),
+    Mutant(
         "evasion released at d_uo == d_evasion",
         "        if holding is Behavior.EVASION:\n            if d > self._d_evasion",
         "        if holding is Behavior.EVASION:\n            if d >= self._d_evasion",

@@ -29,8 +29,9 @@ E1, E2, E3 = StopEvent.E1, StopEvent.E2, StopEvent.E3
 MW = StopEvent.MOTION_WHILE_STOPPED
 
 #: The operational memory families ch. 4 allows with d_evasion < d_footstep < d_scale < d_track
-#: (tracking only in idle; evasion inside d_evasion, so with scaling; add contact in
-#: manipulation, from idle or from manipulation), written from the thesis, not from a run.
+#: (tracking only in idle; evasion inside d_evasion, so with scaling, or, triggered early by a
+#: predicted approach, anywhere inside d_track; add contact in manipulation, from idle or from
+#: manipulation), written from the thesis, not from a run.
 FAMILIES = {
     (ID, frozenset()),
     (ID, frozenset({TR})),
@@ -41,6 +42,7 @@ FAMILIES = {
     (L, frozenset()),
     (L, frozenset({SC})),
     (L, frozenset({FS, SC})),
+    (L, frozenset({EV})),
     (L, frozenset({EV, SC})),
     (L, frozenset({EV, FS, SC})),
     (F, frozenset({SF})),

@@ -343,6 +343,48 @@ def test_evasion_not_started_when_already_infeasible(drv: Driver) -> None:
     assert drv.tick(d_uo=1.3).state is IDLE, "released like the evasion: d_uo > d_evasion"
 
 
+def test_early_evasion_on_a_predicted_approach_inside_d_track(drv: Driver) -> None:
+    """The early trigger: idle, d_stop < d_uo < d_track, an approach predicted and a feasible
+    maneuver start the evasion, whatever the rate; beyond d_track or infeasible it does not."""
+    assert drv.tick(d_uo=3.1, approach_predicted=True).state is IDLE  # beyond d_track
+    assert drv.tick(d_uo=2.5, approach_predicted=True, f_evasion=False).state is IDLE
+    out = drv.tick(d_uo=2.5, d_uo_rate=0.0, approach_predicted=True)
+    assert out.state is LOCO and Behavior.EVASION in out.behaviors
+    (event,) = [e for e in out.events if e.kind is EventKind.STATE_CHANGED]
+    assert event.cause is Cause.APPROACH_PREDICTED
+
+
+def test_early_evasion_released_once_no_approach_is_predicted(drv: Driver) -> None:
+    drv.tick(d_uo=2.5, approach_predicted=True)
+    assert drv.tick(d_uo=2.4, approach_predicted=True).state is LOCO  # held beyond d_evasion
+    out = drv.tick(d_uo=2.4)
+    assert out.state is IDLE and Behavior.EVASION not in out.behaviors
+    drv.tick(d_uo=2.0, approach_predicted=True)
+    assert drv.tick(d_uo=1.0).state is LOCO, "inside d_evasion the thesis release holds it"
+    assert drv.tick(d_uo=1.3).state is IDLE
+
+
+def test_early_evasion_never_starts_outside_idle(drv: Driver) -> None:
+    to_state(drv, LOCO)
+    out = drv.tick(d_uo=2.5, approach_predicted=True, task=TaskKind.WALKING_GOAL)
+    assert Behavior.EVASION not in out.behaviors
+
+
+def test_evasion_resumed_after_e1_while_an_approach_is_predicted(drv: Driver) -> None:
+    drv.tick(d_uo=2.5, approach_predicted=True)
+    assert drv.tick(d_uo=0.3, approach_predicted=True).state is STOPPING
+    out = drv.tick(d_uo=2.0, approach_predicted=True)
+    assert out.state is LOCO and Behavior.EVASION in out.behaviors
+    drv.tick(d_uo=0.3)
+    assert drv.tick(d_uo=2.0).state is IDLE, "no approach predicted: released to idle"
+
+
+def test_a_bad_approach_prediction_is_an_input_fault(drv: Driver) -> None:
+    out = drv.tick(d_uo=2.5, approach_predicted=None)
+    assert out.state is STOPPING and out.faults
+    assert out.faults[0].channel.value == "approach_predicted"
+
+
 def test_add_contact_not_resumed_after_e1_release_when_established(drv: Driver) -> None:
     """The add-contact resumption reads its release: with the contact in place, back to the
     initial state."""

@@ -62,11 +62,29 @@ def test_the_recorded_separation_is_the_disc_clearance_at_every_tick() -> None:
 
 
 def test_a_slow_walker_at_it_is_infeasible_at_d_evasion_1_m() -> None:
-    """From 1.4 m (centre) a 0.3 m/s walker passes a sidestepping NAO at 0.21 m: below
-    S_p = 0.38 m (docs/evasion.md), so the robot stands and the walker walks into it."""
-    m = run(encounter(90.0, 0.3, **{"scenario.duration": 20.0})).metrics_json()
+    """With the thesis trigger (d_uo < d_evasion): from 1.4 m (centre) a 0.3 m/s walker
+    passes a sidestepping NAO at 0.21 m: below S_p = 0.38 m (docs/evasion.md), so the robot
+    stands and the walker walks into it."""
+    table = encounter(90.0, 0.3, **{"scenario.duration": 20.0, "evasion.trigger": "distance"})
+    m = run(table).metrics_json()
     assert m["evasions"] == 0 and m["evasion_choices"] == {"infeasible": 1}
     assert m["contact_at_standstill"] and not m["contact_while_moving"]
+
+
+@pytest.mark.parametrize("angle", [0.0, 90.0, 180.0])
+def test_a_slow_walker_at_it_is_evaded_on_the_predicted_trigger(angle: float) -> None:
+    """The base's early trigger: the same walker, predicted from d_track (2.5 m) to come
+    within 0.5 m, is evaded before it reaches d_evasion and never comes within its S_p of
+    0.38 m (0.3 m/s; docs/evasion.md), the robot moving or not."""
+    m = run(encounter(angle, 0.3, **{"scenario.duration": 22.0})).metrics_json()
+    start = m["transitions"][0]
+    assert start["behavior"] == "evasion" and "approach predicted" in start["cause"]
+    # at the trigger the walker was still outside d_evasion = 1 m: 4 m - 0.3 m/s * t - 0.4 m
+    assert 4.0 - 0.3 * start["time"] - 0.4 > 1.0
+    assert m["evasions"] >= 1 and m["infeasible_evasions"] == 0
+    assert m["contact_while_moving"] is False and m["contact_at_standstill"] is False
+    assert m["min_separation_overall_m"] > 0.38
+    assert m["final_state"] == "idle" and m["ended_stopped_clear"] is False
 
 
 @pytest.mark.parametrize("angle", [0.0, 90.0, 180.0])
@@ -79,6 +97,7 @@ def test_a_slow_walker_at_it_is_evaded_from_d_evasion_2_m(angle: float) -> None:
             "thresholds.d_evasion": 2.0,
             "thresholds.d_footstep": 2.0,
             "thresholds.d_track": 3.0,
+            "evasion.trigger": "distance",
         },
     )
     m = run(table).metrics_json()
@@ -94,3 +113,16 @@ def test_the_new_metrics_are_known_to_expectations() -> None:
     table["expect"] = [{"kind": "metric", "key": "min_separation_overal_m", "min": 0.0}]
     with pytest.raises(ScenarioError):
         check_metric_keys(parse_scenario(table, source="t"))
+
+
+@pytest.mark.parametrize(
+    ("extra", "named"),
+    [
+        ({"evasion.choice": "thesis"}, "trigger"),
+        ({"evasion.trigger_clearance": 0.2}, "trigger_clearance"),  # at d_stop
+        ({"evasion.trigger_clearance": -1.0}, "trigger_clearance"),
+    ],
+)
+def test_a_predicted_trigger_it_cannot_use_is_refused(extra: dict, named: str) -> None:
+    with pytest.raises(ScenarioError, match=named):
+        run(encounter(0.0, 0.3, **{"scenario.duration": 1.0, **extra}))

@@ -113,16 +113,19 @@ def test_the_contact_force_on_a_person_points_away_from_the_robot() -> None:
 
 
 def _walk_into_stopped_robot() -> Scenario:
-    """The `encounters_fullbody` base with one "line" person from 2.5 m ahead at 0.3 m/s: the
-    evasion is infeasible, the robot stops (a stop from locomotion, A4) and stands when the
-    person walks into it at about 7.3 s; 10 s."""
+    """The `encounters_fullbody` base with the thesis trigger (d_uo < d_evasion) and one
+    "line" person from 2.5 m ahead at 0.3 m/s: the evasion is infeasible, the robot stops (a
+    stop from locomotion, A4) and stands when the person walks into it at about 7.3 s; 10 s.
+    (With the base's predicted trigger the robot evades that walker.)"""
     path = files("coexistence.data") / "campaigns" / "bases" / "encounter_fullbody.toml"
     base = load_scenario(str(path))
     person = dataclasses.replace(
         base.humans[0], start=(2.5, 0.0), velocity=(-SPEED, 0.0), goal=(-4.0, 0.0), speed=SPEED
     )
     section = dataclasses.replace(base.scenario, duration=10.0)
-    return dataclasses.replace(base, scenario=section, humans=(person,))
+    assert base.evasion is not None
+    evasion = dataclasses.replace(base.evasion, trigger="distance")
+    return dataclasses.replace(base, scenario=section, humans=(person,), evasion=evasion)
 
 
 def test_a_person_who_walks_into_the_stopped_robot_meets_compliant_arms_and_it_stays_up(

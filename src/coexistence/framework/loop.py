@@ -70,7 +70,9 @@ from coexistence.behaviors.evasion.choice import (
     EvasionSafety,
     choose_maneuver,
     forecast,
+    predicts_approach,
     recheck,
+    standing_forecast,
 )
 from coexistence.behaviors.evasion.feasibility import MapClearance
 from coexistence.behaviors.footstep_adaptation import (
@@ -434,6 +436,11 @@ class FrameworkLoop:
         )
         """The velocity estimates of every perceived object within d_track (None: off)."""
         self._rechecked_at: float | None = None
+        self._predicted_at: float | None = None  # perception sample of the early trigger
+        self._predicted = False
+        self._infeasible_at = -math.inf  # when the early trigger last found no maneuver
+        # the early trigger's choice: (time s, choice, seconds it took)
+        self._ready: tuple[float, EvasionChoice, float] | None = None
         self._monitor_separation = True
         self.static_map = StaticObjectMap(evasion.static_map)
         """The static objects mapped after they stopped the robot."""
@@ -544,6 +551,7 @@ class FrameworkLoop:
             task=task,
             operator_release=op.operator_release,
             f_evasion=self._f_evasion,
+            approach_predicted=self._approach_predicted(t, state),
             objects=objects,
             robot_speed=float(np.linalg.norm(state.com_velocity)),
             separation_margin=margin,
@@ -981,14 +989,51 @@ class FrameworkLoop:
             return False
         return True
 
-    def _choose(self, t: float, state: LipState) -> EvasionManeuver | None:
-        """The maneuver of the predicted closest approach (None: infeasible)."""
+    def _approach_predicted(self, t: float, state: LipState) -> bool:
+        """``SafetyInputs.approach_predicted``, the early trigger (``EvasionSafety.
+        trigger_clearance``), once per perception sample: a person predicted within the
+        trigger clearance of the robot standing where its CoM is, and, unless a maneuver is
+        in progress, a maneuver feasible against the map and S_p (kept for :meth:`_choose`
+        in the same tick; after none was, chosen again ``trigger_retry`` later). Walking a
+        task, it is not read: False."""
+        safety = self.evasion.safety
+        if safety is None or safety.trigger_clearance is None or self.people is None:
+            return False
+        evading = self._maneuver is not None or self._evading is not None
+        if self._walk is not None and not evading:
+            return False
+        sample = self.people.last_sample
+        if sample == self._predicted_at:
+            return self._predicted
+        self._predicted_at = sample
+        people = self.people.estimates(t)
+        xy = np.asarray(self.robot.world_com[:2], dtype=float)
+        predicted = predicts_approach(standing_forecast(t, xy, people, safety), people, safety)
+        if predicted and not evading:
+            if t < self._infeasible_at + safety.trigger_retry:
+                self._predicted = False
+                return False
+            clock = time.perf_counter()
+            choice = self._choice(t, state)
+            self._ready = (t, choice, time.perf_counter() - clock)
+            predicted = choice.maneuver is not None and (
+                check_feasibility(
+                    choice.maneuver, self.evasion.map_obstacles, clearance=self.evasion.clearance
+                ).f_evasion
+            )
+            if not predicted:
+                self._infeasible_at = t
+        self._predicted = predicted
+        return predicted
+
+    def _choice(self, t: float, state: LipState) -> EvasionChoice:
+        """The predicted choice at ``t`` (s) (:func:`choose_maneuver`)."""
         assert self.evasion.safety is not None and self.people is not None
         left, right = self.feet
         pose = np.array(
             [*(0.5 * (left.position + right.position)), mean_angle([left.yaw, right.yaw])]
         )
-        choice = choose_maneuver(
+        return choose_maneuver(
             self.people.estimates(t),
             t=t,
             robot_pose=pose,
@@ -999,6 +1044,13 @@ class FrameworkLoop:
             safety=self.evasion.safety,
             path=self.evasion.path,
         )
+
+    def _choose(self, t: float, state: LipState) -> EvasionManeuver | None:
+        """The maneuver of the predicted closest approach (None: infeasible); the early
+        trigger's choice when it was made in this tick."""
+        ready = self._ready
+        choice = ready[1] if ready is not None and ready[0] == t else self._choice(t, state)
+        self._ready = None
         self.stats.choices.append((t, choice))
         if choice.outcome is not ChoiceOutcome.THESIS:
             _log.info("t = %.2f s: evasion %s", t, choice.outcome.value)
@@ -1007,7 +1059,9 @@ class FrameworkLoop:
     def _plan(self, t: float, state: LipState, track: Track) -> bool:
         left, right = self.feet
         pose = (*(0.5 * (left.position + right.position)), mean_angle([left.yaw, right.yaw]))
-        clock = time.perf_counter()
+        ready = self._ready
+        # a choice the early trigger made in this tick counts in the response time
+        clock = time.perf_counter() - (ready[2] if ready is not None and ready[0] == t else 0.0)
         try:
             if self.evasion.safety is not None:
                 chosen = self._choose(t, state)

@@ -32,6 +32,7 @@ class Cause(Enum):
     STOP_CLEARED = "stop release condition met"
     OPERATOR_RELEASE = "operator release"
     APPROACHING = "d_stop < d_uo < d_evasion and d_uo_rate < 0"
+    APPROACH_PREDICTED = "d_stop < d_uo < d_track, approach predicted and f_evasion"
     EVASION_AREA_LEFT = "d_uo > d_evasion"
     CONTACT_NEEDED = "r_fall_low < r_fall < r_fall_high and f_cs"
     CONTACT_ESTABLISHED = "additional contact established"

@@ -13,10 +13,10 @@ Checked every tick, before any behavior is evaluated:
   is a ``TaskKind`` and the contact chain a ``KinematicChain`` (or ``None``);
 - every value has its type: a number (``int``, ``float`` or a NumPy scalar, never a ``bool``)
   for the numeric quantities, a ``bool`` for the flags ``f_cs``, ``f_uc``, ``f_evasion``,
-  ``contact_established``, ``footsteps_adapted``, a tuple of ``UnexpectedObject`` for
-  ``objects``, a ``ContactSurface`` or ``None`` for ``contact_surface``. A string, list, dict or
-  other object is ``WRONG_TYPE``; a flag that is ``None`` is ``MISSING`` (a flag is never read
-  as "false" when it is absent).
+  ``approach_predicted``, ``contact_established``, ``footsteps_adapted``, a tuple of
+  ``UnexpectedObject`` for ``objects``, a ``ContactSurface`` or ``None`` for
+  ``contact_surface``. A string, list, dict or other object is ``WRONG_TYPE``; a flag that is
+  ``None`` is ``MISSING`` (a flag is never read as "false" when it is absent).
 
 Each violation is reported as an :class:`InputFault`; the supervisor latches a stop with
 :attr:`~coexistence.safety.states.StopEvent.INPUT_FAULT` and logs the faults. A faulty value is
@@ -68,6 +68,7 @@ class InputChannel(Enum):
     F_CS = "f_cs"
     F_UC = "f_uc"
     F_EVASION = "f_evasion"
+    APPROACH_PREDICTED = "approach_predicted"
     CONTACT_ESTABLISHED = "contact_established"
     FOOTSTEPS_ADAPTED = "footsteps_adapted"
     OBJECTS = "objects"
@@ -357,6 +358,7 @@ class InputMonitor:
             x.f_uc.__class__ is bool
             and x.f_cs.__class__ is bool
             and x.f_evasion.__class__ is bool
+            and x.approach_predicted.__class__ is bool
             and x.contact_established.__class__ is bool
             and x.footsteps_adapted.__class__ is bool
         ):
@@ -466,6 +468,7 @@ def _check_flags(faults: list[InputFault] | None, x: SafetyInputs) -> list[Input
         (InputChannel.F_UC, x.f_uc),
         (InputChannel.F_CS, x.f_cs),
         (InputChannel.F_EVASION, x.f_evasion),
+        (InputChannel.APPROACH_PREDICTED, x.approach_predicted),
         (InputChannel.CONTACT_ESTABLISHED, x.contact_established),
         (InputChannel.FOOTSTEPS_ADAPTED, x.footsteps_adapted),
     ):
@@ -506,6 +509,7 @@ _NEUTRAL: dict[InputChannel, tuple[str, object]] = {
     InputChannel.F_CS: ("f_cs", False),
     InputChannel.F_UC: ("f_uc", False),
     InputChannel.F_EVASION: ("f_evasion", True),
+    InputChannel.APPROACH_PREDICTED: ("approach_predicted", False),
     InputChannel.CONTACT_ESTABLISHED: ("contact_established", False),
     InputChannel.FOOTSTEPS_ADAPTED: ("footsteps_adapted", False),
     InputChannel.OBJECTS: ("objects", ()),

@@ -121,7 +121,12 @@ class SafetyInputs:
         task: the nominal task currently commanded.
         operator_release: the operator's release command, carrying the state the operator
             resets the robot to (idle, manipulation or locomotion); ``None`` if not pressed.
-        f_evasion: the evasion maneuver in progress is still feasible (read during evasion).
+        f_evasion: the evasion maneuver in progress is still feasible (read during evasion);
+            in idle, whether the maneuver an evasion would start is feasible.
+        approach_predicted: an object within d_track is predicted, at its estimated
+            velocity, to come within d_stop of the robot standing where it is (the early
+            evasion trigger, docs/supervisor.md; read in idle and during evasion). Leave it
+            false for the thesis rule (evasion on ``d_uo < d_evasion`` alone).
         d_uo_rate: time derivative of ``d_uo``, m/s; estimated from the history if ``None``.
         contact_established: the additional support contact requested by add contact is in
             place (release condition of add contact).
@@ -155,6 +160,7 @@ class SafetyInputs:
     task: TaskKind = TaskKind.NONE
     operator_release: RobotState | None = None
     f_evasion: bool = True
+    approach_predicted: bool = False
     d_uo_rate: float | None = None
     contact_established: bool = False
     footsteps_adapted: bool = False

@@ -22,18 +22,22 @@ at most one transition happens per tick):
    touched upper-body chain is made compliant). Release: when every
    latched event is cleared -- E1 by ``d_uo > d_stop`` (back to the previous state, resuming
    an interrupted evasion / add contact unless its own release holds in that tick: evasion
-   with ``d_uo > d_evasion`` -> idle, with ``f_evasion = FALSE`` -> the stop stays with
-   evasion-infeasible latched; add contact established -> its initial state),
+   with ``d_uo > d_evasion`` and no approach predicted -> idle, with ``f_evasion = FALSE``
+   -> the stop stays with evasion-infeasible latched; add contact established -> its initial
+   state),
    evasion-infeasible by ``d_uo > d_evasion`` (to idle), the protective separation like E1
    once ``separation_margin`` is above the release hysteresis (or no longer monitored),
    E2/E3/faults only by the operator (to the operator's state); an operator release is
    refused while any stop condition is present;
 4. state-changing proactive behaviors: while evasion is active it is released to idle when
-   ``d_uo > d_evasion``; while add contact is active it is released to its initial state when
-   the contact is established. Otherwise add contact (idle or manipulation:
-   ``r_fall_low < r_fall < r_fall_high`` and ``f_cs`` and the contact is not already in place)
-   and then evasion (idle: ``d_stop < d_uo < d_evasion`` and ``d_uo_rate < 0``) may start
-   (with ``f_evasion = FALSE`` already, its release holds: the stop, evasion-infeasible);
+   ``d_uo > d_evasion`` and no approach is predicted; while add contact is active it is
+   released to its initial state when the contact is established. Otherwise add contact
+   (idle or manipulation: ``r_fall_low < r_fall < r_fall_high`` and ``f_cs`` and the contact
+   is not already in place) and then evasion (idle: ``d_stop < d_uo < d_evasion`` and
+   ``d_uo_rate < 0``) may start (with ``f_evasion = FALSE`` already, its release holds: the
+   stop, evasion-infeasible), or start early (idle: ``d_stop < d_uo < d_track``,
+   ``approach_predicted`` and ``f_evasion``: a predicted approach that a feasible maneuver
+   avoids; with the input false, the thesis rule);
 5. nominal task: with no behavior holding the state, the state follows the task (none ->
    idle, manipulation -> manipulation, walking goal / reference velocity -> locomotion);
 6. self-loop proactive behaviors, on the state reached this tick: visual tracking (idle only),
@@ -591,7 +595,7 @@ class SafetySupervisor:
         state = self._state
         holding = self._holding
         if holding is Behavior.EVASION:
-            if d > self._d_evasion + self._hysteresis:
+            if d > self._d_evasion + self._hysteresis and not x.approach_predicted:
                 self._release_holding(Cause.EVASION_AREA_LEFT)
             return
         if holding is Behavior.ADD_CONTACT:
@@ -614,6 +618,10 @@ class SafetySupervisor:
                 else:  # the maneuver is already known to be infeasible: its release, a stop
                     self._enter_stopping({_EVASION_INFEASIBLE}, x, ())
                 return
+        if state is _IDLE and d_stop < d < self._d_track and x.approach_predicted and x.f_evasion:
+            # the early trigger: an approach predicted that a feasible maneuver avoids
+            self._start_holding(Behavior.EVASION, _LOCO, _IDLE, Cause.APPROACH_PREDICTED)
+            return
         nominal = _NOMINAL.get(x.task, state)
         if nominal is not state:
             self._transition(nominal, None, Cause.TASK_CHANGED)
@@ -765,12 +773,12 @@ class SafetySupervisor:
 
     def _resume(self, stop: StopStatus, x: SafetyInputs, d: float) -> None:
         """E1 release: back to the state before the stop, the interrupted behavior resumed
-        unless its own release condition holds now (evasion: ``d_uo > d_evasion`` -> idle,
-        ``f_evasion = FALSE`` -> the stop stays, evasion-infeasible latched; add contact:
-        contact established -> its initial state)."""
+        unless its own release condition holds now (evasion: ``d_uo > d_evasion`` and no
+        approach predicted -> idle, ``f_evasion = FALSE`` -> the stop stays,
+        evasion-infeasible latched; add contact: contact established -> its initial state)."""
         behavior = stop.previous_behavior
         if behavior is Behavior.EVASION:
-            if d > self._d_evasion + self._hysteresis:
+            if d > self._d_evasion + self._hysteresis and not x.approach_predicted:
                 self._go_operational(_IDLE, Behavior.EMERGENCY_STOP, Cause.STOP_CLEARED)
                 return
             if not x.f_evasion:

@@ -290,9 +290,17 @@ def evasion_safety(
     perception latency + perception period + control period, Z_d = 3 noise_std, C = 0 (people
     are footprint discs), Z_r = 1 cm; T_s = two steps of the evasion gait (the step in
     progress completes, one step brings the feet together: ``PlannedGait.stopped_at``); the
-    tracker with the perception's noise and latency over d_track."""
+    tracker with the perception's noise and latency over d_track; with ``[evasion] trigger =
+    "predicted"`` the early trigger at ``trigger_clearance`` (above d_stop)."""
     perception = scenario.perception_section()
     th = scenario.supervisor_config().thresholds
+    section = scenario.evasion or EvasionSection()
+    trigger = section.trigger_clearance if section.trigger == "predicted" else None
+    if trigger is not None and not trigger > th.d_stop:
+        raise ScenarioError(
+            scenario.source, "evasion.trigger_clearance",
+            f"expected a clearance above d_stop = {th.d_stop} m, got {trigger} m",
+        )  # fmt: skip
     separation = SeparationParameters(
         reaction_time=perception.latency + 1.0 / perception.rate
         + scenario.scenario.control_period,
@@ -301,7 +309,10 @@ def evasion_safety(
         robot_uncertainty=0.01,
     )  # fmt: skip
     safety = EvasionSafety(
-        separation, stopping_time=2.0 * params.timing.step_duration, d_stop=th.d_stop
+        separation,
+        stopping_time=2.0 * params.timing.step_duration,
+        d_stop=th.d_stop,
+        trigger_clearance=trigger,
     )
     tracking = VelocityFilterParameters(
         position_noise=max(perception.noise_std, 1e-3), latency=perception.latency,

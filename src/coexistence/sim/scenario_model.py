@@ -208,11 +208,19 @@ class EvasionSection:
     (sec. 5.1.1); ``"predicted"``: every person within d_track, their estimated velocities,
     the maneuver of the largest predicted clearance and the protective separation S_p of
     ISO/TS 15066 before and during the maneuver (docs/evasion.md, issue #15).
+
+    ``trigger = "distance"``: the evasion starts when ``d_uo < d_evasion`` and falls (the
+    thesis); ``"predicted"`` (needs ``choice = "predicted"``): also inside d_track, as soon
+    as a person whose velocity is known is predicted, at constant velocity, to come within
+    ``trigger_clearance`` (m, above d_stop) of the robot standing still, and a maneuver that
+    keeps S_p exists; the evasion then holds until no approach is predicted either.
     """
 
     strategy: Literal["move_aside", "move_back"] = "move_aside"
     path: Literal["planning", "mpc"] | None = None
     choice: Literal["thesis", "predicted"] = "thesis"
+    trigger: Literal["distance", "predicted"] = "distance"
+    trigger_clearance: float = 0.5
     speed: float = 0.04
     k: float = 0.2
     step_size: float = 0.08
@@ -229,6 +237,11 @@ class EvasionSection:
             _expect(key, value is None or value > 0.0, f"a number > 0 ({unit})", value)
         for key in ("straight_distance", "initial_double_support", "map_clearance"):
             _expect(key, getattr(self, key) >= 0.0, "a number >= 0 (m, s)", getattr(self, key))
+        _expect("trigger_clearance", self.trigger_clearance > 0.0, "a number > 0 (m)",
+                self.trigger_clearance)  # fmt: skip
+        _expect("trigger", self.trigger == "distance" or self.choice == "predicted",
+                '"distance" with choice = "thesis" (the predicted trigger needs choice = '
+                '"predicted")', self.trigger)  # fmt: skip
 
 
 @dataclass(frozen=True)

@@ -98,6 +98,13 @@ class EvasionSafety:
         approach_tolerance: how much the thesis maneuver may shrink the distance to a
             person's current position (m, the CoM's sway) and still count as not stepping
             towards it, >= 0.
+        trigger_clearance: the early trigger (:func:`predicts_approach`): a person whose
+            velocity is known and whose predicted clearance to the robot standing where it
+            is falls below this (m) within the horizon is a predicted approach, which starts
+            the evasion inside d_track when a maneuver is feasible (``SafetyInputs.
+            approach_predicted``); None: off, the evasion starts at d_evasion (the thesis).
+        trigger_retry: after the early trigger found no feasible maneuver, the time (s)
+            before it chooses again (a choice costs tens of milliseconds), >= 0.
     """
 
     separation: SeparationParameters
@@ -111,6 +118,8 @@ class EvasionSafety:
     speed_sigmas: float = 1.0
     check_window: float = 3.0
     approach_tolerance: float = 0.03
+    trigger_clearance: float | None = None
+    trigger_retry: float = 0.2
 
     def __post_init__(self) -> None:
         require_non_negative("stopping_time (s)", self.stopping_time)
@@ -120,6 +129,12 @@ class EvasionSafety:
         require_non_negative("speed_sigmas", self.speed_sigmas)
         require_positive("check_window (s)", self.check_window)
         require_non_negative("approach_tolerance (m)", self.approach_tolerance)
+        require_non_negative("trigger_retry (s)", self.trigger_retry)
+        if self.trigger_clearance is not None and not self.trigger_clearance > self.d_stop:
+            raise ParameterError(
+                f"trigger_clearance must exceed d_stop = {self.d_stop} m (a predicted approach "
+                f"that stops short of the stop area is none), got {self.trigger_clearance}"
+            )
         if self.headings < 4:
             raise ParameterError(f"headings must be >= 4, got {self.headings}")
         if not self.straight_distances or min(self.straight_distances) < 0.0:
@@ -273,6 +288,22 @@ def standing_forecast(
     times = horizon_times(t, safety)
     xy = np.tile(np.asarray(robot_xy, dtype=float)[:2], (times.size, 1))
     return forecast(times, xy, np.zeros_like(xy), np.zeros(times.size, dtype=bool), people, safety)
+
+
+def predicts_approach(
+    standing: ClearanceForecast, people: Sequence[PersonEstimate], safety: EvasionSafety
+) -> bool:
+    """The early trigger (``trigger_clearance``): whether ``standing`` (the robot standing
+    where it is, :func:`standing_forecast`) brings a person whose velocity is known (at
+    least ``min_observations`` samples) within ``trigger_clearance`` (m) over the horizon."""
+    limit = safety.trigger_clearance
+    if limit is None:
+        return False
+    for i, person in enumerate(people):
+        known = person.observations >= safety.min_observations
+        if known and standing.clearance[:, i].min() < limit:
+            return True
+    return False
 
 
 def maneuver_forecast(
