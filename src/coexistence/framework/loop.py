@@ -438,6 +438,7 @@ class FrameworkLoop:
         self._rechecked_at: float | None = None
         self._predicted_at: float | None = None  # perception sample of the early trigger
         self._predicted = False
+        self._evasion_active = False  # the supervisor's evasion, last tick
         self._infeasible_at = -math.inf  # when the early trigger last found no maneuver
         # the early trigger's choice: (time s, choice, seconds it took)
         self._ready: tuple[float, EvasionChoice, float] | None = None
@@ -557,6 +558,7 @@ class FrameworkLoop:
             separation_margin=margin,
         )
         out = self.supervisor.tick(inputs)
+        self._evasion_active = Behavior.EVASION in out.behaviors
         # the margin matters (next tick) while the robot walks or manipulates, and to release
         # a stop it caused
         stop = out.request(StopRequest)
@@ -991,16 +993,25 @@ class FrameworkLoop:
 
     def _approach_predicted(self, t: float, state: LipState) -> bool:
         """``SafetyInputs.approach_predicted``, the early trigger (``EvasionSafety.
-        trigger_clearance``), once per perception sample: a person predicted within the
-        trigger clearance of the robot standing where its CoM is, and, unless a maneuver is
-        in progress, a maneuver feasible against the map and S_p (kept for :meth:`_choose`
-        in the same tick; after none was, chosen again ``trigger_retry`` later). Walking a
-        task, it is not read: False."""
+        trigger_clearance``). While an evasion maneuver walks: True (it is not cut short by
+        the prediction, which its steps and sway would make flicker; the recheck of S_p
+        still stops it). Otherwise, once per perception sample: a person predicted within
+        the trigger clearance of the robot standing where its CoM is (plus the hysteresis
+        while the evasion is active), and, unless a stop or
+        a scripted walk is under way, a maneuver feasible against the map and S_p (kept for
+        :meth:`_choose` in the same tick; after none was, chosen again ``trigger_retry``
+        later). Walking a task, it is not read: False."""
         safety = self.evasion.safety
         if safety is None or safety.trigger_clearance is None or self.people is None:
             return False
-        evading = self._maneuver is not None or self._evading is not None
-        if self._walk is not None and not evading:
+        maneuver, unicycle = self._maneuver, self._evading
+        if (unicycle is not None and t < unicycle.start_time + unicycle.unicycle_duration) or (
+            maneuver is not None and not maneuver.stopping and not maneuver.scripted
+        ):
+            self._predicted_at = None  # evaluated afresh once the maneuver ends
+            return True
+        evading = maneuver is not None
+        if self._walk is not None:
             return False
         sample = self.people.last_sample
         if sample == self._predicted_at:
@@ -1008,7 +1019,8 @@ class FrameworkLoop:
         self._predicted_at = sample
         people = self.people.estimates(t)
         xy = np.asarray(self.robot.world_com[:2], dtype=float)
-        predicted = predicts_approach(standing_forecast(t, xy, people, safety), people, safety)
+        standing = standing_forecast(t, xy, people, safety)
+        predicted = predicts_approach(standing, people, safety, active=self._evasion_active)
         if predicted and not evading:
             if t < self._infeasible_at + safety.trigger_retry:
                 self._predicted = False

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -16,6 +17,7 @@ from coexistence.behaviors.evasion.choice import (
     forecast,
     horizon_times,
     maneuver_forecast,
+    predicts_approach,
     standing_forecast,
 )
 from coexistence.behaviors.evasion.parameters import EvasionParameters
@@ -145,3 +147,49 @@ def test_a_chosen_maneuver_keeps_s_p_and_never_lowers_the_standing_clearance(
     again = maneuver_forecast(choice.maneuver, 0.0, people, SAFETY)
     assert again.keeps_protective_separation
     assert again.min_clearance >= standing_forecast(0.0, np.zeros(2), people, SAFETY).min_clearance
+
+
+TRIGGER = EvasionSafety(
+    SEPARATION, stopping_time=SAFETY.stopping_time, d_stop=0.2, trigger_clearance=0.5
+)
+
+
+def passing(offset: float, speed: float = 0.3) -> PersonEstimate:
+    """A walker 2.5 m ahead walking along -x on a line ``offset`` m to the side."""
+    return person((2.5, offset), (-speed, 0.0))
+
+
+@pytest.mark.parametrize(
+    ("offset", "active", "expected"),
+    [
+        (0.0, False, True),  # aimed at the robot: clearance -0.4 m
+        (0.85, False, True),  # passes at 0.45 m clearance < 0.5 m
+        (0.95, False, False),  # 0.55 m
+        (0.95, True, True),  # while evading: until 0.5 + 0.1 m
+        (1.05, True, False),  # 0.65 m
+    ],
+)
+def test_the_early_trigger_reads_the_standing_robots_predicted_clearance(
+    offset: float, active: bool, expected: bool
+) -> None:
+    people = [passing(offset)]
+    standing = standing_forecast(0.0, np.zeros(2), people, TRIGGER)
+    # independent: the closest approach of a straight line is its offset
+    assert standing.min_clearance == pytest.approx(offset - RADIUS, abs=0.02)
+    assert predicts_approach(standing, people, TRIGGER, active=active) is expected
+
+
+def test_the_early_trigger_needs_a_known_velocity_and_a_setting() -> None:
+    young = dataclasses.replace(passing(0.0), observations=TRIGGER.min_observations - 1)
+    standing = standing_forecast(0.0, np.zeros(2), [young], TRIGGER)
+    assert not predicts_approach(standing, [young], TRIGGER)
+    people = [passing(0.0)]
+    standing = standing_forecast(0.0, np.zeros(2), people, SAFETY)
+    assert not predicts_approach(standing, people, SAFETY)  # trigger_clearance None: off
+
+
+def test_a_trigger_clearance_within_d_stop_is_refused() -> None:
+    with pytest.raises(ParameterError, match="trigger_clearance"):
+        dataclasses.replace(TRIGGER, trigger_clearance=0.2)
+    with pytest.raises(ParameterError, match="trigger_hysteresis"):
+        dataclasses.replace(TRIGGER, trigger_hysteresis=-0.1)

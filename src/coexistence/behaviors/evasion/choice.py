@@ -103,6 +103,8 @@ class EvasionSafety:
             is falls below this (m) within the horizon is a predicted approach, which starts
             the evasion inside d_track when a maneuver is feasible (``SafetyInputs.
             approach_predicted``); None: off, the evasion starts at d_evasion (the thesis).
+        trigger_hysteresis: while the evasion is active a predicted approach lasts until the
+            predicted clearance reaches ``trigger_clearance`` plus this (m), >= 0.
         trigger_retry: after the early trigger found no feasible maneuver, the time (s)
             before it chooses again (a choice costs tens of milliseconds), >= 0.
     """
@@ -119,6 +121,7 @@ class EvasionSafety:
     check_window: float = 3.0
     approach_tolerance: float = 0.03
     trigger_clearance: float | None = None
+    trigger_hysteresis: float = 0.1
     trigger_retry: float = 0.2
 
     def __post_init__(self) -> None:
@@ -130,6 +133,7 @@ class EvasionSafety:
         require_positive("check_window (s)", self.check_window)
         require_non_negative("approach_tolerance (m)", self.approach_tolerance)
         require_non_negative("trigger_retry (s)", self.trigger_retry)
+        require_non_negative("trigger_hysteresis (m)", self.trigger_hysteresis)
         if self.trigger_clearance is not None and not self.trigger_clearance > self.d_stop:
             raise ParameterError(
                 f"trigger_clearance must exceed d_stop = {self.d_stop} m (a predicted approach "
@@ -291,14 +295,19 @@ def standing_forecast(
 
 
 def predicts_approach(
-    standing: ClearanceForecast, people: Sequence[PersonEstimate], safety: EvasionSafety
+    standing: ClearanceForecast,
+    people: Sequence[PersonEstimate],
+    safety: EvasionSafety,
+    *,
+    active: bool = False,
 ) -> bool:
     """The early trigger (``trigger_clearance``): whether ``standing`` (the robot standing
     where it is, :func:`standing_forecast`) brings a person whose velocity is known (at
-    least ``min_observations`` samples) within ``trigger_clearance`` (m) over the horizon."""
-    limit = safety.trigger_clearance
-    if limit is None:
+    least ``min_observations`` samples) within ``trigger_clearance`` (m) over the horizon;
+    within ``trigger_clearance + trigger_hysteresis`` while the evasion is ``active``."""
+    if safety.trigger_clearance is None:
         return False
+    limit = safety.trigger_clearance + (safety.trigger_hysteresis if active else 0.0)
     for i, person in enumerate(people):
         known = person.observations >= safety.min_observations
         if known and standing.clearance[:, i].min() < limit:
