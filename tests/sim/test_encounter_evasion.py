@@ -126,3 +126,22 @@ def test_the_new_metrics_are_known_to_expectations() -> None:
 def test_a_predicted_trigger_it_cannot_use_is_refused(extra: dict, named: str) -> None:
     with pytest.raises(ScenarioError, match=named):
         run(encounter(0.0, 0.3, **{"scenario.duration": 1.0, **extra}))
+
+
+def test_a_planner_error_in_the_early_trigger_is_no_early_start_and_no_crash(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """A refused plan (a CoexistenceError) in the early trigger's choice starts no evasion;
+    at d_evasion the thesis trigger meets the same error and stops the robot."""
+    import coexistence.framework.loop as loop_module
+    from coexistence.errors import CoexistenceError
+
+    def refuse(*args: object, **kwargs: object) -> None:
+        raise CoexistenceError("planner refused")
+
+    monkeypatch.setattr(loop_module, "choose_maneuver", refuse)
+    m = run(encounter(0.0, 0.3, **{"scenario.duration": 12.0})).metrics_json()
+    assert m["evasions"] == 0 and m["infeasible_evasions"] == 0
+    assert all("approach predicted" not in x["cause"] for x in m["transitions"])
+    assert "evasion_infeasible" in m["final_stop_events"]
+    assert m["contact_while_moving"] is False

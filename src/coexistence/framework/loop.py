@@ -997,9 +997,9 @@ class FrameworkLoop:
         the prediction, which its steps and sway would make flicker; the recheck of S_p
         still stops it). Otherwise, once per perception sample: a person predicted within
         the trigger clearance of the robot standing where its CoM is (plus the hysteresis
-        while the evasion is active), and, unless a stop or
-        a scripted walk is under way, a maneuver feasible against the map and S_p (kept for
-        :meth:`_choose` in the same tick; after none was, chosen again ``trigger_retry``
+        while the evasion is active), and, unless a stop or a scripted walk is under way, a
+        maneuver feasible against the map and S_p (kept for :meth:`_choose` in the same
+        tick; after none was, or the planner refused, chosen again ``trigger_retry``
         later). Walking a task, it is not read: False."""
         safety = self.evasion.safety
         if safety is None or safety.trigger_clearance is None or self.people is None:
@@ -1026,7 +1026,13 @@ class FrameworkLoop:
                 self._predicted = False
                 return False
             clock = time.perf_counter()
-            choice = self._choice(t, state)
+            try:
+                choice = self._choice(t, state)
+            except CoexistenceError as error:  # no plan: no early start (the thesis trigger)
+                _log.warning("t = %.2f s: no early evasion planned: %s", t, error)
+                self._infeasible_at = t
+                self._predicted = False
+                return False
             self._ready = (t, choice, time.perf_counter() - clock)
             predicted = choice.maneuver is not None and (
                 check_feasibility(
