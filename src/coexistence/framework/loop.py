@@ -1010,7 +1010,7 @@ class FrameworkLoop:
         ):
             self._predicted_at = None  # evaluated afresh once the maneuver ends
             return True
-        evading = maneuver is not None
+        stopping = maneuver is not None  # a maneuver stopping, or a scripted walk
         if self._walk is not None:
             return False
         sample = self.people.last_sample
@@ -1021,7 +1021,7 @@ class FrameworkLoop:
         xy = np.asarray(self.robot.world_com[:2], dtype=float)
         standing = standing_forecast(t, xy, people, safety)
         predicted = predicts_approach(standing, people, safety, active=self._evasion_active)
-        if predicted and not evading:
+        if predicted and not stopping:
             if t < self._infeasible_at + safety.trigger_retry:
                 self._predicted = False
                 return False

@@ -124,9 +124,10 @@ class SafetyInputs:
         f_evasion: the evasion maneuver in progress is still feasible (read during evasion);
             in idle, whether the maneuver an evasion would start is feasible.
         approach_predicted: an object within d_track is predicted, at its estimated
-            velocity, to come within d_stop of the robot standing where it is (the early
-            evasion trigger, docs/supervisor.md; read in idle and during evasion). Leave it
-            false for the thesis rule (evasion on ``d_uo < d_evasion`` alone).
+            velocity, to come close to the robot standing where it is (the early evasion
+            trigger; the framework loop uses ``[evasion] trigger_clearance``, above d_stop;
+            docs/supervisor.md; read in idle and during evasion). Leave it false for the
+            thesis rule (evasion on ``d_uo < d_evasion`` alone).
         d_uo_rate: time derivative of ``d_uo``, m/s; estimated from the history if ``None``.
         contact_established: the additional support contact requested by add contact is in
             place (release condition of add contact).
