@@ -65,6 +65,7 @@ from coexistence.behaviors.evasion import (
     plan_evasion,
 )
 from coexistence.behaviors.evasion.choice import (
+    CandidatePlans,
     ChoiceOutcome,
     EvasionChoice,
     EvasionSafety,
@@ -442,6 +443,7 @@ class FrameworkLoop:
         self._infeasible_at = -math.inf  # when the early trigger last found no maneuver
         # the early trigger's choice: (time s, choice, seconds it took)
         self._ready: tuple[float, EvasionChoice, float] | None = None
+        self._candidate_plans = CandidatePlans()  # kept while the robot stands on one stance
         self._monitor_separation = True
         self.static_map = StaticObjectMap(evasion.static_map)
         """The static objects mapped after they stopped the robot."""
@@ -1061,6 +1063,7 @@ class FrameworkLoop:
             params=self.evasion.params,
             safety=self.evasion.safety,
             path=self.evasion.path,
+            plans=self._candidate_plans,
         )
 
     def _choose(self, t: float, state: LipState) -> EvasionManeuver | None:

@@ -11,6 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from coexistence.behaviors.evasion.choice import (
+    CandidatePlans,
     ChoiceOutcome,
     EvasionSafety,
     choose_maneuver,
@@ -56,16 +57,23 @@ def aimed(theta: float, distance: float, speed: float) -> PersonEstimate:
     return person(tuple(distance * u), tuple(-speed * u))
 
 
-def choose(people: list[PersonEstimate], strategy: EvasionStrategy = EvasionStrategy.MOVE_ASIDE):
+def choose(
+    people: list[PersonEstimate],
+    strategy: EvasionStrategy = EvasionStrategy.MOVE_ASIDE,
+    *,
+    t: float = 0.0,
+    plans: CandidatePlans | None = None,
+):
     return choose_maneuver(
         people,
-        t=0.0,
+        t=t,
         robot_pose=np.zeros(3),
         robot_xy=np.zeros(2),
         robot_velocity=np.zeros(2),
         strategy=strategy,
         params=PARAMS,
         safety=SAFETY,
+        plans=plans,
     )
 
 
@@ -193,3 +201,74 @@ def test_a_trigger_clearance_within_d_stop_is_refused() -> None:
         dataclasses.replace(TRIGGER, trigger_clearance=0.2)
     with pytest.raises(ParameterError, match="trigger_hysteresis"):
         dataclasses.replace(TRIGGER, trigger_hysteresis=-0.1)
+
+
+def later(who: PersonEstimate, delay: float) -> PersonEstimate:
+    """The same track ``delay`` s later, on its constant-velocity prediction."""
+    return dataclasses.replace(
+        who, time=who.time + delay, position=who.position + delay * who.velocity
+    )
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    theta=st.floats(-math.pi, math.pi),
+    distance=st.floats(1.2, 3.0),
+    speed=st.floats(0.05, 0.6),
+    delay=st.floats(0.01, 2.0),
+)
+def test_a_later_choice_on_cached_plans_equals_one_planned_afresh(
+    theta: float, distance: float, speed: float, delay: float
+) -> None:
+    """The candidates cached by an earlier choice on the same stance, forecast shifted by the
+    delay, give the choice of planning every candidate again at the later time: the same
+    outcome, the same maneuver (its footsteps, its CoM) and the same candidate scores."""
+    who = aimed(theta, distance, speed)
+    plans = CandidatePlans()
+    choose([who], plans=plans)
+    cached = dict(plans.maneuvers)
+    assert cached  # the first choice filled it
+    now = [later(who, delay)]
+    reused = choose(now, t=delay, plans=plans)
+    assert plans.maneuvers.keys() == cached.keys()  # nothing was planned again
+    assert all(plans.maneuvers[key] is plan for key, plan in cached.items())
+    fresh = choose(now, t=delay)
+    assert reused.outcome is fresh.outcome
+    assert len(reused.candidates) == len(fresh.candidates)
+    for (d_reused, c_reused, m_reused), (d_fresh, c_fresh, m_fresh) in zip(
+        reused.candidates, fresh.candidates, strict=True
+    ):
+        assert d_reused.theta_eva == d_fresh.theta_eva
+        assert c_reused == pytest.approx(c_fresh, abs=1e-9)
+        assert m_reused == pytest.approx(m_fresh, abs=1e-9)
+    if fresh.maneuver is None:
+        assert reused.maneuver is None
+        return
+    assert reused.maneuver is not None
+    assert reused.maneuver.start_time == fresh.maneuver.start_time == delay
+    np.testing.assert_array_equal(reused.maneuver.poses, fresh.maneuver.poses)
+    times = np.linspace(delay, delay + 6.0, 61)
+    np.testing.assert_array_equal(
+        reused.maneuver.com_samples(times).com, fresh.maneuver.com_samples(times).com
+    )
+
+
+def test_a_new_stance_plans_the_candidates_again() -> None:
+    who = aimed(0.5, 2.0, 0.3)
+    plans = CandidatePlans()
+    choose([who], plans=plans)
+    first = dict(plans.maneuvers)
+    choose_maneuver(
+        [who],
+        t=0.0,
+        robot_pose=np.array([0.1, 0.0, 0.0]),
+        robot_xy=np.array([0.1, 0.0]),
+        robot_velocity=np.zeros(2),
+        strategy=EvasionStrategy.MOVE_ASIDE,
+        params=PARAMS,
+        safety=SAFETY,
+        plans=plans,
+    )
+    assert plans.maneuvers.keys() == first.keys()
+    moved = [m for m in plans.maneuvers.values() if m is not None]
+    assert moved and all(m.origin[0] == 0.1 for m in moved)

@@ -48,7 +48,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from enum import Enum
 from typing import Literal
 
@@ -321,11 +321,76 @@ def maneuver_forecast(
     people: Sequence[PersonEstimate],
     safety: EvasionSafety,
     path: Path = "planning",
+    *,
+    delay: float = 0.0,
 ) -> ClearanceForecast:
-    """The forecast of ``maneuver`` from ``t`` (s) on: what remains of it, then standing."""
+    """The forecast of ``maneuver`` from ``t`` (s) on: what remains of it, then standing;
+    with ``delay`` (s), of the same maneuver started that much later than its
+    ``start_time`` (its path is sampled ``delay`` earlier, the people at ``t`` on)."""
     times = horizon_times(t, safety)
-    xy, v, moving = maneuver_path(maneuver, times, path)
+    xy, v, moving = maneuver_path(maneuver, times - delay if delay else times, path)
     return forecast(times, xy, v, moving, people, safety)
+
+
+#: A candidate's plan key: (theta_eva (rad), straight distance (m), walked forwards).
+CandidateKey = tuple[float, float, bool]
+
+
+@dataclass
+class CandidatePlans:
+    """The candidate maneuvers of :func:`choose_maneuver` planned from one stance, reused by
+    later choices while the robot stands on it (the early trigger chooses again every
+    ``trigger_retry`` s while nothing is feasible).
+
+    A candidate's plan depends only on the stance (the maneuver's origin), the strategy, the
+    parameters, the path and its direction (theta_eva, straight distance, forwards); started
+    later it is the same plan later in time. A later choice therefore forecasts the cached
+    plan with its times shifted (:func:`maneuver_forecast` ``delay``) instead of planning it
+    again; the candidate it picks is planned afresh at its start. Mutable state of one
+    control loop: any change of the stance, strategy, parameters or path empties it.
+
+    Attributes:
+        key: (origin (x, y, theta) as bytes, strategy, id of the parameters, path) of the
+            cached plans.
+        start_time: the start time the cached plans were planned with (s).
+        maneuvers: per candidate key, its plan (None: the stepping limits refused it).
+    """
+
+    key: tuple[object, ...] = ()
+    start_time: float = 0.0
+    maneuvers: dict[CandidateKey, EvasionManeuver | None] = field(default_factory=dict)
+
+    def candidate(
+        self,
+        estimate: ApproachEstimate,
+        direction: EvasionDirection,
+        *,
+        strategy: EvasionStrategy,
+        params: EvasionParameters,
+        path: Path,
+        start_time: float,
+    ) -> tuple[EvasionManeuver | None, float]:
+        """The plan of ``direction`` from ``estimate.robot_pose`` at ``start_time`` (s), as
+        (maneuver, delay): the cached maneuver and the delay (s) of ``start_time`` after its
+        start, or a new plan and 0 (None: refused by the stepping limits)."""
+        key = (np.asarray(estimate.robot_pose, dtype=float).tobytes(), strategy, id(params), path)
+        if key != self.key:
+            self.key, self.start_time, self.maneuvers = key, start_time, {}
+        candidate = (direction.theta_eva, direction.straight_distance, direction.forward)
+        if candidate in self.maneuvers:
+            return self.maneuvers[candidate], start_time - self.start_time
+        try:
+            maneuver: EvasionManeuver | None = plan_maneuver(
+                estimate,
+                strategy=strategy,
+                params=params,
+                start_time=self.start_time,
+                direction=direction,
+            )
+        except CoexistenceError:
+            maneuver = None  # a path the stepping limits refuse is no candidate
+        self.maneuvers[candidate] = maneuver
+        return maneuver, start_time - self.start_time
 
 
 def recheck(
@@ -400,10 +465,12 @@ def choose_maneuver(
     params: EvasionParameters,
     safety: EvasionSafety,
     path: Path = "planning",
+    plans: CandidatePlans | None = None,
 ) -> EvasionChoice:
     """Choose the maneuver at time ``t`` (s) (module docstring). ``robot_pose`` (x, y, theta)
     (m, rad, world) is the maneuver's origin (the stance), ``robot_xy`` (m) and
-    ``robot_velocity`` (m/s) the CoM's (world)."""
+    ``robot_velocity`` (m/s) the CoM's (world). ``plans``: the candidates' plans kept from
+    an earlier choice on the same stance (None: every candidate is planned here)."""
     standing = standing_forecast(t, robot_xy, people, safety)
     if not people:
         return EvasionChoice(ChoiceOutcome.NOBODY, None, None, standing, None)
@@ -425,22 +492,22 @@ def choose_maneuver(
     tried.append(
         (thesis.direction, thesis_forecast.min_clearance, thesis_forecast.protective_margin)
     )
-    best: tuple[float, float, EvasionManeuver, ClearanceForecast] | None = None
+    plans = CandidatePlans() if plans is None else plans
+    best: tuple[float, float, EvasionDirection, float] | None = None
     for direction in candidate_directions(estimate, safety, strategy):
-        try:
-            maneuver = plan_maneuver(
-                estimate, strategy=strategy, params=params, start_time=t, direction=direction
-            )
-        except CoexistenceError:
-            continue  # a path the stepping limits refuse is no candidate
-        result = maneuver_forecast(maneuver, t, people, safety, path)
+        maneuver, delay = plans.candidate(
+            estimate, direction, strategy=strategy, params=params, path=path, start_time=t
+        )
+        if maneuver is None:
+            continue
+        result = maneuver_forecast(maneuver, t, people, safety, path, delay=delay)
         score = result.min_clearance
         tried.append((direction, score, result.protective_margin))
         if not result.keeps_protective_separation or score <= floor:
             continue
         turn = abs(direction.theta_eva)
         if best is None or score > best[0] + 1e-3 or (score > best[0] - 1e-3 and turn < best[1]):
-            best = (score, turn, maneuver, result)
+            best = (score, turn, direction, delay)
     if (
         thesis_forecast.keeps_protective_separation
         and thesis_forecast.min_clearance >= floor
@@ -451,4 +518,8 @@ def choose_maneuver(
         )
     if best is None:
         return EvasionChoice(ChoiceOutcome.INFEASIBLE, None, None, standing, threat, tuple(tried))
-    return EvasionChoice(ChoiceOutcome.PREDICTED, best[2], best[3], standing, threat, tuple(tried))
+    chosen = plan_maneuver(  # planned afresh at t: the maneuver to execute
+        estimate, strategy=strategy, params=params, start_time=t, direction=best[2]
+    )
+    result = maneuver_forecast(chosen, t, people, safety, path)
+    return EvasionChoice(ChoiceOutcome.PREDICTED, chosen, result, standing, threat, tuple(tried))
