@@ -321,19 +321,20 @@ def maneuver_forecast(
     people: Sequence[PersonEstimate],
     safety: EvasionSafety,
     path: Path = "planning",
-    *,
-    delay: float = 0.0,
 ) -> ClearanceForecast:
-    """The forecast of ``maneuver`` from ``t`` (s) on: what remains of it, then standing;
-    with ``delay`` (s), of the same maneuver started that much later than its
-    ``start_time`` (its path is sampled ``delay`` earlier, the people at ``t`` on)."""
+    """The forecast of ``maneuver`` from ``t`` (s) on: what remains of it, then standing."""
     times = horizon_times(t, safety)
-    xy, v, moving = maneuver_path(maneuver, times - delay if delay else times, path)
+    xy, v, moving = maneuver_path(maneuver, times, path)
     return forecast(times, xy, v, moving, people, safety)
 
 
-#: A candidate's plan key: (theta_eva (rad), straight distance (m), walked forwards).
-CandidateKey = tuple[float, float, bool]
+#: A candidate's plan key: (theta_eva (rad), straight distance (m; None: the parameters'),
+#: walked forwards).
+CandidateKey = tuple[float, float | None, bool]
+
+
+def _candidate_key(direction: EvasionDirection) -> CandidateKey:
+    return (direction.theta_eva, direction.straight_distance, direction.forward)
 
 
 @dataclass
@@ -345,20 +346,29 @@ class CandidatePlans:
     A candidate's plan depends only on the stance (the maneuver's origin), the strategy, the
     parameters, the path and its direction (theta_eva, straight distance, forwards); started
     later it is the same plan later in time. A later choice therefore forecasts the cached
-    plan with its times shifted (:func:`maneuver_forecast` ``delay``) instead of planning it
-    again; the candidate it picks is planned afresh at its start. Mutable state of one
-    control loop: any change of the stance, strategy, parameters or path empties it.
+    plan's robot path, sampled once, against the people from its own time on
+    (:meth:`forecast`) instead of planning it again; the candidate it picks is planned afresh
+    at its start. Mutable state of one control loop: any change of the stance, strategy,
+    parameters or path empties it.
 
     Attributes:
-        key: (origin (x, y, theta) as bytes, strategy, id of the parameters, path) of the
-            cached plans.
+        key: (origin (x, y, theta) as bytes, strategy, id of the parameters, path, horizon
+            (s), sample period (s)) of the cached plans and paths.
+        path: the path of the cached plans (planning-based or MPC).
         start_time: the start time the cached plans were planned with (s).
         maneuvers: per candidate key, its plan (None: the stepping limits refused it).
+        paths: per candidate key, its robot path (:func:`maneuver_path`) on the horizon
+            samples from ``start_time``: a later choice's samples, shifted back by the
+            delay, are these same times.
     """
 
     key: tuple[object, ...] = ()
+    path: Path = "planning"
     start_time: float = 0.0
     maneuvers: dict[CandidateKey, EvasionManeuver | None] = field(default_factory=dict)
+    paths: dict[CandidateKey, tuple[FloatArray, FloatArray, BoolArray]] = field(
+        default_factory=dict
+    )
 
     def candidate(
         self,
@@ -367,18 +377,21 @@ class CandidatePlans:
         *,
         strategy: EvasionStrategy,
         params: EvasionParameters,
+        safety: EvasionSafety,
         path: Path,
         start_time: float,
-    ) -> tuple[EvasionManeuver | None, float]:
-        """The plan of ``direction`` from ``estimate.robot_pose`` at ``start_time`` (s), as
-        (maneuver, delay): the cached maneuver and the delay (s) of ``start_time`` after its
-        start, or a new plan and 0 (None: refused by the stepping limits)."""
-        key = (np.asarray(estimate.robot_pose, dtype=float).tobytes(), strategy, id(params), path)
+    ) -> EvasionManeuver | None:
+        """The plan of ``direction`` from ``estimate.robot_pose`` (None: refused by the
+        stepping limits), planned at ``start_time`` (s) unless cached from an earlier one
+        (:attr:`start_time`)."""
+        origin = np.asarray(estimate.robot_pose, dtype=float).tobytes()
+        key = (origin, strategy, id(params), path, safety.horizon, safety.sample_period)
         if key != self.key:
-            self.key, self.start_time, self.maneuvers = key, start_time, {}
-        candidate = (direction.theta_eva, direction.straight_distance, direction.forward)
+            self.key, self.path, self.start_time = key, path, start_time
+            self.maneuvers, self.paths = {}, {}
+        candidate = _candidate_key(direction)
         if candidate in self.maneuvers:
-            return self.maneuvers[candidate], start_time - self.start_time
+            return self.maneuvers[candidate]
         try:
             maneuver: EvasionManeuver | None = plan_maneuver(
                 estimate,
@@ -390,7 +403,26 @@ class CandidatePlans:
         except CoexistenceError:
             maneuver = None  # a path the stepping limits refuse is no candidate
         self.maneuvers[candidate] = maneuver
-        return maneuver, start_time - self.start_time
+        return maneuver
+
+    def forecast(
+        self,
+        direction: EvasionDirection,
+        maneuver: EvasionManeuver,
+        t: float,
+        people: Sequence[PersonEstimate],
+        safety: EvasionSafety,
+    ) -> ClearanceForecast:
+        """:func:`maneuver_forecast` of the cached ``maneuver`` of ``direction`` (from
+        :meth:`candidate` with the same ``safety``) started at ``t`` (s) instead of
+        ``start_time``: its path sampled once, the people at ``t`` on."""
+        candidate = _candidate_key(direction)
+        samples = self.paths.get(candidate)
+        if samples is None:
+            times = horizon_times(self.start_time, safety)
+            samples = maneuver_path(maneuver, times, self.path)
+            self.paths[candidate] = samples
+        return forecast(horizon_times(t, safety), *samples, people, safety)
 
 
 def recheck(
@@ -493,21 +525,27 @@ def choose_maneuver(
         (thesis.direction, thesis_forecast.min_clearance, thesis_forecast.protective_margin)
     )
     plans = CandidatePlans() if plans is None else plans
-    best: tuple[float, float, EvasionDirection, float] | None = None
+    best: tuple[float, float, EvasionDirection] | None = None
     for direction in candidate_directions(estimate, safety, strategy):
-        maneuver, delay = plans.candidate(
-            estimate, direction, strategy=strategy, params=params, path=path, start_time=t
+        maneuver = plans.candidate(
+            estimate,
+            direction,
+            strategy=strategy,
+            params=params,
+            safety=safety,
+            path=path,
+            start_time=t,
         )
         if maneuver is None:
             continue
-        result = maneuver_forecast(maneuver, t, people, safety, path, delay=delay)
+        result = plans.forecast(direction, maneuver, t, people, safety)
         score = result.min_clearance
         tried.append((direction, score, result.protective_margin))
         if not result.keeps_protective_separation or score <= floor:
             continue
         turn = abs(direction.theta_eva)
         if best is None or score > best[0] + 1e-3 or (score > best[0] - 1e-3 and turn < best[1]):
-            best = (score, turn, direction, delay)
+            best = (score, turn, direction)
     if (
         thesis_forecast.keeps_protective_separation
         and thesis_forecast.min_clearance >= floor

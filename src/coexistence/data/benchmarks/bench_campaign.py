@@ -85,6 +85,7 @@ PARTS: dict[str, tuple[tuple[str, str], ...]] = {
     "contact_sensing": (("plants/reduced.py", "contact"),),
     "supervisor": (("safety/supervisor.py", "tick"),),
     "behaviors": (("framework/loop.py", "_behaviors"),),
+    "early_trigger": (("framework/loop.py", "_approach_predicted"),),
     "ismpc": (("gait/ismpc/generator.py", "step"),),
     "planned_or_standing_gait": (("gait/planned_gait.py", "step"),),
     "walk_step_total": (("framework/loop.py", "_walk_step"),),
@@ -114,7 +115,7 @@ PARTS: dict[str, tuple[tuple[str, str], ...]] = {
 #: The parts inside the loop's tick; the rest of it is ``loop_other`` (the safety inputs, the
 #: robot's measure / apply, the tick record).
 IN_LOOP = ("perception", "static_map", "contact_sensing", "supervisor", "behaviors",
-           "walk_step_total", "planned_or_standing_gait", "plant",
+           "early_trigger", "walk_step_total", "planned_or_standing_gait", "plant",
            "head_and_body_commands")  # fmt: skip
 
 
