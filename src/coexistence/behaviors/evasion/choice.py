@@ -219,6 +219,41 @@ class EvasionChoice:
         return self.maneuver is not None
 
 
+def separations(
+    times: FloatArray,
+    robot_xy: FloatArray,
+    robot_velocity: FloatArray,
+    people: Sequence[PersonEstimate],
+    safety: EvasionSafety,
+) -> tuple[FloatArray, FloatArray]:
+    """(c_i, max(S_p,i, d_stop)) (m) of robot paths, positions and velocities (..., n, 2) (m,
+    m/s, world) at ``times`` (n,) (s): each of shape (..., n, m) for m people (module
+    docstring; leading dimensions are paths forecast together)."""
+    shape = (*robot_xy.shape[:-1], len(people))
+    clearance = np.empty(shape)
+    protective = np.empty(shape)
+    sep = safety.separation
+    for i, person in enumerate(people):
+        d = robot_xy - person.predict(times)  # person -> robot
+        dist = np.hypot(d[..., 0], d[..., 1])
+        u = d / np.maximum(dist, 1e-9)[..., None]
+        clearance[..., i] = dist - person.contact_radius
+        if person.observations < safety.min_observations:
+            v_h = np.full(dist.shape, sep.human_speed)
+        else:
+            v_h = np.maximum(0.0, u @ person.velocity) + safety.speed_sigmas * person.velocity_std
+        v_r = np.maximum(0.0, -np.einsum("...j,...j->...", robot_velocity, u))
+        s_p = protective_separation_distances(
+            sep,
+            human_speed=v_h,
+            robot_speed=v_r,
+            stopping_time=safety.stopping_time,
+            stopping_distance=v_r * safety.stopping_time,
+        )
+        protective[..., i] = np.maximum(s_p, safety.d_stop)
+    return clearance, protective
+
+
 def forecast(
     times: FloatArray,
     robot_xy: FloatArray,
@@ -232,33 +267,13 @@ def forecast(
     """:class:`ClearanceForecast` of a robot path: positions and velocities (n, 2) (m, m/s,
     world) at ``times`` (n,) (s), ``moving`` (n,); the protective separation is required on
     the moving samples within ``window`` (s) of the first (None: on all of them)."""
-    n, m = times.size, len(people)
+    n = times.size
     if robot_xy.shape != (n, 2) or robot_velocity.shape != (n, 2) or moving.shape != (n,):
         raise ParameterError(
             f"robot path must be (n, 2), (n, 2), (n,) for n = {n} times, got "
             f"{robot_xy.shape}, {robot_velocity.shape}, {moving.shape}"
         )
-    clearance = np.empty((n, m))
-    protective = np.empty((n, m))
-    sep = safety.separation
-    for i, person in enumerate(people):
-        d = robot_xy - person.predict(times)  # person -> robot
-        dist = np.hypot(d[:, 0], d[:, 1])
-        u = d / np.maximum(dist, 1e-9)[:, None]
-        clearance[:, i] = dist - person.contact_radius
-        if person.observations < safety.min_observations:
-            v_h = np.full(n, sep.human_speed)
-        else:
-            v_h = np.maximum(0.0, u @ person.velocity) + safety.speed_sigmas * person.velocity_std
-        v_r = np.maximum(0.0, -np.einsum("ij,ij->i", robot_velocity, u))
-        s_p = protective_separation_distances(
-            sep,
-            human_speed=v_h,
-            robot_speed=v_r,
-            stopping_time=safety.stopping_time,
-            stopping_distance=v_r * safety.stopping_time,
-        )
-        protective[:, i] = np.maximum(s_p, safety.d_stop)
+    clearance, protective = separations(times, robot_xy, robot_velocity, people, safety)
     checked = moving & (times <= times[0] + window) if n and window is not None else moving
     return ClearanceForecast(times, clearance, protective, checked)
 
@@ -347,7 +362,7 @@ class CandidatePlans:
     parameters, the path and its direction (theta_eva, straight distance, forwards); started
     later it is the same plan later in time. A later choice therefore forecasts the cached
     plan's robot path, sampled once, against the people from its own time on
-    (:meth:`forecast`) instead of planning it again; the candidate it picks is planned afresh
+    (:meth:`scores`) instead of planning it again; the candidate it picks is planned afresh
     at its start. Mutable state of one control loop: any change of the stance, strategy,
     parameters or path empties it.
 
@@ -360,6 +375,8 @@ class CandidatePlans:
         paths: per candidate key, its robot path (:func:`maneuver_path`) on the horizon
             samples from ``start_time``: a later choice's samples, shifted back by the
             delay, are these same times.
+        stacked: (keys, positions (k, n, 2), velocities (k, n, 2), moving (k, n)): the
+            paths of the last :meth:`scores`, stacked.
     """
 
     key: tuple[object, ...] = ()
@@ -369,6 +386,7 @@ class CandidatePlans:
     paths: dict[CandidateKey, tuple[FloatArray, FloatArray, BoolArray]] = field(
         default_factory=dict
     )
+    stacked: tuple[tuple[CandidateKey, ...], FloatArray, FloatArray, BoolArray] | None = None
 
     def candidate(
         self,
@@ -388,7 +406,7 @@ class CandidatePlans:
         key = (origin, strategy, id(params), path, safety.horizon, safety.sample_period)
         if key != self.key:
             self.key, self.path, self.start_time = key, path, start_time
-            self.maneuvers, self.paths = {}, {}
+            self.maneuvers, self.paths, self.stacked = {}, {}, None
         candidate = _candidate_key(direction)
         if candidate in self.maneuvers:
             return self.maneuvers[candidate]
@@ -405,24 +423,36 @@ class CandidatePlans:
         self.maneuvers[candidate] = maneuver
         return maneuver
 
-    def forecast(
+    def scores(
         self,
-        direction: EvasionDirection,
-        maneuver: EvasionManeuver,
+        directions: Sequence[EvasionDirection],
         t: float,
         people: Sequence[PersonEstimate],
         safety: EvasionSafety,
-    ) -> ClearanceForecast:
-        """:func:`maneuver_forecast` of the cached ``maneuver`` of ``direction`` (from
-        :meth:`candidate` with the same ``safety``) started at ``t`` (s) instead of
-        ``start_time``: its path sampled once, the people at ``t`` on."""
-        candidate = _candidate_key(direction)
-        samples = self.paths.get(candidate)
-        if samples is None:
+    ) -> tuple[FloatArray, FloatArray]:
+        """(min clearance (m), protective margin (m)) of each cached plan of ``directions``
+        (from :meth:`candidate` with the same ``safety``, none refused) started at ``t`` (s)
+        instead of ``start_time``: the :class:`ClearanceForecast` figures of
+        :func:`maneuver_forecast`, every path sampled once and all forecast together, the
+        people at ``t`` on; each of shape (k,) for k directions."""
+        keys = tuple(_candidate_key(d) for d in directions)
+        if not keys:
+            return np.empty(0), np.empty(0)
+        if self.stacked is None or self.stacked[0] != keys:
             times = horizon_times(self.start_time, safety)
-            samples = maneuver_path(maneuver, times, self.path)
-            self.paths[candidate] = samples
-        return forecast(horizon_times(t, safety), *samples, people, safety)
+            samples = []
+            for key in keys:
+                if key not in self.paths:
+                    maneuver = self.maneuvers[key]
+                    assert maneuver is not None
+                    self.paths[key] = maneuver_path(maneuver, times, self.path)
+                samples.append(self.paths[key])
+            xy, v, moving = (np.stack(a) for a in zip(*samples, strict=True))
+            self.stacked = (keys, xy, v, moving)
+        _, xy, v, moving = self.stacked
+        clearance, protective = separations(horizon_times(t, safety), xy, v, people, safety)
+        margin = np.where(moving, np.min(clearance - protective, axis=2), np.inf)
+        return np.min(clearance, axis=(1, 2)), np.min(margin, axis=1)
 
 
 def recheck(
@@ -525,9 +555,10 @@ def choose_maneuver(
         (thesis.direction, thesis_forecast.min_clearance, thesis_forecast.protective_margin)
     )
     plans = CandidatePlans() if plans is None else plans
-    best: tuple[float, float, EvasionDirection] | None = None
-    for direction in candidate_directions(estimate, safety, strategy):
-        maneuver = plans.candidate(
+    directions = [
+        direction
+        for direction in candidate_directions(estimate, safety, strategy)
+        if plans.candidate(
             estimate,
             direction,
             strategy=strategy,
@@ -536,12 +567,13 @@ def choose_maneuver(
             path=path,
             start_time=t,
         )
-        if maneuver is None:
-            continue
-        result = plans.forecast(direction, maneuver, t, people, safety)
-        score = result.min_clearance
-        tried.append((direction, score, result.protective_margin))
-        if not result.keeps_protective_separation or score <= floor:
+        is not None  # a path the stepping limits refuse is no candidate
+    ]
+    scores, margins = plans.scores(directions, t, people, safety)
+    best: tuple[float, float, EvasionDirection] | None = None
+    for direction, score, margin in zip(directions, scores.tolist(), margins.tolist(), strict=True):
+        tried.append((direction, score, margin))
+        if not margin >= 0.0 or score <= floor:
             continue
         turn = abs(direction.theta_eva)
         if best is None or score > best[0] + 1e-3 or (score > best[0] - 1e-3 and turn < best[1]):

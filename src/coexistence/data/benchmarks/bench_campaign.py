@@ -10,6 +10,8 @@ Three parts:
   ``wall_time_s``), the per-episode overhead (episode minus simulation: metrics, verdicts)
   and the pool's (task transfer, ``episodes.jsonl``), the campaign's fixed cost (pool start,
   Parquet, summary, plots);
+- the CPU time of the early trigger's maneuver choices in those episodes (``early_choice_*``:
+  the first of a run plans every candidate, the later ones reuse them);
 - the CPU time per episode of the pool (its workers' and this process's user + system time):
   ``episodes_per_minute_on_free_cores`` is what the cores would give if nothing else ran;
 - the per-tick CPU cost of one such episode in this process, unprofiled (us per tick), and split
@@ -38,12 +40,15 @@ from pathlib import Path
 
 import numpy as np
 
+from coexistence.behaviors.evasion.choice import EvasionChoice
 from coexistence.campaigns.campaign_file import load_campaign
 from coexistence.campaigns.episode_run import EpisodeTask, parsed_scenario, run_episode
 from coexistence.campaigns.episodes import build_episode
 from coexistence.campaigns.local_executor import default_workers
 from coexistence.campaigns.runner import make_executor, run_campaign
 from coexistence.campaigns.shipped import CAMPAIGN_DIR
+from coexistence.framework.loop import FrameworkLoop
+from coexistence.gait.lipm import LipState
 from coexistence.sim.runner import run_scenario
 from coexistence.sim.scenario import Scenario, read_toml, with_duration
 
@@ -158,6 +163,38 @@ def _tick_split(scenario: Scenario, repeats: int = 3) -> dict[str, float]:
     return out
 
 
+def _choice_times(scenarios: list[Scenario]) -> dict[str, float]:
+    """CPU time (ms) of the early trigger's maneuver choices (``FrameworkLoop._choice``, the
+    first of each run planning every candidate, the later ones on the kept plans) over
+    ``scenarios``."""
+    times: list[float] = []
+    first: list[float] = []
+    later: list[float] = []
+    choice = FrameworkLoop._choice
+
+    def timed(loop: FrameworkLoop, t: float, state: LipState) -> EvasionChoice:
+        start = time.process_time()
+        out = choice(loop, t, state)
+        times.append(time.process_time() - start)
+        return out
+
+    FrameworkLoop._choice = timed  # type: ignore[method-assign,assignment]
+    try:
+        for scenario in scenarios:
+            times.clear()
+            run_scenario(scenario)
+            first += times[:1]
+            later += times[1:]
+    finally:
+        FrameworkLoop._choice = choice  # type: ignore[method-assign]
+    out = {"early_choices_per_episode": (len(first) + len(later)) / len(scenarios)}
+    for name, values in (("first", first), ("later", later)):
+        if values:
+            out[f"early_choice_{name}_median_ms"] = 1e3 * statistics.median(values)
+            out[f"early_choice_{name}_max_ms"] = 1e3 * max(values)
+    return out
+
+
 def _cpu_seconds() -> float:
     """User + system CPU time (s) of this process and its joined children."""
     own = resource.getrusage(resource.RUSAGE_SELF)
@@ -211,7 +248,9 @@ def _pool(tmp: Path) -> tuple[dict[str, float], Scenario]:
     figures["serial_simulation_median_s"] = statistics.median(
         float(r.metrics["wall_time_s"]) for r in serial
     )
-    scenario = parsed_scenario(episode0.table)
+    scenarios = [parsed_scenario(build_episode(campaign, i).table) for i in range(n)]
+    figures.update(_choice_times([s for s in scenarios if isinstance(s, Scenario)]))
+    scenario = scenarios[0]
     assert isinstance(scenario, Scenario)
     return figures, scenario
 
