@@ -145,3 +145,30 @@ def test_a_planner_error_in_the_early_trigger_is_no_early_start_and_no_crash(
     assert all("approach predicted" not in x["cause"] for x in m["transitions"])
     assert "evasion_infeasible" in m["final_stop_events"]
     assert m["contact_while_moving"] is False
+
+
+def test_no_tick_plans_more_than_a_few_evasion_maneuvers(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The candidates of the predicted choice are planned a few per control period while the
+    robot stands with a person tracked, so the early trigger's first choice plans only the
+    thesis maneuver and the chosen one: no tick plans more than CANDIDATES_PER_TICK + 2."""
+    import coexistence.behaviors.evasion.choice as choice_module
+    import coexistence.framework.loop as loop_module
+
+    counts: list[int] = []
+    plan, tick = choice_module.plan_maneuver, loop_module.FrameworkLoop.tick
+
+    def counted_plan(*args: Any, **kwargs: Any) -> Any:
+        counts[-1] += 1
+        return plan(*args, **kwargs)
+
+    def counted_tick(self: Any, t: float) -> Any:
+        counts.append(0)
+        return tick(self, t)
+
+    monkeypatch.setattr(choice_module, "plan_maneuver", counted_plan)
+    monkeypatch.setattr(loop_module.FrameworkLoop, "tick", counted_tick)
+    m = run(encounter(0.0, 0.3, **{"scenario.duration": 8.0})).metrics_json()
+    assert m["evasions"] == 1  # the early trigger started it
+    assert max(counts) <= loop_module.CANDIDATES_PER_TICK + 2
+    # the default 32 candidates (16 headings x 2 straight distances), over 8 ticks
+    assert sum(c == loop_module.CANDIDATES_PER_TICK for c in counts) == 8

@@ -72,6 +72,7 @@ from coexistence.behaviors.evasion.choice import (
     choose_maneuver,
     forecast,
     predicts_approach,
+    prepare_candidates,
     recheck,
     standing_forecast,
 )
@@ -141,6 +142,10 @@ from coexistence.world.shapes import Disc, Shape
 
 FloatArray = NDArray[np.float64]
 _log = logging.getLogger(__name__)
+
+#: Candidate evasion maneuvers planned per control period ahead of the early trigger's choice
+#: (about 0.75 ms of CPU each on NAO's evasion gait).
+CANDIDATES_PER_TICK = 4
 
 NOTHING_SEEN = 10.0
 """d_uo (m) when every perceived object is mapped (the scene perception's sensing range)."""
@@ -444,6 +449,7 @@ class FrameworkLoop:
         # the early trigger's choice: (time s, choice, seconds it took)
         self._ready: tuple[float, EvasionChoice, float] | None = None
         self._candidate_plans = CandidatePlans()  # kept while the robot stands on one stance
+        self._prepared_stance: bytes | None = None  # every candidate planned on it
         self._monitor_separation = True
         self.static_map = StaticObjectMap(evasion.static_map)
         """The static objects mapped after they stopped the robot."""
@@ -541,6 +547,8 @@ class FrameworkLoop:
             if self.manipulation is not None and arms is not None
             else None
         )
+        if self._walk is None and self._maneuver is None and self.evasion.safety is not None:
+            self._prepare_choice(t)
         inputs = SafetyInputs(
             timestamp=t,
             d_uo=d_uo,
@@ -1046,17 +1054,53 @@ class FrameworkLoop:
         self._predicted = predicted
         return predicted
 
+    def _stance_pose(self) -> FloatArray:
+        """The standing feet's midpoint and mean yaw (x, y, theta) (m, rad, world), (3,)."""
+        left, right = self.feet
+        return np.array(
+            [*(0.5 * (left.position + right.position)), mean_angle([left.yaw, right.yaw])]
+        )
+
+    def _prepare_choice(self, t: float) -> None:
+        """While the robot stands with a person tracked, plan :data:`CANDIDATES_PER_TICK` of
+        the predicted choice's candidate maneuvers per tick for this stance
+        (:func:`prepare_candidates`), so that no choice (the early trigger's or the thesis
+        trigger's) plans all of them in one control period (33 plans, about 24 ms of CPU)."""
+        assert self.evasion.safety is not None
+        if self.people is None:
+            return
+        pose = self._stance_pose()
+        stance = pose.tobytes()
+        if stance == self._prepared_stance:
+            return
+        people = self.people.estimates(t)
+        if not people:
+            return
+        try:
+            done = prepare_candidates(
+                self._candidate_plans,
+                people[0],
+                t=t,
+                robot_pose=pose,
+                strategy=self.evasion.strategy,
+                params=self.evasion.params,
+                safety=self.evasion.safety,
+                path=self.evasion.path,
+                budget=CANDIDATES_PER_TICK,
+            )
+        except CoexistenceError as error:  # the choice plans them itself (and meets it)
+            _log.warning("t = %.2f s: no evasion candidates planned ahead: %s", t, error)
+            done = True
+        if done:
+            self._prepared_stance = stance
+
     def _choice(self, t: float, state: LipState) -> EvasionChoice:
         """The predicted choice at ``t`` (s) (:func:`choose_maneuver`)."""
         assert self.evasion.safety is not None and self.people is not None
-        left, right = self.feet
-        pose = np.array(
-            [*(0.5 * (left.position + right.position)), mean_angle([left.yaw, right.yaw])]
-        )
         return choose_maneuver(
             self.people.estimates(t),
             t=t,
-            robot_pose=pose,
+            robot_pose=self._stance_pose(),
             robot_xy=np.asarray(self.robot.world_com[:2], dtype=float),
             robot_velocity=np.asarray(state.com_velocity, dtype=float),
             strategy=self.evasion.strategy,

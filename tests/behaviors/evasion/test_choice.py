@@ -19,6 +19,7 @@ from coexistence.behaviors.evasion.choice import (
     horizon_times,
     maneuver_forecast,
     predicts_approach,
+    prepare_candidates,
     standing_forecast,
 )
 from coexistence.behaviors.evasion.parameters import EvasionParameters
@@ -272,3 +273,42 @@ def test_a_new_stance_plans_the_candidates_again() -> None:
     assert plans.maneuvers.keys() == first.keys()
     moved = [m for m in plans.maneuvers.values() if m is not None]
     assert moved and all(m.origin[0] == 0.1 for m in moved)
+
+
+def test_candidates_planned_ahead_a_few_at_a_time_serve_a_later_choice() -> None:
+    """Planned ahead ``budget`` at a time (from whoever is tracked: the candidates do not
+    depend on the person), the candidates of a stance serve a later choice against another
+    person without a new plan, and that choice equals one that plans everything itself."""
+    plans = CandidatePlans()
+
+    def prepare() -> bool:
+        return prepare_candidates(
+            plans,
+            aimed(2.0, 2.4, 0.0),
+            t=0.0,
+            robot_pose=np.zeros(3),
+            strategy=EvasionStrategy.MOVE_ASIDE,
+            params=PARAMS,
+            safety=SAFETY,
+            budget=4,
+        )
+
+    sizes = []
+    while not prepare():
+        sizes.append(len(plans.maneuvers))
+    sizes.append(len(plans.maneuvers))
+    n = SAFETY.headings * len(SAFETY.straight_distances)
+    assert sizes == [min(4 * (i + 1), n) for i in range(len(sizes))]
+    assert sizes[-1] == n and len(sizes) == math.ceil(n / 4)
+    assert prepare()  # nothing left
+    held = dict(plans.maneuvers)
+    who = later(aimed(0.0, 2.2, 0.3), 0.4)
+    reused = choose([who], t=0.4, plans=plans)
+    assert all(plans.maneuvers[key] is plan for key, plan in held.items())
+    fresh = choose([who], t=0.4)
+    assert reused.outcome is fresh.outcome
+    for (_, c_reused, m_reused), (_, c_fresh, m_fresh) in zip(
+        reused.candidates, fresh.candidates, strict=True
+    ):
+        assert c_reused == pytest.approx(c_fresh, abs=1e-9)
+        assert m_reused == pytest.approx(m_fresh, abs=1e-9)

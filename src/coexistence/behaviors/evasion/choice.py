@@ -373,8 +373,8 @@ class CandidatePlans:
         start_time: the start time the cached plans were planned with (s).
         maneuvers: per candidate key, its plan (None: the stepping limits refused it).
         paths: per candidate key, its robot path (:func:`maneuver_path`) on the horizon
-            samples from ``start_time``: a later choice's samples, shifted back by the
-            delay, are these same times.
+            samples from ``start_time``, sampled when it is planned: a later choice's
+            samples, shifted back by the delay, are these same times.
         stacked: (keys, positions (k, n, 2), velocities (k, n, 2), moving (k, n)): the
             paths of the last :meth:`scores`, stacked.
     """
@@ -387,6 +387,33 @@ class CandidatePlans:
         default_factory=dict
     )
     stacked: tuple[tuple[CandidateKey, ...], FloatArray, FloatArray, BoolArray] | None = None
+
+    @staticmethod
+    def _key(
+        estimate: ApproachEstimate,
+        strategy: EvasionStrategy,
+        params: EvasionParameters,
+        safety: EvasionSafety,
+        path: Path,
+    ) -> tuple[object, ...]:
+        origin = np.asarray(estimate.robot_pose, dtype=float).tobytes()
+        return (origin, strategy, id(params), path, safety.horizon, safety.sample_period)
+
+    def holds(
+        self,
+        estimate: ApproachEstimate,
+        direction: EvasionDirection,
+        *,
+        strategy: EvasionStrategy,
+        params: EvasionParameters,
+        safety: EvasionSafety,
+        path: Path,
+    ) -> bool:
+        """Whether the plan of ``direction`` from ``estimate.robot_pose`` is held."""
+        return (
+            self._key(estimate, strategy, params, safety, path) == self.key
+            and _candidate_key(direction) in self.maneuvers
+        )
 
     def candidate(
         self,
@@ -402,8 +429,7 @@ class CandidatePlans:
         """The plan of ``direction`` from ``estimate.robot_pose`` (None: refused by the
         stepping limits), planned at ``start_time`` (s) unless cached from an earlier one
         (:attr:`start_time`)."""
-        origin = np.asarray(estimate.robot_pose, dtype=float).tobytes()
-        key = (origin, strategy, id(params), path, safety.horizon, safety.sample_period)
+        key = self._key(estimate, strategy, params, safety, path)
         if key != self.key:
             self.key, self.path, self.start_time = key, path, start_time
             self.maneuvers, self.paths, self.stacked = {}, {}, None
@@ -421,6 +447,9 @@ class CandidatePlans:
         except CoexistenceError:
             maneuver = None  # a path the stepping limits refuse is no candidate
         self.maneuvers[candidate] = maneuver
+        if maneuver is not None:
+            times = horizon_times(self.start_time, safety)
+            self.paths[candidate] = maneuver_path(maneuver, times, self.path)
         return maneuver
 
     def scores(
@@ -439,14 +468,7 @@ class CandidatePlans:
         if not keys:
             return np.empty(0), np.empty(0)
         if self.stacked is None or self.stacked[0] != keys:
-            times = horizon_times(self.start_time, safety)
-            samples = []
-            for key in keys:
-                if key not in self.paths:
-                    maneuver = self.maneuvers[key]
-                    assert maneuver is not None
-                    self.paths[key] = maneuver_path(maneuver, times, self.path)
-                samples.append(self.paths[key])
+            samples = [self.paths[key] for key in keys]
             xy, v, moving = (np.stack(a) for a in zip(*samples, strict=True))
             self.stacked = (keys, xy, v, moving)
         _, xy, v, moving = self.stacked
@@ -516,6 +538,65 @@ def candidate_directions(
     return out
 
 
+def _estimate(
+    person: PersonEstimate,
+    t: float,
+    robot_pose: FloatArray,
+    robot_velocity: FloatArray,
+    params: EvasionParameters,
+) -> ApproachEstimate:
+    """The approach of ``person`` at ``t`` (s) (its n_obs for the thesis rule; its robot pose
+    is the maneuvers' origin)."""
+    return approach_from_motion(
+        person.position,
+        person.velocity,
+        time=t,
+        robot_pose=robot_pose,
+        robot_velocity=robot_velocity,
+        detection=params.detection,
+        observations=person.observations,
+    )
+
+
+def prepare_candidates(
+    plans: CandidatePlans,
+    person: PersonEstimate,
+    *,
+    t: float,
+    robot_pose: FloatArray,
+    strategy: EvasionStrategy,
+    params: EvasionParameters,
+    safety: EvasionSafety,
+    path: Path = "planning",
+    budget: int,
+) -> bool:
+    """Plan at most ``budget`` of the candidates that ``plans`` does not hold yet for the
+    stance ``robot_pose`` (x, y, theta) (m, rad, world) at ``t`` (s), ahead of a choice: a
+    choice then plans only what is left (the candidates do not depend on the person; ``person``
+    only gives the estimate the plans are made from). Returns whether all are held."""
+    estimate = _estimate(person, t, robot_pose, np.zeros(2), params)
+    planned = 0
+    for direction in candidate_directions(estimate, safety, strategy):
+        held = plans.holds(
+            estimate, direction, strategy=strategy, params=params, safety=safety, path=path
+        )
+        if held:
+            continue
+        if planned == budget:
+            return False
+        plans.candidate(
+            estimate,
+            direction,
+            strategy=strategy,
+            params=params,
+            safety=safety,
+            path=path,
+            start_time=t,
+        )
+        planned += 1
+    return True
+
+
 def choose_maneuver(
     people: Sequence[PersonEstimate],
     *,
@@ -538,15 +619,7 @@ def choose_maneuver(
         return EvasionChoice(ChoiceOutcome.NOBODY, None, None, standing, None)
     worst = np.min(standing.clearance, axis=0)
     threat = people[int(np.argmin(worst))]
-    estimate = approach_from_motion(
-        threat.position,
-        threat.velocity,
-        time=t,
-        robot_pose=robot_pose,
-        robot_velocity=robot_velocity,
-        detection=params.detection,
-        observations=threat.observations,
-    )
+    estimate = _estimate(threat, t, robot_pose, robot_velocity, params)
     floor = standing.min_clearance
     tried: list[tuple[EvasionDirection, float, float]] = []
     thesis = plan_maneuver(estimate, strategy=strategy, params=params, start_time=t)

@@ -11,7 +11,8 @@ Three parts:
   and the pool's (task transfer, ``episodes.jsonl``), the campaign's fixed cost (pool start,
   Parquet, summary, plots);
 - the CPU time of the early trigger's maneuver choices in those episodes (``early_choice_*``:
-  the first of a run plans every candidate, the later ones reuse them);
+  the first of a run, on candidates planned a few per tick ahead of it, and the later ones)
+  and of every loop tick (``loop_tick_*``: median, p99, max against the 10 ms period);
 - the CPU time per episode of the pool (its workers' and this process's user + system time):
   ``episodes_per_minute_on_free_cores`` is what the cores would give if nothing else ran;
 - the per-tick CPU cost of one such episode in this process, unprofiled (us per tick), and split
@@ -47,7 +48,7 @@ from coexistence.campaigns.episodes import build_episode
 from coexistence.campaigns.local_executor import default_workers
 from coexistence.campaigns.runner import make_executor, run_campaign
 from coexistence.campaigns.shipped import CAMPAIGN_DIR
-from coexistence.framework.loop import FrameworkLoop
+from coexistence.framework.loop import FrameworkLoop, LoopTick
 from coexistence.gait.lipm import LipState
 from coexistence.sim.runner import run_scenario
 from coexistence.sim.scenario import Scenario, read_toml, with_duration
@@ -164,21 +165,30 @@ def _tick_split(scenario: Scenario, repeats: int = 3) -> dict[str, float]:
 
 
 def _choice_times(scenarios: list[Scenario]) -> dict[str, float]:
-    """CPU time (ms) of the early trigger's maneuver choices (``FrameworkLoop._choice``, the
-    first of each run planning every candidate, the later ones on the kept plans) over
+    """CPU time (ms) of the early trigger's maneuver choices (``FrameworkLoop._choice``: the
+    first of a run, on candidates planned a few per tick ahead of it, and the later ones) and
+    of every loop tick (``FrameworkLoop.tick``: median, p99, max, the first included) over
     ``scenarios``."""
     times: list[float] = []
     first: list[float] = []
     later: list[float] = []
-    choice = FrameworkLoop._choice
+    ticks: list[float] = []
+    choice, tick = FrameworkLoop._choice, FrameworkLoop.tick
 
-    def timed(loop: FrameworkLoop, t: float, state: LipState) -> EvasionChoice:
+    def timed_choice(loop: FrameworkLoop, t: float, state: LipState) -> EvasionChoice:
         start = time.process_time()
         out = choice(loop, t, state)
         times.append(time.process_time() - start)
         return out
 
-    FrameworkLoop._choice = timed  # type: ignore[method-assign,assignment]
+    def timed_tick(loop: FrameworkLoop, t: float) -> LoopTick:
+        start = time.process_time()
+        out = tick(loop, t)
+        ticks.append(time.process_time() - start)
+        return out
+
+    FrameworkLoop._choice = timed_choice  # type: ignore[method-assign,assignment]
+    FrameworkLoop.tick = timed_tick  # type: ignore[method-assign,assignment]
     try:
         for scenario in scenarios:
             times.clear()
@@ -187,11 +197,15 @@ def _choice_times(scenarios: list[Scenario]) -> dict[str, float]:
             later += times[1:]
     finally:
         FrameworkLoop._choice = choice  # type: ignore[method-assign]
+        FrameworkLoop.tick = tick  # type: ignore[method-assign]
     out = {"early_choices_per_episode": (len(first) + len(later)) / len(scenarios)}
     for name, values in (("first", first), ("later", later)):
         if values:
             out[f"early_choice_{name}_median_ms"] = 1e3 * statistics.median(values)
             out[f"early_choice_{name}_max_ms"] = 1e3 * max(values)
+    out["loop_tick_median_ms"] = 1e3 * statistics.median(ticks)
+    out["loop_tick_p99_ms"] = 1e3 * float(np.percentile(ticks, 99))
+    out["loop_tick_max_ms"] = 1e3 * max(ticks)
     return out
 
 
