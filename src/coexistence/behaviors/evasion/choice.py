@@ -42,6 +42,10 @@ Choice (:func:`choose_maneuver`):
 
 During the maneuver :func:`recheck` forecasts its remainder with the new estimates; a remainder
 that no longer keeps the protective separation makes f_evasion FALSE (an early stop).
+
+The candidates depend only on the stance, not on the people: :class:`CandidatePlans` keeps
+them per stance for later choices, and :func:`prepare_candidates` plans them a few at a time
+ahead of a choice (the control loop does it while the robot stands with a person tracked).
 """
 
 from __future__ import annotations

@@ -16,7 +16,8 @@ Three parts:
 - the CPU time per episode of the pool (its workers' and this process's user + system time):
   ``episodes_per_minute_on_free_cores`` is what the cores would give if nothing else ran;
 - the per-tick CPU cost of one such episode in this process, unprofiled (us per tick), and split
-  by cProfile into perception, supervisor, behaviors (evasion planning), locomotion
+  by cProfile into perception, supervisor, behaviors (evasion planning), the early trigger
+  (its standing forecast, maneuver choice and the candidates planned ahead of it), locomotion
   (standing, planned maneuver, IS-MPC), head and body commands, the rest of the loop's tick,
   the people, the plant and the recording; cProfile inflates Python-heavy parts, so the
   shares are scaled to the unprofiled total (CPU time, so a loaded machine changes little);
@@ -91,7 +92,10 @@ PARTS: dict[str, tuple[tuple[str, str], ...]] = {
     "contact_sensing": (("plants/reduced.py", "contact"),),
     "supervisor": (("safety/supervisor.py", "tick"),),
     "behaviors": (("framework/loop.py", "_behaviors"),),
-    "early_trigger": (("framework/loop.py", "_approach_predicted"),),
+    "early_trigger": (
+        ("framework/loop.py", "_approach_predicted"),
+        ("framework/loop.py", "_prepare_choice"),
+    ),
     "ismpc": (("gait/ismpc/generator.py", "step"),),
     "planned_or_standing_gait": (("gait/planned_gait.py", "step"),),
     "walk_step_total": (("framework/loop.py", "_walk_step"),),
