@@ -449,7 +449,7 @@ class FrameworkLoop:
         # the early trigger's choice: (time s, choice, seconds it took)
         self._ready: tuple[float, EvasionChoice, float] | None = None
         self._candidate_plans = CandidatePlans()  # kept while the robot stands on one stance
-        self._prepared_stance: bytes | None = None  # every candidate planned on it
+        self._prepared_feet: tuple[Footstep, Footstep] | None = None  # all planned on them
         self._monitor_separation = True
         self.static_map = StaticObjectMap(evasion.static_map)
         """The static objects mapped after they stopped the robot."""
@@ -1069,9 +1069,8 @@ class FrameworkLoop:
         assert self.evasion.safety is not None
         if self.people is None:
             return
-        pose = self._stance_pose()
-        stance = pose.tobytes()
-        if stance == self._prepared_stance:
+        feet = self.feet
+        if feet is self._prepared_feet:
             return
         people = self.people.estimates(t)
         if not people:
@@ -1081,7 +1080,7 @@ class FrameworkLoop:
                 self._candidate_plans,
                 people[0],
                 t=t,
-                robot_pose=pose,
+                robot_pose=self._stance_pose(),
                 strategy=self.evasion.strategy,
                 params=self.evasion.params,
                 safety=self.evasion.safety,
@@ -1092,7 +1091,7 @@ class FrameworkLoop:
             _log.warning("t = %.2f s: no evasion candidates planned ahead: %s", t, error)
             done = True
         if done:
-            self._prepared_stance = stance
+            self._prepared_feet = feet
 
     def _choice(self, t: float, state: LipState) -> EvasionChoice:
         """The predicted choice at ``t`` (s) (:func:`choose_maneuver`)."""
