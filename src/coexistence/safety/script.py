@@ -387,8 +387,11 @@ class _Parser:
             table = self.table(top["supervisor"], "supervisor", _SUPERVISOR_KEYS)
             options = {n: self.number(v, f"supervisor.{n}") for n, v in table.items()}
         try:
-            return SupervisorConfig(
-                thresholds=thresholds, limits=limits, separation=separation, **options
+            return SupervisorConfig(  # options: the _SUPERVISOR_KEYS, all numbers
+                thresholds=thresholds,
+                limits=limits,
+                separation=separation,
+                **options,  # type: ignore[arg-type]
             )
         except CoexistenceError as exc:
             raise self.error("supervisor", str(exc)) from exc

@@ -327,8 +327,7 @@ def push_outcome(
     trace = run.trace
     if trace.fall_time is not None:  # r_fall up to the fall detection
         keep = trace.t <= trace.fall_time + 1e-9
-        trace = RiskTrace(trace.name, *(getattr(trace, f)[keep] for f in _TRACE_ARRAYS),
-                          trace.fell, trace.fall_time)  # fmt: skip
+        trace = dataclasses.replace(trace, **{f: getattr(trace, f)[keep] for f in _TRACE_ARRAYS})
     crossing = trace.crossing(r_fall_high)
     fall_time = trace.fall_time
     lead = fall_time - crossing if (fall_time is not None and crossing is not None) else None

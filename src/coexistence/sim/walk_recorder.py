@@ -26,6 +26,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass
+from typing import cast
 
 import numpy as np
 from numpy.typing import NDArray
@@ -321,12 +322,12 @@ class WalkRecorder:
 
     def _margins(self) -> FloatArray:
         """(n,) :func:`support_margin` of every tick's measured ZMP (m)."""
-        zmps = self._rows["zmp"]
-        rows = self._rows["margin"]
+        zmps = cast(list[FloatArray], self._rows["zmp"])
+        rows = cast(list[tuple[FloatArray, bool, bool]], self._rows["margin"])
         return np.array(
-            [support_margin(z, soles, left, right, self.foot)  # type: ignore[arg-type]
-             for z, (soles, left, right) in zip(zmps, rows, strict=True)],  # type: ignore[misc]
-            dtype=float,
+            [support_margin(z, soles, left, right, self.foot)
+             for z, (soles, left, right) in zip(zmps, rows, strict=True)],
+            dtype=np.float64,
         )  # fmt: skip
 
     def metrics(

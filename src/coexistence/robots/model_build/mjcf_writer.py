@@ -247,9 +247,9 @@ def to_xml(robot: RobotMjcf) -> str:
     ):
         custom = ET.SubElement(mj, "custom")
         for key, values in (
-            ("actuator_rated_torque", [g.rated_torque for g in actuated_gains]),
-            ("actuator_no_load_speed", [g.no_load_speed for g in actuated_gains]),
-        ):
+            ("actuator_rated_torque", [g.rated_torque or 0.0 for g in actuated_gains]),
+            ("actuator_no_load_speed", [g.no_load_speed or 0.0 for g in actuated_gains]),
+        ):  # every one is given (checked above): "or 0.0" only narrows the type
             ET.SubElement(custom, "numeric", name=key, size=str(len(values)), data=_fmt(values))
 
     act = ET.SubElement(mj, "actuator")
