@@ -12,7 +12,9 @@ Every control period :meth:`FrameworkLoop.tick`
    - an evasion request while standing plans a maneuver (planning-based path: closed-form gait,
      sec. 5.1.1) checked against the map; an infeasible one sets f_evasion = FALSE for the next
      tick (the supervisor then stops); a stop request or the release of the evasion brings the
-     maneuver to a stop after the step in progress (:meth:`PlannedGait.stopped_at`);
+     maneuver to a stop after the step in progress (:meth:`PlannedGait.stopped_at`); with the
+     predicted choice, the candidate maneuvers of the current stance are planned a few per
+     tick while the robot stands with a person tracked, ahead of any choice;
    - a walking task (goal or reference velocity) in locomotion runs the IS-MPC inside an
      :class:`~coexistence.behaviors.emergency_stop.EmergencyStop`: references from the
      goal-reaching law (:mod:`.goal`) or the task, multiplied by the supervisor's
@@ -143,8 +145,8 @@ from coexistence.world.shapes import Disc, Shape
 FloatArray = NDArray[np.float64]
 _log = logging.getLogger(__name__)
 
-#: Candidate evasion maneuvers planned per control period ahead of the early trigger's choice
-#: (about 0.75 ms of CPU each on NAO's evasion gait).
+#: Candidate evasion maneuvers planned per control period ahead of a predicted choice (about
+#: 0.75 ms of CPU each on NAO's evasion gait; 32 candidates by default).
 CANDIDATES_PER_TICK = 4
 
 NOTHING_SEEN = 10.0

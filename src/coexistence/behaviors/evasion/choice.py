@@ -367,13 +367,14 @@ class CandidatePlans:
     later it is the same plan later in time. A later choice therefore forecasts the cached
     plan's robot path, sampled once, against the people from its own time on
     (:meth:`scores`) instead of planning it again; the candidate it picks is planned afresh
-    at its start. Mutable state of one control loop: any change of the stance, strategy,
-    parameters or path empties it.
+    at its start. Mutable state of one control loop: :meth:`use` with another stance,
+    strategy, parameters, horizon or path empties it.
 
     Attributes:
         key: (origin (x, y, theta) as bytes, strategy, id of the parameters, path, horizon
             (s), sample period (s)) of the cached plans and paths.
-        path: the path of the cached plans (planning-based or MPC).
+        estimate: the estimate the plans are made from (its robot pose is the stance).
+        strategy, params, safety, path: the settings they are planned and sampled with.
         start_time: the start time the cached plans were planned with (s).
         maneuvers: per candidate key, its plan (None: the stepping limits refused it).
         paths: per candidate key, its robot path (:func:`maneuver_path`) on the horizon
@@ -384,6 +385,10 @@ class CandidatePlans:
     """
 
     key: tuple[object, ...] = ()
+    estimate: ApproachEstimate | None = None
+    strategy: EvasionStrategy | None = None
+    params: EvasionParameters | None = None
+    safety: EvasionSafety | None = None
     path: Path = "planning"
     start_time: float = 0.0
     maneuvers: dict[CandidateKey, EvasionManeuver | None] = field(default_factory=dict)
@@ -392,59 +397,44 @@ class CandidatePlans:
     )
     stacked: tuple[tuple[CandidateKey, ...], FloatArray, FloatArray, BoolArray] | None = None
 
-    @staticmethod
-    def _key(
-        estimate: ApproachEstimate,
-        strategy: EvasionStrategy,
-        params: EvasionParameters,
-        safety: EvasionSafety,
-        path: Path,
-    ) -> tuple[object, ...]:
-        origin = np.asarray(estimate.robot_pose, dtype=float).tobytes()
-        return (origin, strategy, id(params), path, safety.horizon, safety.sample_period)
-
-    def holds(
+    def use(
         self,
         estimate: ApproachEstimate,
-        direction: EvasionDirection,
-        *,
-        strategy: EvasionStrategy,
-        params: EvasionParameters,
-        safety: EvasionSafety,
-        path: Path,
-    ) -> bool:
-        """Whether the plan of ``direction`` from ``estimate.robot_pose`` is held."""
-        return (
-            self._key(estimate, strategy, params, safety, path) == self.key
-            and _candidate_key(direction) in self.maneuvers
-        )
-
-    def candidate(
-        self,
-        estimate: ApproachEstimate,
-        direction: EvasionDirection,
         *,
         strategy: EvasionStrategy,
         params: EvasionParameters,
         safety: EvasionSafety,
         path: Path,
         start_time: float,
-    ) -> EvasionManeuver | None:
-        """The plan of ``direction`` from ``estimate.robot_pose`` (None: refused by the
-        stepping limits), planned at ``start_time`` (s) unless cached from an earlier one
-        (:attr:`start_time`)."""
-        key = self._key(estimate, strategy, params, safety, path)
-        if key != self.key:
-            self.key, self.path, self.start_time = key, path, start_time
-            self.maneuvers, self.paths, self.stacked = {}, {}, None
+    ) -> None:
+        """Plan from the stance ``estimate.robot_pose`` with these settings: the plans held
+        are kept when they were made for the same ones, else dropped and the next planned
+        at ``start_time`` (s)."""
+        origin = np.asarray(estimate.robot_pose, dtype=float).tobytes()
+        key = (origin, strategy, id(params), path, safety.horizon, safety.sample_period)
+        if key == self.key:
+            return
+        self.key, self.estimate, self.start_time = key, estimate, start_time
+        self.strategy, self.params, self.safety, self.path = strategy, params, safety, path
+        self.maneuvers, self.paths, self.stacked = {}, {}, None
+
+    def holds(self, direction: EvasionDirection) -> bool:
+        """Whether the plan of ``direction`` is held."""
+        return _candidate_key(direction) in self.maneuvers
+
+    def candidate(self, direction: EvasionDirection) -> EvasionManeuver | None:
+        """The plan of ``direction`` (None: refused by the stepping limits), planned at
+        :attr:`start_time` unless held (after :meth:`use`)."""
         candidate = _candidate_key(direction)
         if candidate in self.maneuvers:
             return self.maneuvers[candidate]
+        assert self.estimate is not None and self.strategy is not None  # use() came first
+        assert self.params is not None and self.safety is not None
         try:
             maneuver: EvasionManeuver | None = plan_maneuver(
-                estimate,
-                strategy=strategy,
-                params=params,
+                self.estimate,
+                strategy=self.strategy,
+                params=self.params,
                 start_time=self.start_time,
                 direction=direction,
             )
@@ -452,31 +442,29 @@ class CandidatePlans:
             maneuver = None  # a path the stepping limits refuse is no candidate
         self.maneuvers[candidate] = maneuver
         if maneuver is not None:
-            times = horizon_times(self.start_time, safety)
+            times = horizon_times(self.start_time, self.safety)
             self.paths[candidate] = maneuver_path(maneuver, times, self.path)
         return maneuver
 
     def scores(
-        self,
-        directions: Sequence[EvasionDirection],
-        t: float,
-        people: Sequence[PersonEstimate],
-        safety: EvasionSafety,
+        self, directions: Sequence[EvasionDirection], t: float, people: Sequence[PersonEstimate]
     ) -> tuple[FloatArray, FloatArray]:
-        """(min clearance (m), protective margin (m)) of each cached plan of ``directions``
-        (from :meth:`candidate` with the same ``safety``, none refused) started at ``t`` (s)
-        instead of ``start_time``: the :class:`ClearanceForecast` figures of
-        :func:`maneuver_forecast`, every path sampled once and all forecast together, the
-        people at ``t`` on; each of shape (k,) for k directions."""
+        """(min clearance (m), protective margin (m)) of each held plan of ``directions``
+        (none refused) started at ``t`` (s) instead of :attr:`start_time`: the
+        :class:`ClearanceForecast` figures of :func:`maneuver_forecast`, every path sampled
+        once and all forecast together, the people at ``t`` on; each of shape (k,) for k
+        directions."""
         keys = tuple(_candidate_key(d) for d in directions)
         if not keys:
             return np.empty(0), np.empty(0)
+        assert self.safety is not None  # use() came first
         if self.stacked is None or self.stacked[0] != keys:
             samples = [self.paths[key] for key in keys]
             xy, v, moving = (np.stack(a) for a in zip(*samples, strict=True))
             self.stacked = (keys, xy, v, moving)
         _, xy, v, moving = self.stacked
-        clearance, protective = separations(horizon_times(t, safety), xy, v, people, safety)
+        times = horizon_times(t, self.safety)
+        clearance, protective = separations(times, xy, v, people, self.safety)
         margin = np.where(moving, np.min(clearance - protective, axis=2), np.inf)
         return np.min(clearance, axis=(1, 2)), np.min(margin, axis=1)
 
@@ -579,24 +567,14 @@ def prepare_candidates(
     choice then plans only what is left (the candidates do not depend on the person; ``person``
     only gives the estimate the plans are made from). Returns whether all are held."""
     estimate = _estimate(person, t, robot_pose, np.zeros(2), params)
+    plans.use(estimate, strategy=strategy, params=params, safety=safety, path=path, start_time=t)
     planned = 0
     for direction in candidate_directions(estimate, safety, strategy):
-        held = plans.holds(
-            estimate, direction, strategy=strategy, params=params, safety=safety, path=path
-        )
-        if held:
+        if plans.holds(direction):
             continue
         if planned == budget:
             return False
-        plans.candidate(
-            estimate,
-            direction,
-            strategy=strategy,
-            params=params,
-            safety=safety,
-            path=path,
-            start_time=t,
-        )
+        plans.candidate(direction)
         planned += 1
     return True
 
@@ -632,21 +610,13 @@ def choose_maneuver(
         (thesis.direction, thesis_forecast.min_clearance, thesis_forecast.protective_margin)
     )
     plans = CandidatePlans() if plans is None else plans
-    directions = [
-        direction
-        for direction in candidate_directions(estimate, safety, strategy)
-        if plans.candidate(
-            estimate,
-            direction,
-            strategy=strategy,
-            params=params,
-            safety=safety,
-            path=path,
-            start_time=t,
-        )
-        is not None  # a path the stepping limits refuse is no candidate
+    plans.use(estimate, strategy=strategy, params=params, safety=safety, path=path, start_time=t)
+    directions = [  # a path the stepping limits refuse is no candidate
+        d
+        for d in candidate_directions(estimate, safety, strategy)
+        if plans.candidate(d) is not None
     ]
-    scores, margins = plans.scores(directions, t, people, safety)
+    scores, margins = plans.scores(directions, t, people)
     best: tuple[float, float, EvasionDirection] | None = None
     for direction, score, margin in zip(directions, scores.tolist(), margins.tolist(), strict=True):
         tried.append((direction, score, margin))
