@@ -1123,8 +1123,7 @@ class FrameworkLoop:
         return choice.maneuver
 
     def _plan(self, t: float, state: LipState, track: Track) -> bool:
-        left, right = self.feet
-        pose = (*(0.5 * (left.position + right.position)), mean_angle([left.yaw, right.yaw]))
+        pose = self._stance_pose()
         ready = self._ready
         # a choice the early trigger made in this tick counts in the response time
         clock = time.perf_counter() - (ready[2] if ready is not None and ready[0] == t else 0.0)
