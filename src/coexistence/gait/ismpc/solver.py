@@ -51,6 +51,7 @@ import scipy.linalg
 import scipy.linalg.lapack
 from numpy.typing import NDArray
 
+from coexistence.gait.ismpc import active_set_kernel
 from coexistence.gait.ismpc.constraints import (
     box_yaws,
     half_plane_rows,
@@ -70,14 +71,14 @@ from coexistence.gait.ismpc.single_stage import kinematic_matrix as single_kinem
 from coexistence.gait.ismpc.single_stage import reduced_zmp_half_sides
 
 FloatArray = NDArray[np.float64]
-BoolArray = NDArray[np.bool_]
 
 _INF = 1e30
 _SENSE_EQUALITY = 5  # DAQP: active + immutable
 _PRIMAL_TOL = 1e-9  # m (or m/s): feasibility tolerance of the active-set checks
 _DUAL_TOL = 1e-10  # sign tolerance of the multipliers
-_REPAIR_ITERATIONS = 10  # primal-dual active-set steps before DAQP (measured: docs/ismpc.md)
-_REPAIR_STALL = 3  # steps in a row that only drop one or two rows: DAQP finishes instead
+#: primal-dual active-set steps of the compiled repair before DAQP finishes (measured:
+#: docs/ismpc.md; a step costs 10-40 us, the first cycle from rest needs up to about 25)
+_REPAIR_STEPS = 60
 #: Memory (bytes) for M and M M^T kept per repeating phase offset (allocated and touched when
 #: the solver is prepared, so no cycle takes their page faults; one copy for both sides of the
 #: next footstep except in the single stage); beyond it (HRP-4-class horizons: 69 MB) M is
@@ -200,27 +201,6 @@ def _factorise(
     upper_side = pattern[rows] > 0.0
     sign = np.where(eq, 0.0, np.where(upper_side, 1.0, -1.0))
     return _ActiveSetKkt(rows, upper_side | eq, sign, m_w, chol)
-
-
-def _evaluate(
-    a: FloatArray,
-    kkt: _ActiveSetKkt,
-    f: FloatArray,
-    lower: FloatArray,
-    upper: FloatArray,
-) -> tuple[FloatArray, BoolArray, BoolArray, BoolArray, bool]:
-    """v of the equality-constrained LDP on ``kkt``, the rows above their upper bound and
-    below their lower one (masks, (m,)), the active rows with a wrong-sign multiplier, and
-    whether the active rows are tight at v (complementarity; false only if the factorisation
-    is too ill-conditioned to trust)."""
-    b_w = np.where(kkt.upper_side, upper[kkt.rows], lower[kkt.rows])
-    lam = -kkt.k(b_w + kkt.m_w @ f)
-    v = -f - kkt.m_w.T @ lam
-    mv = a @ v
-    above, below = mv > upper + _PRIMAL_TOL, mv < lower - _PRIMAL_TOL
-    wrong = lam * kkt.sign < -_DUAL_TOL
-    tight = bool(np.abs(mv[kkt.rows] - b_w).max() <= 1e3 * _PRIMAL_TOL)
-    return v, above, below, wrong, tight
 
 
 @dataclass(frozen=True)
@@ -351,6 +331,8 @@ class FastSolver:
         self._scratch_owner: dict[tuple[int, int], tuple[int, tuple[float, ...]]] = {}
         #: per workspace offset: the kept M (and MMᵀ), see :attr:`_Workspace.stored`
         self._stored: dict[int, _Stored] = {}
+        #: scratch arrays of the compiled repair per shape of M: (rows of W, factor)
+        self._repair_work: dict[tuple[int, ...], tuple[FloatArray, FloatArray]] = {}
         #: cycles solved by a cached or shifted active set / by DAQP (diagnostics)
         self.cached_solves = 0
         self.daqp_solves = 0
@@ -415,6 +397,7 @@ class FastSolver:
             tr, _ = self._transform_for(structure)
             n_rows = self._row_count(tr.layout, structure.n_free, 0)
             self._buffer(n_rows, tr.layout.size).fill(0.0)  # touch its pages now
+            self._work(n_rows, tr.layout.size)
             key = clock.offset_key(sample)
             if key >= clock.n_initial + clock.n_step:  # visited once every step from step 2
                 repeating.append((key, n_rows, tr.layout.size))
@@ -477,6 +460,15 @@ class FastSolver:
     def _row_count(self, layout: DecisionLayout, m: int, n_planes: int) -> int:
         kin = (3 if self._single else 2) * m
         return 2 * layout.n_samples + kin + (2 if self._stability else 0) + n_planes
+
+    def _work(self, n_rows: int, size: int) -> tuple[FloatArray, FloatArray]:
+        """The compiled repair's scratch arrays for M of shape (n_rows, size): the rows of the
+        working set (n_rows, size) and its Cholesky factor (n_rows, n_rows), pages written."""
+        work = self._repair_work.get((n_rows, size))
+        if work is None:
+            work = (_touched((n_rows, size)), _touched((n_rows, n_rows)))
+            self._repair_work[(n_rows, size)] = work
+        return work
 
     def _buffer(self, n_rows: int, size: int) -> FloatArray:
         buf = self._scratch.get((n_rows, size))
@@ -710,31 +702,20 @@ class FastSolver:
         upper: FloatArray,
         gram: FloatArray | None = None,
     ) -> tuple[FloatArray | None, FloatArray]:
-        """Primal-dual active-set steps from ``guess`` (+1/-1/0 per row): solve the
-        equality-constrained LDP on the working set, drop the rows whose multipliers have the
-        wrong sign, add the violated rows; at most :data:`_REPAIR_ITERATIONS` times, and
-        stopped early when it only drops a row or two per step (DAQP removes those faster).
-        Returns (v, active set) when the optimality check passes (exact), else (None, the
-        last working set: DAQP's start)."""
-        pattern = guess.copy()
-        slow = 0
-        for _ in range(_REPAIR_ITERATIONS):
-            kkt = _factorise(a, space.equality, pattern, gram)
-            if kkt is None:
-                return None, guess
-            v, above, below, wrong, tight = _evaluate(a, kkt, f, lower, upper)
-            if not tight:
-                return None, guess
-            n_above, n_below, n_wrong = int(above.sum()), int(below.sum()), int(wrong.sum())
-            if n_above + n_below + n_wrong == 0:
-                return v, pattern
-            pattern[kkt.rows[wrong]] = 0.0
-            pattern[above] = 1.0
-            pattern[below] = -1.0
-            pattern[space.equality] = 1.0
-            slow = slow + 1 if n_above + n_below == 0 and n_wrong <= 2 else 0
-            if slow >= _REPAIR_STALL:
-                break
+        """Primal-dual active-set steps from ``guess`` (+1/-1/0 per row), compiled
+        (:mod:`active_set_kernel`): solve the equality-constrained LDP on the working set,
+        drop the rows whose multipliers have the wrong sign, add the violated rows; at most
+        :data:`_REPAIR_STEPS` times. Returns (v, active set) when the optimality check passes
+        (exact), else (None, the last working set: DAQP's start)."""
+        work = self._work(*a.shape)
+        status, _, v, pattern = active_set_kernel.repair(
+            a, space.equality, guess, f, lower, upper,
+            max_steps=_REPAIR_STEPS,
+            primal_tol=_PRIMAL_TOL, dual_tol=_DUAL_TOL, gram=gram,
+            work_rows=work[0], work_factor=work[1],
+        )  # fmt: skip
+        if status == active_set_kernel.OPTIMAL:
+            return v, pattern
         return None, pattern
 
     def _daqp(
