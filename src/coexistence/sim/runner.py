@@ -20,7 +20,6 @@ sections of the run's kind; :meth:`RunResult.metrics_json` is the one content of
 from __future__ import annotations
 
 import dataclasses
-import gc
 import math
 import time
 from collections.abc import Callable
@@ -54,6 +53,7 @@ from coexistence.sim.collect import (
     timeline,
     world_metrics,
 )
+from coexistence.sim.collector import collection_between_ticks
 from coexistence.sim.estimation_metrics import EstimationMetrics
 from coexistence.sim.foot_balance import BalanceFigures
 from coexistence.sim.metrics import GaitMetrics, gait_metrics
@@ -275,12 +275,10 @@ def _tick(
     after_fall = (scenario.safe_fall or SafeFallSection()).after_fall
     fall_time: float | None = None
     diverged_at: float | None = None
-    # what was built before the loop leaves the collector's generations: a full (gen-2)
-    # collection inside a control cycle then scans only the loop's own objects (it took up to
-    # 60 ms of a cycle when it scanned the models and solvers too)
-    gc.collect()
-    gc.freeze()
-    with single_threaded_blas():
+    # the garbage collector runs between ticks, never inside one (sim/collector.py), and never
+    # scans what was built before the loop (a full collection that scanned the models and
+    # solvers took up to 60 ms of a control cycle)
+    with single_threaded_blas(), collection_between_ticks() as between_ticks:
         for k in range(n):
             t = setup.start_time + k * dt
             robot_xy = setup.plant.world_com[:2].copy()
@@ -310,7 +308,7 @@ def _tick(
                 fall_time = t
             if fall_time is not None and t >= fall_time + after_fall:
                 break  # the body lies on the floor: the impact has been recorded
-    gc.unfreeze()
+            between_ticks()
     if full is not None:
         full.close()
     if progress is not None:

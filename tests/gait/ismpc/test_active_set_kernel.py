@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import daqp
 import numpy as np
-import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from coexistence.gait.ismpc import active_set_kernel as kernel
+from coexistence.gait.ismpc.constraints import zmp_rows
+from coexistence.gait.ismpc.layout import DecisionLayout
 
 
 def _ldp(seed: int, m: int, n: int, n_eq: int):
@@ -32,12 +33,15 @@ def _daqp(a, equality, f, lower, upper) -> np.ndarray:
     return np.asarray(v)
 
 
-def _run(a, equality, guess, f, lower, upper, gram=None, max_steps=200):
-    m, n = a.shape
+def _run(a, equality, guess, f, lower, upper, max_steps=200, zmp=None):
+    """The kernel on M = ``a`` given densely, or on ``zmp`` plus the dense rows ``a``."""
+    if zmp is None:
+        zmp, a = kernel.dense(a)
+    m = len(equality)
     return kernel.repair(
-        a, equality, guess, f, lower, upper, max_steps=max_steps,
-        primal_tol=1e-9, dual_tol=1e-10, gram=gram,
-        work_rows=np.zeros((m, n)), work_factor=np.zeros((m, m)),
+        zmp, a, equality, guess, f, lower, upper, max_steps=max_steps,
+        primal_tol=1e-9, dual_tol=1e-10,
+        work_factor=np.zeros((m, m)), work_columns=np.zeros((len(a), m)),
     )  # fmt: skip
 
 
@@ -48,9 +52,8 @@ def _run(a, equality, guess, f, lower, upper, gram=None, max_steps=200):
     n=st.integers(40, 60),
     n_eq=st.integers(0, 3),
     start=st.sampled_from(["empty", "random", "optimal"]),
-    kept_gram=st.booleans(),
 )
-def test_optimum_equals_daqp_and_satisfies_kkt(seed, m, n, n_eq, start, kept_gram):
+def test_optimum_equals_daqp_and_satisfies_kkt(seed, m, n, n_eq, start):
     a, equality, f, lower, upper = _ldp(seed, m, n, n_eq)
     reference = _daqp(a, equality, f, lower, upper)
     rng = np.random.default_rng(seed + 1)
@@ -61,9 +64,7 @@ def test_optimum_equals_daqp_and_satisfies_kkt(seed, m, n, n_eq, start, kept_gra
     else:  # the optimum's own active set, from the reference
         mv = a @ reference
         guess = np.where(mv >= upper - 1e-7, 1.0, np.where(mv <= lower + 1e-7, -1.0, 0.0))
-    status, steps, v, pattern = _run(
-        a, equality, guess, f, lower, upper, gram=a @ a.T if kept_gram else None
-    )
+    status, steps, v, pattern = _run(a, equality, guess, f, lower, upper)
     if status != kernel.OPTIMAL:  # a primal-dual active-set method may cycle: then DAQP
         assert start != "optimal"  # (the convergence rate: the next test)
         return
@@ -99,24 +100,19 @@ def test_steps_from_an_empty_set_reach_the_optimum_in_most_cases():
 def test_removing_a_row_gives_the_factor_of_the_remaining_rows(seed, k, position):
     p = min(position, k - 1)
     rng = np.random.default_rng(seed)
-    rows_m = np.ascontiguousarray(rng.normal(size=(k, k + 5)))
-    chol = np.zeros((k, k))
-    chol[:, :] = np.linalg.cholesky(rows_m @ rows_m.T)
+    rows_m = rng.normal(size=(k, k + 5))
+    chol = np.linalg.cholesky(rows_m @ rows_m.T)
     remaining = np.delete(rows_m, p, axis=0)
-    kernel._remove(chol, rows_m, k, p)
-    np.testing.assert_array_equal(rows_m[: k - 1], remaining)
+    kernel._remove(chol, k, p)
     expected = np.linalg.cholesky(remaining @ remaining.T)
     np.testing.assert_allclose(np.tril(chol[: k - 1, : k - 1]), expected, atol=1e-9)
 
 
-@pytest.mark.parametrize("kept_gram", [False, True])
-def test_dependent_rows_are_degenerate_and_give_the_guess_back(kept_gram):
+def test_dependent_rows_are_degenerate_and_give_the_guess_back():
     a, equality, f, lower, upper = _ldp(3, 6, 8, 0)
     a[1] = 2.0 * a[0]  # row 1 depends on row 0
     guess = np.array([1.0, 1.0, 0.0, 0.0, 0.0, 0.0])
-    status, _, _, pattern = _run(
-        a, equality, guess, f, lower, upper, gram=a @ a.T if kept_gram else None
-    )
+    status, _, _, pattern = _run(a, equality, guess, f, lower, upper)
     assert status == kernel.DEGENERATE
     np.testing.assert_array_equal(pattern, guess)
 
@@ -129,3 +125,78 @@ def test_step_limit_returns_the_last_working_set():
     status, steps, _, pattern = _run(a, equality, np.zeros(30), f, lower, upper, max_steps=1)
     assert status == kernel.NOT_CONVERGED and steps == 1
     np.testing.assert_array_equal(pattern != 0, (a @ -f > upper) | (a @ -f < lower))
+
+
+def _structured(seed: int, n_samples: int, n_feet: int, n_other: int, with_yaw: bool):
+    """Random ZMP rows (the kernel's form) and other rows, and the same M written densely by
+    ``constraints.zmp_rows`` (the matrix DAQP receives)."""
+    rng = np.random.default_rng(seed)
+    layout = DecisionLayout(n_samples, n_feet, with_yaw=with_yaw)
+    zx = np.tril(rng.normal(size=(n_samples, n_samples)))
+    zy = np.tril(rng.normal(size=(n_samples, n_samples)))
+    u = rng.uniform(0.0, 1.0, size=(n_samples, n_feet))
+    theta = rng.uniform(-np.pi, np.pi, n_samples)
+    other = rng.normal(size=(n_other, layout.size))
+    zmp = kernel.ZmpRows(zx, zy, zx @ zx.T, zy @ zy.T, u, np.cos(theta), np.sin(theta))
+    dense = np.vstack([zmp_rows(layout, zx, zy, u, theta), other])
+    return zmp, other, dense
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    seed=st.integers(0, 2**31),
+    n_samples=st.integers(1, 30),
+    n_feet=st.integers(1, 4),
+    n_other=st.integers(0, 6),
+    with_yaw=st.booleans(),
+)
+def test_structured_products_equal_the_dense_matrix(seed, n_samples, n_feet, n_other, with_yaw):
+    zmp, other, dense = _structured(seed, n_samples, n_feet, n_other, with_yaw)
+    rng = np.random.default_rng(seed + 1)
+    x, lam = rng.normal(size=dense.shape[1]), rng.normal(size=dense.shape[0])
+    out_m, out_t = np.empty(dense.shape[0]), np.empty(dense.shape[1])
+    kernel._mul(tuple(zmp), other, x, out_m)
+    kernel._mul_transposed(tuple(zmp), other, lam, out_t)
+    np.testing.assert_allclose(out_m, dense @ x, atol=1e-10)
+    np.testing.assert_allclose(out_t, dense.T @ lam, atol=1e-10)
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    seed=st.integers(0, 2**31),
+    n_samples=st.integers(5, 30),
+    n_feet=st.integers(1, 4),
+    with_yaw=st.booleans(),
+)
+def test_structured_optimum_equals_daqp_on_the_dense_matrix(seed, n_samples, n_feet, with_yaw):
+    zmp, other, dense = _structured(seed, n_samples, n_feet, 2 * n_feet + 2, with_yaw)
+    m = dense.shape[0]
+    rng = np.random.default_rng(seed + 2)
+    f = rng.normal(size=dense.shape[1])
+    lower, upper = -rng.uniform(0.2, 2.0, m), rng.uniform(0.2, 2.0, m)
+    equality = np.zeros(m, dtype=bool)
+    equality[-2:] = True  # the stability rows of eq. 3.15 are equalities
+    lower[-2:] = upper[-2:] = rng.normal(size=2) * 0.3
+    reference = _daqp(dense, equality, f, lower, upper)
+    status, _, v, _ = _run(other, equality, np.zeros(m), f, lower, upper, zmp=zmp)
+    if status == kernel.OPTIMAL:
+        np.testing.assert_allclose(v, reference, atol=1e-6)
+    else:  # the ZMP rows of a random Z may be dependent; never a wrong optimum
+        assert status in (kernel.DEGENERATE, kernel.NOT_CONVERGED)
+
+
+def test_structured_steps_reach_the_optimum_in_most_cases():
+    converged = 0
+    for seed in range(50):
+        n_feet = 1 + seed % 4
+        zmp, other, dense = _structured(seed, 5 + seed % 25, n_feet, 2 * n_feet + 2, seed % 2 == 0)
+        m = dense.shape[0]
+        rng = np.random.default_rng(seed)
+        f = 3.0 * rng.normal(size=dense.shape[1])
+        lower, upper = -rng.uniform(0.2, 2.0, m), rng.uniform(0.2, 2.0, m)
+        equality = np.zeros(m, dtype=bool)
+        status, _, v, _ = _run(other, equality, np.zeros(m), f, lower, upper, zmp=zmp)
+        if status == kernel.OPTIMAL:
+            np.testing.assert_allclose(v, _daqp(dense, equality, f, lower, upper), atol=1e-6)
+            converged += 1
+    assert converged >= 40  # 43 measured: the others add dependent rows at once, or cycle

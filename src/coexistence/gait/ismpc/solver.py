@@ -79,11 +79,12 @@ _DUAL_TOL = 1e-10  # sign tolerance of the multipliers
 #: primal-dual active-set steps of the compiled repair before DAQP finishes (measured:
 #: docs/ismpc.md; a step costs 10-40 us, the first cycle from rest needs up to about 25)
 _REPAIR_STEPS = 60
-#: Memory (bytes) for M and M M^T kept per repeating phase offset (allocated and touched when
-#: the solver is prepared, so no cycle takes their page faults; one copy for both sides of the
-#: next footstep except in the single stage); beyond it (HRP-4-class horizons: 69 MB) M is
-#: rebuilt into one scratch buffer every cycle that needs it
-_STORE_BYTES = 40 * 2**20
+#: Memory (bytes) for M kept per repeating phase offset (allocated and touched when the solver
+#: is prepared, so no cycle takes their page faults; one copy for both sides of the next
+#: footstep except in the single stage; NAO-class horizons: 3.6 MB); beyond it (HRP-4-class
+#: horizons: 31 MB) M is rebuilt into one scratch buffer by the cycles that need it (the
+#: affine map and DAQP: the compiled repair does not form M)
+_STORE_BYTES = 16 * 2**20
 _potrf = scipy.linalg.lapack.dpotrf
 _potrs = scipy.linalg.lapack.dpotrs
 
@@ -108,6 +109,8 @@ class _Transform:
     blocks: tuple[tuple[slice, FloatArray], ...]
     zmp_x: FloatArray  # Pz_u T_zx, (N, N)
     zmp_y: FloatArray  # Pz_u T_zy
+    gram_x: FloatArray  # zmp_x zmp_x^T, (N, N): the compiled repair's Gram entries
+    gram_y: FloatArray  # zmp_y zmp_y^T
     foot: FloatArray  # T of the footstep block (M, M), both axes
     row_x: FloatArray  # stability row times T_zx, (N,)
     row_y: FloatArray
@@ -180,20 +183,16 @@ class _ActiveSetKkt:
 
 
 def _factorise(
-    a: FloatArray,
-    equality: NDArray[np.bool_],
-    pattern: FloatArray,
-    gram: FloatArray | None = None,
+    a: FloatArray, equality: NDArray[np.bool_], pattern: FloatArray
 ) -> _ActiveSetKkt | None:
     """The KKT system of the active set ``pattern`` (nonzero rows; > 0 upper) of M = ``a``;
-    None if it is empty or degenerate (linearly dependent rows). ``gram`` is M M^T when it
-    is kept (M_W M_W^T is then its W x W block, not a product)."""
+    None if it is empty or degenerate (linearly dependent rows)."""
     active = (pattern != 0.0) | equality
     rows = np.flatnonzero(active)
     if rows.size == 0:
         return None
     m_w = a[rows]
-    g_w = m_w @ m_w.T if gram is None else gram[rows][:, rows]
+    g_w = m_w @ m_w.T
     chol, info = _potrf(g_w, lower=1)  # M_W M_W^T = C C^T
     if info != 0 or not np.all(np.isfinite(chol)):
         return None
@@ -233,15 +232,13 @@ class _AffineSolution:
 
 @dataclass
 class _Stored:
-    """M (and, within the budget, MMᵀ) kept for one phase offset, allocated when the solver
-    is prepared, with the footstep-yaw key of the workspace whose values they hold (mutable:
-    shared by the left- and right-side workspaces of the offset, whose M are equal when their
-    yaws are: the two-stage M does not depend on the sides)."""
+    """M kept for one phase offset, allocated when the solver is prepared, with the
+    footstep-yaw key of the workspace whose values it holds (mutable: shared by the left- and
+    right-side workspaces of the offset, whose M are equal when their yaws are: the two-stage M
+    does not depend on the sides). Only the affine map and DAQP read M; the repair does not."""
 
     matrix: FloatArray = field(repr=False)
-    gram: FloatArray | None = field(repr=False)
     matrix_key: tuple[float, ...] | None = None
-    gram_key: tuple[float, ...] | None = None
 
 
 @dataclass
@@ -266,8 +263,10 @@ class _Workspace:
     affine: _AffineSolution | None = None
     rebuilds: int = 0  # times this offset's workspace was rebuilt for new yaws
     confirmed: bool = False  # ``active`` was optimal again on a later visit (affine map pays)
-    #: M (and MMᵀ) kept for this offset (None: M is rebuilt into the shared scratch buffer)
+    #: M kept for this offset (None: M is rebuilt into the shared scratch buffer)
     stored: _Stored | None = field(default=None, repr=False)
+    #: the compiled repair's form of M (its ZMP rows and its other rows), built on first use
+    rows: tuple[active_set_kernel.ZmpRows, FloatArray] | None = field(default=None, repr=False)
 
 
 @dataclass(frozen=True)
@@ -331,7 +330,7 @@ class FastSolver:
         self._scratch_owner: dict[tuple[int, int], tuple[int, tuple[float, ...]]] = {}
         #: per workspace offset: the kept M (and MMᵀ), see :attr:`_Workspace.stored`
         self._stored: dict[int, _Stored] = {}
-        #: scratch arrays of the compiled repair per shape of M: (rows of W, factor)
+        #: scratch arrays of the compiled repair per (rows, other rows) of M: (factor, columns)
         self._repair_work: dict[tuple[int, ...], tuple[FloatArray, FloatArray]] = {}
         #: cycles solved by a cached or shifted active set / by DAQP (diagnostics)
         self.cached_solves = 0
@@ -397,22 +396,19 @@ class FastSolver:
             tr, _ = self._transform_for(structure)
             n_rows = self._row_count(tr.layout, structure.n_free, 0)
             self._buffer(n_rows, tr.layout.size).fill(0.0)  # touch its pages now
-            self._work(n_rows, tr.layout.size)
+            self._work(n_rows, n_rows - 2 * tr.layout.n_samples)
             key = clock.offset_key(sample)
             if key >= clock.n_initial + clock.n_step:  # visited once every step from step 2
                 repeating.append((key, n_rows, tr.layout.size))
         # the single stage's M depends on the sides (one store per side), the others' not
         copies = 2 if self._single else 1
         matrices = copies * sum(8 * rows * cols for _, rows, cols in repeating)
-        grams = copies * sum(8 * rows * rows for _, rows, _ in repeating)
-        if matrices + grams > _STORE_BYTES:
+        if matrices > _STORE_BYTES:
             # M alone pays nothing: reading a kept M (HRP-4: 0.34 MB each) costs the cache
             # misses its rebuild in the hot scratch buffer costs (measured side by side)
             return
         for key, rows, cols in repeating:
-            stores = [
-                _Stored(_touched((rows, cols)), _touched((rows, rows))) for _ in range(copies)
-            ]
+            stores = [_Stored(_touched((rows, cols))) for _ in range(copies)]
             for side in (0, 1):  # the workspace offsets of :meth:`solve`
                 self._stored[2 * key + side] = stores[side % copies]
 
@@ -446,11 +442,14 @@ class FastSolver:
         zu = self._pred.zmp_u
         tzx, tzy = t[layout.zmp_velocity_x.start], t[layout.zmp_velocity_y.start]
         foot = t.get(layout.footstep_x.start, np.zeros((0, 0)))
+        zmp_x, zmp_y = np.ascontiguousarray(zu @ tzx), np.ascontiguousarray(zu @ tzy)
         return _Transform(
             layout,
             tuple(blocks),
-            np.ascontiguousarray(zu @ tzx),
-            np.ascontiguousarray(zu @ tzy),
+            zmp_x,
+            zmp_y,
+            zmp_x @ zmp_x.T,
+            zmp_y @ zmp_y.T,
             foot,
             self._rows[0] @ tzx,
             self._rows[1] @ tzy,
@@ -461,13 +460,14 @@ class FastSolver:
         kin = (3 if self._single else 2) * m
         return 2 * layout.n_samples + kin + (2 if self._stability else 0) + n_planes
 
-    def _work(self, n_rows: int, size: int) -> tuple[FloatArray, FloatArray]:
-        """The compiled repair's scratch arrays for M of shape (n_rows, size): the rows of the
-        working set (n_rows, size) and its Cholesky factor (n_rows, n_rows), pages written."""
-        work = self._repair_work.get((n_rows, size))
+    def _work(self, n_rows: int, n_other: int) -> tuple[FloatArray, FloatArray]:
+        """The compiled repair's scratch arrays for M of n_rows rows, n_other of them not ZMP
+        rows: the Cholesky factor (n_rows, n_rows) and the Gram columns of the other rows
+        (n_other, n_rows), pages written."""
+        work = self._repair_work.get((n_rows, n_other))
         if work is None:
-            work = (_touched((n_rows, size)), _touched((n_rows, n_rows)))
-            self._repair_work[(n_rows, size)] = work
+            work = (_touched((n_rows, n_rows)), _touched((n_other, n_rows)))
+            self._repair_work[(n_rows, n_other)] = work
         return work
 
     def _buffer(self, n_rows: int, size: int) -> FloatArray:
@@ -498,44 +498,42 @@ class FastSolver:
     def _build_matrix(self, space: _Workspace, inp: StageInput, out: FloatArray) -> FloatArray:
         """Write M of ``space`` into ``out`` (n_rows, n)."""
         layout, tr = space.layout, space.transform
-        n = layout.n_samples
+        zmp, other = self._kernel_rows(space, inp)
+        theta = np.arctan2(space.sin, space.cos)
+        zmp_rows(layout, tr.zmp_x, tr.zmp_y, zmp.weights, theta, out=out[: 2 * layout.n_samples])
+        out[2 * layout.n_samples :] = other
+        return out
+
+    def _kernel_rows(
+        self, space: _Workspace, inp: StageInput
+    ) -> tuple[active_set_kernel.ZmpRows, FloatArray]:
+        """M of ``space`` in the compiled repair's form (built once per workspace): its ZMP
+        rows (the prepared products and their Gram matrices, the footstep weights
+        U = W_free T_f, the box yaws' cos and sin) and its other rows (kinematic, stability,
+        half-planes), (n_rows - 2N, n)."""
+        if space.rows is not None:
+            return space.rows
+        layout, tr = space.layout, space.transform
         if self._single:
             kin = single_kinematic_matrix(self._params, layout, inp)
         else:
             kin = kinematic_matrix(layout, inp)
+        other = np.zeros((space.n_rows - 2 * layout.n_samples, layout.size))
         n_kin = kin.shape[0]
-        w = inp.structure.weight_free @ tr.foot
-        theta = np.arctan2(space.sin, space.cos)
-        zmp_rows(layout, tr.zmp_x, tr.zmp_y, w, theta, out=out[: 2 * n])
-        r = 2 * n
-        out[r : r + n_kin] = tr.right(kin)
-        r += n_kin
+        other[:n_kin] = tr.right(kin)
+        r = n_kin
         if self._stability:
-            out[r : r + 2] = 0.0
-            out[r, layout.zmp_velocity_x] = tr.row_x
-            out[r + 1, layout.zmp_velocity_y] = tr.row_y
+            other[r, layout.zmp_velocity_x] = tr.row_x
+            other[r + 1, layout.zmp_velocity_y] = tr.row_y
             r += 2
         if inp.half_planes:
-            out[r:] = tr.right(half_plane_rows(layout, inp.half_planes)[0])
-        return out
-
-    def _gram(self, space: _Workspace, a: FloatArray) -> FloatArray | None:
-        """MMᵀ of ``space`` when it keeps M and MMᵀ: computed on the first visit that reuses
-        M (a workspace whose yaws change every cycle never pays for it), None otherwise."""
-        stored = space.stored
-        if stored is None or stored.gram is None:
-            return None
-        if stored.gram_key != space.key:
-            np.matmul(a, a.T, out=stored.gram)
-            stored.gram_key = space.key
-        return stored.gram
-
-    def _kept_gram(self, space: _Workspace) -> FloatArray | None:
-        """MMᵀ of ``space`` if it is kept and current (nothing computed)."""
-        stored = space.stored
-        if stored is None or stored.gram is None or stored.gram_key != space.key:
-            return None
-        return stored.gram
+            other[r:] = tr.right(half_plane_rows(layout, inp.half_planes)[0])
+        weights = np.ascontiguousarray(inp.structure.weight_free @ tr.foot)
+        zmp = active_set_kernel.ZmpRows(
+            tr.zmp_x, tr.zmp_y, tr.gram_x, tr.gram_y, weights, space.cos, space.sin
+        )
+        space.rows = (zmp, other)
+        return space.rows
 
     def _key(self, inp: StageInput) -> tuple[float, ...]:
         planes = tuple(
@@ -643,9 +641,6 @@ class FastSolver:
                     return SolveResult(v[: affine.n], 1, 0), layout
             active = None  # the same active set would fail the explicit check too
             space.confirmed = False
-        reused = space.stored is not None and space.stored.matrix_key == space.key
-        a = self._matrix(offset, space, inp)
-        gram = self._gram(space, a) if reused else None
         q, lower, upper = self._data(space, inp)
         f = tr.linear(q)
         shifted = self._shifted_active(inp, space)
@@ -654,7 +649,7 @@ class FastSolver:
             # 1./2. the previous cycle's active set shifted by one sample (or, without a
             # previous cycle, the workspace's own), repaired and checked; when it ends on the
             # workspace's cached active set, that set is confirmed (its affine map pays)
-            v_found, pattern = self._repair(a, space, guess, f, lower, upper, gram)
+            v_found, pattern = self._repair(space, inp, guess, f, lower, upper)
             if v_found is not None:
                 self.cached_solves += 1
                 if active is not None and np.array_equal(pattern, active):
@@ -667,6 +662,7 @@ class FastSolver:
                 return SolveResult(tr.to_x(v_found), 1, 0), layout
             shifted = pattern
         # 3. DAQP (identity Hessian: the LDP), its working set started from the repaired one
+        a = self._matrix(offset, space, inp)
         v_daqp, exitflag, iterations, lam = self._daqp(a, space, f, shifted)
         self.daqp_solves += 1
         if v_daqp is None:
@@ -678,7 +674,7 @@ class FastSolver:
         # DAQP stops at its primal tolerance (rows violated by ~1e-7 may be left out of its
         # active set): the KKT solution of that active set, repaired, is the exact optimum
         # when it passes the same check as the other paths
-        v_polished, polished = self._repair(a, space, pattern, f, space.lower, space.upper, gram)
+        v_polished, polished = self._repair(space, inp, pattern, f, space.lower, space.upper)
         if v_polished is not None:
             v_daqp, pattern = v_polished, polished
         self._adopt(space, inp, pattern)
@@ -694,25 +690,24 @@ class FastSolver:
 
     def _repair(
         self,
-        a: FloatArray,
         space: _Workspace,
+        inp: StageInput,
         guess: FloatArray,
         f: FloatArray,
         lower: FloatArray,
         upper: FloatArray,
-        gram: FloatArray | None = None,
     ) -> tuple[FloatArray | None, FloatArray]:
         """Primal-dual active-set steps from ``guess`` (+1/-1/0 per row), compiled
         (:mod:`active_set_kernel`): solve the equality-constrained LDP on the working set,
         drop the rows whose multipliers have the wrong sign, add the violated rows; at most
         :data:`_REPAIR_STEPS` times. Returns (v, active set) when the optimality check passes
         (exact), else (None, the last working set: DAQP's start)."""
-        work = self._work(*a.shape)
+        zmp, other = self._kernel_rows(space, inp)
+        factor, columns = self._work(space.n_rows, other.shape[0])
         status, _, v, pattern = active_set_kernel.repair(
-            a, space.equality, guess, f, lower, upper,
-            max_steps=_REPAIR_STEPS,
-            primal_tol=_PRIMAL_TOL, dual_tol=_DUAL_TOL, gram=gram,
-            work_rows=work[0], work_factor=work[1],
+            zmp, other, space.equality, guess, f, lower, upper,
+            max_steps=_REPAIR_STEPS, primal_tol=_PRIMAL_TOL, dual_tol=_DUAL_TOL,
+            work_factor=factor, work_columns=columns,
         )  # fmt: skip
         if status == active_set_kernel.OPTIMAL:
             return v, pattern
@@ -750,8 +745,7 @@ class FastSolver:
         built or reused), kept in the workspace; None if the active set is degenerate."""
         assert space.active is not None
         a = self._matrix(offset, space, inp)
-        gram = self._kept_gram(space)
-        kkt = _factorise(a, space.equality, space.active, gram)
+        kkt = _factorise(a, space.equality, space.active)
         if kkt is None:
             return None
         data = space.data_map
