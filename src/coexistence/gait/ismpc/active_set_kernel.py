@@ -76,37 +76,132 @@ _VEC = nb.float64[::1]
 _ZMP = nb.types.Tuple((_MAT, _MAT, _MAT, _MAT, _MAT, _VEC, _VEC))
 
 
+@nb.njit(nb.void(_ZMP, _MAT, _MAT, _MAT), cache=True)
+def _mul_many(zmp, other, x, out):  # pragma: no cover - compiled
+    """out = M x for x (n, q): (m, q)."""
+    zx, zy, _, _, u, c, s = zmp
+    n, feet = zx.shape[0], u.shape[1]
+    if n > 0:
+        px = np.dot(zx, x[:n])
+        py = np.dot(zy, x[n : 2 * n])
+        if feet > 0:
+            px -= np.dot(u, x[2 * n : 2 * n + feet])
+            py -= np.dot(u, x[2 * n + feet : 2 * n + 2 * feet])
+        for i in range(n):
+            for j in range(x.shape[1]):
+                out[i, j] = c[i] * px[i, j] + s[i] * py[i, j]
+                out[n + i, j] = c[i] * py[i, j] - s[i] * px[i, j]
+    if other.shape[0] > 0:
+        out[2 * n :] = np.dot(other, x)
+
+
+@nb.njit(nb.void(_ZMP, _MAT, _MAT, _MAT), cache=True)
+def _mul_transposed_many(zmp, other, lam, out):  # pragma: no cover - compiled
+    """out = M^T lam for lam (m, q): (n, q)."""
+    zx, zy, _, _, u, c, s = zmp
+    n, feet = zx.shape[0], u.shape[1]
+    if other.shape[0] > 0:
+        out[:] = np.dot(other.T, lam[2 * n :])
+    else:
+        out[:] = 0.0
+    if n > 0:
+        cc, ss = c.reshape((n, 1)), s.reshape((n, 1))
+        a = cc * lam[:n] - ss * lam[n : 2 * n]
+        b = ss * lam[:n] + cc * lam[n : 2 * n]
+        out[:n] += np.dot(zx.T, a)
+        out[n : 2 * n] += np.dot(zy.T, b)
+        if feet > 0:
+            out[2 * n : 2 * n + feet] -= np.dot(u.T, a)
+            out[2 * n + feet : 2 * n + 2 * feet] -= np.dot(u.T, b)
+
+
 @nb.njit(nb.void(_ZMP, _MAT, _VEC, _VEC), cache=True)
 def _mul(zmp, other, x, out):  # pragma: no cover - compiled
     """out = M x, (m,)."""
-    zx, zy, _, _, u, c, s = zmp
-    n, m_feet = zx.shape[0], u.shape[1]
-    if n > 0:
-        px = np.dot(zx, x[:n]) - np.dot(u, x[2 * n : 2 * n + m_feet])
-        py = np.dot(zy, x[n : 2 * n]) - np.dot(u, x[2 * n + m_feet : 2 * n + 2 * m_feet])
-        for i in range(n):
-            out[i] = c[i] * px[i] + s[i] * py[i]
-            out[n + i] = c[i] * py[i] - s[i] * px[i]
-    if other.shape[0] > 0:
-        out[2 * n :] = np.dot(other, x)
+    _mul_many(zmp, other, x.reshape((x.size, 1)), out.reshape((out.size, 1)))
 
 
 @nb.njit(nb.void(_ZMP, _MAT, _VEC, _VEC), cache=True)
 def _mul_transposed(zmp, other, lam, out):  # pragma: no cover - compiled
     """out = M^T lam, (n,)."""
-    zx, zy, _, _, u, c, s = zmp
-    n, m_feet = zx.shape[0], u.shape[1]
-    if other.shape[0] > 0:
-        out[:] = np.dot(lam[2 * n :], other)
-    else:
-        out[:] = 0.0
-    if n > 0:
-        a = c * lam[:n] - s * lam[n : 2 * n]
-        b = s * lam[:n] + c * lam[n : 2 * n]
-        out[:n] += np.dot(a, zx)
-        out[n : 2 * n] += np.dot(b, zy)
-        out[2 * n : 2 * n + m_feet] -= np.dot(a, u)
-        out[2 * n + m_feet : 2 * n + 2 * m_feet] -= np.dot(b, u)
+    _mul_transposed_many(zmp, other, lam.reshape((lam.size, 1)), out.reshape((out.size, 1)))
+
+
+_ROWS = nb.int64[::1]
+
+
+@nb.njit(
+    nb.void(_ZMP, _MAT, _MAT, _ROWS, _ROWS, nb.boolean[::1], _MAT, _MAT),
+    cache=True,
+)
+def _gram_block(zmp, other, feet, rows_a, rows_b, known, columns, out):  # pragma: no cover
+    """out[i, j] = (M M^T)[rows_a[i], rows_b[j]]: ZMP pairs from the module docstring's
+    formula (``feet`` = U U^T, (N, N)); a dense row's column M M^T e_o is computed once per
+    call, into ``columns[o - 2N]`` (``known`` says which are)."""
+    gx, gy, cos, sin = zmp[2], zmp[3], zmp[5], zmp[6]
+    n_samples = gx.shape[0]
+    n2 = 2 * n_samples
+    for i in range(rows_a.size):
+        r = rows_a[i]
+        for j in range(rows_b.size):
+            q = rows_b[j]
+            if r >= n2 or q >= n2:
+                o, p = (r, q) if r >= n2 else (q, r)
+                if not known[o - n2]:
+                    _mul(zmp, other, other[o - n2], columns[o - n2])
+                    known[o - n2] = True
+                out[i, j] = columns[o - n2, p]
+                continue
+            ii, jj = r % n_samples, q % n_samples
+            ar, br = (cos[ii], sin[ii]) if r < n_samples else (-sin[ii], cos[ii])
+            aq, bq = (cos[jj], sin[jj]) if q < n_samples else (-sin[jj], cos[jj])
+            f = feet[ii, jj]
+            out[i, j] = ar * aq * (gx[ii, jj] + f) + br * bq * (gy[ii, jj] + f)
+
+
+@nb.njit(nb.boolean(_ZMP, _MAT, _MAT, _ROWS, nb.boolean[::1], _MAT, _MAT), cache=True)
+def _factor(zmp, other, feet, rows, known, columns, chol):  # pragma: no cover - compiled
+    """The lower Cholesky factor of (M M^T)[rows, rows] into ``chol``; False if the rows are
+    linearly dependent."""
+    k = rows.size
+    if k == 0:
+        return True
+    g = np.empty((k, k))
+    _gram_block(zmp, other, feet, rows, rows, known, columns, g)
+    try:
+        factor = np.linalg.cholesky(g)
+    except Exception:  # not positive definite
+        return False
+    for i in range(k):
+        if not factor[i, i] * factor[i, i] > _DEPENDENT * g[i, i]:
+            return False
+        chol[i, : i + 1] = factor[i, : i + 1]
+    return True
+
+
+@nb.njit(nb.void(_MAT, nb.int64, _MAT), cache=True)
+def _solve(chol, k, rhs):  # pragma: no cover - compiled
+    """rhs <- (L L^T)^-1 rhs for the first k rows of the factor, rhs (k, q)."""
+    for j in range(rhs.shape[1]):
+        for i in range(k):
+            s = rhs[i, j]
+            for p in range(i):
+                s -= chol[i, p] * rhs[p, j]
+            rhs[i, j] = s / chol[i, i]
+        for i in range(k - 1, -1, -1):
+            s = rhs[i, j]
+            for p in range(i + 1, k):
+                s -= chol[p, i] * rhs[p, j]
+            rhs[i, j] = s / chol[i, i]
+
+
+@nb.njit(nb.float64[:, ::1](_ZMP), cache=True)
+def _feet(zmp):  # pragma: no cover - compiled
+    """U U^T, (N, N)."""
+    u = zmp[4]
+    if u.shape[1] == 0:
+        return np.zeros((u.shape[0], u.shape[0]))
+    return np.dot(u, u.T)
 
 
 @nb.njit(nb.void(_MAT, nb.int64, nb.int64), cache=True)
@@ -154,26 +249,8 @@ def _repair(  # pragma: no cover - compiled
     zmp, other, equality, guess, f, lower, upper, max_steps, primal_tol, dual_tol, chol, columns
 ):  # fmt: skip
     m = equality.size
-    # Gram entries (module docstring): ZMP row r is alpha_r [Z_x, -U] + beta_r [Z_y, -U] of
-    # sample[r]; the column of a dense row is one product with M, once per call
-    _, _, gx, gy, u, cos, sin = zmp
-    n_samples = gx.shape[0]
-    n2 = 2 * n_samples
-    feet = np.dot(u, u.T) if n_samples > 0 else np.zeros((0, 0))
+    feet = _feet(zmp)
     known = np.zeros(other.shape[0], np.bool_)
-
-    def entry(r, q):
-        if r >= n2 or q >= n2:
-            o, p = (r, q) if r >= n2 else (q, r)
-            if not known[o - n2]:
-                _mul(zmp, other, other[o - n2], columns[o - n2])
-                known[o - n2] = True
-            return columns[o - n2, p]
-        i, j = r % n_samples, q % n_samples
-        ar, br = (cos[i], sin[i]) if r < n_samples else (-sin[i], cos[i])
-        aq, bq = (cos[j], sin[j]) if q < n_samples else (-sin[j], cos[j])
-        return ar * aq * (gx[i, j] + feet[i, j]) + br * bq * (gy[i, j] + feet[i, j])
-
     pattern = guess.copy()
     rows = np.empty(m, np.int64)
     upper_side = np.empty(m, np.bool_)
@@ -185,44 +262,26 @@ def _repair(  # pragma: no cover - compiled
             rows[k] = r
             upper_side[k] = pattern[r] > 0.0
             k += 1
-    if k > 0:  # the factor of the starting set in one Cholesky factorisation
-        g = np.empty((k, k))
-        for i in range(k):
-            for j in range(i + 1):
-                g[i, j] = entry(rows[i], rows[j])
-                g[j, i] = g[i, j]
-        try:
-            factor = np.linalg.cholesky(g)
-        except Exception:  # not positive definite: dependent rows
-            return DEGENERATE, 0, f.copy(), guess.copy()
-        for i in range(k):
-            if not factor[i, i] * factor[i, i] > _DEPENDENT * g[i, i]:
-                return DEGENERATE, 0, f.copy(), guess.copy()
-            chol[i, : i + 1] = factor[i, : i + 1]
+    if not _factor(zmp, other, feet, rows[:k], known, columns, chol):
+        return DEGENERATE, 0, f.copy(), guess.copy()
     n = f.size
     mf = np.empty(m)
     _mul(zmp, other, f, mf)
     lam = np.zeros(m)
-    y = np.empty(m)
+    y = np.empty((m, 1))
     b = np.empty(m)
     v = np.empty(n)
     mv = np.empty(m)
+    column = np.empty((m, 1))
     for step in range(1, max_steps + 1):
         # the equality-constrained optimum on the working set: L L^T w = b_W + M_W f
         for i in range(k):
             b[i] = upper[rows[i]] if upper_side[i] else lower[rows[i]]
-            s = b[i] + mf[rows[i]]
-            for j in range(i):
-                s -= chol[i, j] * y[j]
-            y[i] = s / chol[i, i]
-        for i in range(k - 1, -1, -1):
-            s = y[i]
-            for j in range(i + 1, k):
-                s -= chol[j, i] * y[j]
-            y[i] = s / chol[i, i]
+            y[i, 0] = b[i] + mf[rows[i]]
+        _solve(chol, k, y[:k])
         lam[:] = 0.0
         for i in range(k):
-            lam[rows[i]] = -y[i]
+            lam[rows[i]] = -y[i, 0]
         _mul_transposed(zmp, other, lam, v)
         v[:] = -f - v
         _mul(zmp, other, v, mv)
@@ -243,7 +302,8 @@ def _repair(  # pragma: no cover - compiled
                     rows[j] = rows[j + 1]
                     upper_side[j] = upper_side[j + 1]
                 k -= 1
-        # add the violated rows
+        # add the violated rows: one row of the factor each (its Gram column, forward
+        # substitution, the new diagonal)
         n_violated = 0
         for r in range(m):
             above = mv[r] > upper[r] + primal_tol
@@ -251,23 +311,64 @@ def _repair(  # pragma: no cover - compiled
                 continue
             n_violated += 1
             pattern[r] = 1.0 if above else -1.0
+            rows[k] = r
+            _gram_block(zmp, other, feet, rows[: k + 1], rows[k : k + 1], known, columns, column)
             c = chol[k, :k]
             for i in range(k):
-                s = entry(rows[i], r)
+                s = column[i, 0]
                 for j in range(i):
                     s -= chol[i, j] * c[j]
                 c[i] = s / chol[i, i]
-            diagonal = entry(r, r)
-            d2 = diagonal - np.dot(c, c)
-            if not d2 > _DEPENDENT * diagonal:
+            d2 = column[k, 0] - np.dot(c, c)
+            if not d2 > _DEPENDENT * column[k, 0]:
                 return DEGENERATE, step, v, guess.copy()
             chol[k, k] = math.sqrt(d2)
-            rows[k] = r
             upper_side[k] = above
             k += 1
         if n_wrong + n_violated == 0:
             return OPTIMAL, step, v, pattern
     return NOT_CONVERGED, max_steps, v, pattern
+
+
+@nb.njit(
+    nb.types.Tuple((nb.boolean, _MAT, _MAT, _MAT, _ROWS, nb.boolean[::1]))(
+        _ZMP, _MAT, nb.boolean[::1], _VEC, _MAT, _MAT, _MAT, _MAT, _MAT
+    ),
+    cache=True,
+)
+def _affine_map(  # pragma: no cover - compiled
+    zmp, other, equality, pattern, f, lower, upper, chol, columns
+):  # fmt: skip
+    m = equality.size
+    rows = np.empty(m, np.int64)
+    upper_side = np.empty(m, np.bool_)
+    k = 0
+    for r in range(m):
+        if pattern[r] != 0.0 or equality[r]:
+            rows[k] = r
+            upper_side[k] = pattern[r] > 0.0 or equality[r]
+            k += 1
+    rows, upper_side = rows[:k].copy(), upper_side[:k].copy()
+    q = f.shape[1]
+    empty = np.zeros((0, q))
+    if not _factor(zmp, other, _feet(zmp), rows, np.zeros(other.shape[0], np.bool_), columns, chol):
+        return False, empty, empty, empty, rows, upper_side
+    mf = np.empty((m, q))
+    _mul_many(zmp, other, f, mf)
+    w = np.empty((k, q))
+    for i in range(k):
+        bound = upper[rows[i]] if upper_side[i] else lower[rows[i]]
+        w[i] = bound + mf[rows[i]]
+    _solve(chol, k, w)
+    lam = np.zeros((m, q))
+    for i in range(k):
+        lam[rows[i]] = -w[i]
+    v = np.empty((f.shape[0], q))
+    _mul_transposed_many(zmp, other, lam, v)
+    v = -f - v
+    mv = np.empty((m, q))
+    _mul_many(zmp, other, v, mv)
+    return True, v, mv, -w, rows, upper_side
 
 
 def dense(a: FloatArray) -> tuple[ZmpRows, FloatArray]:
@@ -314,3 +415,29 @@ def repair(
         tuple(zmp), other, equality, guess, f, lower, upper, max_steps, primal_tol, dual_tol,
         work_factor, work_columns,
     )  # fmt: skip
+
+
+def affine_map(
+    zmp: ZmpRows,
+    other: FloatArray,
+    equality: NDArray[np.bool_],
+    pattern: FloatArray,
+    f: FloatArray,
+    lower: FloatArray,
+    upper: FloatArray,
+    *,
+    work_factor: FloatArray,
+    work_columns: FloatArray,
+) -> tuple[FloatArray, FloatArray, FloatArray, NDArray[np.int64], NDArray[np.bool_]] | None:
+    """The optimum on the working set ``pattern`` for q data vectors at once.
+
+    ``f`` (n, q), ``lower`` and ``upper`` (m, q) are the linear term and the bounds as columns
+    (the affine data maps of ``solver.py`` with their constant column); returns
+    (v (n, q), M v (m, q), multipliers (|W|, q), rows of W, upper-bound side of each), or
+    None if the rows of W are linearly dependent. Nothing is checked: the caller decides where
+    the working set is optimal.
+    """
+    ok, v, mv, lam, rows, upper_side = _affine_map(
+        tuple(zmp), other, equality, pattern, f, lower, upper, work_factor, work_columns
+    )
+    return (v, mv, lam, rows, upper_side) if ok else None

@@ -10,30 +10,32 @@ Structure exploited (thesis sec. 3.3, see docs/ismpc.md):
 - The QP is solved in LDP form: with x = R^-1 v it reads ``min 1/2 |v|^2 + f^T v`` subject to
   ``lower <= M v <= upper``, ``f = R^-T q``, ``M = A R^-1``. The rotation of each ZMP box
   (eq. 3.13) only scales rows of A, so the ZMP rows of M are the prepared ``Pz_u R_z^-1``
-  scaled by cos/sin of the box yaws (:func:`constraints.zmp_rows`): M for new footstep yaws
-  costs a few row scalings, not a matrix product, and nothing of it depends on the yaws
-  ahead of time. DAQP (a dual active-set method, exact) takes the LDP with the identity
-  Hessian, so its setup is cheap (no factorisation of H inside DAQP).
+  scaled by cos/sin of the box yaws (:func:`constraints.zmp_rows`). The active-set steps
+  (:mod:`.active_set_kernel`, compiled) never form M: its products and the Gram entries of
+  its ZMP rows come from the prepared ``Pz_u R_z^-1``, their Gram matrices and the footstep
+  weights, so new footstep yaws cost nothing ahead of the solve. DAQP (a dual active-set
+  method, exact; the last fallback) takes the LDP with the identity Hessian, so its setup is
+  cheap (no factorisation of H inside DAQP); M is written for it into one scratch buffer.
 - In the planning frame (the support foot of the step in progress) M only depends on the
   horizon pattern (the phase offset within the step) and the footstep yaws relative to the
   support foot; the state, the fixed footsteps and the reference only move the bounds and the
   linear term. Per phase offset and side of the next footstep (one gait period apart the
   active sets repeat) a small workspace keeps the last optimal active set and its affine
-  solution map; M itself is rebuilt into one scratch buffer when a cycle needs it (large
-  arrays kept per offset cost page faults, which cost more than rebuilding).
+  solution map.
 - For a fixed workspace, omega and active set the optimum is affine in the cycle's data theta
   = (state, fixed footsteps, v_x, v_y, tail) (:meth:`FastSolver._theta`): q and the bounds
   are affine in theta (:meth:`FastSolver.data_map`, written out and tested against the bound
   and linear-term code), hence so are the KKT solution, the slacks of every row and the
-  multipliers. :class:`_AffineSolution` stacks all three into one matrix: a cycle on a cached
-  active set is one matrix-vector product and one comparison. The map is built once the
+  multipliers. :class:`_AffineSolution` stacks all three into one matrix (computed by the
+  compiled kernel for the 10 + 2F columns at once): a cycle on a cached active set is one
+  matrix-vector product and one comparison. The map is built once the
   active set has held on a revisit of the workspace (under measurement noise active sets
   change often and the map would be built for nothing).
 
 Fallback order of :meth:`FastSolver.solve` (every path returns the exact optimum, checked by
 primal feasibility of every row and the signs of the multipliers): the affine map of the
 workspace's active set, once confirmed; the previous cycle's active set shifted by one sample
-and repaired by a few primal-dual active-set steps (``cached`` when it ends on the
+and repaired by compiled primal-dual active-set steps (``cached`` when it ends on the
 workspace's own active set, which confirms it, else ``shifted``); DAQP started from the
 repaired working set. Which path served the last cycle is
 :attr:`FastSolver.last_path` (:class:`SolvePath`).
@@ -48,7 +50,6 @@ from enum import Enum
 import daqp
 import numpy as np
 import scipy.linalg
-import scipy.linalg.lapack
 from numpy.typing import NDArray
 
 from coexistence.gait.ismpc import active_set_kernel
@@ -79,14 +80,6 @@ _DUAL_TOL = 1e-10  # sign tolerance of the multipliers
 #: primal-dual active-set steps of the compiled repair before DAQP finishes (measured:
 #: docs/ismpc.md; a step costs 10-40 us, the first cycle from rest needs up to about 25)
 _REPAIR_STEPS = 60
-#: Memory (bytes) for M kept per repeating phase offset (allocated and touched when the solver
-#: is prepared, so no cycle takes their page faults; one copy for both sides of the next
-#: footstep except in the single stage; NAO-class horizons: 3.6 MB); beyond it (HRP-4-class
-#: horizons: 31 MB) M is rebuilt into one scratch buffer by the cycles that need it (the
-#: affine map and DAQP: the compiled repair does not form M)
-_STORE_BYTES = 16 * 2**20
-_potrf = scipy.linalg.lapack.dpotrf
-_potrs = scipy.linalg.lapack.dpotrs
 
 
 class SolvePath(Enum):
@@ -154,67 +147,15 @@ def _inverse_factor(h: FloatArray) -> FloatArray:
 
 
 @dataclass(frozen=True)
-class _ActiveSetKkt:
-    """KKT system of one active set W of the LDP.
-
-    With K = (M_W M_W^T)^-1 (kept as its Cholesky factor), the equality-constrained optimum
-    for any (f, b) is ``lambda = -K (b_W + M_W f)``, ``v = -f - M_W^T lambda``; it is the QP
-    optimum iff every row is feasible and the multipliers of the inequalities have the right
-    sign.
-    """
-
-    rows: NDArray[np.int64]
-    upper_side: NDArray[np.bool_]  # bound of each active row: upper (True) or lower
-    sign: FloatArray  # +1 upper-active, -1 lower-active, 0 equality (free sign)
-    m_w: FloatArray  # (|W|, n)
-    chol: FloatArray  # lower Cholesky factor of M_W M_W^T, (|W|, |W|)
-
-    def k(self, rhs: FloatArray) -> FloatArray:
-        """K rhs for rhs (|W|,) or (|W|, p)."""
-        out, info = _potrs(self.chol, rhs, lower=1)
-        assert info == 0
-        return np.asarray(out)
-
-    def pattern(self, n_rows: int) -> FloatArray:
-        """+1 (upper), -1 (lower, or equality), 0 per row, shape (n_rows,)."""
-        out = np.zeros(n_rows)
-        out[self.rows] = np.where(self.upper_side, 1.0, -1.0)
-        return out
-
-
-def _factorise(
-    a: FloatArray, equality: NDArray[np.bool_], pattern: FloatArray
-) -> _ActiveSetKkt | None:
-    """The KKT system of the active set ``pattern`` (nonzero rows; > 0 upper) of M = ``a``;
-    None if it is empty or degenerate (linearly dependent rows)."""
-    active = (pattern != 0.0) | equality
-    rows = np.flatnonzero(active)
-    if rows.size == 0:
-        return None
-    m_w = a[rows]
-    g_w = m_w @ m_w.T
-    chol, info = _potrf(g_w, lower=1)  # M_W M_W^T = C C^T
-    if info != 0 or not np.all(np.isfinite(chol)):
-        return None
-    eq = equality[rows]
-    upper_side = pattern[rows] > 0.0
-    sign = np.where(eq, 0.0, np.where(upper_side, 1.0, -1.0))
-    return _ActiveSetKkt(rows, upper_side | eq, sign, m_w, chol)
-
-
-@dataclass(frozen=True)
 class _DataMap:
     """The cycle's QP data as affine functions of theta (:meth:`FastSolver._theta`), for one
-    workspace and one omega: ``f = F theta + f0`` (LDP linear term), ``lower = BL theta + l0``,
-    ``upper = BU theta + u0``."""
+    workspace and one omega, the constant term as a last column: ``f = F [theta; 1]`` (LDP
+    linear term), ``lower = BL [theta; 1]``, ``upper = BU [theta; 1]``."""
 
     omega: float
-    f: FloatArray  # (n, p)
-    f0: FloatArray
-    bl: FloatArray  # (m, p)
-    l0: FloatArray
-    bu: FloatArray
-    u0: FloatArray
+    f: FloatArray  # (n, p + 1)
+    lower: FloatArray  # (m, p + 1)
+    upper: FloatArray  # (m, p + 1)
 
 
 @dataclass(frozen=True)
@@ -228,17 +169,6 @@ class _AffineSolution:
     s: FloatArray  # (n + 2m + |W|, p)
     s0: FloatArray
     n: int
-
-
-@dataclass
-class _Stored:
-    """M kept for one phase offset, allocated when the solver is prepared, with the
-    footstep-yaw key of the workspace whose values it holds (mutable: shared by the left- and
-    right-side workspaces of the offset, whose M are equal when their yaws are: the two-stage M
-    does not depend on the sides). Only the affine map and DAQP read M; the repair does not."""
-
-    matrix: FloatArray = field(repr=False)
-    matrix_key: tuple[float, ...] | None = None
 
 
 @dataclass
@@ -263,8 +193,6 @@ class _Workspace:
     affine: _AffineSolution | None = None
     rebuilds: int = 0  # times this offset's workspace was rebuilt for new yaws
     confirmed: bool = False  # ``active`` was optimal again on a later visit (affine map pays)
-    #: M kept for this offset (None: M is rebuilt into the shared scratch buffer)
-    stored: _Stored | None = field(default=None, repr=False)
     #: the compiled repair's form of M (its ZMP rows and its other rows), built on first use
     rows: tuple[active_set_kernel.ZmpRows, FloatArray] | None = field(default=None, repr=False)
 
@@ -328,8 +256,6 @@ class FastSolver:
         self._seeded = False
         self._scratch: dict[tuple[int, int], FloatArray] = {}
         self._scratch_owner: dict[tuple[int, int], tuple[int, tuple[float, ...]]] = {}
-        #: per workspace offset: the kept M (and MMᵀ), see :attr:`_Workspace.stored`
-        self._stored: dict[int, _Stored] = {}
         #: scratch arrays of the compiled repair per (rows, other rows) of M: (factor, columns)
         self._repair_work: dict[tuple[int, ...], tuple[FloatArray, FloatArray]] = {}
         #: cycles solved by a cached or shifted active set / by DAQP (diagnostics)
@@ -389,28 +315,12 @@ class FastSolver:
     def prepare(self, clock: GaitClock) -> None:
         """Compute the change of variables of every horizon pattern of ``clock`` (one per
         distinct M and footstep-predecessor pattern) and allocate the scratch buffers."""
-        limit = clock.n_initial + 2 * clock.n_step
-        repeating: list[tuple[int, int, int]] = []
-        for sample in range(limit):
+        for sample in range(clock.n_initial + 2 * clock.n_step):
             structure = horizon_structure(clock, sample)
             tr, _ = self._transform_for(structure)
             n_rows = self._row_count(tr.layout, structure.n_free, 0)
             self._buffer(n_rows, tr.layout.size).fill(0.0)  # touch its pages now
             self._work(n_rows, n_rows - 2 * tr.layout.n_samples)
-            key = clock.offset_key(sample)
-            if key >= clock.n_initial + clock.n_step:  # visited once every step from step 2
-                repeating.append((key, n_rows, tr.layout.size))
-        # the single stage's M depends on the sides (one store per side), the others' not
-        copies = 2 if self._single else 1
-        matrices = copies * sum(8 * rows * cols for _, rows, cols in repeating)
-        if matrices > _STORE_BYTES:
-            # M alone pays nothing: reading a kept M (HRP-4: 0.34 MB each) costs the cache
-            # misses its rebuild in the hot scratch buffer costs (measured side by side)
-            return
-        for key, rows, cols in repeating:
-            stores = [_Stored(_touched((rows, cols))) for _ in range(copies)]
-            for side in (0, 1):  # the workspace offsets of :meth:`solve`
-                self._stored[2 * key + side] = stores[side % copies]
 
     # ----------------------------------------------------------------------------------------
     def _transform_for(self, structure: HorizonStructure) -> tuple[_Transform, FloatArray]:
@@ -479,14 +389,8 @@ class FastSolver:
 
     # ----------------------------------------------------------------------------------------
     def _matrix(self, offset: int, space: _Workspace, inp: StageInput) -> FloatArray:
-        """M = A T of ``space`` (in the scratch buffer of its shape): the ZMP rows by row
-        scaling of the prepared products, the others by :meth:`_Transform.right`."""
-        stored = space.stored
-        if stored is not None:
-            if stored.matrix_key != space.key:
-                self._build_matrix(space, inp, stored.matrix)
-                stored.matrix_key = space.key
-            return stored.matrix
+        """M = A T of ``space`` (in the scratch buffer of its shape), for DAQP: the ZMP rows by
+        row scaling of the prepared products, the others from :meth:`_kernel_rows`."""
         shape = (space.n_rows, space.layout.size)
         out = self._buffer(*shape)
         owner = (offset, space.key)
@@ -572,9 +476,6 @@ class FastSolver:
             np.sin(theta),
             rebuilds=rebuilds,
         )
-        stored = self._stored.get(offset) if not inp.half_planes else None
-        if stored is not None and stored.matrix.shape == (n_rows, layout.size):
-            space.stored = stored
         self._spaces[offset] = space
         return space
 
@@ -630,7 +531,7 @@ class FastSolver:
             # 0. affine map of the cached active set, once that set has held on a revisit
             affine = space.affine
             if affine is None or affine.data.omega != inp.omega:
-                affine = self._affine(offset, space, inp)
+                affine = self._affine(space, inp)
             if affine is not None:
                 v = affine.s @ theta
                 v += affine.s0
@@ -740,33 +641,32 @@ class FastSolver:
             (inp.state.ravel(), inp.fixed_positions.ravel(), inp.planar_velocity, inp.tail)
         )
 
-    def _affine(self, offset: int, space: _Workspace, inp: StageInput) -> _AffineSolution | None:
+    def _affine(self, space: _Workspace, inp: StageInput) -> _AffineSolution | None:
         """The affine solution of the workspace's active set for ``inp.omega`` (its data map
         built or reused), kept in the workspace; None if the active set is degenerate."""
         assert space.active is not None
-        a = self._matrix(offset, space, inp)
-        kkt = _factorise(a, space.equality, space.active)
-        if kkt is None:
-            return None
         data = space.data_map
         tr = space.transform
         if data is None or data.omega != inp.omega:
             qm, q0, bl, l0, bu, u0 = self.data_map(space, inp)
-            data = _DataMap(inp.omega, tr.linear(qm), tr.linear(q0), bl, l0, bu, u0)
+            f = np.ascontiguousarray(tr.linear(np.column_stack((qm, q0))))
+            data = _DataMap(inp.omega, f, np.column_stack((bl, l0)), np.column_stack((bu, u0)))
             space.data_map = data
-        rows = kkt.rows
-        mf, mf0 = a @ data.f, a @ data.f0
-        e = np.where(kkt.upper_side[:, None], data.bu[rows], data.bl[rows])
-        e0 = np.where(kkt.upper_side, data.u0[rows], data.l0[rows])
-        lam = -kkt.k(e + mf[rows])
-        lam0 = -kkt.k(e0 + mf0[rows])
-        v, v0 = -data.f - kkt.m_w.T @ lam, -data.f0 - kkt.m_w.T @ lam0
-        av, av0 = a @ v, a @ v0
+        zmp, other = self._kernel_rows(space, inp)
+        factor, columns = self._work(space.n_rows, other.shape[0])
+        found = active_set_kernel.affine_map(
+            zmp, other, space.equality, space.active, data.f, data.lower, data.upper,
+            work_factor=factor, work_columns=columns,
+        )  # fmt: skip
+        if found is None:
+            return None
+        v, mv, lam, rows, upper_side = found
+        sign = np.where(space.equality[rows], 0.0, np.where(upper_side, 1.0, -1.0))
         scale = _PRIMAL_TOL / _DUAL_TOL
-        sign = kkt.sign[:, None]
-        s = np.vstack([tr.to_x(v), data.bu - av, av - data.bl, scale * sign * lam])
-        s0 = np.concatenate([tr.to_x(v0), data.u0 - av0, av0 - data.l0, scale * kkt.sign * lam0])
-        affine = _AffineSolution(data, np.ascontiguousarray(s), s0, len(v0))
+        full = np.vstack(
+            (tr.to_x(v), data.upper - mv, mv - data.lower, (scale * sign)[:, None] * lam)
+        )
+        affine = _AffineSolution(data, np.ascontiguousarray(full[:, :-1]), full[:, -1], len(v))
         space.affine = affine
         return affine
 
