@@ -2,8 +2,9 @@
 
 Each loop runs the generator in closed loop on the LIP (propagated with the exact
 discretisation of ``gait/lipm.py`` and the first planned ZMP velocity), from rest, the first
-cycle included, for the NAO-class set (``robots/nao.py`` NAO_MPC, N = 60) and the HRP-4-class
-set (``robots/jvrc1.py`` HRP4_MPC, N = 100):
+cycle included, the garbage collector run between cycles as ``coexistence run`` runs it
+(``sim/collector.py``), for the NAO-class set (``robots/nao.py`` NAO_MPC, N = 60) and the
+HRP-4-class set (``robots/jvrc1.py`` HRP4_MPC, N = 100):
 
 - ``straight``: v_x constant; ``turn``: v_x and a constant turning rate;
 - ``steps``: velocity steps (forward, sideways, backwards, turning, stop);
@@ -47,6 +48,7 @@ from coexistence.gait.lipm import LipState, propagate
 from coexistence.gait.locomotion import VelocityReference
 from coexistence.robots.jvrc1 import HRP4_MPC
 from coexistence.robots.nao import NAO_MPC
+from coexistence.sim.collector import collection_between_ticks
 from coexistence.sim.runner import run_scenario
 from coexistence.sim.scenario import load_scenario, resolve_scenario_path
 from timing import percentiles_us, print_results  # benchmarks/ is on sys.path
@@ -120,21 +122,23 @@ def _run(
     state = LipState.at_rest([0.0, 0.0])
     cpu = np.empty(round(duration / params.delta))
     inputs = []
-    for k in range(cpu.size):
-        t = k * params.delta
-        measured = state
-        if noise is not None:
-            measured = LipState(
-                state.com + rng.normal(0.0, noise.com, 2),
-                state.com_velocity + rng.normal(0.0, noise.com_velocity, 2),
-                state.zmp + rng.normal(0.0, noise.zmp, 2),
-            )
-        started = time.thread_time()
-        out = gen.step(t, measured, reference(t))
-        cpu[k] = time.thread_time() - started
-        if keep_inputs and k % 10 == 0 and gen.last_solution is not None:
-            inputs.append(gen.last_solution.stage_input)
-        state = propagate(state, params.lip, out.zmp_velocity, params.delta)
+    with collection_between_ticks() as between_cycles:  # as `coexistence run` collects
+        for k in range(cpu.size):
+            t = k * params.delta
+            measured = state
+            if noise is not None:
+                measured = LipState(
+                    state.com + rng.normal(0.0, noise.com, 2),
+                    state.com_velocity + rng.normal(0.0, noise.com_velocity, 2),
+                    state.zmp + rng.normal(0.0, noise.zmp, 2),
+                )
+            started = time.thread_time()
+            out = gen.step(t, measured, reference(t))
+            cpu[k] = time.thread_time() - started
+            if keep_inputs and k % 10 == 0 and gen.last_solution is not None:
+                inputs.append(gen.last_solution.stage_input)
+            state = propagate(state, params.lip, out.zmp_velocity, params.delta)
+            between_cycles()
     return gen, cpu, inputs
 
 
