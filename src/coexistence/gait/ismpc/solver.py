@@ -52,7 +52,7 @@ import numpy as np
 import scipy.linalg
 from numpy.typing import NDArray
 
-from coexistence.gait.ismpc import active_set_kernel
+from coexistence.gait.ismpc.active_set_kernel import OPTIMAL, ZmpRows, affine_map, repair
 from coexistence.gait.ismpc.constraints import (
     box_yaws,
     half_plane_rows,
@@ -194,7 +194,7 @@ class _Workspace:
     rebuilds: int = 0  # times this offset's workspace was rebuilt for new yaws
     confirmed: bool = False  # ``active`` was optimal again on a later visit (affine map pays)
     #: the compiled repair's form of M (its ZMP rows and its other rows), built on first use
-    rows: tuple[active_set_kernel.ZmpRows, FloatArray] | None = field(default=None, repr=False)
+    rows: tuple[ZmpRows, FloatArray] | None = field(default=None, repr=False)
 
 
 @dataclass(frozen=True)
@@ -408,9 +408,7 @@ class FastSolver:
         out[2 * layout.n_samples :] = other
         return out
 
-    def _kernel_rows(
-        self, space: _Workspace, inp: StageInput
-    ) -> tuple[active_set_kernel.ZmpRows, FloatArray]:
+    def _kernel_rows(self, space: _Workspace, inp: StageInput) -> tuple[ZmpRows, FloatArray]:
         """M of ``space`` in the compiled repair's form (built once per workspace): its ZMP
         rows (the prepared products and their Gram matrices, the footstep weights
         U = W_free T_f, the box yaws' cos and sin) and its other rows (kinematic, stability,
@@ -433,9 +431,7 @@ class FastSolver:
         if inp.half_planes:
             other[r:] = tr.right(half_plane_rows(layout, inp.half_planes)[0])
         weights = np.ascontiguousarray(inp.structure.weight_free @ tr.foot)
-        zmp = active_set_kernel.ZmpRows(
-            tr.zmp_x, tr.zmp_y, tr.gram_x, tr.gram_y, weights, space.cos, space.sin
-        )
+        zmp = ZmpRows(tr.zmp_x, tr.zmp_y, tr.gram_x, tr.gram_y, weights, space.cos, space.sin)
         space.rows = (zmp, other)
         return space.rows
 
@@ -599,18 +595,18 @@ class FastSolver:
         upper: FloatArray,
     ) -> tuple[FloatArray | None, FloatArray]:
         """Primal-dual active-set steps from ``guess`` (+1/-1/0 per row), compiled
-        (:mod:`active_set_kernel`): solve the equality-constrained LDP on the working set,
+        (:mod:`.active_set_kernel`): solve the equality-constrained LDP on the working set,
         drop the rows whose multipliers have the wrong sign, add the violated rows; at most
         :data:`_REPAIR_STEPS` times. Returns (v, active set) when the optimality check passes
         (exact), else (None, the last working set: DAQP's start)."""
         zmp, other = self._kernel_rows(space, inp)
         factor, columns = self._work(space.n_rows, other.shape[0])
-        status, _, v, pattern = active_set_kernel.repair(
+        status, _, v, pattern = repair(
             zmp, other, space.equality, guess, f, lower, upper,
             max_steps=_REPAIR_STEPS, primal_tol=_PRIMAL_TOL, dual_tol=_DUAL_TOL,
             work_factor=factor, work_columns=columns,
         )  # fmt: skip
-        if status == active_set_kernel.OPTIMAL:
+        if status == OPTIMAL:
             return v, pattern
         return None, pattern
 
@@ -654,7 +650,7 @@ class FastSolver:
             space.data_map = data
         zmp, other = self._kernel_rows(space, inp)
         factor, columns = self._work(space.n_rows, other.shape[0])
-        found = active_set_kernel.affine_map(
+        found = affine_map(
             zmp, other, space.equality, space.active, data.f, data.lower, data.upper,
             work_factor=factor, work_columns=columns,
         )  # fmt: skip
