@@ -538,8 +538,7 @@ class FastSolver:
                     return SolveResult(v[: affine.n], 1, 0), layout
             active = None  # the same active set would fail the explicit check too
             space.confirmed = False
-        q, lower, upper = self._data(space, inp)
-        f = tr.linear(q)
+        f, lower, upper = self._cycle_data(space, inp, theta)
         shifted = self._shifted_active(inp, space)
         guess = shifted if shifted is not None else active
         if guess is not None:
@@ -764,6 +763,23 @@ class FastSolver:
                 bm[r + axis, 3 * axis : 3 * axis + 3] = (1.0, 1.0 / params.eta, -1.0)
                 bm[r + axis, 8 + 2 * n_fixed + axis] = -1.0
         return qm, q0, bm, l0, bm, u0
+
+    def _cycle_data(
+        self, space: _Workspace, inp: StageInput, theta: FloatArray | None
+    ) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """The LDP's f and the bounds of ``inp`` (written into the workspace's bound arrays):
+        three products with the workspace's data map when it has one for ``inp.omega``
+        (:meth:`data_map`, equal to :meth:`_data` to rounding), else :meth:`_data`."""
+        data = space.data_map
+        if theta is None or data is None or data.omega != inp.omega:
+            q, lower, upper = self._data(space, inp)
+            return space.transform.linear(q), lower, upper
+        p = theta.size
+        np.matmul(data.lower[:, :p], theta, out=space.lower)
+        space.lower += data.lower[:, p]
+        np.matmul(data.upper[:, :p], theta, out=space.upper)
+        space.upper += data.upper[:, p]
+        return data.f[:, :p] @ theta + data.f[:, p], space.lower, space.upper
 
     def _data(
         self, space: _Workspace, inp: StageInput
