@@ -13,16 +13,22 @@ from coexistence.gait.ismpc.layout import DecisionLayout
 
 
 def _ldp(seed: int, m: int, n: int, n_eq: int):
-    """A random LDP (M (m, n), equality mask, f, lower, upper) with ``n_eq`` equalities."""
+    """A random LDP (M (m, n), f, equality mask, lower, upper) with ``n_eq`` equalities."""
     rng = np.random.default_rng(seed)
     a = np.ascontiguousarray(rng.normal(size=(m, n)))
     f = rng.normal(size=n) * 3.0
+    return (a, f, *_bounds(rng, m, n_eq))
+
+
+def _bounds(rng: np.random.Generator, m: int, n_eq: int):
+    """Random row bounds around 0 (equality mask, lower, upper), the last ``n_eq`` rows
+    equalities."""
     lower = -rng.uniform(0.2, 2.0, m)
     upper = rng.uniform(0.2, 2.0, m)
     equality = np.zeros(m, dtype=bool)
     equality[m - n_eq :] = True
     lower[equality] = upper[equality] = rng.normal(size=n_eq) * 0.3
-    return a, equality, f, lower, upper
+    return equality, lower, upper
 
 
 def _daqp(a, equality, f, lower, upper) -> np.ndarray:
@@ -54,7 +60,7 @@ def _run(a, equality, guess, f, lower, upper, max_steps=200, zmp=None):
     start=st.sampled_from(["empty", "random", "optimal"]),
 )
 def test_optimum_equals_daqp_and_satisfies_kkt(seed, m, n, n_eq, start):
-    a, equality, f, lower, upper = _ldp(seed, m, n, n_eq)
+    a, f, equality, lower, upper = _ldp(seed, m, n, n_eq)
     reference = _daqp(a, equality, f, lower, upper)
     rng = np.random.default_rng(seed + 1)
     if start == "empty":
@@ -87,7 +93,7 @@ def test_optimum_equals_daqp_and_satisfies_kkt(seed, m, n, n_eq, start):
 def test_steps_from_an_empty_set_reach_the_optimum_in_most_cases():
     converged = 0
     for seed in range(100):
-        a, equality, f, lower, upper = _ldp(seed, 10 + seed % 30, 50, seed % 3)
+        a, f, equality, lower, upper = _ldp(seed, 10 + seed % 30, 50, seed % 3)
         status, _, v, _ = _run(a, equality, np.zeros(len(a)), f, lower, upper)
         if status == kernel.OPTIMAL:
             np.testing.assert_allclose(v, _daqp(a, equality, f, lower, upper), atol=1e-6)
@@ -109,7 +115,7 @@ def test_removing_a_row_gives_the_factor_of_the_remaining_rows(seed, k, position
 
 
 def test_dependent_rows_are_degenerate_and_give_the_guess_back():
-    a, equality, f, lower, upper = _ldp(3, 6, 8, 0)
+    a, f, equality, lower, upper = _ldp(3, 6, 8, 0)
     a[1] = 2.0 * a[0]  # row 1 depends on row 0
     guess = np.array([1.0, 1.0, 0.0, 0.0, 0.0, 0.0])
     status, _, _, pattern = _run(a, equality, guess, f, lower, upper)
@@ -118,7 +124,7 @@ def test_dependent_rows_are_degenerate_and_give_the_guess_back():
 
 
 def test_step_limit_returns_the_last_working_set():
-    a, equality, f, lower, upper = _ldp(5, 30, 40, 0)
+    a, f, equality, lower, upper = _ldp(5, 30, 40, 0)
     reference = _daqp(a, equality, f, lower, upper)
     n_active = int(np.sum((a @ reference >= upper - 1e-7) | (a @ reference <= lower + 1e-7)))
     assert n_active >= 2  # the case needs more than one step from an empty set
@@ -173,10 +179,7 @@ def test_structured_optimum_equals_daqp_on_the_dense_matrix(seed, n_samples, n_f
     m = dense.shape[0]
     rng = np.random.default_rng(seed + 2)
     f = rng.normal(size=dense.shape[1])
-    lower, upper = -rng.uniform(0.2, 2.0, m), rng.uniform(0.2, 2.0, m)
-    equality = np.zeros(m, dtype=bool)
-    equality[-2:] = True  # the stability rows of eq. 3.15 are equalities
-    lower[-2:] = upper[-2:] = rng.normal(size=2) * 0.3
+    equality, lower, upper = _bounds(rng, m, 2)  # the stability rows of eq. 3.15
     reference = _daqp(dense, equality, f, lower, upper)
     status, _, v, _ = _run(other, equality, np.zeros(m), f, lower, upper, zmp=zmp)
     if status == kernel.OPTIMAL:
@@ -193,8 +196,7 @@ def test_structured_steps_reach_the_optimum_in_most_cases():
         m = dense.shape[0]
         rng = np.random.default_rng(seed)
         f = 3.0 * rng.normal(size=dense.shape[1])
-        lower, upper = -rng.uniform(0.2, 2.0, m), rng.uniform(0.2, 2.0, m)
-        equality = np.zeros(m, dtype=bool)
+        equality, lower, upper = _bounds(rng, m, 0)
         status, _, v, _ = _run(other, equality, np.zeros(m), f, lower, upper, zmp=zmp)
         if status == kernel.OPTIMAL:
             np.testing.assert_allclose(v, _daqp(dense, equality, f, lower, upper), atol=1e-6)

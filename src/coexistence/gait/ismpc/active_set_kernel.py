@@ -71,12 +71,16 @@ class ZmpRows(NamedTuple):
     sin: FloatArray
 
 
+#: LLVM may reassociate and contract (FMA) floating-point sums, so the reductions of the
+#: triangular solves and the factor updates vectorise; NaN and infinity keep their meaning
+#: (the dependence and tightness checks rely on it)
+_FAST = {"reassoc", "contract"}
 _MAT = nb.float64[:, ::1]
 _VEC = nb.float64[::1]
 _ZMP = nb.types.Tuple((_MAT, _MAT, _MAT, _MAT, _MAT, _VEC, _VEC))
 
 
-@nb.njit(nb.void(_ZMP, _MAT, _MAT, _MAT), cache=True)
+@nb.njit(nb.void(_ZMP, _MAT, _MAT, _MAT), cache=True, fastmath=_FAST)
 def _mul_many(zmp, other, x, out):  # pragma: no cover - compiled
     """out = M x for x (n, q): (m, q)."""
     zx, zy, _, _, u, c, s = zmp
@@ -95,7 +99,7 @@ def _mul_many(zmp, other, x, out):  # pragma: no cover - compiled
         out[2 * n :] = np.dot(other, x)
 
 
-@nb.njit(nb.void(_ZMP, _MAT, _MAT, _MAT), cache=True)
+@nb.njit(nb.void(_ZMP, _MAT, _MAT, _MAT), cache=True, fastmath=_FAST)
 def _mul_transposed_many(zmp, other, lam, out):  # pragma: no cover - compiled
     """out = M^T lam for lam (m, q): (n, q)."""
     zx, zy, _, _, u, c, s = zmp
@@ -115,13 +119,13 @@ def _mul_transposed_many(zmp, other, lam, out):  # pragma: no cover - compiled
             out[2 * n + feet : 2 * n + 2 * feet] -= np.dot(u.T, b)
 
 
-@nb.njit(nb.void(_ZMP, _MAT, _VEC, _VEC), cache=True)
+@nb.njit(nb.void(_ZMP, _MAT, _VEC, _VEC), cache=True, fastmath=_FAST)
 def _mul(zmp, other, x, out):  # pragma: no cover - compiled
     """out = M x, (m,)."""
     _mul_many(zmp, other, x.reshape((x.size, 1)), out.reshape((out.size, 1)))
 
 
-@nb.njit(nb.void(_ZMP, _MAT, _VEC, _VEC), cache=True)
+@nb.njit(nb.void(_ZMP, _MAT, _VEC, _VEC), cache=True, fastmath=_FAST)
 def _mul_transposed(zmp, other, lam, out):  # pragma: no cover - compiled
     """out = M^T lam, (n,)."""
     _mul_transposed_many(zmp, other, lam.reshape((lam.size, 1)), out.reshape((out.size, 1)))
@@ -130,44 +134,70 @@ def _mul_transposed(zmp, other, lam, out):  # pragma: no cover - compiled
 _ROWS = nb.int64[::1]
 
 
+@nb.njit(nb.types.Tuple((_ROWS, _VEC, _VEC))(_ZMP, _ROWS), cache=True, fastmath=_FAST)
+def _coefficients(zmp, rows):  # pragma: no cover - compiled
+    """Per row of ``rows``: its sample i (-1 for a dense row) and (a, b), the row being
+    ``a [Z_x,i, 0, -U_i, 0] + b [0, Z_y,i, 0, -U_i]`` (module docstring)."""
+    cos, sin = zmp[5], zmp[6]
+    n_samples = cos.size
+    sample = np.empty(rows.size, np.int64)
+    a, b = np.empty(rows.size), np.empty(rows.size)
+    for k in range(rows.size):
+        r = rows[k]
+        if r >= 2 * n_samples:
+            sample[k], a[k], b[k] = -1, 0.0, 0.0
+        else:
+            i = r % n_samples
+            sample[k] = i
+            a[k], b[k] = (cos[i], sin[i]) if r < n_samples else (-sin[i], cos[i])
+    return sample, a, b
+
+
 @nb.njit(
-    nb.void(_ZMP, _MAT, _MAT, _ROWS, _ROWS, nb.boolean[::1], _MAT, _MAT),
+    nb.void(_ZMP, _MAT, _MAT, _MAT, _ROWS, _ROWS, nb.boolean, nb.boolean[::1], _MAT, _MAT),
     cache=True,
+    fastmath=_FAST,
 )
-def _gram_block(zmp, other, feet, rows_a, rows_b, known, columns, out):  # pragma: no cover
-    """out[i, j] = (M M^T)[rows_a[i], rows_b[j]]: ZMP pairs from the module docstring's
-    formula (``feet`` = U U^T, (N, N)); a dense row's column M M^T e_o is computed once per
-    call, into ``columns[o - 2N]`` (``known`` says which are)."""
-    gx, gy, cos, sin = zmp[2], zmp[3], zmp[5], zmp[6]
-    n_samples = gx.shape[0]
-    n2 = 2 * n_samples
+def _gram_block(
+    zmp, other, gram_x, gram_y, rows_a, rows_b, symmetric, known, columns, out
+):  # pragma: no cover - compiled
+    """out[i, j] = (M M^T)[rows_a[i], rows_b[j]] (only j <= i, mirrored, if ``symmetric``:
+    rows_a is rows_b). ZMP pairs by the module docstring's formula with ``gram_x`` =
+    Z_x Z_x^T + U U^T and ``gram_y`` = Z_y Z_y^T + U U^T, (N, N); a dense row's column
+    M M^T e_o is computed once per call, into ``columns[o - 2N]`` (``known`` says which)."""
+    n2 = 2 * gram_x.shape[0]
+    sample_a, a_a, b_a = _coefficients(zmp, rows_a)
+    sample_b, a_b, b_b = _coefficients(zmp, rows_b)
     for i in range(rows_a.size):
-        r = rows_a[i]
-        for j in range(rows_b.size):
-            q = rows_b[j]
-            if r >= n2 or q >= n2:
-                o, p = (r, q) if r >= n2 else (q, r)
+        si = sample_a[i]
+        for j in range(i + 1 if symmetric else rows_b.size):
+            sj = sample_b[j]
+            if si >= 0 and sj >= 0:
+                value = a_a[i] * a_b[j] * gram_x[si, sj] + b_a[i] * b_b[j] * gram_y[si, sj]
+            else:
+                o, p = (rows_a[i], rows_b[j]) if si < 0 else (rows_b[j], rows_a[i])
                 if not known[o - n2]:
                     _mul(zmp, other, other[o - n2], columns[o - n2])
                     known[o - n2] = True
-                out[i, j] = columns[o - n2, p]
-                continue
-            ii, jj = r % n_samples, q % n_samples
-            ar, br = (cos[ii], sin[ii]) if r < n_samples else (-sin[ii], cos[ii])
-            aq, bq = (cos[jj], sin[jj]) if q < n_samples else (-sin[jj], cos[jj])
-            f = feet[ii, jj]
-            out[i, j] = ar * aq * (gx[ii, jj] + f) + br * bq * (gy[ii, jj] + f)
+                value = columns[o - n2, p]
+            out[i, j] = value
+            if symmetric:
+                out[j, i] = value
 
 
-@nb.njit(nb.boolean(_ZMP, _MAT, _MAT, _ROWS, nb.boolean[::1], _MAT, _MAT), cache=True)
-def _factor(zmp, other, feet, rows, known, columns, chol):  # pragma: no cover - compiled
+@nb.njit(
+    nb.boolean(_ZMP, _MAT, _MAT, _MAT, _ROWS, nb.boolean[::1], _MAT, _MAT),
+    cache=True,
+    fastmath=_FAST,
+)
+def _factor(zmp, other, gram_x, gram_y, rows, known, columns, chol):  # pragma: no cover
     """The lower Cholesky factor of (M M^T)[rows, rows] into ``chol``; False if the rows are
     linearly dependent."""
     k = rows.size
     if k == 0:
         return True
     g = np.empty((k, k))
-    _gram_block(zmp, other, feet, rows, rows, known, columns, g)
+    _gram_block(zmp, other, gram_x, gram_y, rows, rows, True, known, columns, g)
     try:
         factor = np.linalg.cholesky(g)
     except Exception:  # not positive definite
@@ -179,7 +209,7 @@ def _factor(zmp, other, feet, rows, known, columns, chol):  # pragma: no cover -
     return True
 
 
-@nb.njit(nb.void(_MAT, nb.int64, _MAT), cache=True)
+@nb.njit(nb.void(_MAT, nb.int64, _MAT), cache=True, fastmath=_FAST)
 def _solve(chol, k, rhs):  # pragma: no cover - compiled
     """rhs <- (L L^T)^-1 rhs for the first k rows of the factor, rhs (k, q)."""
     for j in range(rhs.shape[1]):
@@ -195,16 +225,17 @@ def _solve(chol, k, rhs):  # pragma: no cover - compiled
             rhs[i, j] = s / chol[i, i]
 
 
-@nb.njit(nb.float64[:, ::1](_ZMP), cache=True)
-def _feet(zmp):  # pragma: no cover - compiled
-    """U U^T, (N, N)."""
+@nb.njit(nb.types.Tuple((_MAT, _MAT))(_ZMP), cache=True, fastmath=_FAST)
+def _zmp_grams(zmp):  # pragma: no cover - compiled
+    """Z_x Z_x^T + U U^T and Z_y Z_y^T + U U^T, (N, N) each."""
     u = zmp[4]
     if u.shape[1] == 0:
-        return np.zeros((u.shape[0], u.shape[0]))
-    return np.dot(u, u.T)
+        return zmp[2].copy(), zmp[3].copy()
+    feet = np.dot(u, u.T)
+    return zmp[2] + feet, zmp[3] + feet
 
 
-@nb.njit(nb.void(_MAT, nb.int64, nb.int64), cache=True)
+@nb.njit(nb.void(_MAT, nb.int64, nb.int64), cache=True, fastmath=_FAST)
 def _remove(chol, k, p):  # pragma: no cover - compiled
     """Remove position p of the k rows of the factor: rows below p move up one place and the
     trailing block takes the rank-one update by its column p (L~ L~^T = L22 L22^T + l l^T:
@@ -244,12 +275,13 @@ def _remove(chol, k, p):  # pragma: no cover - compiled
         _MAT,  # work: Gram columns of the dense rows, (m - 2N, m)
     ),
     cache=True,
+    fastmath=_FAST,
 )
 def _repair(  # pragma: no cover - compiled
     zmp, other, equality, guess, f, lower, upper, max_steps, primal_tol, dual_tol, chol, columns
 ):  # fmt: skip
     m = equality.size
-    feet = _feet(zmp)
+    gram_x, gram_y = _zmp_grams(zmp)
     known = np.zeros(other.shape[0], np.bool_)
     pattern = guess.copy()
     rows = np.empty(m, np.int64)
@@ -262,7 +294,7 @@ def _repair(  # pragma: no cover - compiled
             rows[k] = r
             upper_side[k] = pattern[r] > 0.0
             k += 1
-    if not _factor(zmp, other, feet, rows[:k], known, columns, chol):
+    if not _factor(zmp, other, gram_x, gram_y, rows[:k], known, columns, chol):
         return DEGENERATE, 0, f.copy(), guess.copy()
     n = f.size
     mf = np.empty(m)
@@ -312,7 +344,10 @@ def _repair(  # pragma: no cover - compiled
             n_violated += 1
             pattern[r] = 1.0 if above else -1.0
             rows[k] = r
-            _gram_block(zmp, other, feet, rows[: k + 1], rows[k : k + 1], known, columns, column)
+            _gram_block(
+                zmp, other, gram_x, gram_y, rows[: k + 1], rows[k : k + 1], False, known,
+                columns, column,
+            )  # fmt: skip
             c = chol[k, :k]
             for i in range(k):
                 s = column[i, 0]
@@ -335,6 +370,7 @@ def _repair(  # pragma: no cover - compiled
         _ZMP, _MAT, nb.boolean[::1], _VEC, _MAT, _MAT, _MAT, _MAT, _MAT
     ),
     cache=True,
+    fastmath=_FAST,
 )
 def _affine_map(  # pragma: no cover - compiled
     zmp, other, equality, pattern, f, lower, upper, chol, columns
@@ -351,7 +387,9 @@ def _affine_map(  # pragma: no cover - compiled
     rows, upper_side = rows[:k].copy(), upper_side[:k].copy()
     q = f.shape[1]
     empty = np.zeros((0, q))
-    if not _factor(zmp, other, _feet(zmp), rows, np.zeros(other.shape[0], np.bool_), columns, chol):
+    gram_x, gram_y = _zmp_grams(zmp)
+    known = np.zeros(other.shape[0], np.bool_)
+    if not _factor(zmp, other, gram_x, gram_y, rows, known, columns, chol):
         return False, empty, empty, empty, rows, upper_side
     mf = np.empty((m, q))
     _mul_many(zmp, other, f, mf)
