@@ -143,7 +143,10 @@ def _structured(seed: int, n_samples: int, n_feet: int, n_other: int, with_yaw: 
     u = rng.uniform(0.0, 1.0, size=(n_samples, n_feet))
     theta = rng.uniform(-np.pi, np.pi, n_samples)
     other = rng.normal(size=(n_other, layout.size))
-    zmp = kernel.ZmpRows(zx, zy, zx @ zx.T, zy @ zy.T, u, np.cos(theta), np.sin(theta))
+    feet = u @ u.T
+    zmp = kernel.ZmpRows(
+        zx, zy, zx @ zx.T + feet, zy @ zy.T + feet, u, np.cos(theta), np.sin(theta)
+    )
     dense = np.vstack([zmp_rows(layout, zx, zy, u, theta), other])
     return zmp, other, dense
 

@@ -16,7 +16,7 @@ columns: x and y ZMP velocities, x and y footsteps, then footstep yaws, which th
 touch). The remaining rows (kinematic, stability, half-planes) are given densely (``other``).
 So ``M v`` and ``M^T lambda`` are four (N, N) or (N, M) products, and the Gram entry of two ZMP
 rows is ``a_r a_q (Z_x Z_x^T + U U^T)_ij + b_r b_q (Z_y Z_y^T + U U^T)_ij`` with (a, b) = (c, s)
-or (-s, c): a few flops from the prepared Z Z^T, instead of a product over n columns.
+or (-s, c): a few flops from the prepared Gram matrices, not a product over n columns.
 
 The Cholesky factor ``M_W M_W^T = L L^T`` is kept between the steps of a call and changed, not
 recomputed, when W changes (an added row appends one row to L: its Gram entries and a forward
@@ -57,7 +57,7 @@ class ZmpRows(NamedTuple):
 
     Attributes:
         zmp_x, zmp_y: Z_x and Z_y, (N, N).
-        gram_x, gram_y: Z_x Z_x^T and Z_y Z_y^T, (N, N).
+        gram_x, gram_y: Z_x Z_x^T + U U^T and Z_y Z_y^T + U U^T, (N, N).
         weights: U, (N, M).
         cos, sin: cos and sin of the box yaws, (N,).
     """
@@ -121,14 +121,50 @@ def _mul_transposed_many(zmp, other, lam, out):  # pragma: no cover - compiled
 
 @nb.njit(nb.void(_ZMP, _MAT, _VEC, _VEC), cache=True, fastmath=_FAST)
 def _mul(zmp, other, x, out):  # pragma: no cover - compiled
-    """out = M x, (m,)."""
-    _mul_many(zmp, other, x.reshape((x.size, 1)), out.reshape((out.size, 1)))
+    """out = M x, (m,): :func:`_mul_many` for one column, as loops (a step's products are
+    (N, N) matrix-vector products, which BLAS calls cost more than their flops)."""
+    zx, zy, _, _, u, c, s = zmp
+    n, feet = zx.shape[0], u.shape[1]
+    for i in range(n):
+        px = 0.0
+        py = 0.0
+        for k in range(n):
+            px += zx[i, k] * x[k]
+            py += zy[i, k] * x[n + k]
+        for k in range(feet):
+            px -= u[i, k] * x[2 * n + k]
+            py -= u[i, k] * x[2 * n + feet + k]
+        out[i] = c[i] * px + s[i] * py
+        out[n + i] = c[i] * py - s[i] * px
+    for o in range(other.shape[0]):
+        acc = 0.0
+        for k in range(x.size):
+            acc += other[o, k] * x[k]
+        out[2 * n + o] = acc
 
 
 @nb.njit(nb.void(_ZMP, _MAT, _VEC, _VEC), cache=True, fastmath=_FAST)
 def _mul_transposed(zmp, other, lam, out):  # pragma: no cover - compiled
-    """out = M^T lam, (n,)."""
-    _mul_transposed_many(zmp, other, lam.reshape((lam.size, 1)), out.reshape((out.size, 1)))
+    """out = M^T lam, (n,): :func:`_mul_transposed_many` for one column, as loops."""
+    zx, zy, _, _, u, c, s = zmp
+    n, feet = zx.shape[0], u.shape[1]
+    out[:] = 0.0
+    for o in range(other.shape[0]):
+        w = lam[2 * n + o]
+        if w != 0.0:
+            for k in range(out.size):
+                out[k] += w * other[o, k]
+    for i in range(n):
+        a = c[i] * lam[i] - s[i] * lam[n + i]
+        b = s[i] * lam[i] + c[i] * lam[n + i]
+        if a == 0.0 and b == 0.0:
+            continue
+        for k in range(n):
+            out[k] += a * zx[i, k]
+            out[n + k] += b * zy[i, k]
+        for k in range(feet):
+            out[2 * n + k] -= a * u[i, k]
+            out[2 * n + feet + k] -= b * u[i, k]
 
 
 _ROWS = nb.int64[::1]
@@ -154,17 +190,18 @@ def _coefficients(zmp, rows):  # pragma: no cover - compiled
 
 
 @nb.njit(
-    nb.void(_ZMP, _MAT, _MAT, _MAT, _ROWS, _ROWS, nb.boolean, nb.boolean[::1], _MAT, _MAT),
+    nb.void(_ZMP, _MAT, _ROWS, _ROWS, nb.boolean, nb.boolean[::1], _MAT, _MAT),
     cache=True,
     fastmath=_FAST,
 )
 def _gram_block(
-    zmp, other, gram_x, gram_y, rows_a, rows_b, symmetric, known, columns, out
+    zmp, other, rows_a, rows_b, symmetric, known, columns, out
 ):  # pragma: no cover - compiled
     """out[i, j] = (M M^T)[rows_a[i], rows_b[j]] (only j <= i, mirrored, if ``symmetric``:
-    rows_a is rows_b). ZMP pairs by the module docstring's formula with ``gram_x`` =
-    Z_x Z_x^T + U U^T and ``gram_y`` = Z_y Z_y^T + U U^T, (N, N); a dense row's column
+    rows_a is rows_b). ZMP pairs by the module docstring's formula (:class:`ZmpRows`'s
+    Gram matrices); a dense row's column
     M M^T e_o is computed once per call, into ``columns[o - 2N]`` (``known`` says which)."""
+    gram_x, gram_y = zmp[2], zmp[3]
     n2 = 2 * gram_x.shape[0]
     sample_a, a_a, b_a = _coefficients(zmp, rows_a)
     sample_b, a_b, b_b = _coefficients(zmp, rows_b)
@@ -185,19 +222,15 @@ def _gram_block(
                 out[j, i] = value
 
 
-@nb.njit(
-    nb.boolean(_ZMP, _MAT, _MAT, _MAT, _ROWS, nb.boolean[::1], _MAT, _MAT),
-    cache=True,
-    fastmath=_FAST,
-)
-def _factor(zmp, other, gram_x, gram_y, rows, known, columns, chol):  # pragma: no cover
+@nb.njit(nb.boolean(_ZMP, _MAT, _ROWS, nb.boolean[::1], _MAT, _MAT), cache=True, fastmath=_FAST)
+def _factor(zmp, other, rows, known, columns, chol):  # pragma: no cover - compiled
     """The lower Cholesky factor of (M M^T)[rows, rows] into ``chol``; False if the rows are
     linearly dependent."""
     k = rows.size
     if k == 0:
         return True
     g = np.empty((k, k))
-    _gram_block(zmp, other, gram_x, gram_y, rows, rows, True, known, columns, g)
+    _gram_block(zmp, other, rows, rows, True, known, columns, g)
     try:
         factor = np.linalg.cholesky(g)
     except Exception:  # not positive definite
@@ -223,16 +256,6 @@ def _solve(chol, k, rhs):  # pragma: no cover - compiled
             for p in range(i + 1, k):
                 s -= chol[p, i] * rhs[p, j]
             rhs[i, j] = s / chol[i, i]
-
-
-@nb.njit(nb.types.Tuple((_MAT, _MAT))(_ZMP), cache=True, fastmath=_FAST)
-def _zmp_grams(zmp):  # pragma: no cover - compiled
-    """Z_x Z_x^T + U U^T and Z_y Z_y^T + U U^T, (N, N) each."""
-    u = zmp[4]
-    if u.shape[1] == 0:
-        return zmp[2].copy(), zmp[3].copy()
-    feet = np.dot(u, u.T)
-    return zmp[2] + feet, zmp[3] + feet
 
 
 @nb.njit(nb.void(_MAT, nb.int64, nb.int64), cache=True, fastmath=_FAST)
@@ -281,7 +304,6 @@ def _repair(  # pragma: no cover - compiled
     zmp, other, equality, guess, f, lower, upper, max_steps, primal_tol, dual_tol, chol, columns
 ):  # fmt: skip
     m = equality.size
-    gram_x, gram_y = _zmp_grams(zmp)
     known = np.zeros(other.shape[0], np.bool_)
     pattern = guess.copy()
     rows = np.empty(m, np.int64)
@@ -294,7 +316,7 @@ def _repair(  # pragma: no cover - compiled
             rows[k] = r
             upper_side[k] = pattern[r] > 0.0
             k += 1
-    if not _factor(zmp, other, gram_x, gram_y, rows[:k], known, columns, chol):
+    if not _factor(zmp, other, rows[:k], known, columns, chol):
         return DEGENERATE, 0, f.copy(), guess.copy()
     n = f.size
     mf = np.empty(m)
@@ -345,8 +367,7 @@ def _repair(  # pragma: no cover - compiled
             pattern[r] = 1.0 if above else -1.0
             rows[k] = r
             _gram_block(
-                zmp, other, gram_x, gram_y, rows[: k + 1], rows[k : k + 1], False, known,
-                columns, column,
+                zmp, other, rows[: k + 1], rows[k : k + 1], False, known, columns, column,
             )  # fmt: skip
             c = chol[k, :k]
             for i in range(k):
@@ -387,9 +408,8 @@ def _affine_map(  # pragma: no cover - compiled
     rows, upper_side = rows[:k].copy(), upper_side[:k].copy()
     q = f.shape[1]
     empty = np.zeros((0, q))
-    gram_x, gram_y = _zmp_grams(zmp)
     known = np.zeros(other.shape[0], np.bool_)
-    if not _factor(zmp, other, gram_x, gram_y, rows, known, columns, chol):
+    if not _factor(zmp, other, rows, known, columns, chol):
         return False, empty, empty, empty, rows, upper_side
     mf = np.empty((m, q))
     _mul_many(zmp, other, f, mf)

@@ -103,7 +103,7 @@ class _Transform:
     zmp_x: FloatArray  # Pz_u T_zx, (N, N)
     zmp_y: FloatArray  # Pz_u T_zy
     gram_x: FloatArray  # zmp_x zmp_x^T, (N, N): the compiled repair's Gram entries
-    gram_y: FloatArray  # zmp_y zmp_y^T
+    gram_y: FloatArray  # zmp_y zmp_y^T (each plus U U^T per workspace: :class:`ZmpRows`)
     foot: FloatArray  # T of the footstep block (M, M), both axes
     row_x: FloatArray  # stability row times T_zx, (N,)
     row_y: FloatArray
@@ -431,7 +431,10 @@ class FastSolver:
         if inp.half_planes:
             other[r:] = tr.right(half_plane_rows(layout, inp.half_planes)[0])
         weights = np.ascontiguousarray(inp.structure.weight_free @ tr.foot)
-        zmp = ZmpRows(tr.zmp_x, tr.zmp_y, tr.gram_x, tr.gram_y, weights, space.cos, space.sin)
+        feet = weights @ weights.T
+        zmp = ZmpRows(
+            tr.zmp_x, tr.zmp_y, tr.gram_x + feet, tr.gram_y + feet, weights, space.cos, space.sin
+        )
         space.rows = (zmp, other)
         return space.rows
 
