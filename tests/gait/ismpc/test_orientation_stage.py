@@ -6,6 +6,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from coexistence.gait.ismpc.orientation_stage import OrientationCost, plan_orientations
 
@@ -33,3 +35,47 @@ def test_extra_cost_pulls_towards_target_within_theta_max():
     assert np.all(free == 0.0)
     assert pulled[1] == pytest.approx(0.4, abs=1e-6)  # two steps of theta_max
     assert np.all(np.abs(np.diff(np.concatenate([[0.0], pulled]))) <= 0.2 + 1e-9)
+
+
+def _enumerated(theta_0, m, omega, ts, theta_max, costs):
+    """eq. 3.11 with the extra terms by enumerating which differences sit at +-theta_max
+    (3^M equality-constrained solves; the cheapest feasible one is the optimum)."""
+    d = np.eye(m) - np.eye(m, k=-1)
+    e0 = np.zeros(m)
+    e0[0] = theta_0
+    h = 2.0 * d.T @ d / ts**2
+    q = -2.0 * d.T @ (e0 / ts**2 + omega / ts)
+    for c in costs:
+        h[c.footstep, c.footstep] += 2.0 * c.weight
+        q[c.footstep] -= 2.0 * c.weight * c.target
+    best, best_cost = None, math.inf
+    for pattern in np.array(np.meshgrid(*[[-1, 0, 1]] * m)).T.reshape(-1, m):
+        rows = np.flatnonzero(pattern)
+        a = d[rows]
+        kkt = np.block([[h, a.T], [a, np.zeros((len(rows), len(rows)))]])
+        rhs = np.concatenate([-q, e0[rows] + pattern[rows] * theta_max])
+        theta = np.linalg.solve(kkt, rhs)[:m]
+        if np.all(np.abs(d @ theta - e0) <= theta_max + 1e-9):
+            cost = 0.5 * theta @ h @ theta + q @ theta
+            if cost < best_cost:
+                best, best_cost = theta, cost
+    return best
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    theta_0=st.floats(-1.0, 1.0),
+    m=st.integers(1, 4),
+    omega=st.floats(-1.0, 1.0),
+    theta_max=st.floats(0.05, 0.4),
+    terms=st.lists(
+        st.tuples(st.integers(0, 3), st.floats(0.0, 1e3), st.floats(-2.0, 2.0)), max_size=3
+    ),
+)
+def test_extra_costs_give_the_enumerated_optimum(theta_0, m, omega, theta_max, terms):
+    costs = [OrientationCost(j % m, w, target) for j, w, target in terms]
+    theta = plan_orientations(
+        theta_0, m, omega=omega, step_duration=0.3, theta_max=theta_max, extra_costs=costs
+    )
+    reference = _enumerated(theta_0, m, omega, 0.3, theta_max, costs)
+    np.testing.assert_allclose(theta, reference, atol=1e-6)

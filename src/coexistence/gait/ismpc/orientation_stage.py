@@ -15,9 +15,9 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+import daqp
 import numpy as np
 from numpy.typing import NDArray
-from qpsolvers import solve_qp
 
 from coexistence.errors import PlanningError, require_finite, require_non_negative
 
@@ -67,7 +67,7 @@ def plan_orientations(
     if not extra_costs:
         return closed
     return _solve_with_extra_costs(
-        theta_fixed, n_footsteps, omega, step_duration, theta_max, extra_costs, closed
+        theta_fixed, n_footsteps, omega, step_duration, theta_max, extra_costs
     )
 
 
@@ -78,7 +78,6 @@ def _solve_with_extra_costs(
     ts: float,
     theta_max: float,
     extra: Sequence[OrientationCost],
-    initial: FloatArray,
 ) -> FloatArray:
     # differences D theta - e0 theta_fixed; cost sum ((D theta - e0 theta_0)/T_s - omega)^2
     d = np.eye(m) - np.eye(m, k=-1)
@@ -93,9 +92,12 @@ def _solve_with_extra_costs(
             )
         h[term.footstep, term.footstep] += 2.0 * term.weight
         q[term.footstep] -= 2.0 * term.weight * term.target
-    g = np.vstack([d, -d])
-    bound = np.concatenate([e0 + theta_max, -e0 + theta_max])
-    theta = solve_qp(h, q, g, bound, solver="daqp", initvals=initial)
-    if theta is None:
-        raise PlanningError("the orientation stage (eq. 3.11) has no solution")
+    # |theta_j - theta_(j-1)| <= theta_max as two-sided rows of D, solved by DAQP directly
+    # (through qpsolvers the call cost 170 us, of which DAQP's solve is a few)
+    sense = np.zeros(m, dtype=np.int32)
+    theta, _, exitflag, _ = daqp.solve(h, q, d, e0 + theta_max, e0 - theta_max, sense)
+    if exitflag < 1:
+        raise PlanningError(
+            f"the orientation stage (eq. 3.11) has no solution (DAQP exit flag {exitflag})"
+        )
     return np.asarray(theta, dtype=float)
