@@ -256,6 +256,12 @@ class FastSolver:
         self._seeded = False
         self._scratch: dict[tuple[int, int], FloatArray] = {}
         self._scratch_owner: dict[tuple[int, int], tuple[int, tuple[float, ...]]] = {}
+        #: the change of variables and D per footstep pattern (:meth:`_transform_for`)
+        self._patterns: dict[tuple[int, bytes], tuple[_Transform, FloatArray]] = {}
+        #: bound, sense and equality arrays per (rows, half-planes) (:meth:`_row_arrays`)
+        self._rows_of_shape: dict[
+            tuple[int, int], tuple[FloatArray, FloatArray, NDArray[np.int32], NDArray[np.bool_]]
+        ] = {}
         #: scratch arrays of the compiled repair per (rows, other rows) of M: (factor, columns)
         self._repair_work: dict[tuple[int, ...], tuple[FloatArray, FloatArray]] = {}
         #: cycles solved by a cached or shifted active set / by DAQP (diagnostics)
@@ -324,7 +330,13 @@ class FastSolver:
 
     # ----------------------------------------------------------------------------------------
     def _transform_for(self, structure: HorizonStructure) -> tuple[_Transform, FloatArray]:
+        """The change of variables of ``structure``'s pattern and its footstep difference
+        operator D (M, M), from the pattern's key (number of fixed footsteps, predecessors)."""
         n_fixed = len(structure.fixed)
+        pattern = (n_fixed, structure.previous.tobytes())
+        found = self._patterns.get(pattern)
+        if found is not None:
+            return found
         m = structure.n_free
         d = np.eye(m)
         for j in range(m):
@@ -336,6 +348,8 @@ class FastSolver:
         if tr is None:
             tr = self._build_transform(layout, d)
             self._transforms[key] = tr
+        d.setflags(write=False)
+        self._patterns[pattern] = (tr, d)
         return tr, d
 
     def _build_transform(self, layout: DecisionLayout, d: FloatArray) -> _Transform:
@@ -456,10 +470,7 @@ class FastSolver:
         tr, d = self._transform_for(inp.structure)
         layout = tr.layout
         n_rows = self._row_count(layout, inp.structure.n_free, len(inp.half_planes))
-        sense = np.zeros(n_rows, dtype=np.int32)
-        n_eq = 2 if self._stability else 0
-        first_eq = n_rows - n_eq - len(inp.half_planes)
-        sense[first_eq : first_eq + n_eq] = _SENSE_EQUALITY
+        lower, upper, sense, equality = self._row_arrays(n_rows, len(inp.half_planes))
         rebuilds = 0 if space is None else space.rebuilds + 1
         space = _Workspace(
             layout,
@@ -467,16 +478,34 @@ class FastSolver:
             key,
             d,
             n_rows,
-            np.full(n_rows, -_INF),
-            np.full(n_rows, _INF),
+            lower,
+            upper,
             sense,
-            sense == _SENSE_EQUALITY,
+            equality,
             np.cos(theta),
             np.sin(theta),
             rebuilds=rebuilds,
         )
         self._spaces[offset] = space
         return space
+
+    def _row_arrays(
+        self, n_rows: int, n_planes: int
+    ) -> tuple[FloatArray, FloatArray, NDArray[np.int32], NDArray[np.bool_]]:
+        """Per row count: the bound arrays (scratch: every cycle writes them before it reads
+        them) and DAQP's row senses with the equality mask (the stability rows; never
+        written: numba and DAQP take them as writable buffers), shared by the workspaces of
+        that shape."""
+        arrays = self._rows_of_shape.get((n_rows, n_planes))
+        if arrays is None:
+            sense = np.zeros(n_rows, dtype=np.int32)
+            n_eq = 2 if self._stability else 0
+            first_eq = n_rows - n_eq - n_planes
+            sense[first_eq : first_eq + n_eq] = _SENSE_EQUALITY
+            equality = sense == _SENSE_EQUALITY
+            arrays = (np.full(n_rows, -_INF), np.full(n_rows, _INF), sense, equality)
+            self._rows_of_shape[(n_rows, n_planes)] = arrays
+        return arrays
 
     def _shifted_active(self, inp: StageInput, space: _Workspace) -> FloatArray | None:
         """The previous cycle's active set (+1 upper, -1 lower, 0 inactive per row) moved to
