@@ -37,28 +37,37 @@ def test_extra_cost_pulls_towards_target_within_theta_max():
     assert np.all(np.abs(np.diff(np.concatenate([[0.0], pulled]))) <= 0.2 + 1e-9)
 
 
-def _enumerated(theta_0, m, omega, ts, theta_max, costs):
-    """eq. 3.11 with the extra terms by enumerating which differences sit at +-theta_max
-    (3^M equality-constrained solves; the cheapest feasible one is the optimum)."""
-    d = np.eye(m) - np.eye(m, k=-1)
+def _reference(theta_0, m, omega, ts, theta_max, costs):
+    """eq. 3.11 with the extra terms, independent of the code's matrix assembly: the cost is
+    written from its definition (sums over the footsteps), its Hessian and gradient read off
+    by evaluating it (exact for a quadratic), and the optimum found by enumerating which
+    differences sit at +-theta_max (3^M equality-constrained solves, the cheapest feasible)."""
+
+    def steps(theta):
+        return np.diff(np.concatenate([[theta_0], theta]))
+
+    def cost(theta):
+        tracking = sum(((dj / ts) - omega) ** 2 for dj in steps(theta))
+        return tracking + sum(c.weight * (theta[c.footstep] - c.target) ** 2 for c in costs)
+
+    unit = np.eye(m)
+    c0 = cost(np.zeros(m))
+    h = np.array(
+        [[cost(unit[i] + unit[j]) - cost(unit[i]) - cost(unit[j]) + c0 for j in range(m)]
+         for i in range(m)]
+    )  # fmt: skip
+    g = np.array([(cost(unit[i]) - cost(-unit[i])) / 2.0 for i in range(m)])
+    d = np.eye(m) - np.eye(m, k=-1)  # theta_j - theta_(j-1); theta_0 enters on the right
     e0 = np.zeros(m)
     e0[0] = theta_0
-    h = 2.0 * d.T @ d / ts**2
-    q = -2.0 * d.T @ (e0 / ts**2 + omega / ts)
-    for c in costs:
-        h[c.footstep, c.footstep] += 2.0 * c.weight
-        q[c.footstep] -= 2.0 * c.weight * c.target
     best, best_cost = None, math.inf
     for pattern in np.array(np.meshgrid(*[[-1, 0, 1]] * m)).T.reshape(-1, m):
         rows = np.flatnonzero(pattern)
-        a = d[rows]
-        kkt = np.block([[h, a.T], [a, np.zeros((len(rows), len(rows)))]])
-        rhs = np.concatenate([-q, e0[rows] + pattern[rows] * theta_max])
+        kkt = np.block([[h, d[rows].T], [d[rows], np.zeros((len(rows), len(rows)))]])
+        rhs = np.concatenate([-g, e0[rows] + pattern[rows] * theta_max])
         theta = np.linalg.solve(kkt, rhs)[:m]
-        if np.all(np.abs(d @ theta - e0) <= theta_max + 1e-9):
-            cost = 0.5 * theta @ h @ theta + q @ theta
-            if cost < best_cost:
-                best, best_cost = theta, cost
+        if np.all(np.abs(steps(theta)) <= theta_max + 1e-9) and cost(theta) < best_cost:
+            best, best_cost = theta, cost(theta)
     return best
 
 
@@ -72,10 +81,10 @@ def _enumerated(theta_0, m, omega, ts, theta_max, costs):
         st.tuples(st.integers(0, 3), st.floats(0.0, 1e3), st.floats(-2.0, 2.0)), max_size=3
     ),
 )
-def test_extra_costs_give_the_enumerated_optimum(theta_0, m, omega, theta_max, terms):
+def test_extra_costs_give_the_optimum_of_the_definition(theta_0, m, omega, theta_max, terms):
     costs = [OrientationCost(j % m, w, target) for j, w, target in terms]
     theta = plan_orientations(
         theta_0, m, omega=omega, step_duration=0.3, theta_max=theta_max, extra_costs=costs
     )
-    reference = _enumerated(theta_0, m, omega, 0.3, theta_max, costs)
+    reference = _reference(theta_0, m, omega, 0.3, theta_max, costs)
     np.testing.assert_allclose(theta, reference, atol=1e-6)
