@@ -168,6 +168,13 @@ def test_structured_products_equal_the_dense_matrix(seed, n_samples, n_feet, n_o
     kernel._mul_transposed(tuple(zmp), other, lam, out_t)
     np.testing.assert_allclose(out_m, dense @ x, atol=1e-10)
     np.testing.assert_allclose(out_t, dense.T @ lam, atol=1e-10)
+    # the many-column twins (BLAS products, used by the affine map) on three columns
+    xs, lams = rng.normal(size=(dense.shape[1], 3)), rng.normal(size=(dense.shape[0], 3))
+    many_m, many_t = np.empty((dense.shape[0], 3)), np.empty((dense.shape[1], 3))
+    kernel._mul_many(tuple(zmp), other, xs, many_m)
+    kernel._mul_transposed_many(tuple(zmp), other, lams, many_t)
+    np.testing.assert_allclose(many_m, dense @ xs, atol=1e-10)
+    np.testing.assert_allclose(many_t, dense.T @ lams, atol=1e-10)
 
 
 @settings(max_examples=40, deadline=None)

@@ -174,8 +174,9 @@ class _AffineSolution:
 @dataclass
 class _Workspace:
     """What is kept of one phase offset (mutable: the solver's workspace, not a value): the
-    horizon pattern, the yaws it was built for (``key``), the bound buffers, the last optimal
-    active set and its affine solution map."""
+    horizon pattern, the yaws it was built for (``key``), the bound buffers (shared by the
+    workspaces of the same row count, :meth:`FastSolver._row_arrays`: a cycle writes them
+    before it reads them), the last optimal active set and its affine solution map."""
 
     layout: DecisionLayout
     transform: _Transform
