@@ -19,11 +19,13 @@ import mujoco
 import numpy as np
 import pytest
 
+from coexistence.control.loop_settings import default_settings
 from coexistence.errors import ParameterError
 from coexistence.gait.locomotion import VelocityReference
 from coexistence.gait.planned_gait import StandingGenerator
+from coexistence.plants.mujoco import fullbody_loop
 from coexistence.plants.mujoco.person_bodies import PersonDynamics
-from coexistence.robots import get_robot
+from coexistence.robots import get_fullbody, get_robot
 from coexistence.safety import Behavior, RobotState
 from coexistence.safety.supervisor import SafetySupervisor
 from coexistence.sim.build import build_framework_robot
@@ -133,7 +135,9 @@ def test_a_person_who_walks_into_the_stopped_robot_meets_compliant_arms_and_it_s
 ) -> None:
     """With the E2 of a standing robot stopped from locomotion turned into A2, both arms yield
     and NAO stays up; with A4 kept (the thesis's rule: A2 only from idle) the stiff arms push
-    the person back and the robot tips over (a fall or the safe fall)."""
+    the person back and r_fall rises higher. (Before the CoM-offset estimate was held during
+    disturbances, ``LoopSettings.offset_hold_error``, the stiff robot tipped over: a fall or
+    the safe fall; it now stays up, at a peak r_fall of 0.49 against the compliant 0.36.)"""
     scenario = _walk_into_stopped_robot()
     compliant = run_scenario(scenario).metrics_json()
     assert compliant["max_person_contact_force_n"] > 50.0  # the person did walk into it
@@ -148,20 +152,18 @@ def test_a_person_who_walks_into_the_stopped_robot_meets_compliant_arms_and_it_s
     stiff = run_scenario(scenario)
     metrics = stiff.metrics_json()
     assert "a2_left_arm_stiffness_min" not in metrics
-    assert metrics["fell"] is True or any(
-        t.supervisor.state is RobotState.FALLING for t in stiff.ticks
-    )
+    assert metrics["max_r_fall"] > compliant["max_r_fall"] + 0.05
 
 
-def _jvrc1_and_a_slow_walker(angle: float, path: str | None) -> Scenario:
+def _jvrc1_and_a_slow_walker(angle: float, path: str | None, speed: float = 0.1) -> Scenario:
     """JVRC-1 (perception disc 0.4 m, its reach) and one "line" person from 2 m away in the
-    direction ``angle`` (rad) at 0.1 m/s: the evasion is feasible; ``path`` None: the body's
-    default (JVRC-1: the IS-MPC)."""
+    direction ``angle`` (rad) at ``speed`` (m/s; at 0.1 m/s the evasion is feasible);
+    ``path`` None: the body's default (JVRC-1: the IS-MPC)."""
     base = _walk_into_stopped_robot()
     c, s = math.cos(angle), math.sin(angle)
     person = dataclasses.replace(
-        base.humans[0], start=(2.0 * c, 2.0 * s), velocity=(-0.1 * c, -0.1 * s), speed=0.1,
-        goal=(-4.0 * c, -4.0 * s),
+        base.humans[0], start=(2.0 * c, 2.0 * s), velocity=(-speed * c, -speed * s),
+        speed=speed, goal=(-4.0 * c, -4.0 * s),
     )  # fmt: skip
     section = dataclasses.replace(base.scenario, robot="jvrc1", duration=12.0)
     perception = dataclasses.replace(base.perception, robot_radius=0.4)
@@ -193,3 +195,26 @@ def test_jvrc1_walks_a_planned_evasion_without_falling() -> None:
     result = run_scenario(_jvrc1_and_a_slow_walker(math.pi / 2, "planning"))
     assert any(Behavior.EVASION in t.supervisor.behaviors for t in result.ticks)  # it evades
     assert result.metrics_json()["fell"] is False
+
+
+def test_standing_jvrc1_rides_out_a_side_walker_with_the_com_offset_held(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """A 0.3 m/s walker from the side walks into the standing JVRC-1 (no maneuver keeps S_p,
+    the robot stands): it stays up with the CoM-offset estimate held while its capture point
+    is off the plan's; integrating the push as sag (the estimate never held) rocks it from one
+    sole edge to the other with a growing amplitude until it falls (walk_into_fullbody, 90
+    deg, 0.3 m/s)."""
+    scenario = dataclasses.replace(
+        _jvrc1_and_a_slow_walker(math.pi / 2, None, speed=0.3),
+        scenario=dataclasses.replace(_walk_into_stopped_robot().scenario, robot="jvrc1",
+                                     duration=9.0),
+    )  # fmt: skip
+    held = run_scenario(scenario).metrics_json()
+    assert held["max_person_contact_force_n"] > 50.0  # the person did walk into it
+    assert held["contact_while_moving"] is False
+    assert held["fell"] is False
+    never_held = dataclasses.replace(default_settings(get_fullbody("jvrc1")),
+                                     offset_hold_error=None)  # fmt: skip
+    monkeypatch.setattr(fullbody_loop, "default_settings", lambda body: never_held)
+    assert run_scenario(scenario).metrics_json()["fell"] is True

@@ -21,6 +21,14 @@ class LoopSettings:
         offset_time_constant: time constant of the CoM-offset estimate (s); 0 takes the offset
             as it is measured (incremental mapping: the IK CoM moves by the plan's increment
             from the measured CoM; the right choice for a generator fed the measured state).
+        offset_hold_error: while the robot stands (a standing output: no swing foot, a phase
+            without end), the CoM-offset estimate is frozen when the measured capture point
+            is more than this (m) from the plan's (conditional integration). The estimate
+            integrates the CoM error with gain 1 / ``offset_time_constant``: after a push or a
+            person's touch it took the displacement for sag and drove the CoM back past the
+            stance, and JVRC-1 rocked from one sole edge to the other with a growing
+            amplitude until it fell (``walk_into_fullbody``, docs/fullbody.md). None: never
+            frozen.
         dcm_gain: capture-point feedback gain k (dimensionless, 0 = off); for open-loop
             generators only (see the module docstring).
         gaze_distance: the head looks at a point this far ahead of the CoM (m), at gaze height.
@@ -46,6 +54,7 @@ class LoopSettings:
 
     com_height: float
     offset_time_constant: float = 0.2
+    offset_hold_error: float | None = 0.01
     dcm_gain: float = 0.0
     gaze_distance: float = 2.0
     touchdown_depth: float = 0.0
@@ -63,6 +72,8 @@ class LoopSettings:
         require_positive("com_height (m)", self.com_height)
         require_non_negative("offset_time_constant (s)", self.offset_time_constant)
         require_non_negative("dcm_gain", self.dcm_gain)
+        if self.offset_hold_error is not None:
+            require_positive("offset_hold_error (m)", self.offset_hold_error)
         require_positive("gaze_distance (m)", self.gaze_distance)
         require_non_negative("touchdown_depth (m)", self.touchdown_depth)
         require_positive("impulse_duration (s)", self.impulse_duration)

@@ -71,10 +71,15 @@ class TaskMapper:
         mujoco.mj_comPos(self._model, self._data)
         return np.array(self._data.subtree_com[self._root])
 
-    def update_offset(self, measured_com: FloatArray, q_command: FloatArray, dt: float) -> None:
+    def update_offset(
+        self, measured_com: FloatArray, q_command: FloatArray, dt: float, *, hold: bool = False
+    ) -> None:
         """Low-pass the offset between the measured CoM and the commanded one (first order,
-        time constant ``offset_time_constant``)."""
+        time constant ``offset_time_constant``); ``hold``: keep the estimate as it is (a
+        disturbance, see ``LoopSettings.offset_hold_error``)."""
         model_com = self.model_com(q_command)  # also places the gaze site for reference()
+        if hold:
+            return
         tau = self.settings.offset_time_constant
         error = measured_com - model_com
         if tau == 0.0:  # incremental mapping: the IK CoM moves by the plan's increment

@@ -24,6 +24,12 @@ again every period: the CoM would run away at e / dt. The mapper therefore keeps
 estimate e_hat of e (time constant ``offset_time_constant``) and asks the IK for
 ``com_plan[0] - e_hat``, so that the *measured* CoM follows the plan. Fast deviations (a push)
 pass the filter and reach the MPC as a state error; the slowly varying sag does not.
+The filter is an integrator of the CoM error (gain 1 / tau), so while the robot stands it is
+held whenever the measured capture point is more than ``offset_hold_error`` (1 cm) from the
+plan's (conditional integration, an anti-windup): a push or a person leaning on the robot is a
+disturbance, not sag. Integrated, it moved the CoM target past the stance by centimetres, and
+JVRC-1 rocked from one sole edge to the other with a growing amplitude until it fell
+(``walk_into_fullbody``: 0.1-0.3 m/s walkers from the side; docs/evasion.md).
 
 State fed to the generator (:class:`LipObserver`). The IS-MPC's constraints are tight (NAO
 set: ZMP box 2 cm, the current support foot fixed for the whole single support): a raw
@@ -288,7 +294,7 @@ class FullBodyExecutor:
         period."""
         dt = self.dt
         sim = self.simulation
-        self.mapper.update_offset(self._planned.com, self.q, dt)
+        self.mapper.update_offset(self._planned.com, self.q, dt, hold=self._disturbed(output))
         body = self.mapper.reference(
             t,
             dt,
@@ -319,6 +325,21 @@ class FullBodyExecutor:
             self.drift = self._drift.update(soles, output, dt).copy()
         self.state = after
         return body, command, after
+
+    def _disturbed(self, output: LocomotionOutput) -> bool:
+        """The robot stands (``output`` has no swing foot and a phase without end) and its
+        measured capture point is more than ``offset_hold_error`` from the plan's (plan
+        frame): the CoM-offset estimate is held (``LoopSettings.offset_hold_error``)."""
+        bound = self.settings.offset_hold_error
+        plan = output.planned_state
+        if bound is None or plan is None or output.swing is not None:
+            return False
+        if math.isfinite(output.phase.end):
+            return False
+        eta = self.mapper.eta
+        measured = self._planned.com[:2] + self._planned.com_velocity[:2] / eta
+        planned = np.asarray(plan.com) + np.asarray(plan.com_velocity) / eta
+        return math.dist(measured, planned) > bound
 
     def _measured(self, truth: RobotState, *, update: bool = False) -> RobotState:
         """``truth`` with the CoM, CoM velocity and ZMP of the estimation (after one more
