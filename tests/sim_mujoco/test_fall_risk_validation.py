@@ -48,8 +48,11 @@ def test_the_recovered_push_scenario_never_asks_for_a_safe_fall() -> None:
     assert trace.max_r_fall < R_FALL_HIGH, trace.summary()
 
 
+# the largest push of each robot falls in every direction; NAO's was 0.6 m/s until the
+# CoM-offset estimate was held while the standing robot is disturbed, after which it recovers
+# 0.6 m/s sideways (docs/chapter6.md)
 PUSHES = {
-    "nao": ((0.0, 90.0, 180.0, 270.0), (0.2, 0.3, 0.5, 0.6)),
+    "nao": ((0.0, 90.0, 180.0, 270.0), (0.2, 0.3, 0.5, 0.8)),
     "jvrc1": ((0.0, 90.0, 180.0, 270.0), (0.1, 0.5)),
 }
 SMALL = {"nao": 0.3, "jvrc1": 0.1}

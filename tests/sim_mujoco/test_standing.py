@@ -2,10 +2,15 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
-from coexistence.robots import fullbody_names
+from coexistence.control.loop_settings import default_settings
+from coexistence.plants.mujoco import fullbody_loop
+from coexistence.robots import fullbody_names, get_fullbody
+from coexistence.sim.fall_study import PushTrial, push_outcome
 
 from .loop import make_rig
 
@@ -63,3 +68,19 @@ def test_lip_state_is_the_horizontal_part(standing):
     lip = states[-1].lip_state()
     np.testing.assert_allclose(lip.com, states[-1].com[:2])
     np.testing.assert_allclose(lip.zmp, states[-1].zmp)
+
+
+@pytest.mark.parametrize(("name", "speed"), [("nao", 0.5), ("jvrc1", 0.3)])
+def test_the_standing_robot_recovers_a_side_push_with_the_com_offset_held(
+    name: str, speed: float, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Idle under the supervisor and pushed sideways (a CoM velocity change of ``speed``
+    m/s, 90 deg), the robot recovers with the CoM-offset estimate held while its capture
+    point is off the plan's; with the estimate never held it falls (the estimate took the
+    push for sag and drove the CoM back past the stance: docs/fullbody.md)."""
+    trial = PushTrial(90.0, speed)
+    assert push_outcome(name, trial).fell is False
+    never_held = dataclasses.replace(default_settings(get_fullbody(name)),
+                                     offset_hold_error=None)  # fmt: skip
+    monkeypatch.setattr(fullbody_loop, "default_settings", lambda body: never_held)
+    assert push_outcome(name, trial).fell is True

@@ -500,8 +500,10 @@ def impact_study(
     return out
 
 
-FALL_SPEEDS = {"nao": 0.6, "jvrc1": 0.5}
-"""Push speeds (m/s) that knock each standing robot over in every direction (push study)."""
+FALL_SPEEDS = {"nao": 0.8, "jvrc1": 0.5}
+"""Push speeds (m/s) that knock each standing robot over in every direction (push study;
+NAO's was 0.6 m/s until the CoM-offset estimate was held while the standing robot is
+disturbed, after which it recovers 0.6-0.7 m/s in six of the eight directions)."""
 
 DIRECTIONS = (0.0, 45.0, 90.0, 135.0, 180.0, 225.0, 270.0, 315.0)
 """Push directions (deg) of the impact study."""
