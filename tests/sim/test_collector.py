@@ -50,3 +50,20 @@ def test_between_ticks_collects_cycles_at_the_thresholds():
         # threshold1 - 1 collections of generation 0, then one of generation 1
         assert gc.get_stats()[0]["collections"] == young + threshold1 - 1
         assert gc.get_stats()[1]["collections"] == middle + 1
+
+
+def test_entering_collects_only_the_young_generations_and_old_garbage_is_freed_after():
+    """Entering runs no full collection (30-40 ms in a campaign worker); a reference cycle
+    already in the oldest generation is frozen with the rest and freed once the loop ends."""
+    a, b = _Node(), _Node()
+    a.other, b.other = b, a
+    old = weakref.ref(a)
+    gc.collect(0)
+    gc.collect(1)  # reachable, it survives generations 0 and 1: now in generation 2
+    del a, b  # garbage only a full collection finds
+    full = gc.get_stats()[2]["collections"]
+    with collection_between_ticks():
+        assert gc.get_stats()[2]["collections"] == full
+        assert old() is not None  # frozen, not freed
+    gc.collect()
+    assert old() is None
