@@ -94,7 +94,7 @@ from coexistence.control.references import (
 from coexistence.control.task_mapping import TaskMapper
 from coexistence.errors import ParameterError, require_positive
 from coexistence.gait.footsteps import Side
-from coexistence.gait.lipm import GRAVITY, LipState
+from coexistence.gait.lipm import GRAVITY, LipState, capture_point
 from coexistence.gait.locomotion import LocomotionOutput
 from coexistence.plants.disturbances import Push
 from coexistence.plants.mujoco.sag import SagFeedForward
@@ -328,17 +328,16 @@ class FullBodyExecutor:
 
     def _disturbed(self, output: LocomotionOutput) -> bool:
         """The robot stands (``output`` has no swing foot and a phase without end) and its
-        measured capture point is more than ``offset_hold_error`` from the plan's (plan
-        frame): the CoM-offset estimate is held (``LoopSettings.offset_hold_error``)."""
+        measured capture point (eq. 5.15, plan frame) is more than ``offset_hold_error`` (m)
+        from the plan's: the CoM-offset estimate is held (``LoopSettings.offset_hold_error``)."""
         bound = self.settings.offset_hold_error
         plan = output.planned_state
-        if bound is None or plan is None or output.swing is not None:
-            return False
-        if math.isfinite(output.phase.end):
+        standing = output.swing is None and not math.isfinite(output.phase.end)
+        if bound is None or plan is None or not standing:
             return False
         eta = self.mapper.eta
-        measured = self._planned.com[:2] + self._planned.com_velocity[:2] / eta
-        planned = np.asarray(plan.com) + np.asarray(plan.com_velocity) / eta
+        measured = capture_point(self._planned.com[:2], self._planned.com_velocity[:2], eta)
+        planned = capture_point(plan.com, plan.com_velocity, eta)
         return math.dist(measured, planned) > bound
 
     def _measured(self, truth: RobotState, *, update: bool = False) -> RobotState:
