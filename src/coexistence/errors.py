@@ -56,7 +56,7 @@ class UnknownChoiceError(CoexistenceError, KeyError):
 def require_finite(name: str, value: Any) -> None:
     """Raise :class:`ParameterError` unless ``value`` (scalar or array) is entirely finite."""
     array = np.asarray(value, dtype=float)
-    if not np.all(np.isfinite(array)):
+    if not np.isfinite(array).all():
         raise ParameterError(f"{name} must be finite, got {value!r}")
 
 
@@ -66,7 +66,7 @@ def finite_vector(name: str, value: Any, size: int) -> np.ndarray:
     array = np.array(value, dtype=float)
     if array.shape != (size,):
         raise ParameterError(f"{name} must have shape ({size},), got {array.shape}")
-    if not np.all(np.isfinite(array)):
+    if not np.isfinite(array).all():
         raise ParameterError(f"{name} must be finite, got {array}")
     array.setflags(write=False)
     return array

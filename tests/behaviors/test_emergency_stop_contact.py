@@ -203,3 +203,35 @@ def test_a_landed_foot_stands_where_its_sole_is_measured() -> None:
     assert held.phase.kind is PhaseKind.DOUBLE_SUPPORT and sole in held.phase.support
     with pytest.raises(ParameterError, match="Footsteps"):
         stop.sense_contact(frozenset(Side), ((0.1, 0.0),))  # type: ignore[arg-type]
+
+
+def _before_touchdown(stop: EmergencyStop, soles) -> tuple[float, LipState, LocomotionOutput]:
+    """Walk ``stop`` to 20 ms before a touch-down, sensing both feet down and ``soles``."""
+    t, state, out = _walk_to(1.2, stop)
+    while out.phase.kind is not PhaseKind.SINGLE_SUPPORT or out.swing.t_touch - t > 0.02 + 1e-9:
+        stop.sense_contact(frozenset(Side), soles)
+        t, state, out = _tick(stop, t, state)
+    return t, state, out
+
+
+def test_measured_soles_are_read_only_when_a_landed_foot_is_looked_up() -> None:
+    """Soles given as a function (the full body measures them from the simulation): never
+    called while the robot walks, called once when a stop looks the landed foot up, and its
+    result is the landed foot, as with the soles given directly; a bad result is refused."""
+    calls: list[float] = []
+    stop = EmergencyStop(IsMpc.standing(P))
+    t, state, out = _before_touchdown(stop, lambda: calls.append(0.0) or ())
+    assert calls == []
+    side = out.swing.touch_down.side
+    sole = Footstep(0.123, -0.045 if side is Side.RIGHT else 0.045, 0.01, side)
+    stop.request_stop(t)
+    stop.sense_contact(frozenset(Side), lambda: calls.append(t) or (sole,))
+    held = stop.step(t, state, WALK)
+    assert calls == [t]
+    assert held.phase.kind is PhaseKind.DOUBLE_SUPPORT and sole in held.phase.support
+    stop = EmergencyStop(IsMpc.standing(P))
+    t, state, out = _before_touchdown(stop, ())
+    stop.request_stop(t)
+    stop.sense_contact(frozenset(Side), lambda: ((0.1, 0.0),))
+    with pytest.raises(ParameterError, match="Footsteps"):
+        stop.step(t, state, WALK)

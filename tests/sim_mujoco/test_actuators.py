@@ -183,23 +183,40 @@ def test_envelope_and_load_match_their_formulas_at_random_speeds(nao_scene):
     assert max(v["saturated_share"] for v in s.values()) >= 0.2
 
 
-def test_steps_folded_at_once_are_the_steps_folded_one_by_one(nao_scene):
-    """ActuatorLoad.add_steps (the simulation's per-period fold) equals add per step, exactly."""
-    sim = FullBodySimulation(nao_scene)
+def test_the_simulation_folds_every_physics_step_of_a_period(nao_scene):
+    """FullBodySimulation.step (envelope before, load after each physics step) against the
+    same physics stepped here, the envelope and the load written out with numpy."""
+    sim = FullBodySimulation(nao_scene, interpolate=False)
+    twin = FullBodySimulation(nao_scene, interpolate=False)
     lim = sim.limits
-    assert lim is not None
-    one, batch = ActuatorLoad(lim), ActuatorLoad(lim)
-    rng = np.random.default_rng(5)
-    for n in (10, 1, 7):
-        taus, speeds, ranges = np.empty((n, sim.model.nu)), np.empty((n, sim.model.nv)), []
-        for k in range(n):
-            sim.data.qvel[:] = rng.normal(size=sim.model.nv) * 3.0
-            MotorEnvelope(sim.model, lim).apply(sim.data)
-            sim.data.actuator_force[:] = rng.uniform(-1.1, 1.1, sim.model.nu) * lim.peak
-            one.add(sim.model, sim.data)
-            taus[k], speeds[k] = sim.data.actuator_force, sim.data.qvel
-            ranges.append(sim.model.actuator_forcerange.copy())
-        r = np.array(ranges)
-        batch.add_steps(taus, speeds, r[:, :, 1], r[:, :, 0])
-    assert one.steps == batch.steps == 18
-    assert one.summary() == batch.summary()
+    assert lim is not None and sim.load is not None
+    m, d = twin.model, twin.data
+    targets = sim.data.ctrl.copy()
+    targets[sim.actuators_of(["LKneePitch", "RHipPitch"])] += (0.3, -0.2)  # saturates
+    peak, square, speed, saturated = (np.zeros(m.nu) for _ in range(4))
+    sim.load.reset()
+    steps = 0
+    for _ in range(3):
+        sim.step(targets)
+        for _ in range(nao_scene.control_substeps):
+            d.ctrl[:] = targets
+            w = d.qvel[lim.dof] * (1.0 / lim.no_load_speed)  # w / w0
+            m.actuator_forcerange[:, 0] = np.clip(-lim.peak * (1 + w), -lim.peak, lim.peak)
+            m.actuator_forcerange[:, 1] = np.clip(lim.peak * (1 - w), -lim.peak, lim.peak)
+            mujoco.mj_step(m, d)
+            tau = d.actuator_force
+            peak = np.maximum(peak, np.abs(tau))
+            square += tau * tau
+            speed = np.maximum(speed, np.abs(d.qvel[lim.dof]))
+            fr = m.actuator_forcerange
+            saturated += (tau >= fr[:, 1] - 1e-9) | (tau <= fr[:, 0] + 1e-9)
+            steps += 1
+    np.testing.assert_array_equal(sim.data.qpos, d.qpos)
+    assert sim.load.steps == steps == 3 * nao_scene.control_substeps
+    s = sim.load.summary()
+    for i, name in enumerate(lim.names):
+        assert s[name]["peak_torque_nm"] == peak[i]
+        assert s[name]["rms_torque_nm"] == np.sqrt(square[i] / steps)
+        assert s[name]["peak_speed_rad_s"] == speed[i]
+        assert s[name]["saturated_share"] == saturated[i] / steps
+    assert max(v["saturated_share"] for v in s.values()) > 0.0

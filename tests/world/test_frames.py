@@ -7,6 +7,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from coexistence.world.frames import (
+    PlanFrame,
     poses_to_world,
     rotate_to_frame,
     rotate_to_world,
@@ -60,3 +61,31 @@ def test_mean_angle_is_the_circular_mean() -> None:
     # across +-pi the arithmetic mean (0) points the opposite way
     assert abs(mean_angle([math.pi - 0.1, -math.pi + 0.1])) == pytest.approx(math.pi)
     assert mean_angle([1.0]) == pytest.approx(1.0)
+
+
+coordinates = st.floats(-20.0, 20.0)
+
+
+@given(coordinates, coordinates, angles, coordinates, coordinates)
+def test_one_point_is_mapped_as_a_row_of_points_is_bit_for_bit(
+    x: float, y: float, yaw: float, px: float, py: float
+) -> None:
+    """The scalar path of a single point (2,) gives the same floats as the array path (a
+    (1, 2) row), and the two maps of the frame of the plan are each other's inverse."""
+    point, row = np.array([px, py]), np.array([[px, py]])
+    pose = np.array([x, y, yaw])
+    frame = PlanFrame(x, y, yaw)
+    for one, many in (
+        (to_frame(pose, point), to_frame(pose, row)),
+        (rotate_to_world(pose, point), rotate_to_world(pose, row)),
+        (frame.to_world(point), frame.to_world(row)),
+        (frame.to_plan(point), frame.to_plan(row)),
+    ):
+        assert one.shape == (2,) and many.shape == (1, 2)
+        assert np.array_equal(one, many[0])
+    # the array path written out once more, independently of the code
+    c, s = math.cos(yaw), math.sin(yaw)
+    assert np.array_equal(
+        frame.to_world(point), np.array([c * px - s * py + x, s * px + c * py + y])
+    )
+    np.testing.assert_allclose(frame.to_plan(frame.to_world(point)), point, atol=1e-9)

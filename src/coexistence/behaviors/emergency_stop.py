@@ -49,7 +49,7 @@ import dataclasses
 import logging
 import math
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from enum import Enum
 
@@ -235,7 +235,7 @@ class EmergencyStop:
         self._steps = 0
         self._report: StopReport | None = None
         self._down: frozenset[Side] | None = None
-        self._soles: dict[Side, Footstep] = {}
+        self._soles: dict[Side, Footstep] | Callable[[], Sequence[Footstep]] = {}
 
     # ----------------------------------------------------------------------------------------
     @property
@@ -268,18 +268,21 @@ class EmergencyStop:
         if self._request is None:
             self._request = float(t)
 
-    def sense_contact(self, down: frozenset[Side] | None, soles: Sequence[Footstep] = ()) -> None:
+    def sense_contact(
+        self,
+        down: frozenset[Side] | None,
+        soles: Sequence[Footstep] | Callable[[], Sequence[Footstep]] = (),
+    ) -> None:
         """The feet measured on the ground now (e.g. :attr:`coexistence.control.gait_phase.
         FootContactState.down`), read by the next :meth:`step`; None: not measured (the gait
         clock alone). ``soles``: the measured sole poses (m, rad; frame of the plan), where a
-        landed foot stands (none given: its commanded pose). See "Measured support" in the
-        module docstring."""
+        landed foot stands (none given: its commanded pose), or a function that measures them
+        now (called only when a landed foot is looked up, i.e. while stopping). See "Measured
+        support" in the module docstring."""
         if down is not None and not all(isinstance(side, Side) for side in down):
             raise ParameterError(f"down must be a frozenset of Side, got {down!r}")
-        if not all(isinstance(f, Footstep) for f in soles):
-            raise ParameterError(f"soles must be Footsteps, got {soles!r}")
         self._down = down
-        self._soles = {f.side: f for f in soles}
+        self._soles = soles if callable(soles) else _by_side(soles)
 
     def handle(self, request: StopRequest, t: float) -> None:
         """Take a supervisor :class:`StopRequest` at time ``t`` (s): action A4 (stop walking
@@ -348,6 +351,8 @@ class EmergencyStop:
         plan frame) if it is measured on the ground, else None."""
         if swing is None or self._down is None or swing.touch_down.side not in self._down:
             return None
+        if callable(self._soles):
+            self._soles = _by_side(self._soles())
         measured = self._soles.get(swing.touch_down.side)
         if measured is not None:
             return measured
@@ -565,6 +570,12 @@ class EmergencyStop:
         )
         self._mode = StopMode.STOPPED
         _log.info("emergency stop completed at t = %.3f s", t)
+
+
+def _by_side(soles: Sequence[Footstep]) -> dict[Side, Footstep]:
+    if not all(isinstance(f, Footstep) for f in soles):
+        raise ParameterError(f"soles must be Footsteps, got {soles!r}")
+    return {f.side: f for f in soles}
 
 
 def _put_down(swing: HeldSwingTrajectory, t: float) -> HeldSwingTrajectory:

@@ -156,7 +156,7 @@ def _hazards(
         r = np.full(len(points), default)
     else:
         r = np.broadcast_to(np.asarray(radii, dtype=float), (len(points),)).copy()
-    if not (np.all(np.isfinite(points)) and np.all(np.isfinite(r))) or np.any(r < 0.0):
+    if not (np.isfinite(points).all() and np.isfinite(r).all()) or np.any(r < 0.0):
         raise ParameterError(
             f"hazards must be finite (n, 2) positions with radii >= 0, got {points} and {r}"
         )
@@ -206,7 +206,7 @@ def choose_fall_direction(
     if not math.isfinite(natural_direction):
         raise ParameterError(f"natural_direction must be finite, got {natural_direction!r}")
     o = np.asarray(origin, dtype=float)
-    if o.shape != (2,) or not np.all(np.isfinite(o)):
+    if o.shape != (2,) or not np.isfinite(o).all():
         raise ParameterError(f"origin must be a finite (2,) point, got {o!r}")
     points, r = _hazards(hazards, radii, p.hazard_radius)
     offsets = np.linspace(-p.influence, p.influence, p.samples)

@@ -110,7 +110,7 @@ def image_error(
     c = np.asarray(centroid, dtype=float)
     if c.shape != (2,):
         raise SensorInputError(f"centroid must have shape (2,) (u, v px), got {c.shape}")
-    if not np.all(np.isfinite(c)):
+    if not np.isfinite(c).all():
         raise SensorInputError(f"centroid must be finite, got {c}")
     require_positive("focal length (px)", float(camera.focal))
     return (c - np.array([camera.width / 2.0, camera.height / 2.0])) / camera.focal
@@ -145,7 +145,7 @@ def gaze_correction(
     e = np.asarray(error, dtype=float)
     if e.shape != (2,):
         raise SensorInputError(f"image error must have shape (2,), got {e.shape}")
-    if not np.all(np.isfinite(e)):
+    if not np.isfinite(e).all():
         raise SensorInputError(f"image error must be finite, got {e}")
     rotation = _rotation(camera_rotation)
     rates = -parameters.gain * (np.linalg.pinv(pan_tilt_jacobian(e, rotation)) @ e)

@@ -34,7 +34,7 @@ FloatArray = NDArray[np.float64]
 def _vector(name: str, value: FloatArray, shape: tuple[int, ...]) -> None:
     if value.shape != shape:
         raise SensorInputError(f"{name} must have shape {shape}, got {value.shape}")
-    if not np.all(np.isfinite(value)):
+    if not np.isfinite(value).all():
         raise SensorInputError(f"{name} must be finite, got {value!r}")
 
 

@@ -154,7 +154,7 @@ class GazeFilter:
             if target is None
             else within_neck_range(target, head, heading, self.params, side, hold=hold)
         )
-        if not np.all(np.isfinite(goal)) or goal.shape != (3,):
+        if not np.isfinite(goal).all() or goal.shape != (3,):
             raise ParameterError(f"gaze goal must be a finite (3,) point, got {goal!r}")
         if self._gaze is None:
             self._gaze = ahead

@@ -34,7 +34,7 @@ class ArmPosture:
     def __post_init__(self) -> None:
         for name in ("left", "right"):
             value = np.array(getattr(self, name), dtype=float)
-            if value.ndim != 1 or not np.all(np.isfinite(value)):
+            if value.ndim != 1 or not np.isfinite(value).all():
                 raise ParameterError(f"ArmPosture.{name} must be a finite 1-D array, got {value}")
             value.setflags(write=False)
             object.__setattr__(self, name, value)

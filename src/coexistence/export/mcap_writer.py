@@ -171,7 +171,7 @@ def _transforms(t: float, base: np.ndarray, ground: np.ndarray, feet: np.ndarray
         )
     ]
     for name, foot in (("base_footprint", ground), ("left_foot", feet[0]), ("right_foot", feet[1])):
-        if np.all(np.isfinite(foot)):
+        if np.isfinite(foot).all():
             items.append(
                 FrameTransform(
                     timestamp=stamp,
@@ -290,7 +290,7 @@ def _line(points: np.ndarray, rgb: scene.Rgb, z: float, thickness: float = 0.01)
         pose=_pose(0, 0, 0),
         thickness=thickness,
         scale_invariant=False,
-        points=[_point(p[0], p[1], z) for p in points if np.all(np.isfinite(p))],
+        points=[_point(p[0], p[1], z) for p in points if np.isfinite(p).all()],
         color=_color(rgb),
     )
 

@@ -202,7 +202,7 @@ class _Messages:
             ("left_foot", feet[0]),
             ("right_foot", feet[1]),
         ):
-            if np.all(np.isfinite(pose)):
+            if np.isfinite(pose).all():
                 items.append(
                     self.transform(t, name, (pose[0], pose[1], 0.0), self.yaw_quat(pose[2]))
                 )
@@ -225,7 +225,7 @@ class _Messages:
         poses = [
             self.pose(p.positions[i, 0], p.positions[i, 1], 0.0)
             for p in run.people
-            if np.all(np.isfinite(p.positions[i]))
+            if np.isfinite(p.positions[i]).all()
         ]
         return self.T["geometry_msgs/msg/PoseArray"](header=self.header(t), poses=poses)
 

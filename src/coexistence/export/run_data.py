@@ -246,7 +246,7 @@ def _required(
         raise ScenarioError(path, key, f"missing; the file has {', '.join(sorted(arrays))}")
     a = np.asarray(arrays[key], dtype=float)
     _check_shape(path, key, a, shape)
-    if not np.all(np.isfinite(a)):
+    if not np.isfinite(a).all():
         raise ScenarioError(path, key, f"expected finite values, {np.sum(~np.isfinite(a))} are not")
     a.setflags(write=False)
     return a

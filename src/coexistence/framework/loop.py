@@ -857,7 +857,7 @@ class FrameworkLoop:
         assert self._walk_generator is not None
         if self._gait_phase is not None:
             assert isinstance(self.robot, FootForceSensing)
-            walk.sense_contact(self._gait_phase.state.down, self.robot.standing_feet())
+            walk.sense_contact(self._gait_phase.state.down, self.robot.standing_feet)
         output = self._walk_generator.step(
             t, state, reference, orientation_costs=costs, half_planes=planes
         )

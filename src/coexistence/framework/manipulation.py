@@ -84,12 +84,12 @@ class ManipulationTask:
 
     def __post_init__(self) -> None:
         w = np.array(self.waypoints, dtype=float)
-        if w.ndim != 2 or w.shape[1] != 3 or len(w) < 2 or not np.all(np.isfinite(w)):
+        if w.ndim != 2 or w.shape[1] != 3 or len(w) < 2 or not np.isfinite(w).all():
             raise ParameterError(f"task waypoints must be finite, shape (n >= 2, 3), got {w!r}")
         w.setflags(write=False)
         object.__setattr__(self, "waypoints", w)
         a = np.array(self.approach, dtype=float).reshape(-1, 3)
-        if not np.all(np.isfinite(a)):
+        if not np.isfinite(a).all():
             raise ParameterError(f"task approach points must be finite, got {a!r}")
         a.setflags(write=False)
         object.__setattr__(self, "approach", a)

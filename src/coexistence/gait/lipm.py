@@ -72,7 +72,7 @@ class LipState:
             value = np.asarray(getattr(self, name), dtype=float)
             if value.shape != (2,):
                 raise ParameterError(f"LipState.{name} must have shape (2,), got {value.shape}")
-            if not np.all(np.isfinite(value)):
+            if not np.isfinite(value).all():
                 raise ParameterError(f"LipState.{name} must be finite, got {value}")
             value.setflags(write=False)
             object.__setattr__(self, name, value)

@@ -40,7 +40,7 @@ class PiecewiseLinearZmp:
             raise ParameterError(f"ZMP knot times must have shape (n,), n >= 1, got {t.shape}")
         if p.shape != (t.size, 2):
             raise ParameterError(f"ZMP knot points must have shape ({t.size}, 2), got {p.shape}")
-        if not (np.all(np.isfinite(t)) and np.all(np.isfinite(p))):
+        if not (np.isfinite(t).all() and np.isfinite(p).all()):
             raise ParameterError("ZMP knot times and points must be finite (got NaN or inf)")
         if np.any(np.diff(t) <= 0.0):
             bad = int(np.argmax(np.diff(t) <= 0.0))

@@ -243,7 +243,7 @@ def reachable_contact_point(
     require_positive("reach (m)", reach)
     require_non_negative("margin (m)", margin)
     u = np.array(preferred_direction, dtype=float)
-    if u.shape != (2,) or not np.all(np.isfinite(u)):
+    if u.shape != (2,) or not np.isfinite(u).all():
         raise ParameterError(f"preferred_direction must be a finite (2,) vector, got {u!r}")
     rect = surface.rectangle
     rel = s - rect.centre

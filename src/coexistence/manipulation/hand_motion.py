@@ -102,7 +102,7 @@ class HandMotion:
         points = np.array(waypoints, dtype=float)
         if points.ndim != 2 or points.shape[0] < 1 or points.shape[1] != 3:
             raise ParameterError(f"waypoints must have shape (n, 3), n >= 1, got {points.shape}")
-        if not np.all(np.isfinite(points)):
+        if not np.isfinite(points).all():
             raise ParameterError("waypoints must be finite")
         points.setflags(write=False)
         self.waypoints = points

@@ -163,7 +163,7 @@ class PersonVelocityEstimator:
         seen = []
         for o in objects:
             z = np.array(o.position[:2], dtype=float)
-            if o.distance <= p.track_range and np.all(np.isfinite(z)) and math.isfinite(o.distance):
+            if o.distance <= p.track_range and np.isfinite(z).all() and math.isfinite(o.distance):
                 seen.append((z, float(np.linalg.norm(z - robot)) - o.distance, o.static))
         self._tracks = [k for k in self._tracks if scene_time - k.time <= p.lost_after]
         predicted = [

@@ -26,7 +26,6 @@ import numpy as np
 from numpy.typing import NDArray
 
 from coexistence.plants.mujoco.simulation import FullBodySimulation
-from coexistence.plants.mujoco.state import robot_floor_contacts
 
 FloatArray = NDArray[np.float64]
 
@@ -105,7 +104,7 @@ class FootBalance:
         (2,) (m, world; None when not defined) and the torso tilt (rad)."""
         sim = self._sim
         data = sim.data
-        contacts = robot_floor_contacts(sim.scene, data)
+        contacts = sim.floor_contacts()  # the ones of the last physics step, computed once
         self._tilt = max(self._tilt, float(tilt))
         on_edge = []
         for i, geom in enumerate(self._geoms):

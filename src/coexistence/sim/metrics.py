@@ -58,7 +58,7 @@ def gait_metrics(
         max_zmp_violation_m=float(max(0.0, -float(np.min(margin)))),
         min_zmp_margin_m=float(np.min(margin)),
         com_bounded=bool(
-            max_dev <= com_zmp_bound and np.all(np.isfinite(recording.com)) and not diverged
+            max_dev <= com_zmp_bound and np.isfinite(recording.com).all() and not diverged
         ),
         max_com_zmp_distance_m=max_dev,
         com_zmp_bound_m=float(com_zmp_bound),

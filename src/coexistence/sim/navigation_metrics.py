@@ -116,10 +116,10 @@ def navigation_metrics(
     """
     tt = np.asarray(t, dtype=float)
     n = tt.size
-    if tt.ndim != 1 or n < 2 or np.any(np.diff(tt) <= 0.0) or not np.all(np.isfinite(tt)):
+    if tt.ndim != 1 or n < 2 or np.any(np.diff(tt) <= 0.0) or not np.isfinite(tt).all():
         raise ParameterError(f"t must be finite and increasing with shape (n,), n >= 2: {tt.shape}")
     r = np.asarray(robot_xy, dtype=float)
-    if r.shape != (n, 2) or not np.all(np.isfinite(r)):
+    if r.shape != (n, 2) or not np.isfinite(r).all():
         raise ParameterError(f"robot_xy must be finite with shape ({n}, 2), got {r.shape}")
     hx = np.asarray(humans_xy, dtype=float)
     if hx.size == 0:
@@ -135,7 +135,7 @@ def navigation_metrics(
         v = np.gradient(r, tt, axis=0)
     else:
         v = np.asarray(robot_velocity, dtype=float)
-        if v.shape != (n, 2) or not np.all(np.isfinite(v)):
+        if v.shape != (n, 2) or not np.isfinite(v).all():
             raise ParameterError(f"robot_velocity must be finite with shape ({n}, 2)")
     dt = np.append(np.diff(tt), 0.0)  # the last sample closes the run
     duration = float(tt[-1] - tt[0])
@@ -154,7 +154,7 @@ def navigation_metrics(
     end = n
     if goal is not None:
         g = np.asarray(goal, dtype=float)
-        if g.shape != (2,) or not np.all(np.isfinite(g)):
+        if g.shape != (2,) or not np.isfinite(g).all():
             raise ParameterError(f"goal must be a finite (2,) position, got {goal!r}")
         within = np.linalg.norm(r - g, axis=1) <= goal_tolerance
         if within.any():
@@ -163,13 +163,13 @@ def navigation_metrics(
     path = r
     if path_xy is not None:
         path = np.asarray(path_xy, dtype=float)
-        if path.shape != (n, 2) or not np.all(np.isfinite(path)):
+        if path.shape != (n, 2) or not np.isfinite(path).all():
             raise ParameterError(f"path_xy must be finite with shape ({n}, 2), got {path.shape}")
     steps = np.linalg.norm(np.diff(path[:end], axis=0), axis=1)
     heading_change = None
     if robot_heading is not None:
         h = np.asarray(robot_heading, dtype=float)
-        if h.shape != (n,) or not np.all(np.isfinite(h)):
+        if h.shape != (n,) or not np.isfinite(h).all():
             raise ParameterError(f"robot_heading must be finite with shape ({n},)")
         dh = np.angle(np.exp(1j * np.diff(h[:end])))
         heading_change = float(np.sum(np.abs(dh)))

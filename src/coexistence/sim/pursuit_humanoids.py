@@ -135,7 +135,7 @@ def simulate_humanoid_pursuit_evasion(
     require_positive("duration (s)", duration)
     poses = [np.asarray(pose, dtype=float) for pose in (pursuer_pose, evader_pose)]
     for name, pose in zip(("pursuer_pose", "evader_pose"), poses, strict=True):
-        if pose.shape != (3,) or not np.all(np.isfinite(pose)):
+        if pose.shape != (3,) or not np.isfinite(pose).all():
             raise ParameterError(f"{name} must be a finite (x, y, theta), got {pose}")
     prm = parameters
     adaptation = prm.adaptation

@@ -44,10 +44,17 @@ def mean_angle(angles: ArrayLike) -> float:
 def to_frame(pose: ArrayLike, points: ArrayLike) -> FloatArray:
     """World points (..., 2) expressed in the frame of ``pose`` (3,) (m)."""
     x, y, theta = (float(v) for v in np.asarray(pose, dtype=float))
-    c, s = math.cos(theta), math.sin(theta)
-    p = np.asarray(points, dtype=float)
-    dx, dy = p[..., 0] - x, p[..., 1] - y
-    return np.stack([c * dx + s * dy, -s * dx + c * dy], axis=-1)
+    return _to_frame(x, y, math.cos(theta), math.sin(theta), np.asarray(points, dtype=float))
+
+
+def _to_frame(x: float, y: float, c: float, s: float, p: FloatArray) -> FloatArray:
+    """:func:`to_frame` with the pose's origin and the cosine and sine of its angle (one point
+    (2,) in scalar arithmetic: the same operations as the array form)."""
+    if p.shape == (2,):
+        dx, dy = float(p[0]) - x, float(p[1]) - y
+        return np.array([c * dx + s * dy, -s * dx + c * dy])
+    ax, ay = p[..., 0] - x, p[..., 1] - y
+    return np.stack([c * ax + s * ay, -s * ax + c * ay], axis=-1)
 
 
 def rotate_to_frame(pose: ArrayLike, vectors: ArrayLike) -> FloatArray:
@@ -61,8 +68,15 @@ def rotate_to_frame(pose: ArrayLike, vectors: ArrayLike) -> FloatArray:
 def rotate_to_world(pose: ArrayLike, vectors: ArrayLike) -> FloatArray:
     """Vectors (..., 2) given in the frame of ``pose``, expressed in the world frame."""
     theta = float(np.asarray(pose, dtype=float)[2])
-    c, s = math.cos(theta), math.sin(theta)
-    v = np.asarray(vectors, dtype=float)
+    return _rotate(math.cos(theta), math.sin(theta), np.asarray(vectors, dtype=float))
+
+
+def _rotate(c: float, s: float, v: FloatArray) -> FloatArray:
+    """Vectors (..., 2) rotated by the angle of cosine ``c`` and sine ``s`` (one vector (2,) in
+    scalar arithmetic: the same operations as the array form)."""
+    if v.shape == (2,):
+        v0, v1 = float(v[0]), float(v[1])
+        return np.array([c * v0 - s * v1, s * v0 + c * v1])
     return np.stack([c * v[..., 0] - s * v[..., 1], s * v[..., 0] + c * v[..., 1]], axis=-1)
 
 
@@ -99,8 +113,14 @@ class PlanFrame:
 
     def to_world(self, points: ArrayLike) -> FloatArray:
         """Plan-frame points (..., 2) (m) in the world."""
-        return rotate_to_world(self.pose, points) + np.array([self.x, self.y])
+        p = np.asarray(points, dtype=float)
+        c, s = math.cos(self.yaw), math.sin(self.yaw)
+        if p.shape == (2,):
+            v0, v1 = float(p[0]), float(p[1])
+            return np.array([(c * v0 - s * v1) + self.x, (s * v0 + c * v1) + self.y])
+        return _rotate(c, s, p) + np.array([self.x, self.y])
 
     def to_plan(self, points: ArrayLike) -> FloatArray:
         """World points (..., 2) (m) in the frame of the plan."""
-        return to_frame(self.pose, points)
+        p = np.asarray(points, dtype=float)
+        return _to_frame(self.x, self.y, math.cos(self.yaw), math.sin(self.yaw), p)

@@ -254,7 +254,7 @@ class PursuerState:
         """
         require_positive("dt (s)", dt)
         goal = np.asarray(target, dtype=float)
-        if goal.shape != (2,) or not np.all(np.isfinite(goal)):
+        if goal.shape != (2,) or not np.isfinite(goal).all():
             raise SensorInputError(f"target must be a finite (2,) position, got {target!r}")
         if self.time + dt <= self.motion.start_time:
             self.time += dt
@@ -295,7 +295,7 @@ class Track:
             raise SensorInputError(f"track timestamps must have shape (n,), n >= 1: {t.shape}")
         if p.shape != (t.size, 2):
             raise SensorInputError(f"track positions must have shape ({t.size}, 2): {p.shape}")
-        if not (np.all(np.isfinite(t)) and np.all(np.isfinite(p))):
+        if not (np.isfinite(t).all() and np.isfinite(p).all()):
             raise SensorInputError("track timestamps and positions must be finite (NaN or inf)")
         if np.any(np.diff(t) <= 0.0):
             bad = int(np.argmax(np.diff(t) <= 0.0))

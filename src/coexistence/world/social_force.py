@@ -150,7 +150,7 @@ class RobotAgent:
     def __post_init__(self) -> None:
         for name in ("position", "velocity"):
             value = np.asarray(getattr(self, name), dtype=float)
-            if value.shape != (2,) or not np.all(np.isfinite(value)):
+            if value.shape != (2,) or not np.isfinite(value).all():
                 raise SensorInputError(f"robot {name} must be a finite (2,) vector, got {value!r}")
             object.__setattr__(self, name, value)
         if not math.isfinite(self.heading):

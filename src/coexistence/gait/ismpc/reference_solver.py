@@ -32,7 +32,7 @@ def solve_dense(qp: DenseQp, *, solver: str = "daqp", polish: bool = True) -> Fl
     a_eq = qp.matrix[eq] if eq.any() else None
     b_eq = qp.lower[eq] if eq.any() else None
     x = solve_qp(qp.hessian, qp.linear, g, h, a_eq, b_eq, solver=solver)
-    if x is None or not np.all(np.isfinite(x)):
+    if x is None or not np.isfinite(x).all():
         return None
     x = np.asarray(x, dtype=float)
     return polish_solution(qp, x) if polish else x

@@ -172,7 +172,7 @@ class StanceStage:
             solver="daqp",
             initvals=self._previous,
         )
-        if x is None or not np.all(np.isfinite(x)):
+        if x is None or not np.isfinite(x).all():
             return None
         self._previous = np.asarray(x, dtype=float)
         u = np.asarray(x, dtype=float).reshape(2, n).T  # (N, 2)

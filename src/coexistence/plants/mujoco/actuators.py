@@ -12,6 +12,11 @@ so the motor gives its full torque at rest, none in the direction of motion at w
 speed limit) and brakes with up to tau_p. :class:`ActuatorLoad` folds the torque and speed of
 every physics step into peak and rms figures, against tau_p, the rated (continuous) torque
 (custom numeric ``actuator_rated_torque``) and w0.
+
+Both run at every physics step (10 per control period), so their arithmetic is compiled
+(numba, explicit signatures, cached on disk: compiled when the module is first imported); it
+is the formulas above, operation for operation, with the results of the numpy expressions
+written in the tests.
 """
 
 from __future__ import annotations
@@ -19,6 +24,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import mujoco
+import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
@@ -66,6 +72,38 @@ class ActuatorLimits:
         return cls(names, peak, peak.copy() if rated is None else rated, speed, dof)
 
 
+_VEC = nb.float64[::1]
+_ROWS = nb.int64[::1]
+
+
+@nb.njit(nb.void(nb.float64[:], _ROWS, _VEC, _VEC, nb.float64[:, ::1]), cache=True)
+def _envelope(qvel, dof, inv_speed, peak, forcerange):
+    """forcerange[i] = (clip(-tau_p (1 + w / w0)), clip(tau_p (1 - w / w0))), w = qvel[dof]."""
+    for i in range(dof.shape[0]):
+        ratio = qvel[dof[i]] * inv_speed[i]
+        p = peak[i]
+        low = (ratio + 1.0) * -p
+        high = (-ratio + 1.0) * p
+        forcerange[i, 0] = min(max(low, -p), p)
+        forcerange[i, 1] = min(max(high, -p), p)
+
+
+@nb.njit(
+    nb.void(nb.float64[:], nb.float64[:], _ROWS, nb.float64[:, ::1], _VEC, _VEC, _VEC, _VEC),
+    cache=True,
+)
+def _fold(tau, qvel, dof, forcerange, peak, square, speed, saturated):
+    """Fold one step's torques ``tau`` and joint speeds ``qvel[dof]`` into the running peak,
+    sum of squares, peak speed and count of steps at the torque range."""
+    for i in range(tau.shape[0]):
+        t = tau[i]
+        peak[i] = max(peak[i], abs(t))
+        square[i] += t * t
+        speed[i] = max(speed[i], abs(qvel[dof[i]]))
+        if t >= forcerange[i, 1] - 1e-9 or t <= forcerange[i, 0] + 1e-9:
+            saturated[i] += 1.0
+
+
 class MotorEnvelope:
     """Applies the torque-speed envelope (module docstring) to a model's ``forcerange``
     before each physics step. Mutable (it writes the simulation's own model)."""
@@ -74,28 +112,18 @@ class MotorEnvelope:
         self._model = model
         self._limits = limits
         self._inv_speed = 1.0 / limits.no_load_speed
-        self._dof = limits.dof
+        self._dof = np.ascontiguousarray(limits.dof, dtype=np.int64)
+        self._peak = np.ascontiguousarray(limits.peak, dtype=float)
         n = len(limits.names)
-        # columns (lower, upper): 1 + s w / w0 with s = (+1, -1), times (-tau_p, tau_p)
-        self._sign = np.array([1.0, -1.0])
-        self._signed_peak = np.column_stack([-limits.peak, limits.peak])
-        self._low = np.column_stack([-limits.peak, -limits.peak])
-        self._high = np.column_stack([limits.peak, limits.peak])
-        self._ratio = np.empty(n)
-        self._bounds = np.empty((n, 2))
         if model.actuator_forcerange.shape != (n, 2):
             raise ParameterError(f"model has {model.nu} actuators, the limits {n}")
 
     def apply(self, data: mujoco.MjData) -> None:
         """Set the torque range of every actuator for the joint speeds in ``data``: lower
         clip(-tau_p (1 + w / w0)), upper clip(tau_p (1 - w / w0)), both to [-tau_p, tau_p]."""
-        ratio, bounds = self._ratio, self._bounds
-        np.multiply(data.qvel[self._dof], self._inv_speed, out=ratio)
-        np.multiply(ratio[:, None], self._sign, out=bounds)
-        bounds += 1.0
-        bounds *= self._signed_peak
-        np.maximum(bounds, self._low, out=bounds)
-        np.minimum(bounds, self._high, out=self._model.actuator_forcerange)
+        _envelope(
+            data.qvel, self._dof, self._inv_speed, self._peak, self._model.actuator_forcerange
+        )
 
 
 class ActuatorLoad:
@@ -110,8 +138,7 @@ class ActuatorLoad:
         self._speed = np.zeros(n)
         self._saturated = np.zeros(n)
         self._steps = 0
-        self._dof = limits.dof
-        self._abs, self._hit, self._hit2 = np.empty(n), np.empty(n, dtype=bool), np.empty(n, bool)
+        self._dof = np.ascontiguousarray(limits.dof, dtype=np.int64)
 
     def reset(self) -> None:
         """Forget every step folded in so far."""
@@ -121,37 +148,9 @@ class ActuatorLoad:
 
     def add(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
         """Fold in the actuator torques and joint speeds of ``data`` (after a physics step)."""
-        tau = data.actuator_force
-        a, hit, hit2 = self._abs, self._hit, self._hit2
-        np.maximum(self._peak, np.abs(tau, out=a), out=self._peak)
-        np.multiply(tau, tau, out=a)
-        self._square += a
-        np.maximum(self._speed, np.abs(data.qvel[self._dof], out=a), out=self._speed)
-        fr = model.actuator_forcerange
-        np.greater_equal(tau, np.subtract(fr[:, 1], 1e-9, out=a), out=hit)
-        np.less_equal(tau, np.add(fr[:, 0], 1e-9, out=a), out=hit2)
-        self._saturated += np.logical_or(hit, hit2, out=hit)
+        _fold(data.actuator_force, data.qvel, self._dof, model.actuator_forcerange,
+              self._peak, self._square, self._speed, self._saturated)  # fmt: skip
         self._steps += 1
-
-    def add_steps(
-        self, tau: FloatArray, qvel: FloatArray, upper: FloatArray, lower: FloatArray
-    ) -> None:
-        """Fold in ``n`` physics steps at once, in their order (the same sums as ``n`` calls of
-        :meth:`add`): the actuator torques ``tau`` (n, nu) (N m), the joint velocities
-        ``qvel`` (n, nv) (rad/s) and the torque range ``lower``, ``upper`` (n, nu) (N m) of
-        each step."""
-        n = tau.shape[0]
-        if n == 0:
-            return
-        np.maximum(self._peak, np.abs(tau).max(axis=0), out=self._peak)
-        stacked = np.empty((n + 1, tau.shape[1]))
-        stacked[0] = self._square
-        np.multiply(tau, tau, out=stacked[1:])
-        np.add.reduce(stacked, axis=0, out=self._square)  # row by row: ((s + t0^2) + t1^2) ...
-        np.maximum(self._speed, np.abs(qvel[:, self._dof]).max(axis=0), out=self._speed)
-        hit = (tau >= upper - 1e-9) | (tau <= lower + 1e-9)
-        self._saturated += hit.sum(axis=0)
-        self._steps += n
 
     @property
     def steps(self) -> int:

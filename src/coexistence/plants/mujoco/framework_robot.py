@@ -244,6 +244,8 @@ class FullBodyRobot:
         neck = float(min(abs(yaw[0]), abs(yaw[1])))
         limit = min(controller.robot.gaze_yaw_max or neck - 0.1, neck - 0.1)
         self._gaze = GazeFilter(GazeParameters(neck_yaw=neck, neck_margin=neck - limit))
+        self._frame: tuple[FloatArray, PlanFrame] | None = None
+        """(the executor's drift array, the frame of the plan built from it)"""
         self._observed = self.executor.observe()
         self._fall_logged = False
         self.last_reference: WholeBodyReference | None = None
@@ -492,7 +494,7 @@ class FullBodyRobot:
             self._head_target = None
             return
         p = np.array(point, dtype=float)
-        if p.shape != (3,) or not np.all(np.isfinite(p)):
+        if p.shape != (3,) or not np.isfinite(p).all():
             raise ParameterError(f"head target must be a finite (3,) point, got {p!r}")
         self._head_target = p
 
@@ -523,8 +525,12 @@ class FullBodyRobot:
 
     @property
     def plan_frame(self) -> PlanFrame:
-        """The frame of the plan in the world: the footstep-drift estimate."""
-        return PlanFrame.from_array(self.executor.drift)
+        """The frame of the plan in the world: the footstep-drift estimate (built once per
+        estimate: the executor replaces its drift array when it updates it)."""
+        drift = self.executor.drift
+        if self._frame is None or self._frame[0] is not drift:
+            self._frame = (drift, PlanFrame.from_array(drift))
+        return self._frame[1]
 
     def to_world(self, xy: ArrayLike) -> FloatArray:
         """A point (2,) (m) of the frame of the plan in the world."""

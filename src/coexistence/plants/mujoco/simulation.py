@@ -89,7 +89,6 @@ class FullBodySimulation:
         self._fall_reason: state.FallReason | None = None
         self._contacts: list[state.FloorContact] | None = None
         self._ramp = _RampTable()
-        self._buffers: tuple[FloatArray, FloatArray, FloatArray] | None = None
         self.reset()
 
     @property
@@ -119,15 +118,6 @@ class FullBodySimulation:
             self.load.reset()
         mujoco.mj_forward(self.model, self.data)
 
-    def _load_buffers(self, n: int) -> tuple[FloatArray, FloatArray, FloatArray]:
-        """Scratch (n, nu) torques, (n, nv) velocities, (n, nu, 2) torque ranges."""
-        buffers = self._buffers
-        if buffers is None or buffers[0].shape[0] != n:
-            m = self.model
-            buffers = (np.empty((n, m.nu)), np.empty((n, m.nv)), np.empty((n, m.nu, 2)))
-            self._buffers = buffers
-        return buffers
-
     def floor_contacts(self) -> list[state.FloorContact]:
         """The robot-floor contacts now (:func:`state.robot_floor_contacts`), computed once
         per :meth:`step` (or :meth:`reset`) and shared by the fall check and :meth:`state`; do
@@ -150,9 +140,7 @@ class FullBodySimulation:
             ramp_ = np.broadcast_to(end, (n, end.shape[0]))
         envelope, load = self._envelope, self.load
         step = mujoco.mj_step
-        ctrl, force, qvel, fr = d.ctrl, d.actuator_force, d.qvel, m.actuator_forcerange
-        if load is not None:  # each step's torques, speeds and torque range, folded in below
-            taus, speeds, ranges = self._load_buffers(n)
+        ctrl = d.ctrl
         for k in range(n):
             ctrl[:] = ramp_[k]
             if self._push is not None or self._push_applied:
@@ -161,11 +149,7 @@ class FullBodySimulation:
                 envelope.apply(d)
             step(m, d)
             if load is not None:
-                taus[k] = force
-                speeds[k] = qvel
-                ranges[k] = fr
-        if load is not None:
-            load.add_steps(taus, speeds, ranges[:, :, 1], ranges[:, :, 0])
+                load.add(m, d)
         self._contacts = None
         if self._fall_reason is None:
             self._fall_reason = state.detect_fall(self.scene, self.data, self.floor_contacts())

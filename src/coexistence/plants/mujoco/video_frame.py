@@ -133,7 +133,7 @@ class FrameState:
     box: tuple[int, int, int, int] | None = None
 
     def __post_init__(self) -> None:
-        if np.shape(self.com) != (3,) or not np.all(np.isfinite(self.com)):
+        if np.shape(self.com) != (3,) or not np.isfinite(self.com).all():
             raise ParameterError(f"com must be a finite (3,) position (m), got {self.com!r}")
         if not all(math.isfinite(a) for a in self.areas):
             raise ParameterError(f"areas must be finite radii (m), got {self.areas!r}")
