@@ -144,8 +144,10 @@ def test_nao_one_step_stays_within_limits_and_coupled(dx, dy, dz, yaw):
 
 @pytest.mark.parametrize("name", fullbody_names())
 def test_direct_daqp_solve_is_minks_qpsolvers_solve(name):
-    """The step's DAQP call (no qpsolvers dispatch) gives mink.solve_ik's velocity through
-    qpsolvers' DAQP backend, on a reference that moves every task, gaze included."""
+    """The step's QP (assembled in place, the limits as DAQP bounds) has mink.solve_ik's
+    optimum through qpsolvers' DAQP backend, on a reference that moves every task, gaze
+    included: the same cost (to 1e-12) and velocity (to 1e-5 of its size; JVRC-1's QP has a
+    condition number of about 1e10)."""
     ctl = controller(name)
     ref = ctl.standing_reference()
     target = replace(
@@ -162,5 +164,14 @@ def test_direct_daqp_solve_is_minks_qpsolvers_solve(name):
         v = mink.solve_ik(ctl.configuration, tasks, DT, "daqp", damping=ctl.weights.damping,
                           limits=ctl.limits, constraints=ctl.constraints)  # fmt: skip
         assert np.linalg.norm(v) > 1e-3  # the tasks really move the robot
-        np.testing.assert_allclose(command.qvel, v, rtol=1e-9, atol=1e-9)
+        problem = mink.build_ik(ctl.configuration, tasks, DT, damping=ctl.weights.damping,
+                                limits=ctl.limits, constraints=ctl.constraints)  # fmt: skip
+
+        def cost(x, p=problem):
+            return 0.5 * x @ p.P @ x + p.q @ x
+
+        ours, theirs = cost(command.qvel * DT), cost(v * DT)
+        assert ours == pytest.approx(theirs, rel=1e-12, abs=1e-12)
+        assert np.all(problem.G @ (command.qvel * DT) <= problem.h + 1e-12)
+        np.testing.assert_allclose(command.qvel, v, atol=1e-5 * np.linalg.norm(v))
         q = command.q

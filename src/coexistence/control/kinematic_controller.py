@@ -14,10 +14,13 @@ the arms/rest posture (a low-cost regularisation of an arm whose hand has a targ
 returns to it when the target is removed). ``q`` is then integrated over ``dt``; its joint part
 is the set point of the position actuators.
 
-Choice of solver: mink + DAQP. The QP is small (nv = 30 for NAO, 38 for JVRC-1; box
+Choice of solver: mink's tasks + DAQP. The QP is small (nv = 30 for NAO, 38 for JVRC-1; box
 inequalities only), DAQP is a dual active-set solver that warm-starts poorly but needs no
-factorization set-up and solves these problems in about 0.1 ms, far below the 10 ms period
-(measured by ``benchmarks/bench_fullbody.py``). A hierarchical (null-space) scheme would make
+factorization set-up. The default (``solver="daqp"``) assembles mink's problem in place
+(:class:`~coexistence.control.ik_problem.IkProblem`, compiled task rows) and gives DAQP the
+joint limits as simple bounds: a step takes about 0.12 ms where mink's own assembly and the
+limits as inequality rows took 0.25 ms (warm caches; ``benchmarks/bench_fullbody.py``); any
+other qpsolvers name solves mink's problem through :func:`mink.solve_ik` (the reference). A hierarchical (null-space) scheme would make
 the feet strictly prior; here the foot and CoM weights are 100-1000x the others, which keeps
 their error below 1 mm in practice while the QP stays one solve with hard joint limits. The
 hand tasks (100) move their own arm only (:class:`~coexistence.control.tasks.HandTask`): a
@@ -28,14 +31,13 @@ feet or the CoM off.
 from __future__ import annotations
 
 import time
-from ctypes import c_int
 from dataclasses import dataclass
 
-import daqp
 import mink
 import mujoco
 import numpy as np
 
+from coexistence.control.ik_problem import IkProblem
 from coexistence.control.references import HandTargets, JointCommand, WholeBodyReference
 from coexistence.control.tasks import (
     ArmsAndRestPostureTask,
@@ -107,7 +109,8 @@ class KinematicController:
             model holding the robot and other bodies works too, provided the robot's free
             joint is the first joint (as :mod:`coexistence.plants.mujoco` builds it).
         weights: task costs.
-        solver: a qpsolvers solver name.
+        solver: ``"daqp"`` (the in-place problem, module docstring) or a qpsolvers solver name
+            (:func:`mink.solve_ik`).
     """
 
     def __init__(
@@ -166,6 +169,7 @@ class KinematicController:
         self.limits: list[mink.Limit] = [
             mink.ConfigurationLimit(m, min_distance_from_limits=w.limit_margin)
         ]
+        self._problem = IkProblem(m, limit_margin=w.limit_margin, couplings=self.constraints)
         actuated_joints = m.actuator_trnid[:, 0]
         if np.any(m.actuator_trntype != mujoco.mjtTrn.mjTRN_JOINT):
             raise ParameterError("every actuator must drive a joint")
@@ -241,47 +245,11 @@ class KinematicController:
         )
 
     def _solve_daqp(self, tasks: list[mink.Task], dt: float) -> np.ndarray:
-        """:func:`mink.solve_ik` with DAQP called directly: the same problem
-        (:func:`mink.build_ik`) and the same DAQP call as qpsolvers' ``daqp`` backend (limits
-        as upper bounds, couplings as equalities: sense 5), without qpsolvers' dispatch."""
+        """:func:`mink.solve_ik`'s problem (:class:`~coexistence.control.ik_problem.IkProblem`:
+        assembled in place, the joint limits as DAQP's simple bounds)."""
         self.configuration.check_limits(safety_break=False)
-        problem = mink.build_ik(
-            self.configuration, tasks, dt, damping=self.weights.damping, limits=self.limits,
-            constraints=self.constraints,
-        )  # fmt: skip
-        x = _daqp_solve(problem.P, problem.q, problem.G, problem.h, problem.A, problem.b)
+        x = self._problem.solve(self.configuration, tasks, self.weights.damping)
         if x is None:
             raise mink.NoSolutionFound(self.solver)
         v: np.ndarray = x / dt
         return v
-
-
-def _daqp_solve(
-    H: np.ndarray,
-    f: np.ndarray,
-    G: np.ndarray | None,
-    h: np.ndarray | None,
-    A: np.ndarray | None,
-    b: np.ndarray | None,
-) -> np.ndarray | None:
-    """min 1/2 x' H x + f' x s.t. G x <= h, A x = b by DAQP (dense), as qpsolvers'
-    ``daqp_solve_problem`` builds it; None when DAQP reports no solution."""
-    meq = A.shape[0] if A is not None else 0
-    mineq = G.shape[0] if G is not None else 0
-    if mineq == 0 or meq == 0:
-        bupper = h if (mineq > 0 and h is not None) else (b if b is not None else np.zeros(0))
-        blower = np.full(mineq + meq, -1e30)
-        Atot = G if mineq > 0 else (A if A is not None else np.zeros((0, f.size)))
-    else:
-        assert G is not None and A is not None and h is not None and b is not None
-        bupper = np.empty(mineq + meq)
-        blower = np.full(mineq + meq, -1e30)
-        bupper[:mineq] = h
-        bupper[mineq:] = b
-        Atot = np.empty((mineq + meq, f.size))
-        Atot[:mineq] = G
-        Atot[mineq:] = A
-    sense = np.zeros(mineq + meq, dtype=c_int)
-    sense[mineq:] = 5
-    x, _, exitflag, _ = daqp.solve(H, f, Atot, bupper, blower, sense, primal_start=None)
-    return x if exitflag > 0 else None
