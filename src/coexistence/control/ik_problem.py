@@ -25,9 +25,9 @@ are mink's (the sources in brackets), computed by compiled kernels:
 
 The targets and costs are read from the mink task objects, so the task generators of
 :mod:`coexistence.control.tasks` stay the one place that sets them. The same problem built by
-mink is the reference of the tests (``tests/control/test_ik_problem.py``); this assembly is
-about 4x faster, and DAQP with the limits as bounds about 2x faster than with them as
-inequality rows (``benchmarks/bench_fullbody.py``).
+mink is the reference of the tests (``tests/control/test_ik_problem.py``). On NAO's walk, warm
+caches: the objective takes about 46 µs where mink's takes 88, DAQP about 12 µs with the limits
+as bounds where it takes 20 with them as 48 inequality rows.
 """
 
 from __future__ import annotations
