@@ -20,12 +20,13 @@ factorization set-up. The default (``solver="daqp"``) assembles mink's problem i
 (:class:`~coexistence.control.ik_problem.IkProblem`, compiled task rows) and gives DAQP the
 joint limits as simple bounds: a step takes about 0.12 ms where mink's own assembly and the
 limits as inequality rows took 0.25 ms (warm caches; ``benchmarks/bench_fullbody.py``); any
-other qpsolvers name solves mink's problem through :func:`mink.solve_ik` (the reference). A hierarchical (null-space) scheme would make
-the feet strictly prior; here the foot and CoM weights are 100-1000x the others, which keeps
-their error below 1 mm in practice while the QP stays one solve with hard joint limits. The
-hand tasks (100) move their own arm only (:class:`~coexistence.control.tasks.HandTask`): a
-reachable target is met to a fraction of a millimetre, an unreachable one cannot pull the
-feet or the CoM off.
+other qpsolvers name solves mink's problem through :func:`mink.solve_ik` (the reference).
+
+A hierarchical (null-space) scheme would make the feet strictly prior; here the foot and CoM
+weights are 100-1000x the others, which keeps their error below 1 mm in practice while the QP
+stays one solve with hard joint limits. The hand tasks (100) move their own arm only
+(:class:`~coexistence.control.tasks.HandTask`): a reachable target is met to a fraction of a
+millimetre, an unreachable one cannot pull the feet or the CoM off.
 """
 
 from __future__ import annotations

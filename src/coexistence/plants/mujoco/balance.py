@@ -21,6 +21,7 @@ theta' = z_z (t . t') / |t| - |t| z_z' (|t'| for an upright torso).
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 
@@ -73,12 +74,21 @@ def _soles(
     return _soles_of(scene, data, foot)
 
 
+@functools.cache
+def _sole_corners(length: float, width: float) -> FloatArray:
+    """The corners (4, 3) (m, sole frame) of a sole rectangle, counter-clockwise from the back
+    right; read-only."""
+    hx, hy = 0.5 * length, 0.5 * width
+    local = np.array([[-hx, -hy, 0.0], [hx, -hy, 0.0], [hx, hy, 0.0], [-hx, hy, 0.0]])
+    local.setflags(write=False)
+    return local
+
+
 def _soles_of(
     scene: FullBodyScene, data: mujoco.MjData, foot: FootGeometry
 ) -> tuple[FloatArray, FloatArray, float, tuple[bool, bool]]:
     """:func:`_soles` of ``data`` whose kinematics are computed."""
-    hx, hy = 0.5 * foot.length, 0.5 * foot.width
-    local = np.array([[-hx, -hy, 0.0], [hx, -hy, 0.0], [hx, hy, 0.0], [-hx, hy, 0.0]])
+    local = _sole_corners(foot.length, foot.width)
     corners = []
     flat = []
     sin = cos = 0.0
@@ -86,7 +96,7 @@ def _soles_of(
         rot = data.site_xmat[site].reshape(3, 3)
         world = data.site_xpos[site] + local @ rot.T
         corners.append(world[:, :2].copy())
-        flat.append(bool(np.all(world[:, 2] < TOUCH_HEIGHT)))
+        flat.append(bool((world[:, 2] < TOUCH_HEIGHT).all()))
         sin += float(rot[1, 0])
         cos += float(rot[0, 0])
     return corners[0], corners[1], math.atan2(sin, cos), (flat[0], flat[1])

@@ -55,25 +55,27 @@ def distances(
 
 
 def unexpected_contacts(scene: FullBodyScene, data: mujoco.MjData) -> list[UnexpectedContact]:
-    """The current unexpected contacts (see the module docstring)."""
+    """The current unexpected contacts (see the module docstring), in MuJoCo's contact
+    order."""
+    if data.ncon == 0:
+        return []
     model = scene.model
-    robot = set(int(g) for g in scene.robot_geoms)
-    feet = set(scene.foot_geoms)
+    pairs = data.contact.geom  # (ncon, 2)
+    robot = scene.robot_geom_mask
+    first = robot[pairs[:, 0]]
+    mixed = first != robot[pairs[:, 1]]  # exactly one geom of the robot
     out = []
-    for i in range(data.ncon):
-        c = data.contact[i]
-        g1, g2 = int(c.geom1), int(c.geom2)
-        if (g1 in robot) == (g2 in robot):
-            continue
-        mine, other = (g1, g2) if g1 in robot else (g2, g1)
-        if other == scene.floor_geom and mine in feet:
+    for i in np.flatnonzero(mixed).tolist():
+        g1, g2 = int(pairs[i, 0]), int(pairs[i, 1])
+        mine, other = (g1, g2) if first[i] else (g2, g1)
+        if other == scene.floor_geom and mine in scene.foot_geoms:
             continue
         body = int(model.geom_bodyid[mine])
         out.append(
             UnexpectedContact(
                 robot_body=model.body(body).name,
                 other=model.geom(other).name,
-                position=c.pos.copy(),
+                position=data.contact.pos[i].copy(),
                 upper_body=body not in scene.lower_body_bodies,
             )
         )

@@ -13,9 +13,11 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import mujoco
 import numpy as np
+from numpy.typing import NDArray
 
 from coexistence.errors import ParameterError, require_finite, require_positive
 from coexistence.plants.mujoco.sensors import add_sensors
@@ -158,6 +160,14 @@ class FullBodyScene:
     root_body: int = 1
     torso_body: int = 1
     stand_qpos: np.ndarray = field(default_factory=lambda: np.zeros(0))
+
+    @cached_property
+    def robot_geom_mask(self) -> NDArray[np.bool_]:
+        """(ngeom,) True on the robot's geoms (:attr:`robot_geoms`)."""
+        mask = np.zeros(self.model.ngeom, dtype=bool)
+        mask[np.asarray(self.robot_geoms, dtype=np.int64)] = True
+        mask.setflags(write=False)
+        return mask
 
     @property
     def control_substeps(self) -> int:
