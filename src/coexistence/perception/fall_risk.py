@@ -52,6 +52,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+import numba as nb
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -173,53 +174,66 @@ class BalanceSample:
         return _hull(parts)
 
 
-Point = tuple[float, float]
-
-
 def _hull(parts: Sequence[FloatArray]) -> FloatArray:
-    return np.array(_hull_points(parts), dtype=float).reshape(-1, 2)
+    return _hull_points(parts)
 
 
-def _hull_points(parts: Sequence[FloatArray]) -> list[Point]:
-    """Convex hull of the vertices of ``parts`` (m, world), counter-clockwise, as Python
-    floats: :func:`coexistence.gait.support.convex_hull` (Andrew's monotone chain, the same
-    vertices in the same order) without numpy, for the few vertices of soles and contacts
+def _hull_points(parts: Sequence[FloatArray]) -> FloatArray:
+    """Convex hull (m, 2) of the vertices of ``parts`` (each (k, 2), m, world),
+    counter-clockwise: :func:`coexistence.gait.support.convex_hull` (Andrew's monotone chain,
+    the same vertices in the same order), compiled for the few vertices of soles and contacts
     (every control period: numpy's per-call overhead dominated r_fall)."""
-    pts: list[Point] = sorted({(x, y) for p in parts for x, y in p.tolist()})
-    if len(pts) <= 2:
-        return pts
-
-    def cross(o: Point, a: Point, b: Point) -> float:
-        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-
-    lower: list[Point] = []
-    for q in pts:
-        while len(lower) >= 2 and cross(lower[-2], lower[-1], q) <= 0.0:
-            lower.pop()
-        lower.append(q)
-    upper: list[Point] = []
-    for q in reversed(pts):
-        while len(upper) >= 2 and cross(upper[-2], upper[-1], q) <= 0.0:
-            upper.pop()
-        upper.append(q)
-    return lower[:-1] + upper[:-1]
+    points = np.concatenate([np.asarray(p, dtype=float).reshape(-1, 2) for p in parts])
+    return _monotone_chain(np.ascontiguousarray(points))
 
 
-def _signed_distance(px: float, py: float, polygon: list[Point]) -> float:
-    """Signed distance (m) from (px, py) to a convex CCW ``polygon`` (non-empty), positive
-    inside: :func:`coexistence.gait.support.signed_distance` in Python floats (edges
-    shorter than ``MIN_EDGE`` ignored; a polygon without edges gives minus the distance to
-    its first vertex)."""
-    n = len(polygon)
+@nb.njit(nb.float64[:, ::1](nb.float64[:, ::1]), cache=True)
+def _monotone_chain(points):  # pragma: no cover - compiled
+    """The hull of :func:`_hull_points`: the points sorted by (x, y), exact duplicates
+    dropped, then the lower and the upper chain (turns <= 0 removed)."""
+    n = points.shape[0]
+    order = np.argsort(points[:, 1], kind="mergesort")
+    order = order[np.argsort(points[order, 0], kind="mergesort")]
+    pts = np.empty((n, 2))
+    m = 0
+    for i in order:
+        x, y = points[i, 0], points[i, 1]
+        if m and pts[m - 1, 0] == x and pts[m - 1, 1] == y:
+            continue
+        pts[m, 0], pts[m, 1] = x, y
+        m += 1
+    if m <= 2:
+        return pts[:m].copy()
+    chain = np.empty((2 * m, 2))
+    k = 0
+    for start, stop, step in ((0, m, 1), (m - 1, -1, -1)):
+        base = k
+        for i in range(start, stop, step):
+            qx, qy = pts[i, 0], pts[i, 1]
+            while k - base >= 2:
+                ox, oy = chain[k - 2, 0], chain[k - 2, 1]
+                ax, ay = chain[k - 1, 0], chain[k - 1, 1]
+                if (ax - ox) * (qy - oy) - (ay - oy) * (qx - ox) > 0.0:
+                    break
+                k -= 1
+            chain[k, 0], chain[k, 1] = qx, qy
+            k += 1
+        k -= 1  # each chain's last point is the other's first
+    return chain[:k].copy()
+
+
+@nb.njit(nb.float64(nb.float64, nb.float64, nb.float64[:, ::1], nb.float64), cache=True)
+def _distance(px, py, polygon, min_edge):  # pragma: no cover - compiled
+    n = polygon.shape[0]
     inside, outside = math.inf, math.inf  # nearest half-plane depth, nearest edge distance
     all_inside = True
     any_edge = False
     for i in range(n):
-        ax, ay = polygon[i]
-        bx, by = polygon[(i + 1) % n]
+        ax, ay = polygon[i, 0], polygon[i, 1]
+        bx, by = polygon[(i + 1) % n, 0], polygon[(i + 1) % n, 1]
         ex, ey = bx - ax, by - ay
         length = math.hypot(ex, ey)
-        if length <= MIN_EDGE:
+        if length <= min_edge:
             continue
         any_edge = True
         dx, dy = px - ax, py - ay
@@ -230,8 +244,16 @@ def _signed_distance(px: float, py: float, polygon: list[Point]) -> float:
         u = min(1.0, max(0.0, (dx * ex + dy * ey) / (length * length)))
         outside = min(outside, math.hypot(dx - u * ex, dy - u * ey))
     if not any_edge:
-        return -math.hypot(px - polygon[0][0], py - polygon[0][1])
+        return -math.hypot(px - polygon[0, 0], py - polygon[0, 1])
     return inside if all_inside else -outside
+
+
+def _signed_distance(px: float, py: float, polygon: FloatArray) -> float:
+    """Signed distance (m) from (px, py) to a convex CCW ``polygon`` (m, 2) (non-empty),
+    positive inside: :func:`coexistence.gait.support.signed_distance` (edges shorter than
+    ``MIN_EDGE`` ignored; a polygon without edges gives minus the distance to its first
+    vertex), compiled."""
+    return float(_distance(float(px), float(py), polygon, MIN_EDGE))
 
 
 @dataclass(frozen=True)
@@ -354,7 +376,7 @@ def fall_risk(sample: BalanceSample, params: FallRiskParameters | None = None) -
     else:
         viable = _hull_points([sample.support, sample.extra_contacts, sample.next_foothold])
     xi_x, xi_y = xi.tolist()
-    if viable:
+    if len(viable):
         d_xi = _signed_distance(xi_x, xi_y, viable)
         r_cp = _ramp((p.capture_safe_margin - d_xi) / (p.capture_safe_margin
                                                        + p.capture_fall_distance))  # fmt: skip
@@ -362,7 +384,7 @@ def fall_risk(sample: BalanceSample, params: FallRiskParameters | None = None) -
         d_xi, r_cp = -math.inf, 1.0
     d_z: float | None = None
     r_zmp = 0.0
-    if sample.zmp is not None and area:
+    if sample.zmp is not None and len(area):
         zx, zy = sample.zmp.tolist()
         d_z = _signed_distance(zx, zy, area)
         r_zmp = p.zmp_risk_max * _ramp((p.zmp_safe_margin - d_z) / p.zmp_safe_margin)
@@ -370,11 +392,15 @@ def fall_risk(sample: BalanceSample, params: FallRiskParameters | None = None) -
     r_tilt = _ramp((tilt - p.tilt_safe) / (p.tilt_fall - p.tilt_safe))
     xi_out = np.array(xi, dtype=float)
     xi_out.setflags(write=False)
-    centre_of = area or viable
+    centre_of = area if len(area) else viable
     centre = None
-    if centre_of:
+    if len(centre_of):
         k = len(centre_of)
-        centre = np.array([sum(v[0] for v in centre_of) / k, sum(v[1] for v in centre_of) / k])
+        sx = sy = 0.0
+        for vx, vy in centre_of.tolist():
+            sx += vx
+            sy += vy
+        centre = np.array([sx / k, sy / k])
         centre.setflags(write=False)
     return FallRisk(
         value=max(r_cp, r_zmp, r_tilt),
