@@ -143,3 +143,29 @@ def test_an_unsupported_frame_type_is_refused() -> None:
     task.frame_type = "geom"
     with pytest.raises(ParameterError, match="geom"):
         problem.objective(ctl.configuration, [task], 0.0)
+
+
+class _PostureRows(mink.PostureTask):
+    """A posture task the assembly does not know (its own residual: nv rows)."""
+
+
+@pytest.mark.parametrize("name", fullbody_names())
+def test_tasks_of_other_kinds_use_their_own_rows(name) -> None:
+    """Tasks the assembly has no kernel for add their own residual rows, however many: two
+    nv-row posture tasks on top of the others (more rows than the initial buffer)."""
+    ctl = controller(name)
+    ctl.configuration.update(ctl.rest_q)
+    ref = ctl.standing_reference()
+    tasks = _tasks(ctl, replace(ref, com=ref.com + np.array([0.02, 0.0, -0.01])), hands=False)
+    extra = []
+    for cost in (0.5, 2.0):
+        task = _PostureRows(ctl.model, cost=cost)
+        task.set_target(ctl.rest_q + 0.01)
+        extra.append(task)
+    every = tasks + extra
+    problem = IkProblem(ctl.model, limit_margin=ctl.weights.limit_margin)
+    h, c = problem.objective(ctl.configuration, every, ctl.weights.damping)
+    expected = mink.build_ik(ctl.configuration, every, DT, damping=ctl.weights.damping,
+                             limits=ctl.limits, constraints=ctl.constraints)  # fmt: skip
+    np.testing.assert_allclose(h, expected.P, rtol=0, atol=1e-12 * np.abs(expected.P).max())
+    np.testing.assert_allclose(c, expected.q, rtol=0, atol=1e-12 * np.abs(expected.q).max())

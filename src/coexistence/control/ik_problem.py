@@ -52,6 +52,10 @@ _EPS = 1e-10
 _FREE_BOUND = 1e30
 """DAQP's infinite bound."""
 
+_MAX_ROWS = {mink.FrameTask: 6, mink.LookAtTask: 3, mink.ComTask: 3, mink.PostureTask: 0}
+"""Rows of W per task kind assembled here (the posture task goes to the diagonal); any other
+task takes as many as its cost vector."""
+
 _MAT = nb.float64[:, ::1]
 _VEC = nb.float64[::1]
 
@@ -220,6 +224,13 @@ class IkProblem:
         self._errors = np.zeros(64)
         self._frame_ids: dict[tuple[str | int, str], int] = {}
 
+    def _room(self, n: int) -> tuple[FloatArray, FloatArray]:
+        """The row and error buffers, with room for ``n`` rows."""
+        if self._rows.shape[0] < n:
+            self._rows = np.zeros((n, self.model.nv))
+            self._errors = np.zeros(n)
+        return self._rows, self._errors
+
     def _frame_id(self, name: str | int, kind: str) -> int:
         key = (name, kind)
         found = self._frame_ids.get(key)
@@ -252,7 +263,7 @@ class IkProblem:
     ) -> tuple[FloatArray, FloatArray]:
         """(H (nv, nv), c (nv,)) of the tasks at the configuration (module docstring)."""
         data, nv = configuration.data, self.model.nv
-        rows, errors = self._rows, self._errors
+        rows, errors = self._room(sum(_MAX_ROWS.get(type(t), len(t.cost)) for t in tasks))
         n = 0
         mu = 0.0
         diagonal = np.zeros(nv)
