@@ -218,6 +218,8 @@ class IkProblem:
         self._limit_gain = limit_gain
         self._couplings = tuple(couplings)
         self._sense = np.zeros(nv, dtype=c_int)
+        self._free_lower = np.full(nv, -_FREE_BOUND)
+        self._free_upper = np.full(nv, _FREE_BOUND)
         self._jac = np.zeros((6, nv))
         self._quat = np.zeros(4)
         self._rows = np.zeros((64, nv))
@@ -329,8 +331,7 @@ class IkProblem:
 
     def bounds(self, q: FloatArray) -> tuple[FloatArray, FloatArray]:
         """(Δq_min, Δq_max) (nv,) of the joint limits at ``q`` (nq,) (±1e30 where unlimited)."""
-        lower = np.full(self.model.nv, -_FREE_BOUND)
-        upper = np.full(self.model.nv, _FREE_BOUND)
+        lower, upper = self._free_lower.copy(), self._free_upper.copy()
         qj = q[self._limit_qpos]
         gain = self._limit_gain
         upper[self._limit_dofs] = gain * (self._q_max - qj)

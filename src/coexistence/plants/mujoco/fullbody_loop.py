@@ -134,7 +134,7 @@ def to_world(drift: FloatArray, xy: FloatArray) -> FloatArray:
 def shifted(state: RobotState, drift: FloatArray) -> RobotState:
     """``state`` in the frame of the planned footsteps: CoM, CoM velocity and ZMP mapped by
     the inverse of ``drift`` (x, y, yaw) (m, m, rad), shape (3,)."""
-    if not np.any(drift):
+    if not drift.any():
         return state
     back = _rotation(-float(drift[2]))
     com = state.com.copy()

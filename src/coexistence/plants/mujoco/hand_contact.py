@@ -87,6 +87,10 @@ def _body_id(model: mujoco.MjModel, name: str) -> int:
     return entry[1]
 
 
+_NO_POINT = np.full(3, np.nan)
+"""The contact point of no contact."""
+
+
 def hand_contact_force(
     simulation: FullBodySimulation, hand_body: str, geoms: Iterable[int] | None = None
 ) -> HandContact:
@@ -127,5 +131,5 @@ def hand_contact_force(
         weighted += normal * c.pos
         if normal > best_force:
             best, best_force = other, normal
-    point = weighted / normal_sum if normal_sum > 0.0 else np.full(3, np.nan)
+    point = weighted / normal_sum if normal_sum > 0.0 else _NO_POINT.copy()
     return HandContact(normal_sum, total, point, best)
