@@ -64,6 +64,7 @@ class FootDrift:
             sole = soles[f.side]
             yaws.append(wrap_angle(sole.yaw - f.yaw))
             positions.append((f, np.asarray(sole.position, dtype=float)))
+        # the mean of one or two feet as np.mean computes it (sum, then / n), without its overhead
         yaw = float(np.mean(yaws)) if len(yaws) > 2 else math.fsum(yaws) / len(yaws)
         c, s = math.cos(yaw), math.sin(yaw)
         r = np.array([[c, -s], [s, c]])
