@@ -48,7 +48,7 @@ def test_distances_and_unexpected_contact_with_a_person():
     d = rig.sim.distances()["walker"]
     # the robot's front (toes, about 0.1 m ahead of the CoM) to the capsule's surface
     assert 0.6 < d < 0.75
-    assert rig.sim.unexpected_contacts() == []
+    assert rig.sim.unexpected_contacts() == ()
     rig.sim.set_person_position("walker", np.array([0.25, 0.0]))  # into the torso
     rig.run(0.03, lambda t: hold)
     contacts = rig.sim.unexpected_contacts()

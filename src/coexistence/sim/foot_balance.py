@@ -109,7 +109,11 @@ class FootBalance:
         on_edge = []
         for i, geom in enumerate(self._geoms):
             own = [(p, f) for g, p, f in contacts if g == geom]
-            force = np.sum([f for _, f in own], axis=0) if own else np.zeros(3)
+            force = np.zeros(3)
+            if own:  # the contacts' forces summed in their order (as np.sum over axis 0)
+                force = own[0][1].copy()
+                for _, f in own[1:]:
+                    force += f
             loaded = float(force[2]) > self._loaded_force
             site = self._sites[i]
             centre = data.site_xpos[site]
@@ -119,9 +123,13 @@ class FootBalance:
                 continue
             tangential = math.hypot(float(force[0]), float(force[1]))
             self._friction.append(tangential / (self._mu[i] * float(force[2])))
-            moment = np.zeros(2)
-            for p, f in own:
-                moment += p[:2] * f[2] - p[2] * f[:2]
+            mx = my = 0.0
+            for p, f in own:  # the moment about the floor, in the numpy expression's order
+                px, py, pz = p.tolist()
+                fx, fy, fz = f.tolist()
+                mx += px * fz - pz * fx
+                my += py * fz - pz * fy
+            moment = np.array([mx, my])
             local = rot[:2, :2].T @ (moment / float(force[2]) - centre[:2])
             on_edge.append(border_distance(local, self._half[i]) < EDGE_DISTANCE)
         self._edge[0] += sum(on_edge)

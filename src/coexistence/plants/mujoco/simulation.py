@@ -88,6 +88,7 @@ class FullBodySimulation:
         self._push_applied = True  # xfrc_applied may hold a force (cleared at the next step)
         self._fall_reason: state.FallReason | None = None
         self._contacts: list[state.FloorContact] | None = None
+        self._unexpected: tuple[perception.UnexpectedContact, ...] | None = None
         self._ramp = _RampTable()
         self.reset()
 
@@ -113,6 +114,7 @@ class FullBodySimulation:
         self._push_applied = True
         self._fall_reason = None
         self._contacts = None
+        self._unexpected = None
         self.set_stiffness(None, 1.0)
         if self.load is not None:
             self.load.reset()
@@ -151,6 +153,7 @@ class FullBodySimulation:
             if load is not None:
                 load.add(m, d)
         self._contacts = None
+        self._unexpected = None
         if self._fall_reason is None:
             self._fall_reason = state.detect_fall(self.scene, self.data, self.floor_contacts())
 
@@ -247,6 +250,9 @@ class FullBodySimulation:
         """Robot-to-object distances (m), see :func:`perception.distances`."""
         return perception.distances(self.scene, self.data)
 
-    def unexpected_contacts(self) -> list[perception.UnexpectedContact]:
-        """Current unexpected contacts, see :func:`perception.unexpected_contacts`."""
-        return perception.unexpected_contacts(self.scene, self.data)
+    def unexpected_contacts(self) -> tuple[perception.UnexpectedContact, ...]:
+        """Current unexpected contacts, see :func:`perception.unexpected_contacts` (computed
+        once per :meth:`step` or :meth:`reset`)."""
+        if self._unexpected is None:
+            self._unexpected = tuple(perception.unexpected_contacts(self.scene, self.data))
+        return self._unexpected
