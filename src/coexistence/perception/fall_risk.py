@@ -164,18 +164,14 @@ class BalanceSample:
 
     def support_area(self) -> FloatArray:
         """Hull of the soles in contact and the hand contacts (m, (m, 2)); may be empty."""
-        return _hull([self.support, self.extra_contacts])
+        return _hull_points([self.support, self.extra_contacts])
 
     def viable_region(self) -> FloatArray:
         """Hull of the support area and the next foothold (m, (m, 2)); may be empty."""
         parts = [self.support, self.extra_contacts]
         if self.next_foothold is not None:
             parts.append(self.next_foothold)
-        return _hull(parts)
-
-
-def _hull(parts: Sequence[FloatArray]) -> FloatArray:
-    return _hull_points(parts)
+        return _hull_points(parts)
 
 
 def _hull_points(parts: Sequence[FloatArray]) -> FloatArray:

@@ -77,7 +77,7 @@ _ROWS = nb.int64[::1]
 
 
 @nb.njit(nb.void(nb.float64[:], _ROWS, _VEC, _VEC, nb.float64[:, ::1]), cache=True)
-def _envelope(qvel, dof, inv_speed, peak, forcerange):
+def _envelope(qvel, dof, inv_speed, peak, forcerange):  # pragma: no cover - compiled
     """forcerange[i] = (clip(-tau_p (1 + w / w0)), clip(tau_p (1 - w / w0))), w = qvel[dof]."""
     for i in range(dof.shape[0]):
         ratio = qvel[dof[i]] * inv_speed[i]
@@ -92,7 +92,7 @@ def _envelope(qvel, dof, inv_speed, peak, forcerange):
     nb.void(nb.float64[:], nb.float64[:], _ROWS, nb.float64[:, ::1], _VEC, _VEC, _VEC, _VEC),
     cache=True,
 )
-def _fold(tau, qvel, dof, forcerange, peak, square, speed, saturated):
+def _fold(tau, qvel, dof, forcerange, peak, square, speed, saturated):  # pragma: no cover
     """Fold one step's torques ``tau`` and joint speeds ``qvel[dof]`` into the running peak,
     sum of squares, peak speed and count of steps at the torque range."""
     for i in range(tau.shape[0]):
