@@ -493,11 +493,13 @@ class FrameworkLoop:
         self._unsupported_filter = FallRiskFilter(self.body.fall_risk)
         self._balance_fault = False
         self._camera_fault = False
+        self._force_sensing = robot if isinstance(robot, FootForceSensing) else None
+        """The robot as a sole-force sensing one (None: it is not), checked once."""
         self._gait_phase = (
-            GaitPhaseDetector(walking.gait_phase, weight=robot.weight)
+            GaitPhaseDetector(walking.gait_phase, weight=self._force_sensing.weight)
             if walking is not None
             and walking.gait_phase is not None
-            and isinstance(robot, FootForceSensing)
+            and self._force_sensing is not None
             else None
         )
         self._force_fault = False
@@ -637,9 +639,9 @@ class FrameworkLoop:
         detector = self._gait_phase
         if detector is None:
             return
-        assert isinstance(self.robot, FootForceSensing)
+        assert self._force_sensing is not None  # a detector exists only for such a robot
         try:
-            detector.update(t, self.robot.foot_forces())
+            detector.update(t, self._force_sensing.foot_forces())
         except CoexistenceError as error:
             if not self._force_fault:
                 _log.warning("t = %.2f s: foot forces rejected, contacts held: %s", t, error)
@@ -856,8 +858,8 @@ class FrameworkLoop:
             )
         assert self._walk_generator is not None
         if self._gait_phase is not None:
-            assert isinstance(self.robot, FootForceSensing)
-            walk.sense_contact(self._gait_phase.state.down, self.robot.standing_feet)
+            assert self._force_sensing is not None  # a detector exists only for such a robot
+            walk.sense_contact(self._gait_phase.state.down, self._force_sensing.standing_feet)
         output = self._walk_generator.step(
             t, state, reference, orientation_costs=costs, half_planes=planes
         )

@@ -169,9 +169,9 @@ class FullBodyScene:
         mask.setflags(write=False)
         return mask
 
-    @property
+    @cached_property
     def control_substeps(self) -> int:
-        """Physics steps per control period."""
+        """Physics steps per control period (of the model's timestep when first read)."""
         return max(1, round(self.robot.control_period / self.model.opt.timestep))
 
 
