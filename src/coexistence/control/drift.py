@@ -64,16 +64,12 @@ class FootDrift:
             sole = soles[f.side]
             yaws.append(wrap_angle(sole.yaw - f.yaw))
             positions.append((f, np.asarray(sole.position, dtype=float)))
-        # the mean of one or two feet as np.mean computes it (sum, then / n), without its overhead
-        yaw = float(np.mean(yaws)) if len(yaws) > 2 else math.fsum(yaws) / len(yaws)
+        # the mean of the (one or two) support feet: their sum / n, as np.mean, without its cost
+        yaw = math.fsum(yaws) / len(yaws)
         c, s = math.cos(yaw), math.sin(yaw)
         r = np.array([[c, -s], [s, c]])
         offsets = [p - r @ f.position for f, p in positions]
-        xy = (
-            np.mean(offsets, axis=0)
-            if len(offsets) > 2
-            else sum(offsets[1:], offsets[0]) / len(offsets)
-        )
+        xy = sum(offsets[1:], offsets[0]) / len(offsets)
         sample = np.array([xy[0], xy[1], yaw])
         self.value = self.value + (1.0 - math.exp(-dt / self._tau)) * (sample - self.value)
         return self.value

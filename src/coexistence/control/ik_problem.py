@@ -27,7 +27,8 @@ The targets and costs are read from the mink task objects, so the task generator
 :mod:`coexistence.control.tasks` stay the one place that sets them. The same problem built by
 mink is the reference of the tests (``tests/control/test_ik_problem.py``). On NAO's walk, warm
 caches: the objective takes about 46 µs where mink's takes 88, DAQP about 12 µs with the limits
-as bounds where it takes 20 with them as 48 inequality rows.
+as bounds where it takes 20 with them as 48 inequality rows. Inside the closed loop every piece
+costs 2-3x that (the whole solve 0.20-0.25 ms per period, docs/fullbody.md).
 """
 
 from __future__ import annotations

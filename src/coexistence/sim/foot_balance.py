@@ -26,6 +26,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from coexistence.plants.mujoco.simulation import FullBodySimulation
+from coexistence.plants.mujoco.state import measure_zmp
 
 FloatArray = NDArray[np.float64]
 
@@ -108,11 +109,11 @@ class FootBalance:
         self._tilt = max(self._tilt, float(tilt))
         on_edge = []
         for i, geom in enumerate(self._geoms):
-            own = [(p, f) for g, p, f in contacts if g == geom]
+            own = [c for c in contacts if c[0] == geom]  # (geom, point, force) of this foot
             force = np.zeros(3)
             if own:  # the contacts' forces summed in their order (as np.sum over axis 0)
-                force = own[0][1].copy()
-                for _, f in own[1:]:
+                force = own[0][2].copy()
+                for _, _, f in own[1:]:
                     force += f
             loaded = float(force[2]) > self._loaded_force
             site = self._sites[i]
@@ -123,14 +124,9 @@ class FootBalance:
                 continue
             tangential = math.hypot(float(force[0]), float(force[1]))
             self._friction.append(tangential / (self._mu[i] * float(force[2])))
-            mx = my = 0.0
-            for p, f in own:  # the moment about the floor, in the numpy expression's order
-                px, py, pz = p.tolist()
-                fx, fy, fz = f.tolist()
-                mx += px * fz - pz * fx
-                my += py * fz - pz * fy
-            moment = np.array([mx, my])
-            local = rot[:2, :2].T @ (moment / float(force[2]) - centre[:2])
+            own_cop = measure_zmp(own)  # this foot's CoP (2,) (m, world)
+            assert own_cop is not None  # the foot is loaded
+            local = rot[:2, :2].T @ (own_cop - centre[:2])
             on_edge.append(border_distance(local, self._half[i]) < EDGE_DISTANCE)
         self._edge[0] += sum(on_edge)
         self._edge[1] += len(on_edge)

@@ -114,11 +114,7 @@ class PlanFrame:
     def to_world(self, points: ArrayLike) -> FloatArray:
         """Plan-frame points (..., 2) (m) in the world."""
         p = np.asarray(points, dtype=float)
-        c, s = math.cos(self.yaw), math.sin(self.yaw)
-        if p.shape == (2,):
-            v0, v1 = float(p[0]), float(p[1])
-            return np.array([(c * v0 - s * v1) + self.x, (s * v0 + c * v1) + self.y])
-        return _rotate(c, s, p) + np.array([self.x, self.y])
+        return _rotate(math.cos(self.yaw), math.sin(self.yaw), p) + np.array([self.x, self.y])
 
     def to_plan(self, points: ArrayLike) -> FloatArray:
         """World points (..., 2) (m) in the frame of the plan."""

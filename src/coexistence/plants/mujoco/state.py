@@ -127,14 +127,16 @@ def measure_zmp(
 ) -> FloatArray | None:  # fmt: skip
     """The ZMP (2,) (m) of the contact forces (formula in the module docstring), or ``None``
     when the total normal force is below ``min_force`` (N)."""
-    total = 0.0
-    moment = np.zeros(2)
-    for _, p, f in contacts:
-        total += f[2]
-        moment += p[:2] * f[2] - (p[2] - floor_height) * f[:2]
+    total = mx = my = 0.0
+    for _, p, f in contacts:  # scalar arithmetic: a handful of contacts every control period
+        px, py, pz = p.tolist()
+        fx, fy, fz = f.tolist()
+        total += fz
+        mx += px * fz - (pz - floor_height) * fx
+        my += py * fz - (pz - floor_height) * fy
     if total < min_force:
         return None
-    return moment / total
+    return np.array([mx / total, my / total])
 
 
 def foot_contact(scene: FullBodyScene, contacts: list[FloorContact], weight: float) -> FootContact:
