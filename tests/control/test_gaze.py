@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import example, given
 from hypothesis import strategies as st
 
 from coexistence.control.gaze import GazeFilter, GazeParameters, point_ahead, within_neck_range
@@ -66,6 +66,7 @@ def test_the_gaze_turns_through_the_front_at_most_at_its_yaw_rate() -> None:
     heading=st.floats(-math.pi, math.pi),
     r=st.floats(0.1, 5.0),
 )
+@example(bearing=-math.pi, heading=0.0, r=0.109375)  # straight behind (found by hypothesis)
 def test_neck_range_keeps_the_distance_and_clips_the_bearing(bearing, heading, r) -> None:
     head = np.array([0.3, -0.2])
     goal = np.array([head[0] + r * math.cos(bearing), head[1] + r * math.sin(bearing), 1.2])
@@ -78,6 +79,8 @@ def test_neck_range_keeps_the_distance_and_clips_the_bearing(bearing, heading, r
     achieved = math.remainder(math.atan2(d[1], d[0]) - heading, 2 * math.pi)
     if abs(relative) <= limit:
         np.testing.assert_allclose(out, goal, atol=1e-12)
+    elif math.pi - abs(relative) < 1e-9:  # straight behind: either side is the nearer one
+        assert abs(achieved) == pytest.approx(limit, abs=1e-9)
     else:
         assert achieved == pytest.approx(math.copysign(limit, relative), abs=1e-9)
 
