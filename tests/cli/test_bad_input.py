@@ -147,6 +147,19 @@ BAD_FILES = [
         FRAMEWORK + table("goal_reaching", "v_max", 2.0),
         ["goal_reaching.v_max", "<= 0.267"],
     ),
+    (  # within the IS-MPC's gait limit, outside the full body's measured envelope
+        "fullbody-walk-beyond-envelope",
+        WALK.replace("duration = 2.0", 'duration = 2.0\nmodel = "fullbody"').replace(
+            "vx = 0.1", "vx = 0.2\nomega = 0.3"
+        ),
+        ["commands[0]", "(0.2 m/s, 0 m/s, 0.3 rad/s)", "full body", "<= 1, got 1.58"],
+    ),
+    (
+        "fullbody-goal-turn-beyond-envelope",
+        FRAMEWORK.replace("duration = 2.0", 'duration = 2.0\nmodel = "fullbody"')
+        + table("goal_reaching", "omega_max", 0.6),
+        ["goal_reaching.omega_max", "walk_envelope_fullbody_nao", "got 1.15"],
+    ),
 ]
 
 

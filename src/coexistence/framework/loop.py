@@ -123,6 +123,7 @@ from coexistence.perception.person_velocity import (
     VelocityFilterParameters,
 )
 from coexistence.perception.static_map import StaticMapParameters, StaticObjectMap
+from coexistence.robots.fullbody import WalkEnvelope
 from coexistence.safety import (
     Behavior,
     EvasionRequest,
@@ -316,6 +317,11 @@ class WalkingSettings:
     """Rate limit of the operator's reference velocity: a ``[[commands]]`` step reaches the
     IS-MPC through a bounded acceleration (:mod:`coexistence.gait.reference_limiter`); None:
     off, the reference in force at once (the thesis's reduced model)."""
+    walk_envelope: WalkEnvelope | None = None
+    """The commanded walking velocities the body realises without falling (the full body's
+    measured :class:`~coexistence.robots.fullbody.WalkEnvelope`): the operator's reference and
+    goal reaching's are scaled into it (a warning once per walk); None: no limit (the reduced
+    model)."""
     solver: SolverChoice = SolverChoice.FAST
     """The IS-MPC's solver path (the dense reference is quicker when the obstacle terms change
     every cycle)."""
@@ -472,6 +478,7 @@ class FrameworkLoop:
         self._walk_generator: WalkingGenerator | None = None
         self._heading_hold: HeadingHold | None = None
         self._reference_limiter: ReferenceRateLimiter | None = None
+        self._envelope_warned = False  # this walk warned of a reference outside the envelope
         self._adaptation = (
             FootstepAdaptation(walking.adaptation)
             if walking is not None and walking.adaptation is not None
@@ -772,8 +779,29 @@ class FrameworkLoop:
         )
         limits = self.walking.reference_limits
         self._reference_limiter = ReferenceRateLimiter(limits) if limits is not None else None
+        self._envelope_warned = False
         self.stats.walks += 1
         self.stats.walk_generators.append(self._walk)
+
+    def _within_envelope(self, t: float, reference: VelocityReference) -> VelocityReference:
+        """``reference`` scaled into ``WalkingSettings.walk_envelope`` (its direction kept)
+        when it lies outside; warns once per walk."""
+        assert self.walking is not None
+        envelope = self.walking.walk_envelope
+        if envelope is None:
+            return reference
+        factor = envelope.factor(reference.vx, reference.vy, reference.omega)
+        if factor == 1.0:
+            return reference
+        if not self._envelope_warned:
+            self._envelope_warned = True
+            _log.warning(
+                "t = %.2f s: reference (%.3g m/s, %.3g m/s, %.3g rad/s) is %.2f times the "
+                "body's walking envelope (%s): scaled into it",
+                t, reference.vx, reference.vy, reference.omega, 1.0 / factor,
+                envelope.describe(),
+            )  # fmt: skip
+        return reference.scaled(factor)
 
     def _walk_step(
         self, t: float, state: LipState, out: SupervisorOutput, op: OperatorInputs, task: TaskKind
@@ -833,12 +861,13 @@ class FrameworkLoop:
                     else None
                 )
                 aim = self._detour.direction if self._detour is not None else None
-                reference = goal_reference(
-                    state.com, heading, op.goal, self.walking.goal, direction=aim
+                reference = self._within_envelope(
+                    t, goal_reference(state.com, heading, op.goal, self.walking.goal, direction=aim)
                 )
         elif not must_stop and op.velocity is not None:
             limiter = self._reference_limiter
-            reference = op.velocity if limiter is None else limiter.limit(op.velocity, self.dt)
+            command = self._within_envelope(t, op.velocity)
+            reference = command if limiter is None else limiter.limit(command, self.dt)
         if must_stop:
             walk.request_stop(t)
             reference = self._zero

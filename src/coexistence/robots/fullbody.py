@@ -24,6 +24,57 @@ ASSETS = Path(__file__).resolve().parent / "assets"
 
 
 @dataclass(frozen=True)
+class WalkEnvelope:
+    """The walking velocities (robot frame) the full body realises without falling. The three
+    components share one budget:
+
+        |v_x| / v_x,max + |v_y| / v_y,max + |omega| / omega_max <= 1,
+
+    with v_x,max = ``forward`` when v_x > 0 and ``backward`` otherwise. Measured on the
+    MuJoCo body, not derived from the IS-MPC set (whose step geometry alone allows more): the
+    campaign ``walk_envelope_fullbody_<robot>`` walks from standing at the boundary's
+    vertices, edge midpoints and face centres and at half of them, then stops
+    (docs/fullbody.md, "Walking envelope").
+
+    Attributes:
+        forward: largest forward speed (m/s), > 0.
+        backward: largest backward speed (m/s, a magnitude), > 0.
+        lateral: largest sideways speed (m/s), > 0.
+        turn: largest turning rate (rad/s), > 0.
+    """
+
+    forward: float
+    backward: float
+    lateral: float
+    turn: float
+
+    def __post_init__(self) -> None:
+        require_positive("WalkEnvelope.forward (m/s)", self.forward)
+        require_positive("WalkEnvelope.backward (m/s)", self.backward)
+        require_positive("WalkEnvelope.lateral (m/s)", self.lateral)
+        require_positive("WalkEnvelope.turn (rad/s)", self.turn)
+
+    def load(self, vx: float, vy: float, omega: float) -> float:
+        """The envelope's left-hand side for (v_x, v_y) (m/s) and omega (rad/s): at most 1
+        inside (NaN for a NaN component)."""
+        longitudinal = self.forward if vx > 0.0 else self.backward
+        return abs(vx) / longitudinal + abs(vy) / self.lateral + abs(omega) / self.turn
+
+    def factor(self, vx: float, vy: float, omega: float) -> float:
+        """The factor in (0, 1] that scales (v_x, v_y, omega) onto the envelope when outside
+        it (1 / :meth:`load`), 1 inside; the direction is kept."""
+        load = self.load(vx, vy, omega)
+        return 1.0 if load <= 1.0 else 1.0 / load
+
+    def describe(self) -> str:
+        """The inequality with its numbers, for messages."""
+        return (
+            f"|vx| / {self.forward:g} (forward) or {self.backward:g} (backward) m/s + "
+            f"|vy| / {self.lateral:g} m/s + |omega| / {self.turn:g} rad/s <= 1"
+        )
+
+
+@dataclass(frozen=True)
 class FallThresholds:
     """When the robot is declared fallen (any condition).
 
@@ -136,6 +187,8 @@ class FullBodyConstants:
         stop_finishes_step_within: a stop requested this close to a touch-down (s) lets the
             step finish as planned (``EmergencyStopParameters.finish_step_within``): the swing
             foot, near the floor, cannot be sent 10 cm back by a zero reference.
+        walk_envelope: the commanded walking velocities this body realises without falling
+            (:class:`WalkEnvelope`, measured); None: only the IS-MPC set's gait limit.
         evasion_path: how this body walks an evasion when ``[evasion] path`` is not given:
             ``"planning"`` (footsteps along the unicycle, the thesis's closed-form CoM, open
             loop under the capture-point feedback) or ``"mpc"`` (the unicycle velocities as
@@ -175,6 +228,7 @@ class FullBodyConstants:
     stop_holds_single_support: bool = True
     stop_finishes_step_within: float = 0.0
     evasion_path: Literal["planning", "mpc"] = "planning"
+    walk_envelope: WalkEnvelope | None = None
 
     def __post_init__(self) -> None:
         if self.gaze_yaw_max is not None and not 0.0 < self.gaze_yaw_max <= math.pi:

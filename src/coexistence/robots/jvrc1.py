@@ -71,6 +71,7 @@ from coexistence.robots.fullbody import (  # noqa: E402
     FallThresholds,
     FootFrames,
     FullBodyConstants,
+    WalkEnvelope,
 )
 
 JVRC1_FALL_POSTURE = FallPosture(
@@ -157,6 +158,10 @@ JVRC1_FULLBODY = FullBodyConstants(
     # in single support and lags the plan's transfer in double support; the IS-MPC replans
     # (walk_into_fullbody, 0.1 m/s walkers: 0/8 evasions stay up planned, 7/8 with the MPC)
     evasion_path="mpc",
+    # measured: walk_envelope_fullbody_jvrc1, 54/54 up; outside it, 0.225 m/s needed the
+    # IS-MPC's recovery ladder, a sidestep turning to the same side (0.04 m/s, 0.2 rad/s) and
+    # 0.12 m/s backwards turning at 0.31 rad/s fell (docs/fullbody.md, "Walking envelope")
+    walk_envelope=WalkEnvelope(forward=0.15, backward=0.12, lateral=0.05, turn=0.3),
 )  # fmt: skip
 
 

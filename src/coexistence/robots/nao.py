@@ -66,6 +66,7 @@ from coexistence.robots.fullbody import (  # noqa: E402
     FallThresholds,
     FootFrames,
     FullBodyConstants,
+    WalkEnvelope,
 )
 
 NAO_FALL_POSTURE = FallPosture(
@@ -132,6 +133,10 @@ NAO_FULLBODY = FullBodyConstants(
     # robot walks backwards (-0.06 m/s at a 0.1 m/s command); 0.025 m does the same. Without the
     # limits and with set points held over the period, 0.02 m scuffed (the 0.03 m of before).
     swing_height=0.02,
+    # measured: walk_envelope_fullbody_nao, 54/54 up (max tilt 0.06 rad, no fallback); outside
+    # it, 0.2 m/s with a 0.52 rad/s turn and 0.264 m/s straight (the IS-MPC's gait limit)
+    # fell (docs/fullbody.md, "Walking envelope")
+    walk_envelope=WalkEnvelope(forward=0.2, backward=0.1, lateral=0.067, turn=0.52),
 )  # fmt: skip
 
 

@@ -572,6 +572,7 @@ def build_run(scenario: Scenario, robot: RobotConstants, *, video: bool = False)
             replan_every=_replan_every(scenario, body, mpc),
             heading_hold=HeadingHoldParameters() if full.executor.has_drift else None,
             reference_limits=ReferenceRateLimits.for_mpc(mpc, zmp_error=body.zmp_tracking_error),
+            walk_envelope=body.walk_envelope,
         )
         operator = PlanFrameGoals(operator, full.to_plan)
         recorder = BodyRecorder(full, scenario)

@@ -13,8 +13,10 @@ what was expected. The checks of one table alone live in its dataclass's ``__pos
 - ``[ismpc]``: the robot's IS-MPC set with the overrides must be valid (a horizon that is a
   multiple of delta and covers one step, support durations that are multiples of delta, ...);
 - walking references (``[[commands]]``, ``[[events]] velocity``, ``[goal_reaching] v_max``)
-  within the robot's gait limit :func:`gait_limits`; steps of ``[zmp_plan]`` and
-  ``[evasion]`` at most the robot's ``max_step_length``.
+  within the robot's gait limit :func:`gait_limits` and, on the full body, within the body's
+  measured walking envelope (``FullBodyConstants.walk_envelope``; ``v_max`` and
+  ``omega_max`` each alone); steps of ``[zmp_plan]`` and ``[evasion]`` at most the robot's
+  ``max_step_length``.
 """
 
 from __future__ import annotations
@@ -30,6 +32,7 @@ from coexistence.errors import ParameterError, ScenarioError
 from coexistence.gait.ismpc.parameters import Formulation, MpcParameters, TailKind
 from coexistence.robots import get_fullbody, get_robot
 from coexistence.robots.constants import RobotConstants
+from coexistence.robots.fullbody import WalkEnvelope
 from coexistence.robots.jvrc1 import HRP4_MPC
 from coexistence.robots.nao import NAO_MPC
 from coexistence.sim.scenario_model import IsMpcSection, Scenario
@@ -159,7 +162,32 @@ def _check_overlap(scenario: Scenario, robot: RobotConstants) -> None:
                 )
 
 
-def _check_gait(scenario: Scenario, robot: RobotConstants, *, check_period: bool) -> None:
+def _check_envelope(
+    source: str,
+    key: str,
+    robot: str,
+    envelope: WalkEnvelope,
+    vx: float,
+    vy: float,
+    omega: float,
+) -> None:
+    """A walking reference of a full-body scenario must lie in the body's measured
+    :class:`WalkEnvelope` (ScenarioError otherwise)."""
+    load = envelope.load(vx, vy, omega)
+    if load > 1.0 + 1e-9:
+        raise ScenarioError(
+            source,
+            key,
+            f"(vx, vy, omega) = ({vx:g} m/s, {vy:g} m/s, {omega:g} rad/s) is outside what "
+            f"{robot}'s full body walks without falling: expected {envelope.describe()}, "
+            f"got {load:.3g} (FullBodyConstants.walk_envelope, measured by the campaign "
+            f"walk_envelope_fullbody_{robot}; docs/fullbody.md)",
+        )
+
+
+def _check_gait(
+    scenario: Scenario, robot: RobotConstants, *, check_period: bool, fullbody: bool
+) -> None:
     source = scenario.source
     try:
         params = mpc_set(scenario.ismpc, robot)
@@ -182,6 +210,17 @@ def _check_gait(scenario: Scenario, robot: RobotConstants, *, check_period: bool
         for i, e in enumerate(scenario.events)
         if e.velocity is not None
     ]
+    envelope = get_fullbody(robot.name).walk_envelope if fullbody else None
+    if envelope is not None:
+        commanded = [(key, vx, vy, omega) for key, vx, vy, omega in references]
+        if scenario.goal_reaching is not None:  # each alone: the loop scales a combination
+            g = scenario.goal_reaching
+            commanded += [
+                ("goal_reaching.v_max", g.v_max, 0.0, 0.0),
+                ("goal_reaching.omega_max", 0.0, 0.0, g.omega_max),
+            ]
+        for key, vx, vy, omega in commanded:
+            _check_envelope(source, key, robot.name, envelope, vx, vy, omega)
     if scenario.goal_reaching is not None:
         g = scenario.goal_reaching
         references.append(("goal_reaching.v_max", g.v_max, 0.0, g.omega_max))
@@ -244,7 +283,7 @@ def validate_scenario(scenario: Scenario) -> Scenario:
                 f"expected {body_period} s, got {section.control_period} s",
             )
     if _uses_ismpc(scenario):  # the full body's IS-MPC runs at the body's period (above)
-        _check_gait(scenario, robot, check_period=not fullbody)
+        _check_gait(scenario, robot, check_period=not fullbody, fullbody=fullbody)
     _check_steps(scenario, robot)
     return scenario
 
