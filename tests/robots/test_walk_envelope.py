@@ -85,3 +85,19 @@ def test_the_shipped_random_walks_stay_inside_the_envelope(robot: str) -> None:
             loads.append(envelope.load(*walk))
     assert max(loads) <= 1.0 + 1e-12
     assert max(loads) > 0.9  # the draws reach near the boundary, not only the middle
+
+
+@pytest.mark.parametrize("robot", ["nao", "jvrc1"])
+def test_the_shipped_stop_sweep_walks_on_the_envelope_boundary(robot: str) -> None:
+    envelope = get_fullbody(robot).walk_envelope
+    assert envelope is not None
+    campaign = load_campaign(CAMPAIGN_DIR / f"estop_envelope_fullbody_{robot}.toml")
+    episodes = expand(campaign)
+    assert len(episodes) == 96
+    walks = set()
+    for episode in episodes:
+        params = episode.params
+        walk = tuple(params[f"commands.0.{axis}"] for axis in ("vx", "vy", "omega"))
+        assert envelope.load(*walk) == pytest.approx(1.0, abs=1e-12)
+        walks.add(walk)
+    assert len(walks) == 8

@@ -156,6 +156,12 @@ NOTHING_SEEN = 10.0
 _SEPARATION_MONITORED = frozenset({RobotState.LOCOMOTION, RobotState.MANIPULATION})
 """The states in which the protective separation can stop the robot (it moves)."""
 
+_CLOSING_SPEED = 0.05
+"""m/s: a person closing in on the walking robot faster than this (perceived velocity towards
+the robot) has the whole walking reference scaled; slower (standing, walking away), only the
+robot's motion towards them (:meth:`FrameworkLoop._scaled_towards_nearest`). Half the
+slowest walker of the shipped sweeps (0.1 m/s); perception reports a standing person at 0."""
+
 HAZARD_RADIUS = 0.25
 """The safe fall takes each perceived object as a disc of this radius (m, a person's footprint)
 just behind its closest point, as seen from the robot."""
@@ -783,6 +789,42 @@ class FrameworkLoop:
         self.stats.walks += 1
         self.stats.walk_generators.append(self._walk)
 
+    def _scaled_towards_nearest(
+        self, reference: VelocityReference, factor: float, heading: float
+    ) -> VelocityReference:
+        """Velocity scaling (sec. 6.3) of the walk. While the nearest moving object (the one
+        the scale factor was computed from) closes in on the robot faster than
+        :data:`_CLOSING_SPEED`, or when it is not located, the whole reference is scaled (the
+        thesis's law). Otherwise (a person standing, or walking away) only the component of
+        (v_x, v_y) towards it, when the robot approaches it, is scaled; the passing and
+        receding components and omega are not, as ISO/TS 15066's protective separation
+        counts the robot's speed in the direction of the person. So a robot detouring around
+        a person who stands in its way walks on at its speed instead of creeping towards an
+        E1 stop that nothing would release (docs/chapter6.md). ``heading``: the feet's yaw in
+        the plan frame (rad)."""
+        if factor >= 1.0:
+            return reference
+        nearest = None
+        for o in self._objects:
+            if not o.static and (nearest is None or o.distance < nearest.distance):
+                nearest = o
+        if nearest is None:
+            return reference.scaled(factor)
+        com = self.robot.world_com
+        dx, dy = nearest.position[0] - com[0], nearest.position[1] - com[1]
+        norm = math.hypot(dx, dy)
+        closing = -(nearest.velocity[0] * dx + nearest.velocity[1] * dy) / norm if norm else 0.0
+        if not norm > 0.0 or closing > _CLOSING_SPEED:
+            return reference.scaled(factor)
+        yaw = heading + self.robot.plan_frame.yaw  # the robot frame in the world
+        c, s = math.cos(yaw), math.sin(yaw)
+        bx, by = (c * dx + s * dy) / norm, (c * dy - s * dx) / norm  # robot frame, unit
+        approach = reference.vx * bx + reference.vy * by
+        if approach <= 0.0:
+            return reference
+        cut = (1.0 - factor) * approach
+        return VelocityReference(reference.vx - cut * bx, reference.vy - cut * by, reference.omega)
+
     def _within_envelope(self, t: float, reference: VelocityReference) -> VelocityReference:
         """``reference`` scaled into ``WalkingSettings.walk_envelope`` (its direction kept)
         when it lies outside; warns once per walk."""
@@ -796,7 +838,7 @@ class FrameworkLoop:
         if not self._envelope_warned:
             self._envelope_warned = True
             _log.warning(
-                "t = %.2f s: reference (%.3g m/s, %.3g m/s, %.3g rad/s) is %.2f times the "
+                "t = %.2f s: reference (%.3g m/s, %.3g m/s, %.3g rad/s) is %.3g times the "
                 "body's walking envelope (%s): scaled into it",
                 t, reference.vx, reference.vy, reference.omega, 1.0 / factor,
                 envelope.describe(),
@@ -871,7 +913,7 @@ class FrameworkLoop:
         if must_stop:
             walk.request_stop(t)
             reference = self._zero
-        reference = reference.scaled(out.scale_factor)
+        reference = self._scaled_towards_nearest(reference, out.scale_factor, heading)
         hold = self._heading_hold
         if (
             hold is not None
