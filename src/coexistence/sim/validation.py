@@ -212,7 +212,7 @@ def _check_gait(
     ]
     envelope = get_fullbody(robot.name).walk_envelope if fullbody else None
     if envelope is not None:
-        commanded = [(key, vx, vy, omega) for key, vx, vy, omega in references]
+        commanded = list(references)
         if scenario.goal_reaching is not None:  # each alone: the loop scales a combination
             g = scenario.goal_reaching
             commanded += [
