@@ -693,12 +693,17 @@ class FrameworkLoop:
         return r_fall, self._unsupported_filter.update(fall_risk(alone, params), self.dt)
 
     def _hazards(self, objects: tuple[UnexpectedObject, ...]) -> FloatArray:
-        """Centres (n, 2) (m, world) of the perceived objects' discs of :data:`HAZARD_RADIUS`
-        touching their closest points from behind."""
+        """Centres (n, 2) (m, world) of the perceived objects' discs of :data:`HAZARD_RADIUS`:
+        a person's is their centre, which perception reports as their position
+        (``sim/perception.py``); an inanimate object's touches its closest point from
+        behind."""
         robot = self.robot.world_com[:2]
         out = []
         for o in objects:
             p = np.array(o.position[:2], dtype=float)
+            if not o.static:
+                out.append(p)
+                continue
             d = p - robot
             n = float(np.linalg.norm(d))
             out.append(p + HAZARD_RADIUS * d / n if n > 1e-9 else p)
