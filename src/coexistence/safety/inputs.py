@@ -70,7 +70,9 @@ class UnexpectedObject:
 
     Attributes:
         distance: minimum distance to the robot, m.
-        position: (x, y, z) of its closest point, m, world frame.
+        position: (x, y, z), m, world frame: the closest point of an inanimate (``static``)
+            object, the centre of a person (what ``sim/perception.py`` reports; the loop
+            puts a person's hazard disc about it).
         velocity: (vx, vy, vz), m/s, world frame.
         static: perception knows the object is inanimate and cannot move (an obstacle, not a
             person). Velocity/force scaling ignores it (the scaling area of Fig. 4.4 is for an
