@@ -138,6 +138,7 @@ from coexistence.safety import (
     SupervisorOutput,
     TaskKind,
     UnexpectedObject,
+    nearest_moving,
 )
 from coexistence.world.frames import PlanFrame, mean_angle
 from coexistence.world.motion import Track
@@ -797,8 +798,9 @@ class FrameworkLoop:
     def _scaled_towards_nearest(
         self, reference: VelocityReference, factor: float, heading: float
     ) -> VelocityReference:
-        """Velocity scaling (sec. 6.3) of the walk. While the nearest moving object (the one
-        the scale factor was computed from) closes in on the robot faster than
+        """Velocity scaling (sec. 6.3) of the walk. While the nearest moving object
+        (:func:`~coexistence.safety.nearest_moving`, the one the scale factor is computed from
+        unless ``scale_static_objects``) closes in on the robot faster than
         :data:`_CLOSING_SPEED`, or when it is not located, the whole reference is scaled (the
         thesis's law). Otherwise (a person standing, or walking away) only the component of
         (v_x, v_y) towards it, when the robot approaches it, is scaled; the passing and
@@ -809,10 +811,7 @@ class FrameworkLoop:
         the plan frame (rad)."""
         if factor >= 1.0:
             return reference
-        nearest = None
-        for o in self._objects:
-            if not o.static and (nearest is None or o.distance < nearest.distance):
-                nearest = o
+        nearest = nearest_moving(self._objects)
         if nearest is None:
             return reference.scaled(factor)
         com = self.robot.world_com

@@ -25,6 +25,7 @@ from coexistence.safety.inputs import (
     SafetyInputs,
     TaskKind,
     UnexpectedObject,
+    nearest_moving,
 )
 from coexistence.safety.requests import (
     AddContactRequest,
@@ -128,6 +129,7 @@ __all__ = [
     "TimelineSample",
     "UnexpectedObject",
     "is_allowed",
+    "nearest_moving",
     "protective_separation_distance",
     "run_script",
     "scale_factor",

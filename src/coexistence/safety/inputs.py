@@ -11,6 +11,7 @@ Units: distances in m, speeds in m/s, times in s (one monotonic clock), ``r_fall
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
 from enum import Enum
 
@@ -184,3 +185,13 @@ class SafetyInputs:
 
 def _distance_of(obj: UnexpectedObject) -> float:
     return obj.distance
+
+
+def nearest_moving(objects: Iterable[UnexpectedObject]) -> UnexpectedObject | None:
+    """The object of ``objects`` not marked ``static`` with the smallest distance (the first
+    of equals), or None: the one velocity/force scaling reads (sec. 6.3, Fig. 4.4)."""
+    nearest = None
+    for o in objects:
+        if not o.static and (nearest is None or o.distance < nearest.distance):
+            nearest = o
+    return nearest

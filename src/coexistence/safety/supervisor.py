@@ -59,7 +59,13 @@ from coexistence.errors import ParameterError
 from coexistence.safety.config import SupervisorConfig
 from coexistence.safety.events import Cause, EventKind, SupervisorEvent
 from coexistence.safety.input_monitor import InputFault, InputMonitor, sanitized
-from coexistence.safety.inputs import KinematicChain, SafetyInputs, TaskKind, UnexpectedObject
+from coexistence.safety.inputs import (
+    KinematicChain,
+    SafetyInputs,
+    TaskKind,
+    UnexpectedObject,
+    nearest_moving,
+)
 from coexistence.safety.requests import (
     AddContactRequest,
     EvasionRequest,
@@ -102,10 +108,8 @@ def _moving_distance(objects: tuple[UnexpectedObject, ...], d_uo: float) -> floa
     Never below d_uo. Sanitized inputs: a faulty object list is already ``()``."""
     if not objects:
         return d_uo
-    nearest = math.inf
-    for o in objects:
-        if not o.static and o.distance < nearest:
-            nearest = o.distance
+    moving = nearest_moving(objects)
+    nearest = math.inf if moving is None else moving.distance
     return nearest if nearest > d_uo else d_uo
 
 
