@@ -17,7 +17,9 @@ Every control period :meth:`FrameworkLoop.tick`
      tick while the robot stands with a person tracked, ahead of any choice;
    - a walking task (goal or reference velocity) in locomotion runs the IS-MPC inside an
      :class:`~coexistence.behaviors.emergency_stop.EmergencyStop`: references from the
-     goal-reaching law (:mod:`.goal`) or the task, multiplied by the supervisor's
+     goal-reaching law (:mod:`.goal`, aimed along the route around the people standing in
+     the way, :mod:`.route`, and waiting where one of them blocks the goal) or the task,
+     multiplied by the supervisor's
      velocity-scaling factor (sec. 6.3); footstep adaptation (eq. 5.13/5.14) against the
      unexpected objects of the FootstepAdaptationRequest; a stop request (A4), leaving
      locomotion or reaching the goal stops with the capture point (sec. 5.3), and the robot
@@ -52,7 +54,7 @@ from dataclasses import dataclass, field
 from typing import Literal, Protocol, runtime_checkable
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from coexistence.behaviors.emergency_stop import (
     EmergencyStop,
@@ -102,6 +104,7 @@ from coexistence.framework.goal import (
 )
 from coexistence.framework.head import HeadSettings, HeadStep, HeadTaskGenerator
 from coexistence.framework.manipulation import ContactInputs, ManipulationTaskGenerator
+from coexistence.framework.route import Route, RouteParameters, keep_outs, plan_route
 from coexistence.framework.tracking import ClosestObjectTracker
 from coexistence.gait.footsteps import Footstep, Side
 from coexistence.gait.ismpc import IsMpc, MpcParameters, OrientationCost, SolverChoice
@@ -163,9 +166,22 @@ the robot) has the whole walking reference scaled; slower (standing, walking awa
 robot's motion towards them (:meth:`FrameworkLoop._scaled_towards_nearest`). Half the
 slowest walker of the shipped sweeps (0.1 m/s); perception reports a standing person at 0."""
 
+_REPLAN = 0.02
+"""m: goal reaching's route is planned again once the robot, or a keep-out disc's centre or
+radius, moved this far from where it was when the route was planned."""
+
+_STANDING_SPEED = 0.1
+"""m/s: a tracked person not estimated faster than this (beyond twice the estimate's standard
+deviation) stands. With 1 cm of perception noise at 30 Hz a new track walking at 0.3-1.5 m/s
+is seen moving within 0.03-0.13 s, a standing one never."""
+
+_STILL_SPEED = 0.02
+"""m/s: a CoM slower than this is a robot standing still (the static map's E1 stop)."""
+
 HAZARD_RADIUS = 0.25
-"""The safe fall takes each perceived object as a disc of this radius (m, a person's footprint)
-just behind its closest point, as seen from the robot."""
+"""The safe fall takes each perceived object as a disc of this radius (m, a person's footprint):
+about a person's centre, just behind an inanimate object's closest point as seen from the
+robot (:meth:`FrameworkLoop._hazards`)."""
 
 
 class ContactSensing(Protocol):
@@ -329,6 +345,10 @@ class WalkingSettings:
     measured :class:`~coexistence.robots.fullbody.WalkEnvelope`): the operator's reference and
     goal reaching's are scaled into it (a warning once per walk); None: no limit (the reduced
     model)."""
+    route: RouteParameters | None = field(default_factory=RouteParameters)
+    """Goal reaching's route around the people standing in the way, outside their stop areas,
+    and the wait at a goal one of them blocks (:mod:`coexistence.framework.route`); None: the
+    local law alone (footstep adaptation and the detour)."""
     solver: SolverChoice = SolverChoice.FAST
     """The IS-MPC's solver path (the dense reference is quicker when the obstacle terms change
     every cycle)."""
@@ -409,6 +429,11 @@ class LoopStats:
     walks: int = 0
     stops: list[StopReport] = field(default_factory=list)
     goals_reached: list[float] = field(default_factory=list)
+    goals_blocked: list[float] = field(default_factory=list)
+    """Times (s) the robot stopped at the free point nearest to a goal a standing person
+    blocks, to wait (:mod:`coexistence.framework.route`)."""
+    waiting: bool = False
+    """The robot waits at a blocked goal (now, or at the end of the run)."""
     fall_plan: FallPlan | None = None
     fall_plan_time: float | None = None
     choices: list[tuple[float, EvasionChoice]] = field(default_factory=list)
@@ -493,6 +518,10 @@ class FrameworkLoop:
         )
         self._done_goal: tuple[float, float] | None = None
         self._detour: Detour | None = None  # goal reaching's way around an obstacle
+        # the goal and route of a wait at a blocked goal's nearest free point
+        self._waiting: tuple[tuple[float, float], Route] | None = None
+        # the last route: (goal, its keep-out discs and robot position (n + 1, 3) m, route)
+        self._route_cache: tuple[tuple[float, float], FloatArray, Route | None] | None = None
         self._fall_requested = False  # the IS-MPC's fall condition was raised
         self._objects: tuple[UnexpectedObject, ...] = ()  # the unexpected objects of the tick
         self._evading: EvasionManeuver | None = None  # MPC-based evasion in progress
@@ -580,6 +609,7 @@ class FrameworkLoop:
             task=task,
             operator_release=op.operator_release,
             f_evasion=self._f_evasion,
+            d_uo_rate=self._standing_people_rate(t),
             approach_predicted=self._approach_predicted(t, state),
             objects=objects,
             robot_speed=float(np.linalg.norm(state.com_velocity)),
@@ -761,10 +791,74 @@ class FrameworkLoop:
             and out.state is RobotState.LOCOMOTION
             and Behavior.EVASION not in out.behaviors
             and (
-                (task is TaskKind.WALKING_GOAL and op.goal is not None)
+                (
+                    task is TaskKind.WALKING_GOAL
+                    and op.goal is not None
+                    and not self._still_waiting(op.goal, out.d_stop)
+                )
                 or (task is TaskKind.REFERENCE_VELOCITY and op.velocity is not None)
             )
         )
+
+    def _route(self, goal: tuple[float, float], d_stop: float) -> Route | None:
+        """Goal reaching's route to ``goal`` (m, world) around the people standing in the way
+        (:mod:`.route`); None: nobody to plan around (or routes off, or no route at all: the
+        local law then acts alone)."""
+        assert self.walking is not None
+        params = self.walking.route
+        if params is None:
+            return None
+        com = np.array(self.robot.world_com[:2], dtype=float)
+        discs = keep_outs(self._objects, com, d_stop, params)
+        if not discs:
+            return None
+        # (x, y, radius) per disc, and the robot's position: a route planned within
+        # _REPLAN of both is still good (perception noise moves the centres every sample)
+        layout = np.array([[d.centre[0], d.centre[1], d.radius] for d in discs] + [[*com, 0.0]])
+        cached = self._route_cache
+        if (
+            cached is not None
+            and cached[0] == goal
+            and cached[1].shape == layout.shape
+            and float(np.max(np.abs(cached[1] - layout))) < _REPLAN
+        ):
+            return cached[2]
+        route = plan_route(com, goal, discs, sides=params.sides)
+        self._route_cache = (goal, layout, route)
+        return route
+
+    def _wait(self, t: float, goal: tuple[float, float], route: Route) -> None:
+        """Stop at the free point nearest to a goal a standing person blocks, and wait."""
+        if self._waiting is None or self._waiting[0] != goal:
+            self.stats.goals_blocked.append(t)
+            _log.info(
+                "t = %.2f s: goal (%.2f, %.2f) m blocked by a person standing there: stopped "
+                "%.2f m from it to wait",
+                t, goal[0], goal[1], float(np.hypot(*(route.target - np.asarray(goal)))),
+            )  # fmt: skip
+        self._waiting = (goal, route)
+        self.stats.waiting = True
+
+    def _still_waiting(self, goal: tuple[float, float], d_stop: float) -> bool:
+        """Whether the robot waits at a blocked ``goal``: it does until its route no longer
+        ends blocked, or ends more than twice the goal tolerance from where it waits."""
+        if self._waiting is None:
+            return False
+        waited, where = self._waiting
+        if waited == goal:
+            route = self._route(goal, d_stop)
+            assert self.walking is not None
+            if (
+                route is not None
+                and route.blocked
+                and float(np.hypot(*(route.target - where.target)))
+                <= 2.0 * self.walking.goal.tolerance
+            ):
+                return True
+            _log.info("goal (%.2f, %.2f) m no longer blocked: walking on", goal[0], goal[1])
+        self._waiting = None
+        self.stats.waiting = False
+        return False
 
     def _start_walking(self, t: float) -> None:
         assert self.walking is not None
@@ -888,15 +982,21 @@ class FrameworkLoop:
             if not must_stop:
                 reference = evading.velocity_reference(t)  # (v, omega) of eq. 5.4-5.5
         elif not must_stop and task is TaskKind.WALKING_GOAL and op.goal is not None:
-            if goal_reached(state.com, op.goal, self.walking.goal):
-                self._done_goal = op.goal
-                self.stats.goals_reached.append(t)
+            route = self._route(op.goal, out.d_stop)
+            target = op.goal if route is None else route.target
+            if goal_reached(state.com, target, self.walking.goal):
+                if route is not None and route.blocked:
+                    self._wait(t, op.goal, route)
+                else:
+                    self._done_goal = op.goal
+                    self.stats.goals_reached.append(t)
                 must_stop = True
             else:
+                towards = target if route is None else route.next_point
                 self._detour = (
                     detour_direction(
                         state.com,
-                        op.goal,
+                        towards,
                         hooks.terms,
                         shapes,
                         self._adaptation.parameters.boundary_offset + self.step_width,
@@ -906,9 +1006,15 @@ class FrameworkLoop:
                     if hooks is not None and self._adaptation is not None
                     else None
                 )
-                aim = self._detour.direction if self._detour is not None else None
+                aim = (
+                    self._detour.direction
+                    if self._detour is not None
+                    else None
+                    if route is None
+                    else _bearing(state.com, towards)
+                )
                 reference = self._within_envelope(
-                    t, goal_reference(state.com, heading, op.goal, self.walking.goal, direction=aim)
+                    t, goal_reference(state.com, heading, target, self.walking.goal, direction=aim)
                 )
         elif not must_stop and op.velocity is not None:
             limiter = self._reference_limiter
@@ -1016,7 +1122,7 @@ class FrameworkLoop:
         stop = out.request(StopRequest)
         if stop is None or StopEvent.E1 not in stop.events:
             return
-        still = float(np.linalg.norm(state.com_velocity)) < 0.02
+        still = float(np.linalg.norm(state.com_velocity)) < _STILL_SPEED
         added = self.static_map.update_inanimate(seen, stopped_by_e1=still, d_stop=out.d_stop)
         if self.people is not None:
             added += self.static_map.update(
@@ -1079,6 +1185,22 @@ class FrameworkLoop:
                 )
             return False
         return True
+
+    def _standing_people_rate(self, t: float) -> float | None:
+        """``SafetyInputs.d_uo_rate``: 0 while no tracked person is estimated faster than
+        :data:`_STANDING_SPEED` beyond three standard deviations of the estimate: nothing
+        approaches. Else None (the supervisor differentiates d_uo, the thesis's rule). The
+        finite difference of d_uo over the supervisor's 0.1 s window spreads by about
+        0.14 m/s with 1 cm of perception noise, and d_uo also falls while the robot itself
+        settles at the end of a walk: next to people standing within d_evasion it fired the
+        evasion of an idle robot in 96 of the 120 ``standing_people`` runs, which walked
+        some of them into another person's stop area (docs/evasion.md)."""
+        if self.people is None:
+            return None
+        for e in self.people.estimates(t):
+            if not e.static and math.hypot(*e.velocity) - 3.0 * e.velocity_std >= _STANDING_SPEED:
+                return None
+        return 0.0
 
     def _approach_predicted(self, t: float, state: LipState) -> bool:
         """``SafetyInputs.approach_predicted``, the early trigger (``EvasionSafety.
@@ -1263,3 +1385,9 @@ class FrameworkLoop:
         feet = (last, before) if last.side.value > 0 else (before, last)
         self._standing = StandingGenerator(feet, self.robot.measure().com)
         self._maneuver = None
+
+
+def _bearing(origin: ArrayLike, point: ArrayLike) -> float:
+    """The direction (rad) from ``origin`` to ``point`` (m, (2,) or longer)."""
+    o, p = np.asarray(origin, dtype=float), np.asarray(point, dtype=float)
+    return math.atan2(p[1] - o[1], p[0] - o[0])

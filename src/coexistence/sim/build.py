@@ -49,6 +49,7 @@ from coexistence.framework.loop import (
     Supervisor,
     WalkingSettings,
 )
+from coexistence.framework.route import RouteParameters
 from coexistence.gait.footsteps import Footstep, Side, plan_along_poses, straight_walk_poses
 from coexistence.gait.ismpc import MpcParameters, SolverChoice
 from coexistence.gait.lipm import LipState
@@ -366,7 +367,10 @@ def walking_settings(scenario: Scenario, robot: RobotConstants) -> WalkingSettin
         if stop is not None
         else EmergencyStopParameters()
     )
-    return WalkingSettings(mpc=params, goal=goal, adaptation=adaptation, stop=tolerances)
+    route = RouteParameters(margin=g.route_margin) if g.route else None
+    return WalkingSettings(
+        mpc=params, goal=goal, adaptation=adaptation, stop=tolerances, route=route
+    )
 
 
 class ScriptedOperator:

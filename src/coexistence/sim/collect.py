@@ -44,6 +44,7 @@ from coexistence.safety import (
     StopEvent,
     StopRequest,
     SupervisorEvent,
+    TaskKind,
     Thresholds,
     Timeline,
     TimelineSample,
@@ -209,6 +210,13 @@ class SupervisionMetrics:
     walks: int
     min_scale_factor: float
     goals_reached_s: list[float]
+    goals_blocked_s: list[float]
+    """When the robot stopped to wait near a goal a standing person blocks (s)."""
+    goal_waiting: bool
+    """The run ends with the robot waiting at a blocked goal."""
+    goal_missed: bool
+    """The run ends with a goal task neither reached nor waited for (the robot still on its
+    way, or stopped short of it): a navigation failure that no person explains."""
     stops: list[dict[str, object]]
     fell: bool
     fall_time_s: float | None
@@ -254,6 +262,9 @@ def supervision_metrics(
         walks=stats.walks,
         min_scale_factor=float(min(k.supervisor.scale_factor for k in ticks)),
         goals_reached_s=stats.goals_reached,
+        goals_blocked_s=stats.goals_blocked,
+        goal_waiting=stats.waiting,
+        goal_missed=ticks[-1].task is TaskKind.WALKING_GOAL and not stats.waiting,
         stops=[stop_json(r) for r in stats.stops],
         fell=fall_time is not None,
         fall_time_s=fall_time,

@@ -265,16 +265,22 @@ class FootstepAdaptationSection:
 
 @dataclass(frozen=True)
 class GoalSection:
-    """``[goal_reaching]``: the goal-reaching law (:mod:`coexistence.framework.goal`)."""
+    """``[goal_reaching]``: the goal-reaching law (:mod:`coexistence.framework.goal`);
+    ``route = false`` turns off the route around the people standing in the way (and the wait
+    at a goal one of them blocks, :mod:`coexistence.framework.route`), which passes them
+    ``route_margin`` (m) outside their stop areas."""
 
     v_max: float = 0.1
     k_omega: float = 0.6
     omega_max: float = 0.3
     slow_distance: float = 0.3
     tolerance: float = 0.08
+    route: bool = True
+    route_margin: float = 0.1
 
     def __post_init__(self) -> None:
-        for key in ("v_max", "k_omega", "omega_max", "slow_distance", "tolerance"):
+        keys = ("v_max", "k_omega", "omega_max", "slow_distance", "tolerance", "route_margin")
+        for key in keys:
             _expect(key, getattr(self, key) > 0.0, "a number > 0", getattr(self, key))
 
 

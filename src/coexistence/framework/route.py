@@ -1,0 +1,223 @@
+"""Goal reaching's route around people standing in the way (issue #15, docs/evasion.md).
+
+A person standing still between the robot and its goal must be passed outside their stop
+area, where d_uo > d_stop (sec. 4.2): a centre distance above the robot's and the person's
+radii plus d_stop. A local law (footstep adaptation's tangent theta_avo, eq. 5.13, and goal
+reaching's detour) passes them along the edge of that area, where the CoM's sideways sway
+starts and releases E1 in turn, and walks into the gap of a pair it cannot pass. So the route
+is planned over the whole area instead: each standing person is a keep-out disc (the stop
+area plus a margin), and the route is the shortest path from the robot to its goal outside
+every disc, on the visibility graph (Lozano-Perez & Wesley 1979) of the discs' circumscribed
+regular polygons (their edges stay outside the discs), searched with Dijkstra's algorithm.
+
+A goal inside a keep-out disc is *blocked*: the route ends at the free point nearest to it
+(on the boundary of the union of the discs), where the robot stops and waits until the person
+leaves. A robot already inside a disc (it came closer before the person stood still) plans
+with that disc shrunk to its own distance, so that its route leads out or along the disc,
+never deeper in.
+
+All points are (2,) arrays in the world frame (m).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.sparse import csr_array
+from scipy.sparse.csgraph import dijkstra
+
+from coexistence.errors import require_positive
+from coexistence.safety.inputs import UnexpectedObject
+
+FloatArray = NDArray[np.float64]
+
+#: Relative tolerance of the visibility test: a segment may touch a disc's boundary.
+_TOUCH = 1e-9
+
+#: Polygon vertices and substitute goals lie this much (relative) outside their disc.
+_OUTSIDE = 1e-6
+
+
+@dataclass(frozen=True)
+class RouteParameters:
+    """How goal reaching plans around standing people (SI units).
+
+    Attributes:
+        margin: the keep-out disc's radius beyond the stop area (m): the CoM's sideways sway,
+            the perception noise and the footstep adaptation's push, > 0.
+        standing_speed: people whose perceived speed is below this are planned around (m/s);
+            faster ones are left to evasion and velocity scaling, > 0.
+        sides: the vertices of each disc's circumscribed polygon, >= 3.
+    """
+
+    margin: float = 0.1
+    standing_speed: float = 0.1
+    sides: int = 16
+
+    def __post_init__(self) -> None:
+        require_positive("margin", self.margin)
+        require_positive("standing_speed", self.standing_speed)
+        require_positive("sides - 2", self.sides - 2)
+
+
+@dataclass(frozen=True)
+class KeepOut:
+    """A disc the route stays out of: ``centre`` (2,) (m, world), ``radius`` (m)."""
+
+    centre: FloatArray
+    radius: float
+
+
+@dataclass(frozen=True)
+class Route:
+    """A route from the robot to its goal.
+
+    Attributes:
+        waypoints: the corners of the route after the robot's position, the last one being
+            ``target``, shape (n, 2), n >= 1 (m, world).
+        target: the goal, or the free point nearest to it when ``blocked`` (m, world), (2,).
+        blocked: the goal lies inside a keep-out disc.
+    """
+
+    waypoints: FloatArray
+    target: FloatArray
+    blocked: bool
+
+    @property
+    def next_point(self) -> FloatArray:
+        """The first corner the robot walks to (m, world), (2,)."""
+        return self.waypoints[0]
+
+
+def keep_outs(
+    objects: Sequence[UnexpectedObject],
+    robot: ArrayLike,
+    d_stop: float,
+    params: RouteParameters,
+) -> tuple[KeepOut, ...]:
+    """The keep-out discs of the people (objects perception does not mark ``static``) whose
+    speed is below ``standing_speed``, seen from the robot's CoM ``robot`` (m, world): about
+    the centre perception reports, of radius the robot's and the person's radii (the centre
+    distance less d_uo) plus ``d_stop`` plus ``margin`` (m)."""
+    p = np.asarray(robot, dtype=float)[:2]
+    discs = []
+    for o in objects:
+        if o.static or math.hypot(o.velocity[0], o.velocity[1]) >= params.standing_speed:
+            continue
+        centre = np.array(o.position[:2], dtype=float)
+        radii = max(0.0, math.hypot(*(centre - p)) - o.distance)
+        discs.append(KeepOut(centre, radii + d_stop + params.margin))
+    return tuple(discs)
+
+
+def plan_route(
+    start: ArrayLike, goal: ArrayLike, discs: Sequence[KeepOut], *, sides: int = 16
+) -> Route | None:
+    """The shortest route from ``start`` to ``goal`` (m, world) outside ``discs`` (see the
+    module docstring). A goal inside a disc, or enclosed where no route reaches it, is
+    blocked: the route ends at the reachable free point nearest to it (a projection of the
+    goal on a disc holding it, a crossing of two such discs' circles, or else a polygon
+    corner); None when no point is reachable at all (the robot enclosed)."""
+    p = np.asarray(start, dtype=float)[:2]
+    g = np.asarray(goal, dtype=float)[:2]
+    if not discs:
+        return Route(g[None, :].copy(), g.copy(), blocked=False)
+    centres = np.array([d.centre for d in discs], dtype=float)
+    radii = np.array([d.radius for d in discs], dtype=float)
+    radii = np.minimum(radii, np.hypot(*(centres - p).T) * (1.0 - 1e-3))
+    targets = _free_points(g, p, centres, radii)
+    angles = 2.0 * math.pi * np.arange(sides) / sides
+    unit = np.stack([np.cos(angles), np.sin(angles)], axis=1)
+    scale = (1.0 + _OUTSIDE) / math.cos(math.pi / sides)
+    corners = (centres[:, None, :] + scale * radii[:, None, None] * unit[None]).reshape(-1, 2)
+    corners = corners[_outside(corners, centres, radii)]
+    nodes = np.vstack([p[None], targets, corners])
+    cost = _visibility(nodes, centres, radii)
+    graph = csr_array(np.where(np.isfinite(cost), cost, 0.0))
+    distance, previous = dijkstra(graph, indices=0, return_predecessors=True)
+    reachable = np.flatnonzero(np.isfinite(distance[1:])) + 1
+    if not len(reachable):
+        return None
+    # the first reachable of the targets (ordered nearest to the goal first), else a corner
+    in_targets = reachable[reachable <= len(targets)]
+    if len(in_targets):
+        end = int(in_targets[0])
+    else:
+        end = int(reachable[np.argmin(np.hypot(*(nodes[reachable] - g).T))])
+    path = [end]
+    while path[-1] != 0:
+        path.append(int(previous[path[-1]]))
+    target = nodes[end]
+    blocked = bool(np.hypot(*(target - g)) > 0.0)
+    return Route(nodes[path[-2::-1]], target.copy(), blocked)
+
+
+def _outside(points: FloatArray, centres: FloatArray, radii: FloatArray) -> NDArray[np.bool_]:
+    """Which ``points`` (n, 2) lie outside (or on) every disc."""
+    d = np.hypot(*(points[:, None, :] - centres[None]).transpose(2, 0, 1))
+    return np.all(d >= radii[None] * (1.0 - _TOUCH), axis=1)
+
+
+def _free_points(
+    goal: FloatArray, start: FloatArray, centres: FloatArray, radii: FloatArray
+) -> FloatArray:
+    """The candidate ends of the route (m, 2), nearest to the goal first: the goal itself
+    when it is outside every disc; else the points outside all of them among the goal's
+    radial projections on the discs holding it and the crossings of those discs' circles
+    (the nearest point of the union's boundary is one of them)."""
+    if _outside(goal[None], centres, radii)[0]:
+        return goal[None].copy()
+    holding = np.flatnonzero(np.hypot(*(goal - centres).T) < radii)
+    candidates = []
+    for i in holding:
+        away = goal - centres[i]
+        norm = math.hypot(*away)
+        if norm == 0.0:  # the goal at the person's centre: step out towards the robot
+            away, norm = start - centres[i], max(math.hypot(*(start - centres[i])), 1e-12)
+        candidates.append(centres[i] + radii[i] * (1.0 + _OUTSIDE) * away / norm)
+    for a, i in enumerate(holding):
+        for j in holding[a + 1 :]:
+            candidates += _crossings(centres[i], radii[i], centres[j], radii[j])
+    points = np.array(candidates).reshape(-1, 2)
+    points = points[_outside(points, centres, radii)]
+    return points[np.argsort(np.hypot(*(points - goal).T), kind="stable")]
+
+
+def _crossings(c1: FloatArray, r1: float, c2: FloatArray, r2: float) -> list[FloatArray]:
+    """The crossing points of two circles, pushed out of both by :data:`_OUTSIDE`."""
+    r1, r2 = r1 * (1.0 + _OUTSIDE), r2 * (1.0 + _OUTSIDE)
+    d = math.hypot(*(c2 - c1))
+    if d == 0.0 or d > r1 + r2 or d < abs(r1 - r2):
+        return []
+    along = (d * d + r1 * r1 - r2 * r2) / (2.0 * d)
+    across = math.sqrt(max(0.0, r1 * r1 - along * along))
+    u = (c2 - c1) / d
+    n = np.array([-u[1], u[0]])
+    base = c1 + along * u
+    return [base + across * n, base - across * n]
+
+
+def _visibility(nodes: FloatArray, centres: FloatArray, radii: FloatArray) -> FloatArray:
+    """Edge lengths (n, n) (m) between nodes whose segment stays outside every disc, inf
+    where it enters one."""
+    n = len(nodes)
+    i, j = np.triu_indices(n, k=1)
+    a, b = nodes[i], nodes[j]
+    ab = b - a
+    length2 = np.einsum("pk,pk->p", ab, ab)
+    ac = centres[None] - a[:, None, :]
+    u = np.clip(np.einsum("pkd,pd->pk", ac, ab) / np.maximum(length2, 1e-18)[:, None], 0.0, 1.0)
+    closest = a[:, None, :] + u[..., None] * ab[:, None, :]
+    gap = np.hypot(*(closest - centres[None]).transpose(2, 0, 1))
+    clear = np.all(gap >= radii[None] * (1.0 - _TOUCH), axis=1)
+    cost = np.full((n, n), np.inf)
+    cost[i[clear], j[clear]] = np.sqrt(length2[clear])
+    cost[j[clear], i[clear]] = np.sqrt(length2[clear])
+    return cost
+
+
+__all__ = ["KeepOut", "Route", "RouteParameters", "keep_outs", "plan_route"]
