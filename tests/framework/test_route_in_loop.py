@@ -14,16 +14,7 @@ import pytest
 from coexistence.sim.runner import run_scenario
 from coexistence.sim.scenario import parse_scenario
 
-D_STOP = 0.2
-SCENARIO: dict[str, Any] = {
-    "scenario": {"name": "standing_person_route", "robot": "nao", "duration": 45.0},
-    "thresholds": {"d_stop": D_STOP, "d_evasion": 1.0, "d_footstep": 1.0, "d_track": 2.5},
-    "goal_reaching": {"v_max": 0.1},
-    "perception": {"rate": 30.0, "noise_std": 0.01, "robot_radius": 0.15, "seed": 0},
-    "events": [{"time": 0.5, "task": "walking_goal", "goal": [3.0, 0.0]}],
-    "humans": [{"name": "p0", "radius": 0.25, "motion": "line", "start": [1.5, 0.05],
-                "velocity": [0.0, 0.0]}],
-}  # fmt: skip
+from .standing_person import D_STOP, SCENARIO
 
 
 def _run(scenario: dict[str, Any]) -> dict[str, Any]:

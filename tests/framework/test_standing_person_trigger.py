@@ -1,10 +1,11 @@
 """The thesis's evasion trigger (idle, d_stop < d_uo < d_evasion, d_uo_rate < 0) next to a
 person who stands still within d_evasion of an idle robot, with 1 cm of perception noise: the
 finite difference of d_uo over 0.1 s spreads by about 0.14 m/s, so it fired evasions at noise
-(the ``standing_people`` campaign: 7 of 120 runs, 3 of them walking the robot into the other
-person's stop area). The loop now tells the supervisor that nothing approaches while the
-robot stands still and every tracked person is estimated standing; a person who starts
-walking at the robot still triggers the evasion."""
+(the ``standing_people`` campaign: 96 of 120 runs after the robot reached its goal, some of
+them walking it into another person's stop area). The loop now gives the supervisor the rate
+at which the tracked nearest person's own motion closes in (least squares over 1 s, less
+three standard deviations); a person who starts walking at the robot still triggers the
+evasion."""
 
 from __future__ import annotations
 
@@ -46,22 +47,23 @@ def _spurious(seeds: range) -> int:
 
 def test_an_idle_robot_next_to_a_standing_person_does_not_evade() -> None:
     assert _evasion_starts(SCENARIO) == []  # 20 s
-    # at most a start-up outlier: 1 of 40 seeds fires in the first 0.2 s, while the new
-    # track's velocity rests on 4 or 5 samples
-    assert _spurious(range(10)) <= 1
+    assert _spurious(range(10)) == 0  # and 0 of 40 seeds when this was written
 
 
 def test_without_the_estimate_the_noise_fires_the_evasion(monkeypatch) -> None:
-    monkeypatch.setattr(FrameworkLoop, "_standing_people_rate", lambda self, t: None)
+    monkeypatch.setattr(FrameworkLoop, "_tracked_d_uo_rate", lambda self, t: None)
     assert _spurious(range(5)) == 5  # 20 of 20 seeds
 
 
-@pytest.mark.parametrize("speed", [0.3, 1.0])
-def test_a_person_who_starts_walking_at_the_robot_still_triggers_it(speed: float) -> None:
+@pytest.mark.parametrize(("speed", "within"), [(0.1, 1.0), (0.3, 0.4), (1.0, 0.3)])
+def test_a_person_who_starts_walking_at_the_robot_still_triggers_it(
+    speed: float, within: float
+) -> None:
+    """The least-squares slope over 1 s shows a walker of v within about 0.6 s at 0.1 m/s."""
     scenario = copy.deepcopy(SCENARIO)
     scenario["humans"][0].update(velocity=[-speed, 0.0], start_time=10.0)
     starts = _evasion_starts(scenario)
-    assert starts and 10.0 < starts[0] < 10.4
+    assert starts and 10.0 < starts[0] < 10.0 + within
 
 
 def test_a_robot_that_walked_to_a_goal_next_to_a_standing_person_does_not_evade() -> None:

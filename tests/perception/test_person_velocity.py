@@ -106,10 +106,47 @@ def test_a_repeated_sample_is_ignored() -> None:
     assert e.observations == 1
 
 
+def test_the_mean_velocity_is_the_least_squares_slope_of_the_last_window() -> None:
+    """Against numpy's polyfit of the noisy positions of the last second, and its standard
+    deviation against the spread of the slope over 200 seeds (0.007 m/s at 30 Hz)."""
+    v = np.array([-0.3, 0.1])
+    slopes = []
+    for seed in range(200):
+        est = PersonVelocityEstimator(VelocityFilterParameters(position_noise=0.01))
+        rng = np.random.default_rng(seed)
+        seen = []
+        for k in range(90):  # 3 s at 30 Hz
+            t = k / 30.0
+            z = np.array([2.0, -0.5]) + t * v + rng.normal(0.0, 0.01, 2)
+            seen.append((t, z))
+            est.update(t, np.zeros(2), _objects(z[None, :]))
+        (e,) = est.estimates(t)
+        window = [(ti, zi) for ti, zi in seen if t - ti <= 1.0]
+        times = np.array([ti for ti, _ in window])
+        points = np.array([zi for _, zi in window])
+        fit = [np.polyfit(times, points[:, i], 1)[0] for i in range(2)]
+        np.testing.assert_allclose(e.mean_velocity, fit, atol=1e-10)
+        spread = float(np.sum((times - times.mean()) ** 2))
+        assert e.mean_velocity_std == pytest.approx(0.01 / math.sqrt(spread))
+        slopes.append(e.mean_velocity)
+    assert np.std(np.array(slopes), axis=0) == pytest.approx([e.mean_velocity_std] * 2, rel=0.2)
+    assert np.mean(np.array(slopes), axis=0) == pytest.approx(v, abs=3.0 * e.mean_velocity_std)
+
+
+def test_a_new_track_has_no_mean_velocity_before_three_samples() -> None:
+    est = PersonVelocityEstimator(VelocityFilterParameters())
+    for k in range(2):
+        est.update(k / 30.0, np.zeros(2), _objects(np.array([[1.0, 0.0]])))
+    (e,) = est.estimates(1 / 30.0)
+    assert e.mean_velocity_std == math.inf
+    np.testing.assert_array_equal(e.mean_velocity, [0.0, 0.0])
+
+
 @pytest.mark.parametrize(
     "field,value",
-    [("position_noise", 0.0), ("latency", -0.1), ("gate", 0.0), ("track_range", -1.0)],
-)
+    [("position_noise", 0.0), ("latency", -0.1), ("gate", 0.0), ("track_range", -1.0),
+     ("approach_window", 0.0)],
+)  # fmt: skip
 def test_bad_parameters_are_refused(field: str, value: float) -> None:
     with pytest.raises(ParameterError):
         VelocityFilterParameters(**{field: value})

@@ -8,6 +8,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from coexistence.errors import ParameterError
+from coexistence.world.frames import PlanFrame
 from coexistence.world.shapes import (
     Disc,
     Polygon,
@@ -128,3 +129,19 @@ def test_invalid_shapes_are_refused(build) -> None:  # type: ignore[no-untyped-d
 def test_bad_point_shape_is_refused() -> None:
     with pytest.raises(ParameterError, match="points must have shape"):
         Disc((0.0, 0.0), 1.0).distance(np.zeros((3, 3)))
+
+
+@pytest.mark.parametrize("shape", SHAPES, ids=lambda s: type(s).__name__)
+@given(x=coords, y=coords, frame_x=coords, frame_y=coords, yaw=st.floats(-math.pi, math.pi))
+def test_a_moved_shape_keeps_every_distance_and_its_boundary(
+    shape: Shape, x: float, y: float, frame_x: float, frame_y: float, yaw: float
+) -> None:
+    """A world shape in a plan frame: the distance from the moved point to the moved shape is
+    the world distance, and the moved boundary is the boundary of the moved shape."""
+    frame = PlanFrame(frame_x, frame_y, yaw)
+    moved = shape.moved(frame.to_plan)
+    p = np.array([x, y])
+    assert float(moved.distance(frame.to_plan(p))) == pytest.approx(float(shape.distance(p)),
+                                                                      abs=1e-9)  # fmt: skip
+    boundary = frame.to_plan(_boundary(shape)[::50])
+    assert float(np.max(moved.distance(boundary))) < 1e-9  # on (or within) the moved shape

@@ -18,7 +18,9 @@ robot keeps closing on the obstacle (the ``obstacle_layouts`` campaign: no goal 
 the adaptation acts on, the aimed direction passes that obstacle on the side of its tangent
 theta_avo, or on the other side when another obstacle closes that one
 (:func:`detour_direction`): the robot follows the obstacle's boundary, as a bug algorithm
-does, until the goal is in free view.
+does, until the goal is in free view. Around the people standing in the way the loop aims at
+the first corner of a route planned outside their stop areas instead of at the goal
+(:mod:`coexistence.framework.route`).
 """
 
 from __future__ import annotations

@@ -166,14 +166,16 @@ the robot) has the whole walking reference scaled; slower (standing, walking awa
 robot's motion towards them (:meth:`FrameworkLoop._scaled_towards_nearest`). Half the
 slowest walker of the shipped sweeps (0.1 m/s); perception reports a standing person at 0."""
 
+_WORLD = PlanFrame()
+"""The plan frame of a robot whose feet land where they are planned: the world."""
+
 _REPLAN = 0.02
 """m: goal reaching's route is planned again once the robot, or a keep-out disc's centre or
 radius, moved this far from where it was when the route was planned."""
 
-_STANDING_SPEED = 0.1
-"""m/s: a tracked person not estimated faster than this (beyond twice the estimate's standard
-deviation) stands. With 1 cm of perception noise at 30 Hz a new track walking at 0.3-1.5 m/s
-is seen moving within 0.03-0.13 s, a standing one never."""
+_APPROACH_SIGMAS = 3.0
+"""The evasion trigger's approach rate is the tracked closing speed less this many standard
+deviations of its least-squares estimate (:meth:`FrameworkLoop._tracked_d_uo_rate`)."""
 
 _STILL_SPEED = 0.02
 """m/s: a CoM slower than this is a robot standing still (the static map's E1 stop)."""
@@ -609,7 +611,7 @@ class FrameworkLoop:
             task=task,
             operator_release=op.operator_release,
             f_evasion=self._f_evasion,
-            d_uo_rate=self._standing_people_rate(t),
+            d_uo_rate=self._tracked_d_uo_rate(t),
             approach_predicted=self._approach_predicted(t, state),
             objects=objects,
             robot_speed=float(np.linalg.norm(state.com_velocity)),
@@ -967,13 +969,18 @@ class FrameworkLoop:
         costs: tuple[OrientationCost, ...] = ()
         planes: tuple[FootstepHalfPlane, ...] = ()
         request = out.request(FootstepAdaptationRequest)
-        shapes: list[Shape] = list(self.walking.map_obstacles)
-        shapes += self.static_map.shapes
+        world: list[Shape] = list(self.walking.map_obstacles)
+        world += self.static_map.shapes
         if request is not None:
-            shapes += [
+            world += [
                 Disc(np.array(o.position[:2]), self.walking.obstacle_radius)
                 for o in request.obstacles
             ]
+        # the walk is planned in the plan frame (the CoM, the feet, the goal-reaching law):
+        # the world's shapes and points go into it (the identity on the reduced model; the
+        # footstep drift on the full body, 0.12 m after a 3 m walk of crossing_fullbody)
+        frame = self.robot.plan_frame
+        shapes = world if frame == _WORLD else [shape.moved(frame.to_plan) for shape in world]
         hooks = None
         if self._adaptation is not None and shapes:
             hooks = self._adaptation.hooks_for(walk.mpc, t, state.com, heading, shapes)
@@ -983,7 +990,7 @@ class FrameworkLoop:
                 reference = evading.velocity_reference(t)  # (v, omega) of eq. 5.4-5.5
         elif not must_stop and task is TaskKind.WALKING_GOAL and op.goal is not None:
             route = self._route(op.goal, out.d_stop)
-            target = op.goal if route is None else route.target
+            target = frame.to_plan(op.goal if route is None else route.target)
             if goal_reached(state.com, target, self.walking.goal):
                 if route is not None and route.blocked:
                     self._wait(t, op.goal, route)
@@ -992,7 +999,7 @@ class FrameworkLoop:
                     self.stats.goals_reached.append(t)
                 must_stop = True
             else:
-                towards = target if route is None else route.next_point
+                towards = target if route is None else frame.to_plan(route.next_point)
                 self._detour = (
                     detour_direction(
                         state.com,
@@ -1001,18 +1008,16 @@ class FrameworkLoop:
                         shapes,
                         self._adaptation.parameters.boundary_offset + self.step_width,
                         previous=self._detour,
-                        farther=self._farther_objects(state.com),
+                        farther=self._farther_objects(frame),
                     )
                     if hooks is not None and self._adaptation is not None
                     else None
                 )
-                aim = (
-                    self._detour.direction
-                    if self._detour is not None
-                    else None
-                    if route is None
-                    else _bearing(state.com, towards)
-                )
+                aim = None  # the goal's bearing
+                if self._detour is not None:
+                    aim = self._detour.direction
+                elif route is not None:
+                    aim = _bearing(state.com, towards)
                 reference = self._within_envelope(
                     t, goal_reference(state.com, heading, target, self.walking.goal, direction=aim)
                 )
@@ -1051,15 +1056,17 @@ class FrameworkLoop:
         self._last_walk_output = output
         return output, reference
 
-    def _farther_objects(self, com: FloatArray) -> tuple[Shape, ...]:
+    def _farther_objects(self, frame: PlanFrame) -> tuple[Shape, ...]:
         """The unexpected objects perceived beyond footstep adaptation's range (discs of
-        ``obstacle_radius`` at their closest points): goal reaching's detour avoids the gaps
-        they close (:func:`~coexistence.framework.goal.detour_direction`)."""
+        ``obstacle_radius`` at their closest points, in the plan ``frame``): goal reaching's
+        detour avoids the gaps they close
+        (:func:`~coexistence.framework.goal.detour_direction`)."""
         assert self.walking is not None and self._adaptation is not None
         reach = self._adaptation.parameters.activation_distance
         radius = self.walking.obstacle_radius
+        com = self.robot.world_com
         return tuple(
-            Disc(np.array(o.position[:2]), radius)
+            Disc(frame.to_plan(np.array(o.position[:2], dtype=float)), radius)
             for o in self._objects
             if math.hypot(o.position[0] - com[0], o.position[1] - com[1]) > reach
         )
@@ -1186,21 +1193,36 @@ class FrameworkLoop:
             return False
         return True
 
-    def _standing_people_rate(self, t: float) -> float | None:
-        """``SafetyInputs.d_uo_rate``: 0 while no tracked person is estimated faster than
-        :data:`_STANDING_SPEED` beyond three standard deviations of the estimate: nothing
-        approaches. Else None (the supervisor differentiates d_uo, the thesis's rule). The
-        finite difference of d_uo over the supervisor's 0.1 s window spreads by about
+    def _tracked_d_uo_rate(self, t: float) -> float | None:
+        """``SafetyInputs.d_uo_rate`` from the tracks (None without tracking or with nothing
+        tracked: the supervisor differentiates d_uo, the thesis's rule): for the tracked
+        object nearest the robot (the one d_uo measures), the rate its own motion gives d_uo,
+        -(v_mean . u) with v_mean its least-squares velocity over the last second and u the
+        unit vector from it to the robot, moved :data:`_APPROACH_SIGMAS` standard deviations
+        towards 0 (0 before 3 samples): an approach the samples show, not noise, and not the
+        robot's own motion. The supervisor's 0.1 s finite difference of d_uo spreads by about
         0.14 m/s with 1 cm of perception noise, and d_uo also falls while the robot itself
         settles at the end of a walk: next to people standing within d_evasion it fired the
-        evasion of an idle robot in 96 of the 120 ``standing_people`` runs, which walked
-        some of them into another person's stop area (docs/evasion.md)."""
+        evasion of an idle robot in 96 of the 120 ``standing_people`` runs, which walked some
+        of them into another person's stop area (docs/evasion.md)."""
         if self.people is None:
             return None
+        xy = np.asarray(self.robot.world_com[:2], dtype=float)
+        nearest, clearance = None, math.inf
         for e in self.people.estimates(t):
-            if not e.static and math.hypot(*e.velocity) - 3.0 * e.velocity_std >= _STANDING_SPEED:
-                return None
-        return 0.0
+            gap = math.hypot(*(e.position - xy)) - e.contact_radius
+            if gap < clearance:
+                nearest, clearance = e, gap
+        if nearest is None:
+            return None
+        away = xy - nearest.position
+        norm = math.hypot(*away)
+        sigma = nearest.mean_velocity_std
+        if not (norm > 0.0 and math.isfinite(sigma)):
+            return 0.0
+        closing = float(nearest.mean_velocity @ away) / norm
+        shown = max(abs(closing) - _APPROACH_SIGMAS * sigma, 0.0)
+        return -math.copysign(shown, closing)
 
     def _approach_predicted(self, t: float, state: LipState) -> bool:
         """``SafetyInputs.approach_predicted``, the early trigger (``EvasionSafety.

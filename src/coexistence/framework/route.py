@@ -8,7 +8,10 @@ starts and releases E1 in turn, and walks into the gap of a pair it cannot pass.
 is planned over the whole area instead: each standing person is a keep-out disc (the stop
 area plus a margin), and the route is the shortest path from the robot to its goal outside
 every disc, on the visibility graph (Lozano-Perez & Wesley 1979) of the discs' circumscribed
-regular polygons (their edges stay outside the discs), searched with Dijkstra's algorithm.
+regular polygons (their edges stay outside the discs) and of a node in front of each candidate
+end of the route, searched with Dijkstra's algorithm. A gap narrower than about a twentieth
+of a disc's radius between two discs may be missed (no corner sees into it): the discs hold
+the robot's margin already.
 
 A goal inside a keep-out disc is *blocked*: the route ends at the free point nearest to it
 (on the boundary of the union of the discs), where the robot stops and waits until the person
@@ -120,8 +123,8 @@ def plan_route(
     """The shortest route from ``start`` to ``goal`` (m, world) outside ``discs`` (see the
     module docstring). A goal inside a disc, or enclosed where no route reaches it, is
     blocked: the route ends at the reachable free point nearest to it (a projection of the
-    goal on a disc holding it, a crossing of two such discs' circles, or else a polygon
-    corner); None when no point is reachable at all (the robot enclosed)."""
+    goal on a disc holding it, a crossing of such a disc's circle with another, or else a
+    polygon corner); None when no point is reachable at all (the robot enclosed)."""
     p = np.asarray(start, dtype=float)[:2]
     g = np.asarray(goal, dtype=float)[:2]
     if not discs:
@@ -134,6 +137,7 @@ def plan_route(
     unit = np.stack([np.cos(angles), np.sin(angles)], axis=1)
     scale = (1.0 + _OUTSIDE) / math.cos(math.pi / sides)
     corners = (centres[:, None, :] + scale * radii[:, None, None] * unit[None]).reshape(-1, 2)
+    corners = np.vstack([corners, _approaches(targets, centres, radii)])
     corners = corners[_outside(corners, centres, radii)]
     nodes = np.vstack([p[None], targets, corners])
     cost = _visibility(nodes, centres, radii)
@@ -168,7 +172,7 @@ def _free_points(
     """The candidate ends of the route (m, 2), nearest to the goal first: the goal itself
     when it is outside every disc; else the points outside all of them among the goal's
     radial projections on the discs holding it and the crossings of those discs' circles
-    (the nearest point of the union's boundary is one of them)."""
+    with every other circle (the nearest point of the union's boundary is one of them)."""
     if _outside(goal[None], centres, radii)[0]:
         return goal[None].copy()
     holding = np.flatnonzero(np.hypot(*(goal - centres).T) < radii)
@@ -179,12 +183,31 @@ def _free_points(
         if norm == 0.0:  # the goal at the person's centre: step out towards the robot
             away, norm = start - centres[i], max(math.hypot(*(start - centres[i])), 1e-12)
         candidates.append(centres[i] + radii[i] * (1.0 + _OUTSIDE) * away / norm)
-    for a, i in enumerate(holding):
-        for j in holding[a + 1 :]:
-            candidates += _crossings(centres[i], radii[i], centres[j], radii[j])
+    for i in holding:
+        for j in range(len(centres)):
+            if j != i and not (j in holding and j < i):  # each pair once
+                candidates += _crossings(centres[i], radii[i], centres[j], radii[j])
     points = np.array(candidates).reshape(-1, 2)
     points = points[_outside(points, centres, radii)]
     return points[np.argsort(np.hypot(*(points - goal).T), kind="stable")]
+
+
+def _approaches(targets: FloatArray, centres: FloatArray, radii: FloatArray) -> FloatArray:
+    """A node in front of each target on a disc's boundary (m, (n, 2)): 0.1 of the smallest
+    radius out along the sum of the outward normals of the circles through it. A crossing of
+    two circles is a corner of the free region that the polygon corners may not see (their
+    chords dip into the discs), this node does."""
+    if not len(targets):
+        return targets
+    offset = targets[:, None, :] - centres[None]  # (n, k, 2)
+    distance = np.hypot(offset[..., 0], offset[..., 1])
+    on = np.abs(distance - radii[None]) <= 1e-4 * radii[None]
+    normal = np.sum(
+        np.where(on[..., None], offset / np.maximum(distance, 1e-12)[..., None], 0.0), 1
+    )
+    norm = np.hypot(normal[:, 0], normal[:, 1])
+    keep = norm > 1e-9
+    return targets[keep] + 0.1 * float(np.min(radii)) * normal[keep] / norm[keep, None]
 
 
 def _crossings(c1: FloatArray, r1: float, c2: FloatArray, r2: float) -> list[FloatArray]:

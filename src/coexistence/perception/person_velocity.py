@@ -19,11 +19,19 @@ is compensated by the prediction (and its uncertainty grows with it). A track no
 Each track also keeps the *contact radius* of the object (m): centre distance minus the
 reported clearance, i.e. the person's footprint radius plus the robot's (for an obstacle's
 closest point, the robot's alone), the median of its samples.
+
+Besides the filter's velocity (which follows a change of pace within a few samples, at a
+standard deviation of about 0.03 m/s with 1 cm of noise), each track gives the least-squares
+slope of its positions over the last ``approach_window`` s, ``mean_velocity`` (m/s), with
+standard deviation sigma / sqrt(sum (t_i - mean t)^2) per coordinate for white noise of sigma
+(0.007 m/s over 1 s at 25 samples/s): whether a person approaches at all, for the evasion
+trigger (the framework loop's ``d_uo_rate``).
 """
 
 from __future__ import annotations
 
 import math
+from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -51,6 +59,7 @@ class VelocityFilterParameters:
             associated with it, > 0.
         lost_after: a track unseen this long (s) is dropped, > 0.
         track_range: objects with a clearance above this (m) are not tracked (d_track).
+        approach_window: the least-squares velocity's window (s), > 0.
     """
 
     position_noise: float = 0.01
@@ -60,8 +69,10 @@ class VelocityFilterParameters:
     gate: float = 0.5
     lost_after: float = 0.5
     track_range: float = math.inf
+    approach_window: float = 1.0
 
     def __post_init__(self) -> None:
+        require_positive("approach_window (s)", self.approach_window)
         require_positive("position_noise (m)", self.position_noise)
         require_positive("acceleration_noise (m^2/s^3)", self.acceleration_noise)
         require_non_negative("latency (s)", self.latency)
@@ -91,6 +102,10 @@ class PersonEstimate:
             (from its 10th sample on; m/s).
         static: perception marked the track's last object ``static`` (inanimate, e.g. an
             unmapped obstacle: it cannot move).
+        mean_velocity: least-squares velocity over the last ``approach_window`` s of samples
+            (m/s, world), shape (2,); zero with fewer than 3 samples.
+        mean_velocity_std: its standard deviation per coordinate (m/s); inf with fewer than
+            3 samples.
     """
 
     track_id: int
@@ -104,6 +119,8 @@ class PersonEstimate:
     age: float
     max_speed: float = 0.0
     static: bool = False
+    mean_velocity: FloatArray = field(default_factory=lambda: np.zeros(2))
+    mean_velocity_std: float = math.inf
 
     @property
     def speed(self) -> float:
@@ -127,9 +144,39 @@ class _Track:
     max_speed: float = 0.0
     contact_radius: float = math.nan  # median of radii, kept with them
     static: bool = False  # the last object associated was marked static
+    # the associated positions (scene time s, x m, y m) of the last approach_window s
+    history: deque[tuple[float, float, float]] = field(default_factory=deque)
+    # their least-squares velocity (m/s) and its standard deviation per coordinate (m/s)
+    mean_velocity: FloatArray = field(default_factory=lambda: np.zeros(2))
+    mean_velocity_std: float = math.inf
 
     def __post_init__(self) -> None:
         self.contact_radius = float(np.median(self.radii)) if self.radii else math.nan
+
+
+def _remember(track: _Track, time: float, z: FloatArray, window: float, sigma: float) -> None:
+    """Append an associated position (m, world) at scene ``time`` (s), forget those older
+    than ``window`` s, and fit the track's least-squares velocity (noise ``sigma``, m)."""
+    history = track.history
+    history.append((time, float(z[0]), float(z[1])))
+    while time - history[0][0] > window:
+        history.popleft()
+    track.mean_velocity, track.mean_velocity_std = _slope(history, sigma)
+
+
+def _slope(history: deque[tuple[float, float, float]], sigma: float) -> tuple[FloatArray, float]:
+    """Least-squares velocity (m/s) of the positions in ``history`` and its standard deviation
+    per coordinate for white position noise ``sigma`` (m): (zeros, inf) below 3 samples."""
+    if len(history) < 3:
+        return np.zeros(2), math.inf
+    samples = np.array(history)
+    dt = samples[:, 0] - samples[:, 0].mean()
+    spread = float(dt @ dt)
+    if spread <= 0.0:
+        return np.zeros(2), math.inf
+    slope = dt @ (samples[:, 1:] - samples[:, 1:].mean(axis=0)) / spread
+    slope.setflags(write=False)
+    return slope, sigma / math.sqrt(spread)
 
 
 def _predict(x: FloatArray, P: FloatArray, dt: float, q: float) -> tuple[FloatArray, FloatArray]:
@@ -157,7 +204,8 @@ class PersonVelocityEstimator:
         if self._last_sample is not None and sample_time <= self._last_sample:
             return
         self._last_sample = sample_time
-        p, r = self.params, max(self.params.position_noise, 1e-3) ** 2
+        p, sigma = self.params, max(self.params.position_noise, 1e-3)
+        r = sigma**2
         scene_time = sample_time - p.latency
         robot = np.asarray(robot_xy, dtype=float)[:2]
         seen = []
@@ -192,6 +240,7 @@ class PersonVelocityEstimator:
             del track.radii[:-31]
             track.contact_radius = float(np.median(track.radii))
             track.static = seen[j][2]
+            _remember(track, scene_time, seen[j][0], p.approach_window, sigma)
             track.observations += 1
             if track.observations >= 10:
                 track.max_speed = max(track.max_speed, float(np.hypot(*x[1])))
@@ -200,9 +249,9 @@ class PersonVelocityEstimator:
                 continue
             x = np.vstack([z, np.zeros(2)])
             P = np.diag([r, p.initial_speed**2])
-            self._tracks.append(
-                _Track(self._next_id, scene_time, x, P, scene_time, [radius], static=static)
-            )
+            track = _Track(self._next_id, scene_time, x, P, scene_time, [radius], static=static)
+            _remember(track, scene_time, z, p.approach_window, sigma)
+            self._tracks.append(track)
             self._next_id += 1
 
     @property
@@ -230,6 +279,8 @@ class PersonVelocityEstimator:
                     age=t - k.first_time,
                     max_speed=k.max_speed,
                     static=k.static,
+                    mean_velocity=k.mean_velocity,
+                    mean_velocity_std=k.mean_velocity_std,
                 )
             )
         return tuple(out)

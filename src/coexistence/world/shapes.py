@@ -5,7 +5,9 @@ Every shape is a closed solid region with
 - ``closest_point(p)``: the point of the region nearest to ``p`` (``p`` itself when inside),
 - ``distance(p)``: the Euclidean distance from ``p`` to the region (0 inside),
 - ``distance_to_polygon(vertices)``: the distance from the region to a simple polygon (0 when
-  they overlap), used for foot soles (:func:`coexistence.gait.support.foot_rectangle`).
+  they overlap), used for foot soles (:func:`coexistence.gait.support.foot_rectangle`);
+- ``moved(motion)``: the shape under a rigid motion of the plane, e.g. a world shape in the
+  frame of a walking plan (:meth:`coexistence.world.frames.PlanFrame.to_plan`).
 
 Points are arrays of shape (2,) or (n, 2); the queries are vectorised over n and return shape
 () or (n,) accordingly. Shapes are frozen and validated on construction.
@@ -13,6 +15,7 @@ Points are arrays of shape (2,) or (n, 2); the queries are vectorised over n and
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
 
@@ -36,6 +39,8 @@ class Shape(Protocol):
     def distance(self, points: ArrayLike) -> FloatArray: ...
 
     def distance_to_polygon(self, vertices: ArrayLike) -> float: ...
+
+    def moved(self, motion: Callable[[FloatArray], FloatArray]) -> Shape: ...
 
 
 def _points(points: ArrayLike) -> tuple[FloatArray, bool]:
@@ -189,6 +194,10 @@ class Disc:
         d = point_polygon_distance(self.center[None, :], v)[0]
         return float(max(d - self.radius, 0.0))
 
+    def moved(self, motion: Callable[[FloatArray], FloatArray]) -> Disc:
+        """The disc under a rigid motion of the plane (``motion`` maps points (..., 2))."""
+        return Disc(motion(self.center), self.radius)
+
 
 @dataclass(frozen=True)
 class Segment:
@@ -227,6 +236,10 @@ class Segment:
     def distance_to_polygon(self, vertices: ArrayLike) -> float:
         v = _polygon_vertices("polygon vertices", vertices)
         return float(max(segment_polygon_distance(self.a, self.b, v) - self.radius, 0.0))
+
+    def moved(self, motion: Callable[[FloatArray], FloatArray]) -> Segment:
+        """The segment under a rigid motion of the plane (``motion`` maps points (..., 2))."""
+        return Segment(motion(self.a), motion(self.b), self.radius)
 
 
 @dataclass(frozen=True)
@@ -271,6 +284,10 @@ class Polygon:
     def distance_to_polygon(self, vertices: ArrayLike) -> float:
         v = _polygon_vertices("polygon vertices", vertices)
         return polygon_polygon_distance(self.vertices, v)
+
+    def moved(self, motion: Callable[[FloatArray], FloatArray]) -> Polygon:
+        """The polygon under a rigid motion of the plane (``motion`` maps points (..., 2))."""
+        return Polygon(motion(self.vertices))
 
 
 def distances_to_shapes(points: ArrayLike, shapes: tuple[Shape, ...]) -> FloatArray:
