@@ -83,6 +83,26 @@ def test_a_goal_inside_a_disc_is_blocked_and_the_route_ends_at_its_nearest_free_
     np.testing.assert_allclose(route.waypoints[-1], route.target)
 
 
+def test_a_robot_inside_a_disc_first_walks_straight_out_of_it() -> None:
+    disc = KeepOut(np.array([0.5, 0.1]), 0.7)
+    route = plan_route([0.0, 0.0], [3.0, 0.0], [disc])
+    assert route is not None and not route.blocked
+    out = -disc.centre / np.linalg.norm(disc.centre)  # from the centre through the robot
+    np.testing.assert_allclose(route.waypoints[0], disc.centre + 0.7 * (1.0 + 1e-3) * out)
+    assert _min_clearance(route.waypoints[0], route.waypoints[1:], [disc]) >= -1e-6
+
+
+def test_the_lookahead_point_is_the_given_arc_length_along_the_route() -> None:
+    route = plan_route([0.0, 0.0], [3.0, 0.0], [KeepOut(np.array([1.5, 0.05]), 0.7)])
+    assert route is not None
+    points = np.vstack([[0.0, 0.0], route.waypoints])
+    arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(points, axis=0).T))])
+    for distance in (0.1, 0.3, 1.0, 2.0, float(arc[-1]) + 1.0):
+        point = route.lookahead([0.0, 0.0], distance)
+        expected = np.array([np.interp(distance, arc, points[:, i]) for i in range(2)])
+        np.testing.assert_allclose(point, expected, atol=1e-12)
+
+
 def test_a_robot_inside_a_disc_is_routed_out_or_along_never_deeper() -> None:
     disc = KeepOut(np.array([0.5, 0.0]), 0.7)
     start = np.zeros(2)

@@ -104,7 +104,13 @@ from coexistence.framework.goal import (
 )
 from coexistence.framework.head import HeadSettings, HeadStep, HeadTaskGenerator
 from coexistence.framework.manipulation import ContactInputs, ManipulationTaskGenerator
-from coexistence.framework.route import Route, RouteParameters, keep_outs, plan_route
+from coexistence.framework.route import (
+    KeepOut,
+    Route,
+    RouteParameters,
+    keep_outs,
+    plan_route,
+)
 from coexistence.framework.tracking import ClosestObjectTracker
 from coexistence.gait.footsteps import Footstep, Side
 from coexistence.gait.ismpc import IsMpc, MpcParameters, OrientationCost, SolverChoice
@@ -168,6 +174,12 @@ slowest walker of the shipped sweeps (0.1 m/s); perception reports a standing pe
 
 _WORLD = PlanFrame()
 """The plan frame of a robot whose feet land where they are planned: the world."""
+
+_LOOKAHEAD = 0.3
+"""m: goal reaching aims at the point this far along its route (pure pursuit)."""
+
+_FREE_TIME = 1.0
+"""s: a robot waiting near a blocked goal walks on once the goal has been free this long."""
 
 _REPLAN = 0.02
 """m: goal reaching's route is planned again once the robot, or a keep-out disc's centre or
@@ -520,8 +532,8 @@ class FrameworkLoop:
         )
         self._done_goal: tuple[float, float] | None = None
         self._detour: Detour | None = None  # goal reaching's way around an obstacle
-        # the goal and route of a wait at a blocked goal's nearest free point
-        self._waiting: tuple[tuple[float, float], Route] | None = None
+        # a wait near a blocked goal: (the goal, since when its route is not blocked s)
+        self._waiting: tuple[tuple[float, float], float | None] | None = None
         # the last route: (goal, its keep-out discs and robot position (n + 1, 3) m, route)
         self._route_cache: tuple[tuple[float, float], FloatArray, Route | None] | None = None
         self._fall_requested = False  # the IS-MPC's fall condition was raised
@@ -648,7 +660,7 @@ class FrameworkLoop:
         elif self._walk is not None:
             output, reference = self._walk_step(t, state, out, op, task)
         else:
-            if self._wants_walking(out, task, op):
+            if self._wants_walking(t, out, task, op):
                 self._start_walking(t)
                 output, reference = self._walk_step(t, state, out, op, task)
             else:
@@ -787,7 +799,9 @@ class FrameworkLoop:
         )
 
     # ------------------------------------------------------------------ walking
-    def _wants_walking(self, out: SupervisorOutput, task: TaskKind, op: OperatorInputs) -> bool:
+    def _wants_walking(
+        self, t: float, out: SupervisorOutput, task: TaskKind, op: OperatorInputs
+    ) -> bool:
         return (
             self.walking is not None
             and out.state is RobotState.LOCOMOTION
@@ -796,7 +810,7 @@ class FrameworkLoop:
                 (
                     task is TaskKind.WALKING_GOAL
                     and op.goal is not None
-                    and not self._still_waiting(op.goal, out.d_stop)
+                    and not self._still_waiting(t, op.goal, out.d_stop)
                 )
                 or (task is TaskKind.REFERENCE_VELOCITY and op.velocity is not None)
             )
@@ -814,6 +828,12 @@ class FrameworkLoop:
         discs = keep_outs(self._objects, com, d_stop, params)
         if not discs:
             return None
+        # a goal within the outer half of a keep-out margin is reached, not blocked: the
+        # discs lose half their margin for this plan (the noise would otherwise toggle the
+        # goal between blocked and free)
+        depth = max(d.radius - math.dist(d.centre, goal) for d in discs)
+        if 0.0 < depth <= 0.5 * params.margin:
+            discs = tuple(KeepOut(d.centre, d.radius - 0.5 * params.margin) for d in discs)
         # (x, y, radius) per disc, and the robot's position: a route planned within
         # _REPLAN of both is still good (perception noise moves the centres every sample)
         layout = np.array([[d.centre[0], d.centre[1], d.radius] for d in discs] + [[*com, 0.0]])
@@ -830,34 +850,36 @@ class FrameworkLoop:
         return route
 
     def _wait(self, t: float, goal: tuple[float, float], route: Route) -> None:
-        """Stop at the free point nearest to a goal a standing person blocks, and wait."""
+        """Stop near the free point nearest to a goal a standing person blocks, and wait."""
         if self._waiting is None or self._waiting[0] != goal:
             self.stats.goals_blocked.append(t)
             _log.info(
-                "t = %.2f s: goal (%.2f, %.2f) m blocked by a person standing there: stopped "
-                "%.2f m from it to wait",
+                "t = %.2f s: goal (%.2f, %.2f) m blocked by a person standing there: waiting "
+                "near the free point %.2f m from it",
                 t, goal[0], goal[1], float(np.hypot(*(route.target - np.asarray(goal)))),
             )  # fmt: skip
-        self._waiting = (goal, route)
+        self._waiting = (goal, None)
         self.stats.waiting = True
 
-    def _still_waiting(self, goal: tuple[float, float], d_stop: float) -> bool:
-        """Whether the robot waits at a blocked ``goal``: it does until its route no longer
-        ends blocked, or ends more than twice the goal tolerance from where it waits."""
+    def _still_waiting(self, t: float, goal: tuple[float, float], d_stop: float) -> bool:
+        """Whether the robot waits at a blocked ``goal`` (s, m): it does until its route has
+        not been blocked for :data:`_FREE_TIME` (a person's perceived centre moves by the
+        noise, and with it the free point and, for a sample, whether the goal is blocked)."""
         if self._waiting is None:
             return False
-        waited, where = self._waiting
+        waited, since = self._waiting
         if waited == goal:
             route = self._route(goal, d_stop)
-            assert self.walking is not None
-            if (
-                route is not None
-                and route.blocked
-                and float(np.hypot(*(route.target - where.target)))
-                <= 2.0 * self.walking.goal.tolerance
-            ):
+            if route is not None and route.blocked:
+                self._waiting = (goal, None)
                 return True
-            _log.info("goal (%.2f, %.2f) m no longer blocked: walking on", goal[0], goal[1])
+            if since is None:
+                self._waiting = (goal, t)
+                return True
+            if t - since < _FREE_TIME:
+                return True
+            _log.info("t = %.2f s: goal (%.2f, %.2f) m no longer blocked: walking on",
+                      t, goal[0], goal[1])  # fmt: skip
         self._waiting = None
         self.stats.waiting = False
         return False
@@ -957,7 +979,7 @@ class FrameworkLoop:
         must_stop = (
             out.request(StopRequest) is not None
             or out.state is not RobotState.LOCOMOTION
-            or (evading is None and not self._wants_walking(out, task, op))
+            or (evading is None and not self._wants_walking(t, out, task, op))
             or (
                 evading is not None
                 and (
@@ -991,15 +1013,28 @@ class FrameworkLoop:
         elif not must_stop and task is TaskKind.WALKING_GOAL and op.goal is not None:
             route = self._route(op.goal, out.d_stop)
             target = frame.to_plan(op.goal if route is None else route.target)
-            if goal_reached(state.com, target, self.walking.goal):
-                if route is not None and route.blocked:
+            blocked = route is not None and route.blocked
+            # a blocked goal's free point lies on the edge of a person's keep-out disc, where
+            # velocity scaling slows the last approach to a crawl: within slow_distance of it
+            # the robot is there
+            if (
+                math.dist(state.com[:2], target) < self.walking.goal.slow_distance
+                if blocked
+                else goal_reached(state.com, target, self.walking.goal)
+            ):
+                if blocked:
+                    assert route is not None
                     self._wait(t, op.goal, route)
                 else:
                     self._done_goal = op.goal
                     self.stats.goals_reached.append(t)
                 must_stop = True
             else:
-                towards = target if route is None else frame.to_plan(route.next_point)
+                towards = (
+                    target
+                    if route is None
+                    else frame.to_plan(route.lookahead(self.robot.world_com, _LOOKAHEAD))
+                )
                 self._detour = (
                     detour_direction(
                         state.com,

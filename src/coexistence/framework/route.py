@@ -15,15 +15,17 @@ the robot's margin already.
 
 A goal inside a keep-out disc is *blocked*: the route ends at the free point nearest to it
 (on the boundary of the union of the discs), where the robot stops and waits until the person
-leaves. A robot already inside a disc (it came closer before the person stood still) plans
-with that disc shrunk to its own distance, so that its route leads out or along the disc,
-never deeper in.
+leaves. A robot already inside a disc (it came closer before the person stood still, or
+the person stepped close) first walks straight out of it, radially; where that exit lies
+inside another disc, it plans with the discs shrunk to its own distance, so that its route
+leads out or along them, never deeper in.
 
 All points are (2,) arrays in the world frame (m).
 """
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -95,6 +97,19 @@ class Route:
         """The first corner the robot walks to (m, world), (2,)."""
         return self.waypoints[0]
 
+    def lookahead(self, start: ArrayLike, distance: float) -> FloatArray:
+        """The point ``distance`` (m) along the route from ``start`` (m, world), the target
+        when the route is shorter (pure pursuit: a corner a few centimetres away does not
+        swing the aim as the CoM sways)."""
+        points = np.vstack([np.asarray(start, dtype=float)[:2], self.waypoints])
+        left = distance
+        for a, b in itertools.pairwise(points):
+            length = math.hypot(*(b - a))
+            if length >= left:
+                return a + (b - a) * (left / length)
+            left -= length
+        return self.target
+
 
 def keep_outs(
     objects: Sequence[UnexpectedObject],
@@ -131,6 +146,11 @@ def plan_route(
         return Route(g[None, :].copy(), g.copy(), blocked=False)
     centres = np.array([d.centre for d in discs], dtype=float)
     radii = np.array([d.radius for d in discs], dtype=float)
+    exit_point = _exit(p, g, centres, radii)
+    if exit_point is not None:  # inside a disc: straight out first, then the route
+        rest = plan_route(exit_point, g, discs, sides=sides)
+        if rest is not None:
+            return Route(np.vstack([exit_point, rest.waypoints]), rest.target, rest.blocked)
     radii = np.minimum(radii, np.hypot(*(centres - p).T) * (1.0 - 1e-3))
     targets = _free_points(g, p, centres, radii)
     angles = 2.0 * math.pi * np.arange(sides) / sides
@@ -158,6 +178,31 @@ def plan_route(
     target = nodes[end]
     blocked = bool(np.hypot(*(target - g)) > 0.0)
     return Route(nodes[path[-2::-1]], target.copy(), blocked)
+
+
+def _exit(
+    start: FloatArray, goal: FloatArray, centres: FloatArray, radii: FloatArray
+) -> FloatArray | None:
+    """For a start inside discs: its radial projection (pushed out by 1e-3 of the radius) on
+    the boundary of one of them that lies outside all of them, the nearest first (from a
+    centre, towards the goal); None when the start is outside every disc or no such point
+    exists (the route is then planned with the discs shrunk to the start's distance)."""
+    away = start - centres
+    distance = np.hypot(away[:, 0], away[:, 1])
+    holding = np.flatnonzero(distance < radii)
+    if not len(holding):
+        return None
+    candidates = []
+    for i in holding[np.argsort(radii[holding] - distance[holding])]:
+        direction = away[i] if distance[i] > 0.0 else goal - centres[i]
+        norm = math.hypot(*direction)
+        if norm == 0.0:
+            continue
+        candidates.append(centres[i] + radii[i] * (1.0 + 1e-3) * direction / norm)
+    for point in candidates:
+        if _outside(point[None], centres, radii)[0]:
+            return point
+    return None
 
 
 def _outside(points: FloatArray, centres: FloatArray, radii: FloatArray) -> NDArray[np.bool_]:
