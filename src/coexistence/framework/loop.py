@@ -830,9 +830,11 @@ class FrameworkLoop:
             return None
         # a goal within the outer half of a keep-out margin is reached, not blocked: the
         # discs lose half their margin for this plan (the noise would otherwise toggle the
-        # goal between blocked and free)
+        # goal between blocked and free); a robot waiting at the goal needs it within the
+        # outer quarter to walk on (a hysteresis of a quarter margin, 2.5 cm)
         depth = max(d.radius - math.dist(d.centre, goal) for d in discs)
-        if 0.0 < depth <= 0.5 * params.margin:
+        reach = (0.25 if self._waiting is not None else 0.5) * params.margin
+        if 0.0 < depth <= reach:
             discs = tuple(KeepOut(d.centre, d.radius - 0.5 * params.margin) for d in discs)
         # (x, y, radius) per disc, and the robot's position: a route planned within
         # _REPLAN of both is still good (perception noise moves the centres every sample)
