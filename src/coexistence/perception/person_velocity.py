@@ -167,14 +167,25 @@ def _remember(track: _Track, time: float, z: FloatArray, window: float, sigma: f
 def _slope(history: deque[tuple[float, float, float]], sigma: float) -> tuple[FloatArray, float]:
     """Least-squares velocity (m/s) of the positions in ``history`` and its standard deviation
     per coordinate for white position noise ``sigma`` (m): (zeros, inf) below 3 samples."""
-    if len(history) < 3:
+    n = len(history)
+    if n < 3:
         return np.zeros(2), math.inf
-    samples = np.array(history)
-    dt = samples[:, 0] - samples[:, 0].mean()
-    spread = float(dt @ dt)
+    # two passes in scalar arithmetic (at most a second of samples: quicker than arrays)
+    mean_t = mean_x = mean_y = 0.0
+    for t, x, y in history:
+        mean_t += t
+        mean_x += x
+        mean_y += y
+    mean_t, mean_x, mean_y = mean_t / n, mean_x / n, mean_y / n
+    spread = sx = sy = 0.0
+    for t, x, y in history:
+        dt = t - mean_t
+        spread += dt * dt
+        sx += dt * (x - mean_x)
+        sy += dt * (y - mean_y)
     if spread <= 0.0:
         return np.zeros(2), math.inf
-    slope = dt @ (samples[:, 1:] - samples[:, 1:].mean(axis=0)) / spread
+    slope = np.array([sx / spread, sy / spread])
     slope.setflags(write=False)
     return slope, sigma / math.sqrt(spread)
 
