@@ -19,7 +19,7 @@ the adaptation acts on, the aimed direction passes that obstacle on the side of 
 theta_avo, or on the other side when another obstacle closes that one
 (:func:`detour_direction`): the robot follows the obstacle's boundary, as a bug algorithm
 does, until the goal is in free view. Around the people standing in the way the loop aims at
-the first corner of a route planned outside their stop areas instead of at the goal
+the point 0.3 m along a route planned outside their stop areas instead of at the goal
 (:mod:`coexistence.framework.route`).
 """
 

@@ -92,11 +92,6 @@ class Route:
     target: FloatArray
     blocked: bool
 
-    @property
-    def next_point(self) -> FloatArray:
-        """The first corner the robot walks to (m, world), (2,)."""
-        return self.waypoints[0]
-
     def lookahead(self, start: ArrayLike, distance: float) -> FloatArray:
         """The point ``distance`` (m) along the route from ``start`` (m, world), the target
         when the route is shorter (pure pursuit: a corner a few centimetres away does not
