@@ -110,6 +110,7 @@ from coexistence.framework.route import (
     RouteParameters,
     keep_outs,
     plan_route,
+    tracked_keep_outs,
 )
 from coexistence.framework.tracking import ClosestObjectTracker
 from coexistence.gait.footsteps import Footstep, Side
@@ -816,16 +817,21 @@ class FrameworkLoop:
             )
         )
 
-    def _route(self, goal: tuple[float, float], d_stop: float) -> Route | None:
-        """Goal reaching's route to ``goal`` (m, world) around the people standing in the way
-        (:mod:`.route`); None: nobody to plan around (or routes off, or no route at all: the
-        local law then acts alone)."""
+    def _route(self, t: float, goal: tuple[float, float], d_stop: float) -> Route | None:
+        """Goal reaching's route to ``goal`` (m, world) at time ``t`` (s) around the people
+        standing in the way (:mod:`.route`), as the person tracks estimate them (without
+        tracking, as perception reports them); None: nobody to plan around (or routes off, or
+        no route at all: the local law then acts alone)."""
         assert self.walking is not None
         params = self.walking.route
         if params is None:
             return None
         com = np.array(self.robot.world_com[:2], dtype=float)
-        discs = keep_outs(self._objects, com, d_stop, params)
+        discs = (
+            keep_outs(self._objects, com, d_stop, params)
+            if self.people is None
+            else tracked_keep_outs(self.people.estimates(t), d_stop, params)
+        )
         if not discs:
             return None
         # a goal within the outer half of a keep-out margin is reached, not blocked: the
@@ -871,7 +877,7 @@ class FrameworkLoop:
             return False
         waited, since = self._waiting
         if waited == goal:
-            route = self._route(goal, d_stop)
+            route = self._route(t, goal, d_stop)
             if route is not None and route.blocked:
                 self._waiting = (goal, None)
                 return True
@@ -1013,7 +1019,7 @@ class FrameworkLoop:
             if not must_stop:
                 reference = evading.velocity_reference(t)  # (v, omega) of eq. 5.4-5.5
         elif not must_stop and task is TaskKind.WALKING_GOAL and op.goal is not None:
-            route = self._route(op.goal, out.d_stop)
+            route = self._route(t, op.goal, out.d_stop)
             target = frame.to_plan(op.goal if route is None else route.target)
             blocked = route is not None and route.blocked
             # a blocked goal's free point lies on the edge of a person's keep-out disc, where
@@ -1162,13 +1168,14 @@ class FrameworkLoop:
         seen: tuple[UnexpectedObject, ...],
     ) -> None:
         """Map the static objects holding an E1 stop of a robot at standstill: the ones
-        perception marks ``static`` at once, the others once their tracks stood still."""
+        perception marks ``static`` at once; with ``map_unclassified``, the others once their
+        tracks stood still."""
         stop = out.request(StopRequest)
         if stop is None or StopEvent.E1 not in stop.events:
             return
         still = float(np.linalg.norm(state.com_velocity)) < _STILL_SPEED
         added = self.static_map.update_inanimate(seen, stopped_by_e1=still, d_stop=out.d_stop)
-        if self.people is not None:
+        if self.people is not None and self.static_map.params.map_unclassified:
             added += self.static_map.update(
                 t,
                 self.people.estimates(t),

@@ -36,6 +36,7 @@ from scipy.sparse import csr_array
 from scipy.sparse.csgraph import dijkstra
 
 from coexistence.errors import require_positive
+from coexistence.perception.person_velocity import PersonEstimate
 from coexistence.safety.inputs import UnexpectedObject
 
 FloatArray = NDArray[np.float64]
@@ -113,9 +114,10 @@ def keep_outs(
     params: RouteParameters,
 ) -> tuple[KeepOut, ...]:
     """The keep-out discs of the people (objects perception does not mark ``static``) whose
-    speed is below ``standing_speed``, seen from the robot's CoM ``robot`` (m, world): about
-    the centre perception reports, of radius the robot's and the person's radii (the centre
-    distance less d_uo) plus ``d_stop`` plus ``margin`` (m)."""
+    reported speed is below ``standing_speed``, seen from the robot's CoM ``robot`` (m,
+    world): about the centre perception reports, of radius the robot's and the person's radii
+    (the centre distance less d_uo) plus ``d_stop`` plus ``margin`` (m). Without person
+    tracking; with it, :func:`tracked_keep_outs`."""
     p = np.asarray(robot, dtype=float)[:2]
     discs = []
     for o in objects:
@@ -123,8 +125,32 @@ def keep_outs(
             continue
         centre = np.array(o.position[:2], dtype=float)
         radii = max(0.0, math.hypot(*(centre - p)) - o.distance)
-        discs.append(KeepOut(centre, radii + d_stop + params.margin))
+        discs.append(_keep_out(centre, radii, d_stop, params))
     return tuple(discs)
+
+
+def tracked_keep_outs(
+    estimates: Sequence[PersonEstimate], d_stop: float, params: RouteParameters
+) -> tuple[KeepOut, ...]:
+    """The keep-out discs of the tracked people (tracks not marked ``static``) whose
+    least-squares velocity over the last ``approach_window`` (``PersonEstimate.
+    mean_velocity``, from the perceived positions with their noise and latency) is below
+    ``standing_speed``: about the estimated centre, of radius ``contact_radius`` plus
+    ``d_stop`` plus ``margin`` (m). A track with fewer than 3 samples has no such velocity
+    yet and is not planned around."""
+    return tuple(
+        _keep_out(np.array(e.position, dtype=float), e.contact_radius, d_stop, params)
+        for e in estimates
+        if not e.static
+        and math.isfinite(e.mean_velocity_std)
+        and math.hypot(e.mean_velocity[0], e.mean_velocity[1]) < params.standing_speed
+    )
+
+
+def _keep_out(centre: FloatArray, radii: float, d_stop: float, params: RouteParameters) -> KeepOut:
+    """The keep-out disc about ``centre`` of a person whose radius plus the robot's is
+    ``radii`` (m): their stop area plus the route's margin."""
+    return KeepOut(centre, radii + d_stop + params.margin)
 
 
 def plan_route(
@@ -283,4 +309,4 @@ def _visibility(nodes: FloatArray, centres: FloatArray, radii: FloatArray) -> Fl
     return cost
 
 
-__all__ = ["KeepOut", "Route", "RouteParameters", "keep_outs", "plan_route"]
+__all__ = ["KeepOut", "Route", "RouteParameters", "keep_outs", "plan_route", "tracked_keep_outs"]

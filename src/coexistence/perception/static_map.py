@@ -3,22 +3,23 @@
 The E1 stop (d_uo < d_stop) is released by the thesis rule only when d_uo > d_stop. A static
 unmapped object that the robot came too close to never moves away: E1 would hold forever. The
 thesis' footstep adaptation "adds to the current map the unexpected objects" (sec. 4.3.1); so
-does this map, for the objects that stopped the robot: while the robot stands in an E1 stop,
-every tracked object within d_stop (plus ``release_margin``) that has stood still for
-``static_time`` (estimated speed below ``static_speed``) and never moved faster than
-``max_object_speed`` since its track's velocity was known (people walk faster than a sliding
-closest point of an obstacle) is mapped as a small disc at its position. Mapped objects are
-no longer unexpected: they leave d_uo and
-the objects given to the supervisor (so E1 releases once nothing *unexpected* is within
-d_stop) and join the map the footstep adaptation plans around.
+does this map, for the objects that stopped the robot. Objects that perception marks
+``static`` (inanimate, e.g. the unmapped obstacles of the simulated scene) are mapped at once
+when they hold the E1 stop of a robot at standstill (:meth:`StaticObjectMap.update_inanimate`);
+this needs no person tracking. Mapped objects are no longer unexpected: they leave d_uo and the
+objects given to the supervisor (so E1 releases once nothing *unexpected* is within d_stop)
+and join the map the footstep adaptation plans around.
 
-Objects that perception marks ``static`` (inanimate, e.g. the unmapped obstacles of the
-simulated scene) are mapped at once when they hold the E1 stop of a robot at standstill
-(:meth:`StaticObjectMap.update_inanimate`); this needs no person tracking.
-
-Limitation: a person who came slower than ``max_object_speed`` and then stands still within
-d_stop of a stopped robot for ``static_time`` is mapped like an object (the robot then walks
-around it with the footstep adaptation's clearance).
+An object perception does not mark ``static`` may be a person, and a person standing within
+d_stop holds E1 until they step away (the robot waits: with the human speed of ISO/TS 15066,
+1.6 m/s, no motion of the robot keeps the protective separation there). For a perception that
+cannot tell people from things, ``map_unclassified`` also maps such an object once its track
+stood still (estimated speed below ``static_speed``) for ``static_time`` within d_stop (plus
+``release_margin``) of the stopped robot and never moved faster than ``max_object_speed``
+(:meth:`StaticObjectMap.update`). It is off by default: with it, a person standing next to
+the stopped robot was mapped like a pillar, E1 released, and the robot walked on past them at
+footstep-adaptation clearance (to 0.08 m of d_uo, in 5 of 80 random placements of one person
+0.45-2.5 m from the start), where the protective separation stopped it again every 1.2 s.
 """
 
 from __future__ import annotations
@@ -54,6 +55,8 @@ class StaticMapParameters:
         disc_radius: radius of the mapped disc (m), >= 0.
         release_margin: objects within d_stop plus this (m) are mapped: the supervisor
             releases E1 only above d_stop plus its hysteresis, >= 0 (keep it above that).
+        map_unclassified: also map the tracked objects perception does not mark ``static``
+            once they stand still (module docstring; off: only inanimate objects are mapped).
     """
 
     static_speed: float = 0.03
@@ -62,6 +65,7 @@ class StaticMapParameters:
     match_radius: float = 0.05
     disc_radius: float = 0.1
     release_margin: float = 0.1
+    map_unclassified: bool = False
 
     def __post_init__(self) -> None:
         require_positive("static_speed (m/s)", self.static_speed)

@@ -214,9 +214,6 @@ class SupervisionMetrics:
     """When the robot stopped to wait near a goal a standing person blocks (s)."""
     goal_waiting: bool
     """The run ends with the robot waiting at a blocked goal."""
-    goal_missed: bool
-    """The run ends with a goal task neither reached nor waited for (the robot still on its
-    way, or stopped short of it): a navigation failure that no person explains."""
     stops: list[dict[str, object]]
     fell: bool
     fall_time_s: float | None
@@ -264,7 +261,6 @@ def supervision_metrics(
         goals_reached_s=stats.goals_reached,
         goals_blocked_s=stats.goals_blocked,
         goal_waiting=stats.waiting,
-        goal_missed=ticks[-1].task is TaskKind.WALKING_GOAL and not stats.waiting,
         stops=[stop_json(r) for r in stats.stops],
         fell=fall_time is not None,
         fall_time_s=fall_time,
@@ -335,6 +331,10 @@ class SeparationMetrics:
             evasion-infeasible) whose release conditions hold by the true clearance and the
             last d_uo (every person and object farther than d_stop, and than d_evasion for
             evasion-infeasible, plus the release hysteresis): a deadlock.
+        goal_missed: the run ends with a goal task neither reached nor waited for (the robot
+            still on its way, or stopped short of it) and no self-releasing stop that someone
+            or something within its release distance holds (a person standing in the stop
+            area): a navigation failure that no person or object explains.
     """
 
     min_separation_overall_m: float | None
@@ -348,6 +348,7 @@ class SeparationMetrics:
     evasion_choices: dict[str, int]
     final_stop_events: list[str]
     ended_stopped_clear: bool
+    goal_missed: bool
 
     def to_json(self) -> dict[str, object]:
         return asdict(self)
@@ -390,6 +391,7 @@ def separation_metrics(
     release += config.release_hysteresis  # the supervisor releases strictly above it
     people_clear = not have or not np.isfinite(worst[-1]) or worst[-1] > release
     clear_at_end = people_clear and ticks[-1].d_uo > release  # nor an unmapped obstacle
+    auto_released = stop is not None and set(events) <= self_released
     if protective in events:  # released once the protective separation margin is positive
         margin = ticks[-1].separation_margin
         clear_at_end = clear_at_end and (margin is None or margin > config.release_hysteresis)
@@ -404,7 +406,10 @@ def separation_metrics(
         early_stops=len(stats.early_stops),
         evasion_choices=choices,
         final_stop_events=events,
-        ended_stopped_clear=bool(
-            stop is not None and set(events) <= self_released and clear_at_end
+        ended_stopped_clear=bool(auto_released and clear_at_end),
+        goal_missed=bool(
+            ticks[-1].task is TaskKind.WALKING_GOAL
+            and not stats.waiting
+            and not (auto_released and not clear_at_end)
         ),
     )
