@@ -15,7 +15,14 @@ from hypothesis import strategies as st
 from scipy import ndimage
 
 from coexistence.errors import ParameterError
-from coexistence.framework.route import KeepOut, RouteParameters, keep_outs, plan_route
+from coexistence.framework.route import (
+    KeepOut,
+    RouteParameters,
+    keep_outs,
+    plan_route,
+    tracked_keep_outs,
+)
+from coexistence.perception.person_velocity import PersonEstimate
 from coexistence.safety.inputs import UnexpectedObject
 
 
@@ -181,6 +188,31 @@ def test_keep_outs_are_the_standing_peoples_stop_areas_plus_the_margin() -> None
     ]
     discs = keep_outs(objects, robot, 0.2, RouteParameters(margin=0.1))
     assert len(discs) == 1  # the walker and the inanimate object are not planned around
+    np.testing.assert_array_equal(discs[0].centre, [1.5, 0.0])
+    assert discs[0].radius == pytest.approx(0.4 + 0.2 + 0.1)
+
+
+def _track(
+    position: tuple[float, float], mean_velocity: tuple[float, float], **kw
+) -> PersonEstimate:
+    fields = {"mean_velocity_std": 0.007, "static": False} | kw
+    return PersonEstimate(
+        track_id=0, time=0.0, position=np.array(position), velocity=np.array([0.5, 0.0]),
+        position_std=0.01, velocity_std=0.1, contact_radius=0.4, observations=30, age=1.0,
+        mean_velocity=np.array(mean_velocity), **fields,
+    )  # fmt: skip
+
+
+def test_tracked_keep_outs_read_the_tracks_least_squares_velocity() -> None:
+    params = RouteParameters(margin=0.1, standing_speed=0.1)
+    tracks = [
+        _track((1.5, 0.0), (0.05, 0.0)),  # standing (its filter velocity says 0.5 m/s)
+        _track((0.0, 1.0), (0.3, 0.0)),  # walking
+        _track((0.3, 0.0), (0.0, 0.0), static=True),  # inanimate
+        _track((2.0, 2.0), (0.0, 0.0), mean_velocity_std=math.inf),  # under 3 samples
+    ]
+    discs = tracked_keep_outs(tracks, 0.2, params)
+    assert len(discs) == 1
     np.testing.assert_array_equal(discs[0].centre, [1.5, 0.0])
     assert discs[0].radius == pytest.approx(0.4 + 0.2 + 0.1)
 
