@@ -133,6 +133,35 @@ def test_far_obstacles_are_ignored_and_parameters_validated() -> None:
     assert sole_circumradius(NAO_MPC.foot) == pytest.approx(0.5 * math.hypot(0.16, 0.088), rel=0.2)
 
 
+@given(
+    heading=st.floats(-math.pi, math.pi),
+    bearing=st.floats(-1.5, 1.5),
+    turn=st.sampled_from([-1, 1]),
+)
+@settings(max_examples=100, deadline=None)
+def test_passing_puts_the_tangent_on_the_detours_side(
+    heading: float, bearing: float, turn: int
+) -> None:
+    theta_obs = heading + bearing
+    point = np.array([0.5 * math.cos(theta_obs), 0.5 * math.sin(theta_obs)])
+    far = Disc(np.array([0.0, -0.9]), 0.05)
+    hooks = FootstepAdaptation(PARAMS).hooks(np.zeros(2), heading, [Disc(point, 0.05), far], 3)
+    moved = hooks.passing(hooks.terms[0].closest_point, turn)
+    term, other = moved.terms
+    # theta_obs + turn pi/2, within pi of the heading: turn = +1 leaves the obstacle on the
+    # robot's right (the counter-clockwise tangent)
+    assert math.cos(term.theta_avo - (theta_obs + turn * 0.5 * math.pi)) == pytest.approx(1.0)
+    assert abs(term.theta_avo - heading) <= math.pi + 1e-9
+    assert other == hooks.terms[1]
+    assert moved.half_planes == hooks.half_planes
+    expected = [
+        (j, t.cost_weight, t.theta_avo) for t in moved.terms if t.cost_weight > 0 for j in range(3)
+    ]
+    assert [(c.footstep, c.weight, c.target) for c in moved.orientation_costs] == expected
+    forward = -1 if hooks.terms[0].bearing > 0.0 else 1  # avoidance_heading's side
+    assert (moved is hooks) == (turn == forward)
+
+
 def _walk_to(obstacle: Disc | Segment, duration: float) -> tuple[IsMpc, list[float], set]:
     p = NAO_MPC
     fa = FootstepAdaptation(FootstepAdaptationParameters.for_mpc(p, safety_distance=0.05))

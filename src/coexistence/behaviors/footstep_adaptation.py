@@ -38,6 +38,7 @@ convex parts).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -172,15 +173,55 @@ class ObstacleTerm:
 
 @dataclass(frozen=True)
 class AdaptationHooks:
-    """The arguments of :meth:`IsMpc.step` for one cycle, and the terms they come from."""
+    """The arguments of :meth:`IsMpc.step` for one cycle, the terms they come from, and the
+    number of decision footsteps M each term applies to."""
 
     orientation_costs: tuple[OrientationCost, ...]
     half_planes: tuple[FootstepHalfPlane, ...]
     terms: tuple[ObstacleTerm, ...]
+    n_footsteps: int = 0
 
     @classmethod
     def empty(cls) -> AdaptationHooks:
         return cls((), (), ())
+
+    def passing(self, point: FloatArray, turn: int) -> AdaptationHooks:
+        """These hooks with the obstacle whose p_obs is ``point`` (m, (2,)) passed on the side
+        ``turn`` (:class:`~coexistence.framework.goal.Detour`: +1 on the robot's right,
+        theta_avo = theta_obs + pi/2; -1 on its left, theta_obs - pi/2) instead of the forward
+        tangent's. Goal reaching's detour may choose the other side (the forward side's aim
+        closes a gap with another object): the eq. 5.13 term then follows it, or the two pull
+        the footstep yaws to opposite tangents and the robot turns on the spot for good."""
+        terms = tuple(
+            dataclasses.replace(t, theta_avo=_side_tangent(t, turn))
+            if np.array_equal(t.closest_point, point)
+            else t
+            for t in self.terms
+        )
+        if all(a.theta_avo == b.theta_avo for a, b in zip(terms, self.terms, strict=True)):
+            return self
+        costs = _orientation_costs(terms, self.n_footsteps)
+        return dataclasses.replace(self, orientation_costs=costs, terms=terms)
+
+
+def _side_tangent(term: ObstacleTerm, turn: int) -> float:
+    """theta_obs + turn pi/2 (rad), unwrapped next to the heading the term was built with
+    (theta_obs - phi up to a turn, and within pi/2 of the term's forward tangent)."""
+    heading = term.theta_avo + wrap_angle(term.theta_obs - term.bearing - term.theta_avo)
+    return heading + wrap_angle(term.theta_obs + turn * 0.5 * math.pi - heading)
+
+
+def _orientation_costs(
+    terms: Sequence[ObstacleTerm], n_footsteps: int
+) -> tuple[OrientationCost, ...]:
+    """The eq. 5.13 cost of every weighted term on each of the ``n_footsteps`` decision
+    footsteps."""
+    return tuple(
+        OrientationCost(j, t.cost_weight, t.theta_avo)
+        for t in terms
+        if t.cost_weight > 0.0
+        for j in range(n_footsteps)
+    )
 
 
 def obstacle_term(
@@ -258,19 +299,13 @@ class FootstepAdaptation:
         terms = self.terms(com, heading, obstacles)
         if not terms:
             return AdaptationHooks.empty()
-        costs = tuple(
-            OrientationCost(j, t.cost_weight, t.theta_avo)
-            for t in terms
-            if t.cost_weight > 0.0
-            for j in range(n_footsteps)
-        )
         reach = self.parameters.step_reach
         planes = tuple(
             half_plane(j, t.normal, relaxed_point_b(t, stance, (j + 1) * reach))
             for t in terms
             for j in range(n_footsteps)
         )
-        return AdaptationHooks(costs, planes, terms)
+        return AdaptationHooks(_orientation_costs(terms, n_footsteps), planes, terms, n_footsteps)
 
     def hooks_for(
         self, mpc: IsMpc, t: float, com: ArrayLike, heading: float, obstacles: Sequence[Shape]

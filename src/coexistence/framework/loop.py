@@ -1056,6 +1056,9 @@ class FrameworkLoop:
                     if hooks is not None and self._adaptation is not None
                     else None
                 )
+                if self._detour is not None and hooks is not None:  # one side for both laws
+                    hooks = hooks.passing(self._detour.obstacle_point, self._detour.turn)
+                    costs = hooks.orientation_costs
                 aim = None  # the goal's bearing
                 if self._detour is not None:
                     aim = self._detour.direction
