@@ -106,6 +106,17 @@ def test_a_repeated_sample_is_ignored() -> None:
     assert e.observations == 1
 
 
+def test_estimates_asked_again_at_one_time_are_kept_until_the_next_sample() -> None:
+    est = PersonVelocityEstimator(VelocityFilterParameters())
+    est.update(0.0, np.zeros(2), _objects(np.array([[2.0, 0.0]])))
+    first = est.estimates(0.05)
+    assert est.estimates(0.05) is first
+    assert est.estimates(0.06)[0].time == 0.06  # another time: predicted again
+    est.update(0.1, np.zeros(2), _objects(np.array([[1.9, 0.0]])))
+    (e,) = est.estimates(0.05)
+    assert e.observations == 2  # the new sample is in, not the kept estimate
+
+
 def test_the_mean_velocity_is_the_least_squares_slope_of_the_last_window() -> None:
     """Against numpy's polyfit of the noisy positions of the last second, and its standard
     deviation against the spread of the slope over 200 seeds (0.007 m/s at 30 Hz)."""

@@ -204,6 +204,9 @@ class PersonVelocityEstimator:
         self._tracks: list[_Track] = []
         self._next_id = 0
         self._last_sample: float | None = None
+        # the estimates of the last time asked, until a sample is folded in: the framework
+        # loop reads them several times a tick (d_uo_rate, the route, S_p, the static map)
+        self._estimated: tuple[float, tuple[PersonEstimate, ...]] | None = None
 
     def update(
         self, sample_time: float, robot_xy: FloatArray, objects: Sequence[UnexpectedObject]
@@ -215,6 +218,7 @@ class PersonVelocityEstimator:
         if self._last_sample is not None and sample_time <= self._last_sample:
             return
         self._last_sample = sample_time
+        self._estimated = None
         p, sigma = self.params, max(self.params.position_noise, 1e-3)
         r = sigma**2
         scene_time = sample_time - p.latency
@@ -272,6 +276,8 @@ class PersonVelocityEstimator:
 
     def estimates(self, t: float) -> tuple[PersonEstimate, ...]:
         """Every track predicted to time ``t`` (s), in track order."""
+        if self._estimated is not None and self._estimated[0] == t:
+            return self._estimated[1]
         q = self.params.acceleration_noise
         out = []
         for k in self._tracks:
@@ -294,9 +300,11 @@ class PersonVelocityEstimator:
                     mean_velocity_std=k.mean_velocity_std,
                 )
             )
-        return tuple(out)
+        self._estimated = (t, tuple(out))
+        return self._estimated[1]
 
     def reset(self) -> None:
         """Forget every track."""
         self._tracks.clear()
         self._last_sample = None
+        self._estimated = None
