@@ -64,3 +64,18 @@ def test_every_shipped_expectation_names_a_known_key() -> None:
         scenario = load_scenario_file(path)
         if isinstance(scenario, Scenario):
             check_metric_keys(scenario)  # raises on an unknown key
+
+
+def test_a_pursuit_evasion_reports_the_cycle_timing_of_both_humanoids(tmp_path) -> None:
+    """Issue 17: every IS-MPC run's metrics give its cycle times, the pursuer's generator too
+    (the robot's walk first); each generator ran once per control period."""
+    scenario = _short("pe_cylinder_free", 1.0)
+    metrics, _ = run_pursuit_evasion(scenario, tmp_path)
+    timings = metrics["mpc_cycle_timing"]
+    assert isinstance(timings, list) and len(timings) == 2
+    ticks = round(1.0 / scenario.scenario.control_period) + 1
+    for timing in timings:
+        assert timing["n_cycles"] == ticks
+        assert 0.0 < timing["cycle_cpu_time_median_s"] <= timing["cycle_cpu_time_max_s"]
+        shares = [v for k, v in timing.items() if k.startswith("solve_path_share_")]
+        assert sum(shares) == pytest.approx(1.0)

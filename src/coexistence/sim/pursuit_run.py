@@ -50,9 +50,9 @@ def run_pursuit_evasion(
     extra: dict[str, object] = {}
     obstacles = tuple(o.build_shape() for o in scenario.obstacles)
     if section.model == "humanoid":
+        run = run_scenario(scenario)
         humanoids = game_result(
-            run_scenario(scenario),
-            HumanoidPursuitEvasionParameters(game=params, obstacles=obstacles),
+            run, HumanoidPursuitEvasionParameters(game=params, obstacles=obstacles)
         )
         result = humanoids.as_unicycle_result()
         arrays = {
@@ -64,6 +64,8 @@ def run_pursuit_evasion(
         extra = {
             "min_footstep_clearance_m": humanoids.clearance() if obstacles else None,
             "min_half_plane_margin_m": humanoids.min_half_plane_margin if obstacles else None,
+            # per IS-MPC generator: the robot's (the evader's walks), then the pursuer's
+            "mpc_cycle_timing": run.metrics_json().get("mpc_cycle_timing"),
         }
     else:
         result = simulate_pursuit_evasion(

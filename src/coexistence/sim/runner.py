@@ -212,9 +212,11 @@ def run_scenario(
         margin = stats.min_half_plane_margin
         finite = margin if math.isfinite(margin) else None  # None: never constrained
         sections.append(_Extra({"min_half_plane_margin_m": finite}))
-    if walks:
-        # per walk: median, p99, max and first IS-MPC cycle, build time, solve-path shares
+    if walks or setup.agents:
+        # per walk, then per other humanoid of the world (a pursuer): median, p99, max and
+        # first IS-MPC cycle, build time, solve-path shares
         timing = [w.mpc.cycle_stats.to_json() for w in walks]
+        timing += [agent.mpc.cycle_stats.to_json() for agent in setup.agents]
         sections.append(_Extra({"mpc_cycle_timing": timing}))
         recovery = recovery_json(walks)  # the IS-MPC recovery ladder (a reduced walk has it)
         if recovery is not None and not (kind is RunKind.WALK and setup.walk_recorder is None):
@@ -365,10 +367,10 @@ PURSUIT_METRICS = frozenset(
     {"scenario", "kind", "duration_s", "final_relative_orientation_rad",
      "relative_orientation_error_rad", "final_radius_m", "pursuer_radius_m", "evader_radius_m",
      "turning_radius_m", "tail_s", "revolution_s", "final_separation_m", "min_separation_m",
-     "min_footstep_clearance_m", "min_half_plane_margin_m", "wall_time_s"}
+     "min_footstep_clearance_m", "min_half_plane_margin_m", "mpc_cycle_timing", "wall_time_s"}
 )  # fmt: skip
 """The keys of a pursuit-evasion's ``metrics.json`` (:mod:`coexistence.sim.pursuit_run`; the
-last two with humanoids among obstacles)."""
+clearance and margin with humanoids among obstacles, the cycle timing with humanoids)."""
 
 
 def metric_names(scenario: Scenario) -> frozenset[str]:

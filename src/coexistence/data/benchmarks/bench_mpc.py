@@ -23,12 +23,12 @@ Generic baseline: the same QPs (every 10th cycle of the ``turn`` loop), assemble
 from scratch and solved by plain DAQP through qpsolvers, polish off (no caching, no warm
 start); the ratio is its median over the fast path's median on those loops.
 
-Shipped scenarios (``--scenarios``, default :data:`SCENARIOS`: every ``ismpc_*`` and
-``estop_*`` walk and ``framework_demo_lipm``, run as ``coexistence run`` runs them): each
-run's ``mpc_cycle_timing`` (per walk generator: median, p99, max in wall and thread CPU time,
-first cycle, build time, path shares), prefixed ``scenario_<name>_``, and the worst over them
-(``scenarios_*``). ``pe_*`` are left out by default: with obstacles ``sim/build.py`` runs them
-on the dense reference solver (about 20 ms per cycle).
+Shipped scenarios (``--scenarios``, default :data:`SCENARIOS`: every ``ismpc_*``,
+``estop_*`` and ``pe_*`` walk and ``framework_demo_lipm``, run as ``coexistence run`` runs
+them): each run's ``mpc_cycle_timing`` (per IS-MPC generator: median, p99, max in wall and
+thread CPU time, first cycle, build time, path shares), prefixed ``scenario_<name>_`` (a
+second generator, the pursuer of a ``pe_*`` run, ``scenario_<name>_walk1_``), and the worst
+over them (``scenarios_*``).
 """
 
 from __future__ import annotations
@@ -63,6 +63,10 @@ SCENARIOS = (
     "estop_single_support",
     "estop_double_support",
     "framework_demo_lipm",
+    "pe_cylinder",
+    "pe_cylinder_free",
+    "pe_wall",
+    "pe_complex",
 )
 
 Reference = Callable[[float], VelocityReference]
