@@ -182,3 +182,48 @@ def test_hrp4_set_is_exact_with_noise_and_velocity_steps():
 
     paths = _noisy_walk_against_dense(HRP4_MPC, reference, 1.4, seed=6)
     assert SolvePath.SHIFTED in paths
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    formulation=st.sampled_from([Formulation.TWO_STAGE, Formulation.STANDARD]),
+    tail=st.sampled_from(list(TailKind)),
+    offset=st.integers(0, 59),
+    dcom=st.tuples(st.floats(-0.02, 0.02), st.floats(-0.02, 0.02)),
+    vel=st.tuples(st.floats(-0.2, 0.2), st.floats(-0.1, 0.1)),
+    vx=st.floats(-0.1, 0.15),
+    vy=st.floats(-0.05, 0.05),
+    omega=st.floats(-0.4, 0.4),
+    planes=st.integers(0, 2),
+)
+def test_compiled_cycle_data_matches_the_bound_and_cost_code(
+    formulation, tail, offset, dcom, vel, vx, vy, omega, planes
+):
+    """The compiled f and bounds (cycle_data_kernel) against FastSolver._data and T^T q, on
+    stage inputs of every phase offset with extra half-planes (eq. 5.14) and from rest (the
+    initial stance's widened box)."""
+    from coexistence.gait.ismpc.problem import half_plane
+
+    gen = _generator(formulation, tail)
+    fast = gen._fast
+    n = gen.sample_at(3.0) - 61 + offset
+    sol = gen.last_solution
+    assert sol is not None
+    k = min(max(n - sol.sample, 0), gen.parameters.n_samples - 1)
+    state = LipState(sol.com_plan[k] + np.array(dcom), np.array(vel), sol.zmp_plan[k])
+    hps = [
+        half_plane(j, (np.cos(j + omega), np.sin(j + omega)), (0.3 * j, -0.2))
+        for j in range(planes)
+    ]
+    cases = [gen.stage_input(n, state, VelocityReference(vx, vy, omega), half_planes=hps)]
+    standing = IsMpc.standing(gen.parameters)
+    cases.append(
+        standing.stage_input(0, LipState.at_rest([0.01, -0.02]), VelocityReference(vx, vy, omega))
+    )
+    for solver, (inp, _, key) in ((fast, cases[0]), (standing._fast, cases[1])):
+        space = solver._workspace(2 * key + (1 if inp.free_sides[0] > 0 else 0), inp)
+        q, lo, up = (v.copy() for v in solver._data(space, inp))
+        f, lo_c, up_c = solver._compiled_data(space, inp)
+        np.testing.assert_allclose(f, space.transform.linear(q), rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(lo_c, lo, rtol=0.0, atol=1e-14)
+        np.testing.assert_allclose(up_c, up, rtol=0.0, atol=1e-14)

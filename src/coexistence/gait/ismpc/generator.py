@@ -533,10 +533,7 @@ class IsMpc:
                 feasibility_y=p.feasibility_y,
             )
         rot = np.array([[c, s], [-s, c]])  # world -> frame
-        planes = tuple(
-            FootstepHalfPlane(hp.footstep, rot @ hp.normal, rot @ (hp.point - frame.origin))
-            for hp in half_planes
-        )
+        planes = tuple(hp.in_frame(rot, frame.origin) for hp in half_planes)
         inp = StageInput(
             structure=structure,
             state=st,

@@ -41,6 +41,20 @@ class FootstepHalfPlane:
             value.setflags(write=False)
             object.__setattr__(self, name, value)
 
+    def in_frame(self, rotation: FloatArray, origin: FloatArray) -> FootstepHalfPlane:
+        """The same constraint in a frame with ``rotation`` (2, 2) from this plane's frame and
+        ``origin`` (2,) m in it: normal R n, point R (B - origin). Not validated again: the
+        image of a checked plane under a rotation (finite, shape (2, 2)) is one (the
+        generator calls this every cycle)."""
+        plane = object.__new__(FootstepHalfPlane)
+        normal, point = rotation @ self.normal, rotation @ (self.point - origin)
+        normal.setflags(write=False)
+        point.setflags(write=False)
+        object.__setattr__(plane, "footstep", self.footstep)
+        object.__setattr__(plane, "normal", normal)
+        object.__setattr__(plane, "point", point)
+        return plane
+
 
 def half_plane(footstep: int, normal: ArrayLike, point: ArrayLike) -> FootstepHalfPlane:
     """Convenience constructor of :class:`FootstepHalfPlane`."""

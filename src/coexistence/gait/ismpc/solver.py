@@ -53,6 +53,7 @@ import scipy.linalg
 from numpy.typing import NDArray
 
 from coexistence.gait.ismpc.active_set_kernel import OPTIMAL, ZmpRows, affine_map, repair
+from coexistence.gait.ismpc.cycle_data_kernel import STANCE_HALF_WIDTH, cycle_data
 from coexistence.gait.ismpc.constraints import (
     box_yaws,
     half_plane_rows,
@@ -108,6 +109,15 @@ class _Transform:
     row_x: FloatArray  # stability row times T_zx, (N,)
     row_y: FloatArray
     identity: FloatArray  # DAQP's Hessian in LDP form (n, n)
+    #: f = T^T q in products prepared for :func:`.cycle_data_kernel.cycle_data` (two-stage):
+    #: T_zx^T 2 k_x V_u^T V_s (N, 3), -T_zx^T 2 k_x V_u^T (N, N), -2 beta T_fx^T D^T (M, M),
+    #: and the same for y
+    state_x: FloatArray
+    state_y: FloatArray
+    reference_x: FloatArray
+    reference_y: FloatArray
+    foot_x: FloatArray
+    foot_y: FloatArray
 
     def to_x(self, v: FloatArray) -> FloatArray:
         """x = T v (n,)."""
@@ -196,6 +206,12 @@ class _Workspace:
     confirmed: bool = False  # ``active`` was optimal again on a later visit (affine map pays)
     #: the compiled repair's form of M (its ZMP rows and its other rows), built on first use
     rows: tuple[ZmpRows, FloatArray] | None = field(default=None, repr=False)
+    #: the parts of the ZMP rows that do not depend on the yaws, kept when the yaws rebuild
+    #: the workspace: W_free, U = W_free T_f and the Gram matrices Z_x Z_x^T + U U^T and
+    #: Z_y Z_y^T + U U^T
+    yaw_free: tuple[FloatArray, FloatArray, FloatArray, FloatArray] | None = field(
+        default=None, repr=False
+    )
 
 
 @dataclass(frozen=True)
@@ -285,6 +301,11 @@ class FastSolver:
             if self._single
             else (0.5 * params.zmp_box_x, 0.5 * params.zmp_box_y)
         )
+        #: the scalars of :func:`.cycle_data_kernel.cycle_data`, in its order
+        self._scalars = np.array(
+            [params.eta, *self._zmp_half, 0.0, params.lateral_distance,
+             params.feasibility_x, params.feasibility_y]
+        )  # fmt: skip
         if clock is not None:
             self.prepare(clock)
         #: time spent building the solver (s), the prepared patterns included
@@ -367,7 +388,9 @@ class FastSolver:
         zu = self._pred.zmp_u
         tzx, tzy = t[layout.zmp_velocity_x.start], t[layout.zmp_velocity_y.start]
         foot = t.get(layout.footstep_x.start, np.zeros((0, 0)))
+        foot_y = t.get(layout.footstep_y.start, np.zeros((0, 0)))
         zmp_x, zmp_y = np.ascontiguousarray(zu @ tzx), np.ascontiguousarray(zu @ tzy)
+        scale = -2.0 * self._params.footstep_cost_weight
         return _Transform(
             layout,
             tuple(blocks),
@@ -379,6 +402,12 @@ class FastSolver:
             self._rows[0] @ tzx,
             self._rows[1] @ tzy,
             np.eye(layout.size),
+            np.ascontiguousarray(tzx.T @ self._qx_state),
+            np.ascontiguousarray(tzy.T @ self._qy_state),
+            np.ascontiguousarray(tzx.T @ self._qx_ref),
+            np.ascontiguousarray(tzy.T @ self._qy_ref),
+            np.ascontiguousarray(scale * foot.T @ d.T),
+            np.ascontiguousarray(scale * foot_y.T @ d.T),
         )
 
     def _row_count(self, layout: DecisionLayout, m: int, n_planes: int) -> int:
@@ -445,11 +474,14 @@ class FastSolver:
             r += 2
         if inp.half_planes:
             other[r:] = tr.right(half_plane_rows(layout, inp.half_planes)[0])
-        weights = np.ascontiguousarray(inp.structure.weight_free @ tr.foot)
-        feet = weights @ weights.T
-        zmp = ZmpRows(
-            tr.zmp_x, tr.zmp_y, tr.gram_x + feet, tr.gram_y + feet, weights, space.cos, space.sin
-        )
+        w_free = inp.structure.weight_free
+        kept = space.yaw_free
+        if kept is None or not (kept[0] is w_free or np.array_equal(kept[0], w_free)):
+            weights = np.ascontiguousarray(w_free @ tr.foot)
+            feet = weights @ weights.T
+            kept = space.yaw_free = (w_free, weights, tr.gram_x + feet, tr.gram_y + feet)
+        _, weights, gram_x, gram_y = kept
+        zmp = ZmpRows(tr.zmp_x, tr.zmp_y, gram_x, gram_y, weights, space.cos, space.sin)
         space.rows = (zmp, other)
         return space.rows
 
@@ -473,6 +505,7 @@ class FastSolver:
         n_rows = self._row_count(layout, inp.structure.n_free, len(inp.half_planes))
         lower, upper, sense, equality = self._row_arrays(n_rows, len(inp.half_planes))
         rebuilds = 0 if space is None else space.rebuilds + 1
+        yaw_free = space.yaw_free if space is not None and space.transform is tr else None
         space = _Workspace(
             layout,
             tr,
@@ -486,6 +519,7 @@ class FastSolver:
             np.cos(theta),
             np.sin(theta),
             rebuilds=rebuilds,
+            yaw_free=yaw_free,
         )
         self._spaces[offset] = space
         return space
@@ -805,14 +839,39 @@ class FastSolver:
         (:meth:`data_map`, equal to :meth:`_data` to rounding), else :meth:`_data`."""
         data = space.data_map
         if theta is None or data is None or data.omega != inp.omega:
-            q, lower, upper = self._data(space, inp)
-            return space.transform.linear(q), lower, upper
+            if self._single:
+                q, lower, upper = self._data(space, inp)
+                return space.transform.linear(q), lower, upper
+            return self._compiled_data(space, inp)
         p = theta.size
         np.matmul(data.lower[:, :p], theta, out=space.lower)
         space.lower += data.lower[:, p]
         np.matmul(data.upper[:, :p], theta, out=space.upper)
         space.upper += data.upper[:, p]
         return data.f[:, :p] @ theta + data.f[:, p], space.lower, space.upper
+
+    def _compiled_data(
+        self, space: _Workspace, inp: StageInput
+    ) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """f and the bounds of a two-stage ``inp`` (the workspace's bound arrays written), by
+        the compiled :func:`.cycle_data_kernel.cycle_data`: equal to :meth:`_data` and
+        ``_Transform.linear`` to rounding."""
+        tr, structure = space.transform, inp.structure
+        f = np.empty(space.layout.size)
+        lower, upper = space.lower, space.upper
+        self._scalars[STANCE_HALF_WIDTH] = inp.stance_half_width
+        cycle_data(
+            inp.state, inp.tail, self._scalars, self._stability, structure.weight_fixed,
+            inp.fixed_positions, space.cos, space.sin, structure.in_stance, structure.previous,
+            len(structure.fixed), inp.yaws, inp.free_sides, tr.state_x, tr.state_y,
+            tr.reference_x, tr.reference_y, inp.velocity_reference, inp.nominal_steps,
+            tr.foot_x, tr.foot_y, f, lower, upper,
+        )  # fmt: skip
+        r = space.n_rows - len(inp.half_planes)
+        for plane in inp.half_planes:
+            lower[r] = float(plane.normal @ plane.point)
+            r += 1
+        return f, lower, upper
 
     def _data(
         self, space: _Workspace, inp: StageInput

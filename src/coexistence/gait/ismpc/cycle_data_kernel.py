@@ -1,0 +1,149 @@
+"""Compiled cycle data of the two-stage position stage in LDP form (``solver.py``).
+
+One call writes what a cycle's QP needs from its :class:`~.problem.StageInput` once the
+workspace (the footstep yaws' box rotation) is known: the linear term ``f = T^T q`` of the LDP
+and the lower and upper bounds of every row, the same numbers as ``FastSolver._data`` followed
+by ``_Transform.linear`` (to rounding), without the thirty-odd small numpy operations of that
+path. Rows, in order:
+
+- ZMP rows (eq. 3.13), 2N: the box of half sides (hx, hy) about the moving constraint centre
+  ``W_fixed f_fixed + W_free f_free``, rotated by the box yaws (cos, sin); the free footsteps
+  are decision variables (their part is in M), so the bounds are ``+-h - R_i^T (x_z -
+  W_fixed,i f_fixed)``, the y half side widened by the initial stance's half width where the
+  predicted sample is in the initial stance;
+- kinematic rows (eq. 3.14), 2M: ``+-(feasibility_x)`` along the previous footstep's x axis,
+  ``s_j ell +- feasibility_y`` along its y axis, a fixed previous footstep's position moved to
+  the right-hand side;
+- the stability constraint (eq. 3.15), 2 equalities: ``x_c + x_c'/eta - x_z - tail`` per axis;
+- half-planes (eq. 5.14): their lower bounds are written by the caller.
+
+q (eq. 3.12 and the footstep regularisation): ``q_z = 2 k V_u^T (V_s x - v_ref)`` per axis and
+``q_f = -2 beta D^T e`` with the regularisation targets e_j = R(yaw_p) d_j^nom (+ f_p when the
+previous footstep p is fixed). The caller passes the products with T^T prepared per horizon
+pattern (``T_z^T 2 k V_u^T V_s``, ``-T_z^T 2 k V_u^T``, ``-2 beta T_f^T D^T``).
+
+Compiled when this module is imported (an explicit signature, cached on disk by numba), so no
+IS-MPC cycle pays for compilation.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+from numpy.typing import NDArray
+
+FloatArray = NDArray[np.float64]
+
+#: positions in the ``scalars`` argument of :func:`cycle_data`
+ETA, HALF_X, HALF_Y, STANCE_HALF_WIDTH, LATERAL, FEASIBILITY_X, FEASIBILITY_Y = range(7)
+N_SCALARS = 7
+
+# inputs read-only (the stage input's arrays are; a writable array converts), outputs writable
+_M = nb.types.Array(nb.float64, 2, "A", readonly=True)
+_V = nb.types.Array(nb.float64, 1, "A", readonly=True)
+_BOOL = nb.types.Array(nb.boolean, 1, "A", readonly=True)
+_INT = nb.types.Array(nb.int64, 1, "A", readonly=True)
+_OUT = nb.float64[::1]
+
+
+@nb.njit(
+    nb.void(
+        _M, _V, _V, nb.boolean, _M, _M, _V, _V, _BOOL, _INT, nb.int64, _V, _V,
+        _M, _M, _M, _M, _M, _M, _M, _M, _OUT, _OUT, _OUT,
+    ),
+    cache=True,
+)
+def cycle_data(  # pragma: no cover - compiled
+    state,  # (2, 3): (x_c, x_c', x_z) per axis, planning frame
+    tail,  # (2,) m
+    scalars,  # (N_SCALARS,): see the constants above
+    stability,  # bool: the two rows of eq. 3.15 follow the kinematic rows
+    weight_fixed,  # (N, F)
+    fixed_positions,  # (F, 2) m
+    cos,  # (N,) box yaws
+    sin,
+    in_stance,  # (N,) bool
+    previous,  # (M,) slot of each decision footstep's predecessor in fixed + free
+    n_fixed,  # F
+    yaws,  # (F + M,) rad
+    free_sides,  # (M,) +1 / -1
+    state_x,  # (N, 3): T_zx^T 2 k_x V_u^T V_s
+    state_y,
+    reference_x,  # (N, N): -T_zx^T 2 k_x V_u^T
+    reference_y,
+    velocity_reference,  # (N, 2) m/s
+    nominal_steps,  # (M, 2) m
+    foot_x,  # (M, M): -2 beta T_fx^T D^T
+    foot_y,
+    f,  # out (2N + 2M,): T^T q
+    lower,  # out (rows,)
+    upper,  # out (rows,)
+):
+    n = cos.shape[0]
+    m = previous.shape[0]
+    hx, hy = scalars[HALF_X], scalars[HALF_Y]
+    widen = in_stance[0]
+    zx, zy = state[0, 2], state[1, 2]
+    for i in range(n):
+        px, py = zx, zy
+        for k in range(n_fixed):
+            w = weight_fixed[i, k]
+            px -= w * fixed_positions[k, 0]
+            py -= w * fixed_positions[k, 1]
+        c, s = cos[i], sin[i]
+        lx = c * px + s * py
+        ly = c * py - s * px
+        upper[i] = hx - lx
+        lower[i] = -hx - lx
+        hys = hy + scalars[STANCE_HALF_WIDTH] if widen and in_stance[i] else hy
+        upper[n + i] = hys - ly
+        lower[n + i] = -hys - ly
+    r = 2 * n
+    for j in range(m):
+        p = previous[j]
+        sx = sy = 0.0
+        if p < n_fixed:
+            c, s = math.cos(yaws[p]), math.sin(yaws[p])
+            fx, fy = fixed_positions[p, 0], fixed_positions[p, 1]
+            sx, sy = c * fx + s * fy, -s * fx + c * fy
+        centre = free_sides[j] * scalars[LATERAL]
+        lower[r + j] = -scalars[FEASIBILITY_X] + sx
+        upper[r + j] = scalars[FEASIBILITY_X] + sx
+        lower[r + m + j] = centre - scalars[FEASIBILITY_Y] + sy
+        upper[r + m + j] = centre + scalars[FEASIBILITY_Y] + sy
+    r += 2 * m
+    if stability:
+        for axis in range(2):
+            rhs = state[axis, 0] + state[axis, 1] / scalars[ETA] - state[axis, 2] - tail[axis]
+            lower[r + axis] = rhs
+            upper[r + axis] = rhs
+    for i in range(n):
+        ax = state_x[i, 0] * state[0, 0] + state_x[i, 1] * state[0, 1]
+        ax += state_x[i, 2] * state[0, 2]
+        ay = state_y[i, 0] * state[1, 0] + state_y[i, 1] * state[1, 1]
+        ay += state_y[i, 2] * state[1, 2]
+        for k in range(n):
+            ax += reference_x[i, k] * velocity_reference[k, 0]
+            ay += reference_y[i, k] * velocity_reference[k, 1]
+        f[i] = ax
+        f[n + i] = ay
+    ex = np.empty(m)
+    ey = np.empty(m)
+    for j in range(m):
+        p = previous[j]
+        c, s = math.cos(yaws[p]), math.sin(yaws[p])
+        dx, dy = nominal_steps[j, 0], nominal_steps[j, 1]
+        ex[j] = c * dx - s * dy
+        ey[j] = s * dx + c * dy
+        if p < n_fixed:
+            ex[j] += fixed_positions[p, 0]
+            ey[j] += fixed_positions[p, 1]
+    for j in range(m):
+        bx = by = 0.0
+        for k in range(m):
+            bx += foot_x[j, k] * ex[k]
+            by += foot_y[j, k] * ey[k]
+        f[2 * n + j] = bx
+        f[2 * n + m + j] = by
