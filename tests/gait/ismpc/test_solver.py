@@ -227,3 +227,43 @@ def test_compiled_cycle_data_matches_the_bound_and_cost_code(
         np.testing.assert_allclose(f, space.transform.linear(q), rtol=1e-12, atol=1e-12)
         np.testing.assert_allclose(lo_c, lo, rtol=0.0, atol=1e-14)
         np.testing.assert_allclose(up_c, up, rtol=0.0, atol=1e-14)
+
+
+@settings(max_examples=30, deadline=None)
+@given(
+    formulation=st.sampled_from([Formulation.TWO_STAGE, Formulation.STANDARD]),
+    offset=st.integers(0, 59),
+    omega=st.floats(-0.4, 0.4),
+    planes=st.integers(0, 3),
+)
+def test_compiled_other_rows_match_the_dense_constraint_rows(formulation, offset, omega, planes):
+    """The compiled rows of M other than the ZMP rows (kinematic, stability, half-planes)
+    against constraints.py's dense rows times T (the dense QP's matrix in LDP form)."""
+    from coexistence.gait.ismpc.constraints import (
+        half_plane_rows,
+        kinematic_matrix,
+        stability_matrix,
+    )
+    from coexistence.gait.ismpc.problem import half_plane
+
+    gen = _generator(formulation, TailKind.TRUNCATED)
+    fast = gen._fast
+    n = gen.sample_at(3.0) - 61 + offset
+    sol = gen.last_solution
+    assert sol is not None
+    state = LipState(sol.com_plan[0], np.array([0.1, 0.0]), sol.zmp_plan[0])
+    m_free = gen.stage_input(n, state, VelocityReference(0.1, 0.0, omega))[0].structure.n_free
+    hps = [
+        half_plane(j % m_free, (np.cos(3 * j + omega), np.sin(3 * j + omega)), (0.1, 0.0))
+        for j in range(planes)
+    ]
+    inp, _, key = gen.stage_input(n, state, VelocityReference(0.1, 0.0, omega), half_planes=hps)
+    space = fast._workspace(2 * key + (1 if inp.free_sides[0] > 0 else 0), inp)
+    _, other = fast._kernel_rows(space, inp)
+    layout = space.layout
+    dense = [kinematic_matrix(layout, inp)]
+    if formulation is not Formulation.STANDARD:
+        dense.append(stability_matrix(layout, gen._row))
+    dense.append(half_plane_rows(layout, inp.half_planes)[0])
+    expected = space.transform.right(np.vstack(dense))
+    np.testing.assert_allclose(other, expected, rtol=0.0, atol=1e-12)

@@ -1,4 +1,6 @@
-"""Compiled cycle data of the two-stage position stage in LDP form (``solver.py``).
+"""Compiled cycle data of the two-stage position stage in LDP form (``solver.py``): the
+bounds and linear term (:func:`cycle_data`) and the rows of M other than the ZMP rows
+(:func:`other_rows`).
 
 One call writes what a cycle's QP needs from its :class:`~.problem.StageInput` once the
 workspace (the footstep yaws' box rotation) is known: the linear term ``f = T^T q`` of the LDP
@@ -21,6 +23,13 @@ q (eq. 3.12 and the footstep regularisation): ``q_z = 2 k V_u^T (V_s x - v_ref)`
 ``q_f = -2 beta D^T e`` with the regularisation targets e_j = R(yaw_p) d_j^nom (+ f_p when the
 previous footstep p is fixed). The caller passes the products with T^T prepared per horizon
 pattern (``T_z^T 2 k V_u^T V_s``, ``-T_z^T 2 k V_u^T``, ``-2 beta T_f^T D^T``).
+
+The other rows (:func:`other_rows`) are those of ``constraints.kinematic_matrix``, the
+stability rows and ``constraints.half_plane_rows`` times T: with the footstep block T_f (upper
+triangular, the same for both axes), kinematic row j of footstep j with predecessor p is
+``(c, s) (T_f,j - T_f,q)`` and ``(-s, c) (T_f,j - T_f,q)`` (q = p - F when p is a decision
+footstep, else no second term; c, s: cos and sin of p's yaw), a half-plane on footstep j with
+normal n is ``(n_x T_f,j, n_y T_f,j)``, and the stability rows are prepared (row times T_z).
 
 Compiled when this module is imported (an explicit signature, cached on disk by numba), so no
 IS-MPC cycle pays for compilation.
@@ -50,8 +59,30 @@ _OUT = nb.float64[::1]
 
 @nb.njit(
     nb.void(
-        _M, _V, _V, nb.boolean, _M, _M, _V, _V, _BOOL, _INT, nb.int64, _V, _V,
-        _M, _M, _M, _M, _M, _M, _M, _M, _OUT, _OUT, _OUT,
+        _M,
+        _V,
+        _V,
+        nb.boolean,
+        _M,
+        _M,
+        _V,
+        _V,
+        _BOOL,
+        _INT,
+        nb.int64,
+        _V,
+        _V,
+        _M,
+        _M,
+        _M,
+        _M,
+        _M,
+        _M,
+        _M,
+        _M,
+        _OUT,
+        _OUT,
+        _OUT,
     ),
     cache=True,
 )
@@ -147,3 +178,46 @@ def cycle_data(  # pragma: no cover - compiled
             by += foot_y[j, k] * ey[k]
         f[2 * n + j] = bx
         f[2 * n + m + j] = by
+
+
+@nb.njit(
+    nb.void(_INT, nb.int64, _V, _M, _V, _V, nb.boolean, _INT, _M, nb.int64, nb.float64[:, ::1]),
+    cache=True,
+)
+def other_rows(  # pragma: no cover - compiled
+    previous,  # (M,) slot of each decision footstep's predecessor in fixed + free
+    n_fixed,  # F
+    yaws,  # (F + M,) rad
+    foot,  # (M, M): T_f
+    row_x,  # (N,): stability row times T_zx
+    row_y,
+    stability,  # bool: the two rows of eq. 3.15 follow the kinematic rows
+    plane_steps,  # (K,) decision footstep of each half-plane
+    plane_normals,  # (K, 2) planning frame
+    n,  # N
+    out,  # out (2M + 2 + K, 2N + 2M): the rows, in that order
+):
+    out[:, :] = 0.0
+    m = previous.shape[0]
+    fx, fy = 2 * n, 2 * n + m
+    for j in range(m):
+        p = previous[j]
+        c, s = math.cos(yaws[p]), math.sin(yaws[p])
+        q = p - n_fixed
+        for k in range(m):
+            d = foot[j, k] - (foot[q, k] if q >= 0 else 0.0)
+            out[j, fx + k] = c * d
+            out[j, fy + k] = s * d
+            out[m + j, fx + k] = -s * d
+            out[m + j, fy + k] = c * d
+    r = 2 * m
+    if stability:
+        for i in range(n):
+            out[r, i] = row_x[i]
+            out[r + 1, n + i] = row_y[i]
+        r += 2
+    for i in range(plane_steps.shape[0]):
+        j = plane_steps[i]
+        for k in range(m):
+            out[r + i, fx + k] = plane_normals[i, 0] * foot[j, k]
+            out[r + i, fy + k] = plane_normals[i, 1] * foot[j, k]

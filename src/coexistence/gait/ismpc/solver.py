@@ -53,15 +53,14 @@ import scipy.linalg
 from numpy.typing import NDArray
 
 from coexistence.gait.ismpc.active_set_kernel import OPTIMAL, ZmpRows, affine_map, repair
-from coexistence.gait.ismpc.cycle_data_kernel import STANCE_HALF_WIDTH, cycle_data
 from coexistence.gait.ismpc.constraints import (
     box_yaws,
     half_plane_rows,
     kinematic_bounds,
-    kinematic_matrix,
     stability_rhs,
     zmp_rows,
 )
+from coexistence.gait.ismpc.cycle_data_kernel import STANCE_HALF_WIDTH, cycle_data, other_rows
 from coexistence.gait.ismpc.footstep_timing import GaitClock, HorizonStructure, horizon_structure
 from coexistence.gait.ismpc.layout import DecisionLayout
 from coexistence.gait.ismpc.parameters import Formulation, MpcParameters
@@ -460,20 +459,29 @@ class FastSolver:
         if space.rows is not None:
             return space.rows
         layout, tr = space.layout, space.transform
+        other = np.empty((space.n_rows - 2 * layout.n_samples, layout.size))
         if self._single:
+            other[:] = 0.0
             kin = single_kinematic_matrix(self._params, layout, inp)
+            n_kin = kin.shape[0]
+            other[:n_kin] = tr.right(kin)
+            r = n_kin
+            if self._stability:
+                other[r, layout.zmp_velocity_x] = tr.row_x
+                other[r + 1, layout.zmp_velocity_y] = tr.row_y
+                r += 2
+            if inp.half_planes:
+                other[r:] = tr.right(half_plane_rows(layout, inp.half_planes)[0])
         else:
-            kin = kinematic_matrix(layout, inp)
-        other = np.zeros((space.n_rows - 2 * layout.n_samples, layout.size))
-        n_kin = kin.shape[0]
-        other[:n_kin] = tr.right(kin)
-        r = n_kin
-        if self._stability:
-            other[r, layout.zmp_velocity_x] = tr.row_x
-            other[r + 1, layout.zmp_velocity_y] = tr.row_y
-            r += 2
-        if inp.half_planes:
-            other[r:] = tr.right(half_plane_rows(layout, inp.half_planes)[0])
+            planes = inp.half_planes
+            structure = inp.structure
+            other_rows(
+                structure.previous, len(structure.fixed), inp.yaws, tr.foot, tr.row_x,
+                tr.row_y, self._stability,
+                np.array([plane.footstep for plane in planes], dtype=np.int64),
+                np.array([plane.normal for plane in planes]).reshape(-1, 2),
+                layout.n_samples, other,
+            )  # fmt: skip
         w_free = inp.structure.weight_free
         kept = space.yaw_free
         if kept is None or not (kept[0] is w_free or np.array_equal(kept[0], w_free)):
