@@ -267,3 +267,21 @@ def test_compiled_other_rows_match_the_dense_constraint_rows(formulation, offset
     dense.append(half_plane_rows(layout, inp.half_planes)[0])
     expected = space.transform.right(np.vstack(dense))
     np.testing.assert_allclose(other, expected, rtol=0.0, atol=1e-12)
+
+
+@settings(max_examples=20, deadline=None)
+@given(offset=st.integers(0, 59), seed=st.integers(0, 2**16))
+def test_compiled_change_of_variables_matches_the_block_products(offset, seed):
+    """x = T v by the compiled kernel against the dense block-diagonal T (every pattern)."""
+    import scipy.linalg
+
+    gen = _generator(Formulation.TWO_STAGE, TailKind.TRUNCATED)
+    n = gen.sample_at(3.0) - 61 + offset
+    sol = gen.last_solution
+    assert sol is not None
+    state = LipState(sol.com_plan[0], np.array([0.1, 0.0]), sol.zmp_plan[0])
+    inp, _, _ = gen.stage_input(n, state, VelocityReference(0.1))
+    tr, _ = gen._fast._transform_for(inp.structure)
+    dense = scipy.linalg.block_diag(*(t for _, t in tr.blocks))
+    v = np.random.default_rng(seed).normal(size=tr.layout.size)
+    np.testing.assert_allclose(tr.to_x(v), dense @ v, rtol=1e-12, atol=1e-12)

@@ -1,6 +1,6 @@
 """Compiled cycle data of the two-stage position stage in LDP form (``solver.py``): the
-bounds and linear term (:func:`cycle_data`) and the rows of M other than the ZMP rows
-(:func:`other_rows`).
+bounds and linear term (:func:`cycle_data`), the rows of M other than the ZMP rows
+(:func:`other_rows`) and the decision vector x = T v of an LDP solution (:func:`to_decision`).
 
 One call writes what a cycle's QP needs from its :class:`~.problem.StageInput` once the
 workspace (the footstep yaws' box rotation) is known: the linear term ``f = T^T q`` of the LDP
@@ -221,3 +221,25 @@ def other_rows(  # pragma: no cover - compiled
         for k in range(m):
             out[r + i, fx + k] = plane_normals[i, 0] * foot[j, k]
             out[r + i, fy + k] = plane_normals[i, 1] * foot[j, k]
+
+
+_CM = nb.types.Array(nb.float64, 2, "C", readonly=True)
+_CV = nb.types.Array(nb.float64, 1, "C", readonly=True)
+
+
+@nb.njit(nb.void(_CV, _CM, _CM, _CM, nb.float64[::1]), cache=True, fastmath={"reassoc", "contract"})
+def to_decision(v, zmp_x, zmp_y, foot, out):  # pragma: no cover - compiled
+    """out = T v for the two-stage layout (x and y ZMP velocities, x and y footsteps): T is
+    block diagonal with the upper triangular blocks T_zx, T_zy (N, N) and T_f (M, M) twice."""
+    n, m = zmp_x.shape[0], foot.shape[0]
+    for block, start, size in (
+        (zmp_x, 0, n),
+        (zmp_y, n, n),
+        (foot, 2 * n, m),
+        (foot, 2 * n + m, m),
+    ):
+        for i in range(size):
+            total = 0.0
+            for k in range(i, size):
+                total += block[i, k] * v[start + k]
+            out[start + i] = total

@@ -60,7 +60,12 @@ from coexistence.gait.ismpc.constraints import (
     stability_rhs,
     zmp_rows,
 )
-from coexistence.gait.ismpc.cycle_data_kernel import STANCE_HALF_WIDTH, cycle_data, other_rows
+from coexistence.gait.ismpc.cycle_data_kernel import (
+    STANCE_HALF_WIDTH,
+    cycle_data,
+    other_rows,
+    to_decision,
+)
 from coexistence.gait.ismpc.footstep_timing import GaitClock, HorizonStructure, horizon_structure
 from coexistence.gait.ismpc.layout import DecisionLayout
 from coexistence.gait.ismpc.parameters import Formulation, MpcParameters
@@ -119,8 +124,11 @@ class _Transform:
     foot_y: FloatArray
 
     def to_x(self, v: FloatArray) -> FloatArray:
-        """x = T v (n,)."""
+        """x = T v (n,), or (n, p) for columns v."""
         x = np.empty_like(v)
+        if v.ndim == 1 and not self.layout.with_yaw:  # two-stage: compiled
+            to_decision(np.ascontiguousarray(v), self.blocks[0][1], self.blocks[1][1], self.foot, x)
+            return x
         for sl, t in self.blocks:
             x[sl] = t @ v[sl]
         return x
