@@ -50,3 +50,6 @@ def test_rejects_bad_swings() -> None:
         SwingTrajectory(START, Footstep(0.1, -0.05, 0.0, Side.RIGHT), 0.0, 1.0, 0.02)
     with pytest.raises(ParameterError, match="apex"):
         SwingTrajectory(START, END, 0.0, 1.0, -0.02)
+    for t_lift, t_touch in ((math.nan, 1.0), (0.0, math.inf), (0.0, math.nan)):
+        with pytest.raises(ParameterError, match="swing times"):
+            SwingTrajectory(START, END, t_lift, t_touch, 0.02)

@@ -8,12 +8,13 @@ tau = 1/2), with tau = (t - t_lift) / (t_touch - t_lift).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from coexistence.errors import ParameterError, require_finite, require_positive
+from coexistence.errors import ParameterError, require_positive
 from coexistence.gait.footsteps import Footstep
 from coexistence.world.frames import wrap_angle
 
@@ -43,7 +44,11 @@ class SwingTrajectory:
     apex: float
 
     def __post_init__(self) -> None:
-        require_finite("swing times (s)", (self.t_lift, self.t_touch))
+        # scalar checks (a generator builds one of these every control period)
+        if not (math.isfinite(self.t_lift) and math.isfinite(self.t_touch)):
+            raise ParameterError(
+                f"swing times (s) must be finite, got {(self.t_lift, self.t_touch)!r}"
+            )
         require_positive("swing apex (m)", self.apex)
         if self.t_touch <= self.t_lift:
             raise ParameterError(

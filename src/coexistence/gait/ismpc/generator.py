@@ -493,10 +493,9 @@ class IsMpc:
         else:
             ang = reference.omega * self._times
             ca, sa = np.cos(ang), np.sin(ang)
-            vref = np.stack(
-                [reference.vx * ca - reference.vy * sa, reference.vx * sa + reference.vy * ca],
-                axis=1,
-            )
+            vref = np.empty((ang.size, 2))
+            np.subtract(reference.vx * ca, reference.vy * sa, out=vref[:, 0])
+            np.add(reference.vx * sa, reference.vy * ca, out=vref[:, 1])
             vref.setflags(write=False)
             self._reference_cache = (reference, vref)
             self._nominal_cache.clear()
