@@ -1,6 +1,7 @@
 """Compiled cycle data of the two-stage position stage in LDP form (``solver.py``): the
 bounds and linear term (:func:`cycle_data`), the rows of M other than the ZMP rows
-(:func:`other_rows`) and the decision vector x = T v of an LDP solution (:func:`to_decision`).
+(:func:`other_rows`), the decision vector x = T v of an LDP solution (:func:`to_decision`)
+and the previous cycle's active set moved to this cycle's rows (:func:`shift_active`).
 
 One call writes what a cycle's QP needs from its :class:`~.problem.StageInput` once the
 workspace (the footstep yaws' box rotation) is known: the linear term ``f = T^T q`` of the LDP
@@ -243,3 +244,23 @@ def to_decision(v, zmp_x, zmp_y, foot, out):  # pragma: no cover - compiled
             for k in range(i, size):
                 total += block[i, k] * v[start + k]
             out[start + i] = total
+
+
+@nb.njit(nb.void(_V, nb.int64, nb.int64, nb.int64, nb.int64, nb.int64, nb.float64[::1]), cache=True)
+def shift_active(previous, n, groups, m_previous, m, moved, out):  # pragma: no cover - compiled
+    """out = the previous cycle's active set (+1 / -1 / 0 per row) on this cycle's rows: ZMP
+    rows one sample earlier (the entering last sample as the one before it), footstep rows of
+    each of the ``groups`` (x, y and, single stage, yaw) moved by ``moved`` footsteps (the
+    footsteps that touched down since); a footstep new to the horizon inactive. ``out`` is
+    this cycle's row count long; rows after the footstep rows are left for the caller."""
+    out[:] = 0.0
+    for i in range(n - 1):
+        out[i] = previous[i + 1]
+        out[n + i] = previous[n + i + 1]
+    out[n - 1] = previous[n - 1]
+    out[2 * n - 1] = previous[2 * n - 1]
+    for r in range(m):
+        old = r + moved
+        if 0 <= old < m_previous:
+            for g in range(groups):
+                out[2 * n + g * m + r] = previous[2 * n + g * m_previous + old]

@@ -21,7 +21,10 @@ Structure exploited (thesis sec. 3.3, see docs/ismpc.md):
   support foot; the state, the fixed footsteps and the reference only move the bounds and the
   linear term. Per phase offset and side of the next footstep (one gait period apart the
   active sets repeat) a small workspace keeps the last optimal active set and its affine
-  solution map.
+  solution map. When the yaws change (a turning rate that varies, footstep adaptation) the
+  workspace is rebuilt: its rows other than the ZMP rows, the cycle's f and bounds and x = T v
+  are then written by compiled kernels (:mod:`.cycle_data_kernel`), the yaw-free parts of the
+  ZMP rows kept from the workspace it replaces.
 - For a fixed workspace, omega and active set the optimum is affine in the cycle's data theta
   = (state, fixed footsteps, v_x, v_y, tail) (:meth:`FastSolver._theta`): q and the bounds
   are affine in theta (:meth:`FastSolver.data_map`, written out and tested against the bound
@@ -64,6 +67,7 @@ from coexistence.gait.ismpc.cycle_data_kernel import (
     STANCE_HALF_WIDTH,
     cycle_data,
     other_rows,
+    shift_active,
     to_decision,
 )
 from coexistence.gait.ismpc.footstep_timing import GaitClock, HorizonStructure, horizon_structure
@@ -573,20 +577,12 @@ class FastSolver:
                 out = pattern.copy()
                 out[space.equality] = 1.0
                 return out
-        n = self._params.n_samples
-        out = np.zeros(space.n_rows)
-        out[: n - 1] = pattern[1:n]
-        out[n : 2 * n - 1] = pattern[n + 1 : 2 * n]
-        out[n - 1] = pattern[n - 1]
-        out[2 * n - 1] = pattern[2 * n - 1]
-        m = space.layout.n_footsteps
+        out = np.empty(space.n_rows)
         first = inp.structure.step + inp.structure.free[0]
-        groups = 3 if self._single else 2
-        for r in range(m):
-            old = r + first - first_prev
-            if 0 <= old < m_prev:
-                for g in range(groups):
-                    out[2 * n + g * m + r] = pattern[2 * n + g * m_prev + old]
+        shift_active(
+            pattern, self._params.n_samples, 3 if self._single else 2, m_prev,
+            space.layout.n_footsteps, first - first_prev, out,
+        )  # fmt: skip
         out[space.equality] = 1.0
         return out
 
@@ -852,7 +848,8 @@ class FastSolver:
     ) -> tuple[FloatArray, FloatArray, FloatArray]:
         """The LDP's f and the bounds of ``inp`` (written into the workspace's bound arrays):
         three products with the workspace's data map when it has one for ``inp.omega``
-        (:meth:`data_map`, equal to :meth:`_data` to rounding), else :meth:`_data`."""
+        (:meth:`data_map`, equal to :meth:`_data` to rounding), else the compiled
+        :meth:`_compiled_data` (two-stage) or :meth:`_data` (single stage)."""
         data = space.data_map
         if theta is None or data is None or data.omega != inp.omega:
             if self._single:
