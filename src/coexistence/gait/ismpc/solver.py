@@ -235,6 +235,10 @@ class SolveResult:
     iterations: int
 
 
+#: the half-plane arguments of :func:`.cycle_data_kernel.other_rows` without half-planes
+_NO_PLANE_STEPS = np.zeros(0, dtype=np.int64)
+_NO_PLANE_NORMALS = np.zeros((0, 2))
+
 #: Per parameter set (and stability rows), what every generator of this process shares: the
 #: changes of variables (immutable) and the optimal active set of the first cycle from rest.
 _PREPARED: dict[tuple[MpcParameters, bytes], _Prepared] = {}
@@ -490,8 +494,9 @@ class FastSolver:
             other_rows(
                 structure.previous, len(structure.fixed), inp.yaws, tr.foot, tr.row_x,
                 tr.row_y, self._stability,
-                np.array([plane.footstep for plane in planes], dtype=np.int64),
-                np.array([plane.normal for plane in planes]).reshape(-1, 2),
+                np.array([plane.footstep for plane in planes], dtype=np.int64)
+                if planes else _NO_PLANE_STEPS,
+                np.array([plane.normal for plane in planes]) if planes else _NO_PLANE_NORMALS,
                 layout.n_samples, other,
             )  # fmt: skip
         w_free = inp.structure.weight_free
