@@ -131,6 +131,11 @@ BAD_FILES = [
     ),
     ("horizon-below-a-step", WALK + table("ismpc", "horizon", 0.2), ["[ismpc]", "one step"]),
     ("horizon-not-a-multiple", WALK + table("ismpc", "horizon", 0.605), ["[ismpc]", "multiple"]),
+    (  # found by a fuzz of every numeric key: it exhausted the memory (6.5 TiB of prediction)
+        "horizon-1e9-s",
+        WALK + table("ismpc", "horizon", 1e9),
+        ["[ismpc]", "at most 1000 samples", "T_h <= 10 s"],
+    ),
     (
         "scale-floor-2",
         FRAMEWORK + table("supervisor", "scale_floor", 2.0),

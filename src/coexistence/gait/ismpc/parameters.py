@@ -40,6 +40,12 @@ class TailKind(Enum):
     ANTICIPATIVE = "anticipative"  # the ZMP of footsteps conjectured from the reference
 
 
+#: The largest horizon in samples N = T_h / delta: the QP's matrices grow as N^2 (N = 1000 is
+#: 10 s at the thesis's delta = 0.01 s, far beyond the 0.6-1.2 s of the thesis; a larger N
+#: is refused instead of exhausting the memory)
+MAX_HORIZON_SAMPLES = 1000
+
+
 def _samples(name: str, duration: float, delta: float) -> int:
     n = round(duration / delta)
     if n < 1 or abs(n * delta - duration) > 1e-9 * max(1.0, duration):
@@ -134,7 +140,13 @@ class MpcParameters:
             raise ParameterError(
                 f"formulation must be a Formulation ({list(Formulation)}), got {self.formulation!r}"
             )
-        _samples("horizon T_h", self.horizon, self.delta)
+        n = _samples("horizon T_h", self.horizon, self.delta)
+        if n > MAX_HORIZON_SAMPLES:
+            raise ParameterError(
+                f"horizon T_h = {self.horizon} s is {n} samples of delta = {self.delta} s; at "
+                f"most {MAX_HORIZON_SAMPLES} samples "
+                f"(T_h <= {MAX_HORIZON_SAMPLES * self.delta:.4g} s)"
+            )
         _samples("single_support", self.timing.single_support, self.delta)
         _samples("double_support", self.timing.double_support, self.delta)
         if self.horizon < self.timing.step_duration - 1e-9:
