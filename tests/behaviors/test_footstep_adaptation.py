@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from coexistence.behaviors.footstep_adaptation import (
@@ -139,6 +139,7 @@ def test_far_obstacles_are_ignored_and_parameters_validated() -> None:
     turn=st.sampled_from([-1, 1]),
 )
 @settings(max_examples=100, deadline=None)
+@example(heading=0.124, bearing=0.123046875, turn=-1)  # the same side, 4e-16 rad apart
 def test_passing_puts_the_tangent_on_the_detours_side(
     heading: float, bearing: float, turn: int
 ) -> None:

@@ -131,6 +131,11 @@ BAD_FILES = [
     ),
     ("horizon-below-a-step", WALK + table("ismpc", "horizon", 0.2), ["[ismpc]", "one step"]),
     ("horizon-not-a-multiple", WALK + table("ismpc", "horizon", 0.605), ["[ismpc]", "multiple"]),
+    (  # found by the same fuzz: 3e8 ticks for 0.3 s of a planned walk
+        "control-period-1ns",
+        WALK.replace("duration = 2.0", "duration = 2.0\ncontrol_period = 1e-9"),
+        ["scenario", "control_period", "[0.0001, duration]"],
+    ),
     (  # found by a fuzz of every numeric key: it exhausted the memory (6.5 TiB of prediction)
         "horizon-1e9-s",
         WALK + table("ismpc", "horizon", 1e9),

@@ -507,8 +507,9 @@ class EmergencyStop:
                 held.swing = swing = _put_down(swing, t)
                 self._mode = StopMode.LOWERING
                 _log.warning(
-                    "t = %.3f s: held-clock QP infeasible on one foot (capture point %.1f mm "
-                    "outside the stance region): the held foot goes down where it is",
+                    "t = %.3f s: held-clock QP infeasible on one foot (capture point %+.2f mm "
+                    "from the stance region's edge, positive outside): the held foot goes down "
+                    "where it is",
                     t,
                     -1e3 * signed_distance(state.capture_point(p.lip), region),
                 )

@@ -193,15 +193,21 @@ class AdaptationHooks:
         closes a gap with another object): the eq. 5.13 term then follows it, or the two pull
         the footstep yaws to opposite tangents and the robot turns on the spot for good."""
         terms = tuple(
-            dataclasses.replace(t, theta_avo=_side_tangent(t, turn))
-            if np.array_equal(t.closest_point, point)
-            else t
-            for t in self.terms
+            _on_side(t, turn) if np.array_equal(t.closest_point, point) else t for t in self.terms
         )
-        if all(a.theta_avo == b.theta_avo for a, b in zip(terms, self.terms, strict=True)):
+        if all(a is b for a, b in zip(terms, self.terms, strict=True)):
             return self
         costs = _orientation_costs(terms, self.n_footsteps)
         return dataclasses.replace(self, orientation_costs=costs, terms=terms)
+
+
+def _on_side(term: ObstacleTerm, turn: int) -> ObstacleTerm:
+    """``term`` with its tangent on the side ``turn``; ``term`` itself when it is there
+    already (to rounding: the tangent recomputed on its own side may differ by 1e-16 rad)."""
+    theta = _side_tangent(term, turn)
+    if abs(theta - term.theta_avo) <= 1e-9:
+        return term
+    return dataclasses.replace(term, theta_avo=theta)
 
 
 def _side_tangent(term: ObstacleTerm, turn: int) -> float:

@@ -110,6 +110,7 @@ from coexistence.framework.route import (
     RouteParameters,
     keep_outs,
     plan_route,
+    standing_point,
     tracked_keep_outs,
 )
 from coexistence.framework.tracking import ClosestObjectTracker
@@ -537,6 +538,8 @@ class FrameworkLoop:
         self._waiting: tuple[tuple[float, float], float | None] | None = None
         # the last route: (goal, its keep-out discs and robot position (n + 1, 3) m, route)
         self._route_cache: tuple[tuple[float, float], FloatArray, Route | None] | None = None
+        # a goal an obstacle holds, and where the robot stands instead
+        self._stand: tuple[tuple[float, float], FloatArray] | None = None
         self._fall_requested = False  # the IS-MPC's fall condition was raised
         self._objects: tuple[UnexpectedObject, ...] = ()  # the unexpected objects of the tick
         self._evading: EvasionManeuver | None = None  # MPC-based evasion in progress
@@ -827,13 +830,16 @@ class FrameworkLoop:
         if params is None:
             return None
         com = np.array(self.robot.world_com[:2], dtype=float)
+        stand = self._standing_point(goal, com)
+        if stand is not None:  # a known obstacle holds the goal: where the robot can stand
+            goal = (float(stand[0]), float(stand[1]))
         discs = (
             keep_outs(self._objects, com, d_stop, params)
             if self.people is None
             else tracked_keep_outs(self.people.estimates(t), d_stop, params)
         )
         if not discs:
-            return None
+            return None if stand is None else Route(stand[None, :].copy(), stand, blocked=True)
         # a goal within the outer half of a keep-out margin is reached, not blocked: the
         # discs lose half their margin for this plan (the noise would otherwise toggle the
         # goal between blocked and free); a robot waiting at the goal needs it within the
@@ -854,16 +860,42 @@ class FrameworkLoop:
         ):
             return cached[2]
         route = plan_route(com, goal, discs, sides=params.sides)
+        if route is not None and stand is not None:
+            route = Route(route.waypoints, route.target, blocked=True)
         self._route_cache = (goal, layout, route)
         return route
+
+    def _standing_point(self, goal: tuple[float, float], com: FloatArray) -> FloatArray | None:
+        """Where the robot stands instead of a ``goal`` (m, world) that an obstacle holds
+        (one of the map, one mapped after it held E1, or the perceived closest point of an
+        inanimate unmapped one), within footstep adaptation's clearance of the footstep
+        centres plus a step width of the CoM (:func:`.route.standing_point`, searched back
+        towards ``com``; kept for the goal once found: the obstacles do not move); None: the
+        goal is clear."""
+        assert self.walking is not None
+        if self._stand is not None and self._stand[0] == goal:
+            return self._stand[1]
+        shapes = [*self.walking.map_obstacles, *self.static_map.shapes]
+        shapes += [
+            Disc(np.array(o.position[:2]), self.walking.obstacle_radius)
+            for o in self._objects
+            if o.static
+        ]
+        if not shapes or self._adaptation is None:
+            return None
+        clearance = self._adaptation.parameters.boundary_offset + self.step_width
+        point = standing_point(goal, com, shapes, clearance)
+        if point is not None:
+            self._stand = (goal, point)
+        return point
 
     def _wait(self, t: float, goal: tuple[float, float], route: Route) -> None:
         """Stop near the free point nearest to a goal a standing person blocks, and wait."""
         if self._waiting is None or self._waiting[0] != goal:
             self.stats.goals_blocked.append(t)
             _log.info(
-                "t = %.2f s: goal (%.2f, %.2f) m blocked by a person standing there: waiting "
-                "near the free point %.2f m from it",
+                "t = %.2f s: goal (%.2f, %.2f) m blocked by a person standing there or a "
+                "known obstacle: waiting near the free point %.2f m from it",
                 t, goal[0], goal[1], float(np.hypot(*(route.target - np.asarray(goal)))),
             )  # fmt: skip
         self._waiting = (goal, None)

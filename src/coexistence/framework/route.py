@@ -20,6 +20,13 @@ the person stepped close) first walks straight out of it, radially; where that e
 inside another disc, it plans with the discs shrunk to its own distance, so that its route
 leads out or along them, never deeper in.
 
+A goal on or next to a *known* obstacle (in the robot's map, or mapped after it held an
+E1 stop) is blocked as well: footstep adaptation keeps every sole lambda from the obstacle, so
+the robot cannot stand there, and goal reaching would circle it for good. The robot's target
+is then the point nearest to the goal, on the line back to where the robot was when the goal
+was first found blocked, where it can stand clear of every known obstacle
+(:func:`standing_point`); it stops there and reports the goal blocked.
+
 All points are (2,) arrays in the world frame (m).
 """
 
@@ -38,6 +45,7 @@ from scipy.sparse.csgraph import dijkstra
 from coexistence.errors import require_positive
 from coexistence.perception.person_velocity import PersonEstimate
 from coexistence.safety.inputs import UnexpectedObject
+from coexistence.world.shapes import Shape
 
 FloatArray = NDArray[np.float64]
 
@@ -46,6 +54,9 @@ _TOUCH = 1e-9
 
 #: Polygon vertices and substitute goals lie this much (relative) outside their disc.
 _OUTSIDE = 1e-6
+
+#: The step (m) of :func:`standing_point`'s search back from a goal an obstacle blocks.
+_STEP = 0.01
 
 
 @dataclass(frozen=True)
@@ -105,6 +116,24 @@ class Route:
                 return a + (b - a) * (left / length)
             left -= length
         return self.target
+
+
+def standing_point(
+    goal: ArrayLike, start: ArrayLike, shapes: Sequence[Shape], clearance: float
+) -> FloatArray | None:
+    """The point nearest to ``goal`` on the segment from it to ``start`` (m, world) whose
+    distance to every shape is at least ``clearance`` (m), in steps of 1 cm; ``start`` when
+    no other point is (the robot stays); None when the goal itself is that far from them."""
+    g = np.asarray(goal, dtype=float)[:2]
+    if not shapes or min(float(o.distance(g)) for o in shapes) >= clearance:
+        return None
+    back = np.asarray(start, dtype=float)[:2] - g
+    length = math.hypot(*back)
+    for k in range(1, math.ceil(length / _STEP) + 1):
+        point = g + back * min(1.0, k * _STEP / length)
+        if min(float(o.distance(point)) for o in shapes) >= clearance:
+            return point
+    return g + back
 
 
 def keep_outs(

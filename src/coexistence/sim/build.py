@@ -337,8 +337,8 @@ def protective_separation(evasion: EvasionSafety, mpc: MpcParameters) -> Evasion
 
 def walking_settings(scenario: Scenario, robot: RobotConstants) -> WalkingSettings:
     """The IS-MPC set (robot's, with the ``[ismpc]`` overrides), the goal-reaching law, the
-    footstep adaptation (``[footstep_adaptation]``) and the emergency stop's tolerances
-    (``[emergency_stop]``) of a walking or framework scenario."""
+    footstep adaptation (``[footstep_adaptation]``), the emergency stop's tolerances
+    (``[emergency_stop]``) and the mapped obstacles of a walking or framework scenario."""
     params = mpc_set(scenario.ismpc or IsMpcSection(), robot)
     adaptation_section = scenario.footstep_adaptation or FootstepAdaptationSection()
     adaptation = None
@@ -368,9 +368,13 @@ def walking_settings(scenario: Scenario, robot: RobotConstants) -> WalkingSettin
         else EmergencyStopParameters()
     )
     route = RouteParameters(margin=g.route_margin) if g.route else None
+    # the obstacles of the robot's map: footstep adaptation plans around them on every walk
+    # (the unmapped ones only once perception reports them)
+    mapped = tuple(o.build_shape() for o in scenario.obstacles if o.mapped)
     return WalkingSettings(
-        mpc=params, goal=goal, adaptation=adaptation, stop=tolerances, route=route
-    )
+        mpc=params, goal=goal, adaptation=adaptation, stop=tolerances, route=route,
+        map_obstacles=mapped,
+    )  # fmt: skip
 
 
 class ScriptedOperator:

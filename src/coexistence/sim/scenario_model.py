@@ -31,6 +31,11 @@ def _expect(key: str, ok: bool, expected: str, value: object) -> None:
         raise ParameterError(f"{key}: expected {expected}, got {value!r}")
 
 
+#: The shortest control period a scenario may ask for (s): 10 kHz (a run of 1e-9 s periods
+#: would tick 3e8 times in 0.3 s of simulated time)
+MIN_CONTROL_PERIOD = 1e-4
+
+
 @dataclass(frozen=True)
 class ScenarioSection:
     """``[scenario]``: what runs, on which robot and model, for how long."""
@@ -50,9 +55,10 @@ class ScenarioSection:
             raise UnknownChoiceError("robot", self.robot, robot_names())
         if self.duration <= 0.0:
             raise ParameterError(f"duration must be > 0 s, got {self.duration}")
-        if not 0.0 < self.control_period <= self.duration:
+        if not MIN_CONTROL_PERIOD <= self.control_period <= self.duration:
             raise ParameterError(
-                f"control_period must be in (0, duration], got {self.control_period}"
+                f"control_period must be in [{MIN_CONTROL_PERIOD}, duration] s (at most a "
+                f"10 kHz loop), got {self.control_period}"
             )
 
 
