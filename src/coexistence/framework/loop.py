@@ -890,7 +890,8 @@ class FrameworkLoop:
         return point
 
     def _wait(self, t: float, goal: tuple[float, float], route: Route) -> None:
-        """Stop near the free point nearest to a goal a standing person blocks, and wait."""
+        """Stop near the free point nearest to a goal a standing person (or an obstacle)
+        blocks, and wait."""
         if self._waiting is None or self._waiting[0] != goal:
             self.stats.goals_blocked.append(t)
             _log.info(
