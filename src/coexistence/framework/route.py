@@ -21,11 +21,12 @@ inside another disc, it plans with the discs shrunk to its own distance, so that
 leads out or along them, never deeper in.
 
 A goal on or next to an obstacle (in the robot's map, mapped after it held an E1 stop, or
-the perceived closest point of an inanimate unmapped one) is blocked as well: footstep adaptation keeps every sole lambda from the obstacle, so
-the robot cannot stand there, and goal reaching would circle it for good. The robot's target
-is then the point nearest to the goal, on the line back to where the robot was when the goal
-was first found blocked, where it can stand clear of every such obstacle
-(:func:`standing_point`); it stops there and reports the goal blocked.
+the perceived closest point of an inanimate unmapped one) is blocked as well: footstep
+adaptation keeps every sole lambda from the obstacle, so the robot cannot stand there, and
+goal reaching would circle it for good. The robot's target is then the point nearest to the
+goal, on the line back to where the robot was when the goal was first found blocked, where
+it can stand clear of every such obstacle (:func:`standing_point`); it stops there and
+reports the goal blocked.
 
 All points are (2,) arrays in the world frame (m).
 """
