@@ -339,4 +339,12 @@ def _visibility(nodes: FloatArray, centres: FloatArray, radii: FloatArray) -> Fl
     return cost
 
 
-__all__ = ["KeepOut", "Route", "RouteParameters", "keep_outs", "plan_route", "tracked_keep_outs"]
+__all__ = [
+    "KeepOut",
+    "Route",
+    "RouteParameters",
+    "keep_outs",
+    "plan_route",
+    "standing_point",
+    "tracked_keep_outs",
+]

@@ -23,7 +23,8 @@ path. Rows, in order:
 q (eq. 3.12 and the footstep regularisation): ``q_z = 2 k V_u^T (V_s x - v_ref)`` per axis and
 ``q_f = -2 beta D^T e`` with the regularisation targets e_j = R(yaw_p) d_j^nom (+ f_p when the
 previous footstep p is fixed). The caller passes the products with T^T prepared per horizon
-pattern (``T_z^T 2 k V_u^T V_s``, ``-T_z^T 2 k V_u^T``, ``-2 beta T_f^T D^T``).
+pattern (``T_z^T 2 k V_u^T V_s``, ``-T_z^T 2 k V_u^T``, and ``-2 beta T_f^T D^T``, one for
+both axes: the two footstep blocks of H are equal).
 
 The other rows (:func:`other_rows`) are those of ``constraints.kinematic_matrix``, the
 stability rows and ``constraints.half_plane_rows`` times T: with the footstep block T_f (upper
@@ -80,7 +81,6 @@ _OUT = nb.float64[::1]
         _M,
         _M,
         _M,
-        _M,
         _OUT,
         _OUT,
         _OUT,
@@ -107,8 +107,7 @@ def cycle_data(  # pragma: no cover - compiled
     reference_y,
     velocity_reference,  # (N, 2) m/s
     nominal_steps,  # (M, 2) m
-    foot_x,  # (M, M): -2 beta T_fx^T D^T
-    foot_y,
+    foot,  # (M, M): -2 beta T_f^T D^T (the same T_f for both axes)
     f,  # out (2N + 2M,): T^T q
     lower,  # out (rows,)
     upper,  # out (rows,)
@@ -175,8 +174,8 @@ def cycle_data(  # pragma: no cover - compiled
     for j in range(m):
         bx = by = 0.0
         for k in range(m):
-            bx += foot_x[j, k] * ex[k]
-            by += foot_y[j, k] * ey[k]
+            bx += foot[j, k] * ex[k]
+            by += foot[j, k] * ey[k]
         f[2 * n + j] = bx
         f[2 * n + m + j] = by
 

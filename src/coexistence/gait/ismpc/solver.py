@@ -64,6 +64,13 @@ from coexistence.gait.ismpc.constraints import (
     zmp_rows,
 )
 from coexistence.gait.ismpc.cycle_data_kernel import (
+    ETA,
+    FEASIBILITY_X,
+    FEASIBILITY_Y,
+    HALF_X,
+    HALF_Y,
+    LATERAL,
+    N_SCALARS,
     STANCE_HALF_WIDTH,
     cycle_data,
     other_rows,
@@ -118,14 +125,13 @@ class _Transform:
     row_y: FloatArray
     identity: FloatArray  # DAQP's Hessian in LDP form (n, n)
     #: f = T^T q in products prepared for :func:`.cycle_data_kernel.cycle_data` (two-stage):
-    #: T_zx^T 2 k_x V_u^T V_s (N, 3), -T_zx^T 2 k_x V_u^T (N, N), -2 beta T_fx^T D^T (M, M),
-    #: and the same for y
+    #: T_zx^T 2 k_x V_u^T V_s (N, 3) and -T_zx^T 2 k_x V_u^T (N, N), the same for y, and
+    #: -2 beta T_f^T D^T (M, M) for both axes
     state_x: FloatArray
     state_y: FloatArray
     reference_x: FloatArray
     reference_y: FloatArray
-    foot_x: FloatArray
-    foot_y: FloatArray
+    foot_target: FloatArray
 
     def to_x(self, v: FloatArray) -> FloatArray:
         """x = T v (n,), or (n, p) for columns v."""
@@ -316,11 +322,12 @@ class FastSolver:
             if self._single
             else (0.5 * params.zmp_box_x, 0.5 * params.zmp_box_y)
         )
-        #: the scalars of :func:`.cycle_data_kernel.cycle_data`, in its order
-        self._scalars = np.array(
-            [params.eta, *self._zmp_half, 0.0, params.lateral_distance,
-             params.feasibility_x, params.feasibility_y]
-        )  # fmt: skip
+        #: the scalars of :func:`.cycle_data_kernel.cycle_data`, at its named positions
+        scalars = np.zeros(N_SCALARS)
+        scalars[ETA], scalars[LATERAL] = params.eta, params.lateral_distance
+        scalars[HALF_X], scalars[HALF_Y] = self._zmp_half
+        scalars[FEASIBILITY_X], scalars[FEASIBILITY_Y] = params.feasibility_x, params.feasibility_y
+        self._scalars = scalars  # STANCE_HALF_WIDTH is the stage input's, set per cycle
         if clock is not None:
             self.prepare(clock)
         #: time spent building the solver (s), the prepared patterns included
@@ -403,7 +410,6 @@ class FastSolver:
         zu = self._pred.zmp_u
         tzx, tzy = t[layout.zmp_velocity_x.start], t[layout.zmp_velocity_y.start]
         foot = t.get(layout.footstep_x.start, np.zeros((0, 0)))
-        foot_y = t.get(layout.footstep_y.start, np.zeros((0, 0)))
         zmp_x, zmp_y = np.ascontiguousarray(zu @ tzx), np.ascontiguousarray(zu @ tzy)
         scale = -2.0 * self._params.footstep_cost_weight
         return _Transform(
@@ -422,7 +428,6 @@ class FastSolver:
             np.ascontiguousarray(tzx.T @ self._qx_ref),
             np.ascontiguousarray(tzy.T @ self._qy_ref),
             np.ascontiguousarray(scale * foot.T @ d.T),
-            np.ascontiguousarray(scale * foot_y.T @ d.T),
         )
 
     def _row_count(self, layout: DecisionLayout, m: int, n_planes: int) -> int:
@@ -883,7 +888,7 @@ class FastSolver:
             inp.fixed_positions, space.cos, space.sin, structure.in_stance, structure.previous,
             len(structure.fixed), inp.yaws, inp.free_sides, tr.state_x, tr.state_y,
             tr.reference_x, tr.reference_y, inp.velocity_reference, inp.nominal_steps,
-            tr.foot_x, tr.foot_y, f, lower, upper,
+            tr.foot_target, f, lower, upper,
         )  # fmt: skip
         r = space.n_rows - len(inp.half_planes)
         for plane in inp.half_planes:
