@@ -15,6 +15,7 @@ from coexistence.sim.navigation_metrics import (
     navigation_metrics,
     run_navigation,
     scenario_goal,
+    scenario_goal_time,
     stance_centre,
 )
 from coexistence.sim.run_file import run_scenario_file
@@ -84,6 +85,22 @@ def test_goal_and_path():
     assert late.path_length_m == pytest.approx(5.0)
 
 
+def test_a_goal_counts_only_once_it_is_commanded():
+    # out at 0.5 m/s for 4 s and back: the goal, the start, is commanded at 3 s, so it is
+    # reached on the way back at 8 s (from the start of the run), not at t = 0
+    robot = np.stack([np.where(T < 4.0, 0.5 * T, 4.0 - 0.5 * T), np.zeros_like(T)], axis=1)
+    robot = np.maximum(robot, 0.0)
+    kwargs = {"robot_radius": 0.15, "goal": [0.0, 0.0], "goal_tolerance": 0.1}
+    since_start = navigation_metrics(T, robot, np.zeros((T.size, 0, 2)), [], **kwargs)
+    assert since_start.time_to_goal_s == 0.0 and since_start.path_length_m == 0.0
+    m = navigation_metrics(T, robot, np.zeros((T.size, 0, 2)), [], goal_since=3.0, **kwargs)
+    assert m.success
+    assert m.time_to_goal_s == pytest.approx(8.0 - 0.1 / 0.5, abs=2 * DT)
+    assert m.path_length_m == pytest.approx(2.0 + 1.9, abs=DT)
+    with pytest.raises(ParameterError, match="goal_since"):
+        navigation_metrics(T, robot, np.zeros((T.size, 0, 2)), [], goal_since=math.nan, **kwargs)
+
+
 def test_absent_people_are_ignored():
     humans = _passing(0.0)
     humans[:, 0] = np.nan
@@ -135,6 +152,8 @@ def test_the_last_walking_goal_is_the_goal():
         {"time": 0.2, "task": "walking_goal", "goal": [2.0, -1.0]},
     ]
     assert scenario_goal(_scenario(thresholds={}, events=events)) == (2.0, -1.0)
+    assert scenario_goal_time(_scenario(thresholds={}, events=events)) == 0.2
+    assert scenario_goal_time(_scenario()) is None
     assert scenario_goal(_scenario()) is None
     assert not has_navigation(_scenario())
 

@@ -16,7 +16,9 @@ Inputs (world frame, SI units), sampled at the times ``t`` (s, shape (n,), incre
   CoM sways sideways at every step, so :func:`run_navigation` gives the stance centre, the
   midpoint of the two latest touched-down footsteps);
 - ``humans_xy`` (n, h, 2) m, NaN rows while a person is absent; ``human_radii`` (h,) m;
-- ``robot_radius`` m (the disc perception uses), ``goal`` (2,) m or None.
+- ``robot_radius`` m (the disc perception uses), ``goal`` (2,) m or None, commanded at
+  ``goal_since`` (s, on the clock of ``t``): the goal is reached at the first sample at or after
+  that time within ``goal_tolerance``, and the time to goal counts from ``t[0]``.
 
 Distances to people are between centres (the proxemic zones are measured so); a collision is
 a centre distance at most ``radius + robot_radius``. Times are sums of the sample intervals
@@ -39,7 +41,7 @@ from numpy.typing import ArrayLike, NDArray
 from coexistence.errors import ParameterError
 from coexistence.framework.recording import Recording
 from coexistence.safety.separation import SeparationParameters, separation_terms
-from coexistence.sim.scenario import GoalSection, Scenario
+from coexistence.sim.scenario import EventSpec, GoalSection, Scenario
 
 FloatArray = NDArray[np.float64]
 
@@ -102,6 +104,7 @@ def navigation_metrics(
     robot_radius: float,
     goal: ArrayLike | None = None,
     goal_tolerance: float = 0.1,
+    goal_since: float | None = None,
     robot_velocity: ArrayLike | None = None,
     robot_heading: ArrayLike | None = None,
     path_xy: ArrayLike | None = None,
@@ -110,7 +113,9 @@ def navigation_metrics(
 ) -> NavigationMetrics:
     """The metrics of one run from its arrays (shapes and units in the module docstring).
 
-    ``goal_tolerance`` (m): the goal counts as reached within it; ``moving_speed`` (m/s): the
+    ``goal_tolerance`` (m): the goal counts as reached within it, from ``goal_since`` (s; None:
+    from ``t[0]``) on, so a goal commanded where the robot already was, after it had walked
+    away, is reached when it comes back, not at the start; ``moving_speed`` (m/s): the
     robot is not moving below it; ``separation``: the constant terms of S_p (defaults of
     :class:`~coexistence.safety.separation.SeparationParameters`).
     """
@@ -157,6 +162,10 @@ def navigation_metrics(
         if g.shape != (2,) or not np.isfinite(g).all():
             raise ParameterError(f"goal must be a finite (2,) position, got {goal!r}")
         within = np.linalg.norm(r - g, axis=1) <= goal_tolerance
+        if goal_since is not None:
+            if not np.isfinite(goal_since):
+                raise ParameterError(f"goal_since must be a finite time (s), got {goal_since}")
+            within &= tt >= goal_since - 1e-9
         if within.any():
             k = int(np.argmax(within))
             reached_at, end = float(tt[k] - tt[0]), k + 1
@@ -234,8 +243,19 @@ def navigation_metrics(
 
 def scenario_goal(scenario: Scenario) -> tuple[float, float] | None:
     """The last walking goal of the scenario's events (m, world), None without one."""
-    goals = [e.goal for e in scenario.events if e.task == "walking_goal" and e.goal is not None]
-    return (float(goals[-1][0]), float(goals[-1][1])) if goals else None
+    event = _last_goal_event(scenario)
+    return None if event is None or event.goal is None else (float(event.goal[0]), float(event.goal[1]))
+
+
+def scenario_goal_time(scenario: Scenario) -> float | None:
+    """When the last walking goal of the scenario's events is commanded (s), None without one."""
+    event = _last_goal_event(scenario)
+    return None if event is None else event.time
+
+
+def _last_goal_event(scenario: Scenario) -> EventSpec | None:
+    goals = [e for e in scenario.events if e.task == "walking_goal" and e.goal is not None]
+    return goals[-1] if goals else None
 
 
 def has_navigation(scenario: Scenario) -> bool:
@@ -268,7 +288,7 @@ def run_navigation(scenario: Scenario, recording: Recording) -> NavigationMetric
     two samples): the robot is the CoM projection with the CoM velocity, its path the stance
     centre (:func:`stance_centre`), its heading the latest footstep's yaw, its disc the
     ``[perception] robot_radius``, the goal the last ``walking_goal`` event within
-    ``[goal_reaching] tolerance``; people from the recording's ``humans`` (n, h, 2) with their
+    ``[goal_reaching] tolerance`` from its event's time on; people from the recording's ``humans`` (n, h, 2) with their
     ``radius``."""
     if not has_navigation(scenario):
         return None
@@ -295,6 +315,7 @@ def recording_navigation(scenario: Scenario, recording: Recording) -> Navigation
         robot_radius=perception.radius,
         goal=scenario_goal(scenario),
         goal_tolerance=goal_reaching.tolerance,
+        goal_since=scenario_goal_time(scenario),
         robot_velocity=recording.com_vel[:, :2],
         robot_heading=footstep_heading(t, recording.footsteps),
         path_xy=stance_centre(t, recording.footsteps),
@@ -312,5 +333,6 @@ __all__ = [
     "recording_navigation",
     "run_navigation",
     "scenario_goal",
+    "scenario_goal_time",
     "stance_centre",
 ]
