@@ -161,6 +161,26 @@ WRONG_TYPES = [
         InputChannel.OBJECTS,
         FaultKind.WRONG_TYPE,
     ),
+    (
+        {"objects": (UnexpectedObject(1.0, (math.nan, 0.0, 0.0)),)},
+        InputChannel.OBJECTS,
+        FaultKind.WRONG_TYPE,
+    ),
+    (
+        {"objects": (UnexpectedObject(1.0, (1.0, 0.0, 0.0), (0.0, math.inf, 0.0)),)},
+        InputChannel.OBJECTS,
+        FaultKind.WRONG_TYPE,
+    ),
+    (
+        {"objects": (UnexpectedObject(1.0, (1.0, 0.0)),)},  # type: ignore[arg-type]
+        InputChannel.OBJECTS,
+        FaultKind.WRONG_TYPE,
+    ),
+    (
+        {"objects": (UnexpectedObject(1.0, (1.0, "0", 0.0)),)},  # type: ignore[arg-type]
+        InputChannel.OBJECTS,
+        FaultKind.WRONG_TYPE,
+    ),
     ({"objects": ("person",)}, InputChannel.OBJECTS, FaultKind.WRONG_TYPE),
     ({"contact_surface": "table"}, InputChannel.CONTACT_SURFACE, FaultKind.WRONG_TYPE),
     ({"timestamp": "now"}, InputChannel.TIMESTAMP, FaultKind.WRONG_TYPE),
@@ -191,6 +211,10 @@ def test_numbers_and_bools_of_numpy_and_int_are_accepted() -> None:
         l_battery=1,
         f_uc=np.bool_(False),  # type: ignore[arg-type]
         d_uo_rate=np.int64(0),  # type: ignore[arg-type]
+        objects=(
+            UnexpectedObject(1.0, (np.float32(1.0), 0, np.float64(0.0))),  # type: ignore[arg-type]
+            UnexpectedObject(1.5, np.array([1.0, 2.0, 0.0]), static=True),  # type: ignore[arg-type]
+        ),
     )
     assert mon.check(x) == ()
     assert mon.d_uo == 2.0 and isinstance(mon.d_uo, float)

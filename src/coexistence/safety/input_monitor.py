@@ -14,8 +14,8 @@ Checked every tick, before any behavior is evaluated:
 - every value has its type: a number (``int``, ``float`` or a NumPy scalar, never a ``bool``)
   for the numeric quantities, a ``bool`` for the flags ``f_cs``, ``f_uc``, ``f_evasion``,
   ``approach_predicted``, ``contact_established``, ``footsteps_adapted``, a tuple of
-  ``UnexpectedObject`` for ``objects``, a ``ContactSurface`` or ``None`` for
-  ``contact_surface``. A string, list, dict or other object is ``WRONG_TYPE``; a flag that is
+  ``UnexpectedObject`` with a finite distance, position and velocity for ``objects``, a
+  ``ContactSurface`` or ``None`` for ``contact_surface``. A string, list, dict or other object is ``WRONG_TYPE``; a flag that is
   ``None`` is ``MISSING`` (a flag is never read as "false" when it is absent).
 
 Each violation is reported as an :class:`InputFault`; the supervisor latches a stop with
@@ -399,7 +399,8 @@ class InputMonitor:
                     _type_fault(
                         InputChannel.OBJECTS,
                         objects,
-                        "a tuple of UnexpectedObject with finite distances",
+                        "a tuple of UnexpectedObject with finite distances, positions "
+                        "and velocities",
                     ),
                 )
         elif objects.__class__ is not tuple:
@@ -492,7 +493,26 @@ def _valid_object(obj: object) -> bool:
     distance: float | None = obj.distance
     if distance.__class__ is not float:
         distance = _real(distance)
-    return distance is not None and math.isfinite(distance) and obj.static.__class__ is bool
+    return (
+        distance is not None
+        and math.isfinite(distance)
+        and obj.static.__class__ is bool
+        and _finite_vector(obj.position)
+        and _finite_vector(obj.velocity)
+    )
+
+
+def _finite_vector(value: object) -> bool:
+    """A 3-vector (tuple or array) of finite real numbers: an object's position or velocity."""
+    try:
+        x, y, z = value  # type: ignore[misc]
+    except (TypeError, ValueError):
+        return False
+    for v in (x, y, z):
+        r = v if v.__class__ is float else _real(v)
+        if r is None or not math.isfinite(r):
+            return False
+    return True
 
 
 #: The neutral value of each field a fault may make unusable (see :func:`sanitized`).
