@@ -126,3 +126,19 @@ def test_every_shipped_script_and_unicycle_scenario_runs(path: Path, tmp_path: P
     assert json.loads((tmp_path / "metrics.json").read_text()) == json.loads(
         json.dumps(summary.metrics)
     )
+
+
+def test_the_summary_prints_each_capture_point_stop_once() -> None:
+    """A full-body framework run writes its first walk's stop both in ``stops`` and in
+    ``stop``: the summary printed it twice; a walk run has ``stop`` alone."""
+    from coexistence.sim.run_file import kind_lines
+
+    report = {"reached_static_balance": True, "trigger_time_s": 3.0, "steps_to_stop": 1,
+              "time_to_stop_s": 0.46}  # fmt: skip
+    later = dict(report, trigger_time_s=7.14)
+    framework = kind_lines({"stops": [report, later], "stop": report})
+    assert [line for line in framework if "capture-point stop" in line] == [
+        "  capture-point stop (sec. 5.3) at 3.00 s: 1 step(s), at rest after 0.46 s",
+        "  capture-point stop (sec. 5.3) at 7.14 s: 1 step(s), at rest after 0.46 s",
+    ]
+    assert len(kind_lines({"stop": report})) == 1

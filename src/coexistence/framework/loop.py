@@ -35,7 +35,12 @@ The risk of fall r_fall is estimated each tick from the robot's balance sample
 sample that cannot be built or is invalid (a sensor fault: NaN, no data) makes r_fall *missing*
 for the supervisor, which holds its last value until the input timeout and then stops (an
 input fault); a camera image that cannot be read is no image (the head falls back on the
-perceived position). Both are logged once per fault episode; the tick never raises.
+perceived position). A LIP state the robot cannot measure (``Robot.measure`` raises) is
+predicted from the last one and the commanded output (:mod:`.state_measurement`), and the robot's
+speed goes to the supervisor as NaN (an input fault: the stop, planned on the predicted state);
+a perception sample older than ``perception_timeout`` (a dropout) makes d_uo missing (stale
+after the supervisor's input timeout: the stop). Each is logged once per fault episode; the
+tick never raises.
 
 Fallback order of a tick: safe fall -> the fall plan goes to the robot, whose fall controller
 owns the body (the locomotion output is ignored); stop -> finish the step and stand (A4), hold
@@ -113,6 +118,7 @@ from coexistence.framework.route import (
     standing_point,
     tracked_keep_outs,
 )
+from coexistence.framework.state_measurement import StateMeasurement
 from coexistence.framework.tracking import ClosestObjectTracker
 from coexistence.gait.footsteps import Footstep, Side
 from coexistence.gait.ismpc import IsMpc, MpcParameters, OrientationCost, SolverChoice
@@ -213,7 +219,9 @@ class ContactSensing(Protocol):
 class Robot(Protocol):
     """The robot the loop commands: the reduced model or the full body.
 
-    ``measure`` is the LIP state the generators plan from (the plan's frame), ``world_com`` the
+    ``measure`` is the LIP state the generators plan from (the plan's frame; it raises a
+    :class:`~coexistence.errors.CoexistenceError` when the state cannot be measured, a sensor
+    fault the loop reacts to), ``world_com`` the
     CoM ground position (m, world) perception measures people against, ``contact`` the
     robot's own unexpected-contact sensing (None without contact sensors), and
     ``set_head_target`` the gaze target of the head task generator (m, world; None: ahead).
@@ -465,6 +473,16 @@ class LoopStats:
     footsteps, solve statistics, stop mode and report."""
 
 
+def _initial_state(robot: Robot, feet: tuple[Footstep, Footstep]) -> LipState:
+    """The state before the first tick: the robot's measurement, or (a measurement fault
+    from the start) at rest above the midpoint of its feet."""
+    try:
+        return robot.measure()
+    except CoexistenceError:
+        left, right = feet
+        return LipState.at_rest([0.5 * (left.x + right.x), 0.5 * (left.y + right.y)])
+
+
 class FrameworkLoop:
     """The framework of Fig. 4.5 around a robot (mutable: supervisor, robot, behaviors)."""
 
@@ -482,6 +500,7 @@ class FrameworkLoop:
         walking: WalkingSettings | None = None,
         body: BodySettings | None = None,
         planned: PlannedGait | None = None,
+        perception_timeout: float | None = None,
     ) -> None:
         self.supervisor = supervisor
         self.robot = robot
@@ -510,7 +529,14 @@ class FrameworkLoop:
         self.static_map = StaticObjectMap(evasion.static_map)
         """The static objects mapped after they stopped the robot."""
         self.stats = LoopStats()
-        self._standing = StandingGenerator(feet, robot.measure().com)
+        initial = _initial_state(robot, feet)
+        self._measurement = StateMeasurement(
+            initial, control_period, walking.mpc.lip if walking is not None else None
+        )
+        """The state the generators plan from (predicted through a measurement fault)."""
+        self._standing = StandingGenerator(feet, initial.com)
+        self.perception_timeout = perception_timeout
+        self._perception_fault = False
         self.planned_gait = planned
         """The scripted planned walk of the task (None: none)."""
         self._maneuver: _Maneuver | None = (
@@ -577,11 +603,12 @@ class FrameworkLoop:
 
     def tick(self, t: float) -> LoopTick:
         """One control period at time ``t`` (s)."""
-        state = self.robot.measure()
+        state = self._measurement.read(t, self.robot)
         self._sense_feet(t)
         seen = self.perception.observe(t, self.robot.world_com[:2])
+        fresh = self._perception_fresh(t, seen.time)
         self.tracker.update(t, seen.closest, seen.closest_position)
-        if self.people is not None:
+        if self.people is not None and math.isfinite(seen.time):
             self.people.update(seen.time, self.robot.world_com[:2], seen.objects)
         objects, d_uo = seen.objects, seen.d_uo
         if self.static_map.points:
@@ -616,7 +643,7 @@ class FrameworkLoop:
             self._prepare_choice(t)
         inputs = SafetyInputs(
             timestamp=t,
-            d_uo=d_uo,
+            d_uo=d_uo if fresh else None,
             r_fall=r_fall,
             l_battery=op.l_battery,
             f_cs=contact is not None and contact.f_cs,
@@ -630,7 +657,11 @@ class FrameworkLoop:
             d_uo_rate=self._tracked_d_uo_rate(t),
             approach_predicted=self._approach_predicted(t, state),
             objects=objects,
-            robot_speed=float(np.linalg.norm(state.com_velocity)),
+            robot_speed=(
+                math.nan  # not measured: an input fault
+                if self._measurement.faulty
+                else math.hypot(*state.com_velocity.tolist())
+            ),
             separation_margin=margin,
         )
         out = self.supervisor.tick(inputs)
@@ -670,6 +701,7 @@ class FrameworkLoop:
             else:
                 output = self._standing.step(t, state, self._zero)
         self.robot.apply(output, t, self.dt)
+        self._measurement.commanded(output)
         self._finish_maneuver(t)
         self._finish_walk()
         return LoopTick(
@@ -689,6 +721,27 @@ class FrameworkLoop:
             contact,
             margin,
         )
+
+    def _perception_fresh(self, t: float, sample_time: float) -> bool:
+        """Whether the perception sample taken at ``sample_time`` (s) is recent enough at
+        ``t`` (s) for the supervisor: one older than ``perception_timeout`` (a perception
+        dropout) makes d_uo missing, which the supervisor holds for its input timeout and then
+        stops on (an input fault); logged once per dropout."""
+        timeout = self.perception_timeout
+        if timeout is None or t - sample_time <= timeout:
+            if self._perception_fault:
+                _log.info("t = %.2f s: perception samples again", t)
+            self._perception_fault = False
+            return True
+        if not self._perception_fault:
+            _log.warning(
+                "t = %.2f s: no perception sample for %.2f s (timeout %.2f s): d_uo missing",
+                t,
+                t - sample_time,
+                timeout,
+            )
+        self._perception_fault = True
+        return False
 
     @property
     def foot_contact(self) -> FootContactState | None:
@@ -1164,7 +1217,9 @@ class FrameworkLoop:
         feet = report.final_support
         left = next(f for f in feet if f.side is Side.LEFT)
         right = next(f for f in feet if f.side is Side.RIGHT)
-        self._standing = StandingGenerator((left, right), self.robot.measure().com)
+        self._standing = StandingGenerator(
+            (left, right), self._measurement.after_period(self.robot).com
+        )
         self._walk = None
         self._walk_generator = None
         self._heading_hold = None
@@ -1485,7 +1540,7 @@ class FrameworkLoop:
         plan = gait.plan
         last, before = plan.foot(plan.n_steps), plan.foot(plan.n_steps - 1)
         feet = (last, before) if last.side.value > 0 else (before, last)
-        self._standing = StandingGenerator(feet, self.robot.measure().com)
+        self._standing = StandingGenerator(feet, self._measurement.after_period(self.robot).com)
         self._maneuver = None
 
 

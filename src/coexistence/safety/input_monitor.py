@@ -15,8 +15,9 @@ Checked every tick, before any behavior is evaluated:
   for the numeric quantities, a ``bool`` for the flags ``f_cs``, ``f_uc``, ``f_evasion``,
   ``approach_predicted``, ``contact_established``, ``footsteps_adapted``, a tuple of
   ``UnexpectedObject`` with a finite distance, position and velocity for ``objects``, a
-  ``ContactSurface`` or ``None`` for ``contact_surface``. A string, list, dict or other object is ``WRONG_TYPE``; a flag that is
-  ``None`` is ``MISSING`` (a flag is never read as "false" when it is absent).
+  ``ContactSurface`` or ``None`` for ``contact_surface``. A string, list, dict or other object
+  is ``WRONG_TYPE``; a flag that is ``None`` is ``MISSING`` (a flag is never read as "false"
+  when it is absent).
 
 Each violation is reported as an :class:`InputFault`; the supervisor latches a stop with
 :attr:`~coexistence.safety.states.StopEvent.INPUT_FAULT` and logs the faults. A faulty value is
@@ -504,11 +505,9 @@ def _valid_object(obj: object) -> bool:
 
 def _finite_vector(value: object) -> bool:
     """A 3-vector (tuple or array) of finite real numbers: an object's position or velocity."""
-    try:
-        x, y, z = value  # type: ignore[misc]
-    except (TypeError, ValueError):
+    if not isinstance(value, tuple | np.ndarray) or len(value) != 3:
         return False
-    for v in (x, y, z):
+    for v in value:
         r = v if v.__class__ is float else _real(v)
         if r is None or not math.isfinite(r):
             return False

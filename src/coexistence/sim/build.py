@@ -96,6 +96,7 @@ from coexistence.sim.scenario import (
     ZmpPlanSection,
 )
 from coexistence.sim.scene import world_scene_spec
+from coexistence.sim.sensor_faults import FaultyPerception, FaultyStateRobot
 from coexistence.sim.validation import mpc_set
 from coexistence.sim.walk_recorder import WalkRecorder
 from coexistence.sim.world_spec import Crowd
@@ -494,6 +495,11 @@ def _idle_operator(t: float) -> OperatorInputs:
     return OperatorInputs()
 
 
+#: A perception sample older than this many perception periods (plus one control period) is
+#: a dropout: d_uo goes missing to the supervisor (``FrameworkLoop.perception_timeout``).
+PERCEPTION_TIMEOUT_PERIODS = 2.0
+
+
 def build_run(scenario: Scenario, robot: RobotConstants, *, video: bool = False) -> RunSetup:
     """Build the loop, the robot and the world of ``scenario`` (the one builder of every
     robot scenario; ``video`` prepares the full body's frames)."""
@@ -619,10 +625,12 @@ def build_run(scenario: Scenario, robot: RobotConstants, *, video: bool = False)
         )
     if evasion.choice != "predicted":
         safety = None  # the thesis rule; the tracks still map static objects (E1 deadlock)
+    faults = scenario.sensor_faults
+    perception_section = scenario.perception_section()
     loop = FrameworkLoop(
         supervisor=supervisor,
-        robot=plant,
-        perception=perception,
+        robot=FaultyStateRobot(plant, faults, start_time) if faults else plant,
+        perception=FaultyPerception(perception, faults) if faults else perception,
         operator=operator,
         evasion=EvasionSettings(
             EvasionStrategy.parse(evasion.strategy),
@@ -639,6 +647,7 @@ def build_run(scenario: Scenario, robot: RobotConstants, *, video: bool = False)
         walking=walking,
         body=body_settings(scenario, robot, full is not None),
         planned=planned,
+        perception_timeout=PERCEPTION_TIMEOUT_PERIODS / perception_section.rate + dt,
     )
     if game_task is not None:
         game_task.bind(lambda: plant.world_com[:2], lambda: loop.heading)

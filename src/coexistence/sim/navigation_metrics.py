@@ -244,7 +244,11 @@ def navigation_metrics(
 def scenario_goal(scenario: Scenario) -> tuple[float, float] | None:
     """The last walking goal of the scenario's events (m, world), None without one."""
     event = _last_goal_event(scenario)
-    return None if event is None or event.goal is None else (float(event.goal[0]), float(event.goal[1]))
+    return (
+        None
+        if event is None or event.goal is None
+        else (float(event.goal[0]), float(event.goal[1]))
+    )
 
 
 def scenario_goal_time(scenario: Scenario) -> float | None:
@@ -288,8 +292,8 @@ def run_navigation(scenario: Scenario, recording: Recording) -> NavigationMetric
     two samples): the robot is the CoM projection with the CoM velocity, its path the stance
     centre (:func:`stance_centre`), its heading the latest footstep's yaw, its disc the
     ``[perception] robot_radius``, the goal the last ``walking_goal`` event within
-    ``[goal_reaching] tolerance`` from its event's time on; people from the recording's ``humans`` (n, h, 2) with their
-    ``radius``."""
+    ``[goal_reaching] tolerance`` from its event's time on; people from the recording's
+    ``humans`` (n, h, 2) with their ``radius``."""
     if not has_navigation(scenario):
         return None
     return recording_navigation(scenario, recording)

@@ -6,19 +6,22 @@ is a disc of ``robot_radius`` around its CoM ground projection (not given: the r
 clearance between the robot's disc and the closest *unexpected* object (people, and obstacles
 with ``mapped = false``, which perception reports as inanimate: ``static``), 0 when they
 overlap.
-Positions are observed at ``rate`` with Gaussian noise ``noise_std`` and a ``latency`` (the
+Positions are observed at ``rate`` (on the sensor's clock: at the first tick at or after each
+multiple of 1/rate) with Gaussian noise ``noise_std`` and a ``latency`` (the
 observation of time t is the scene at t - latency). With nothing in range d_uo is the sensing
 range.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 
 from coexistence.errors import ParameterError
+from coexistence.perception.sample_clock import CLOCK_TOLERANCE, next_sample_time
 from coexistence.safety.inputs import UnexpectedObject
 from coexistence.sim.world_spec import Crowd, ObstacleSpec
 
@@ -90,12 +93,15 @@ class ScenePerception:
         self._rng = np.random.default_rng(section.seed)
         self._period = 1.0 / section.rate
         self._last: Observation | None = None
+        self._next = -math.inf  # the next sample time of the sensor's clock (s)
 
     def observe(self, t: float, robot_xy: FloatArray) -> Observation:
-        """The observation in force at ``t``: a new one every 1/rate s, else the last."""
-        if self._last is not None and t < self._last.time + self._period - 1e-9:
+        """The observation in force at ``t``: a new one at the first tick at or after each
+        multiple of 1/rate s (:mod:`coexistence.perception.sample_clock`), else the last."""
+        if self._last is not None and t < self._next - CLOCK_TOLERANCE:
             return self._last
         self._last = self._sample(t, robot_xy)
+        self._next = next_sample_time(t, self._period)
         return self._last
 
     def _sample(self, t: float, robot_xy: FloatArray) -> Observation:

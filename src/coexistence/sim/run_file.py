@@ -141,8 +141,8 @@ def kind_lines(m: dict[str, object]) -> tuple[str, ...]:
     stops = m.get("stops")
     single = m.get("stop")
     reports = list(stops) if isinstance(stops, list) else []
-    if isinstance(single, dict):
-        reports.append(single)
+    if isinstance(single, dict) and not reports:  # a walk's one stop (a framework run's
+        reports.append(single)  # first walk's is in ``stops`` already)
     for r in reports:
         if not isinstance(r, dict):
             continue

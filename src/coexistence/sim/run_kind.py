@@ -68,6 +68,7 @@ ACCEPTED: dict[RunKind, frozenset[str]] = {
             "goal_reaching",
             "events",
             "pushes",
+            "sensor_faults",
         }
     ),
     RunKind.WALK: WORLD
@@ -84,6 +85,8 @@ WHY: dict[tuple[RunKind, str], str] = {
     "condition with [[events]] (contact, l_battery) instead",
     (RunKind.PLANNED_WALK, "pushes"): "on the reduced model a planned walk follows its plan "
     "exactly, a push cannot act on it; use generator = 'ismpc' (or model = 'fullbody')",
+    (RunKind.WALK, "sensor_faults"): "the reaction to a sensor fault is the supervisor's "
+    "input-fault stop; make it a framework run ([thresholds], the task in [[events]])",
     (RunKind.PLANNED_WALK, "ismpc"): "the [ismpc] table configures generator = 'ismpc'",
     (RunKind.WALK, "zmp_plan"): "the [zmp_plan] table configures generator = 'zmp_plan'",
 }

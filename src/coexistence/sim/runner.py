@@ -62,6 +62,7 @@ from coexistence.sim.navigation_metrics import has_navigation, run_navigation
 from coexistence.sim.pursuit_agents import HumanoidPursuer
 from coexistence.sim.run_kind import RunKind
 from coexistence.sim.scenario import IsMpcSection, SafeFallSection, Scenario, robot_of
+from coexistence.sim.sensor_faults import FAULT_METRICS, fault_reactions
 from coexistence.sim.walk_recorder import FullBodyMetrics
 
 #: Called with the fraction of the run done (0..1).
@@ -233,6 +234,8 @@ def run_scenario(
         if separation.shape[1]:
             recording.extra["separation"] = separation  # (n, h) m, every tick
         sections.append(separation_metrics(ticks, recording, scenario, stats, separation))
+        if scenario.sensor_faults:
+            sections.append(_Extra(fault_reactions(ticks, scenario.sensor_faults)))
     bound = _com_bound(scenario, robot, setup, ismpc)
     # full body: the CoM against the planned ZMP (world), as on the reduced model, whose ZMP is
     # the plan; the measured CoP jumps to the sole edges (FullBodyMetrics.max_com_cop_distance_m)
@@ -396,6 +399,8 @@ def metric_names(scenario: Scenario) -> frozenset[str]:
             names |= BODY_METRIC_NAMES
     if has_navigation(scenario):
         names.add("navigation")
+    if scenario.sensor_faults:
+        names |= FAULT_METRICS
     return frozenset(names)
 
 

@@ -21,6 +21,7 @@ from coexistence.sim.expectations import Expectation
 from coexistence.sim.perception import PerceptionSection
 from coexistence.sim.run_kind import RunKind, check_tables, run_kind
 from coexistence.sim.schema import NOT_IN_FILE
+from coexistence.sim.sensor_faults import SensorFaultSpec
 from coexistence.sim.world_spec import HumanSpec, ObstacleSpec
 
 
@@ -481,6 +482,7 @@ class Scenario:
     safe_fall: SafeFallSection | None = None
     stop_actions: StopActionsSection | None = None
     estimation: EstimationSection | None = None
+    sensor_faults: tuple[SensorFaultSpec, ...] = ()
     expect: tuple[Expectation, ...] = ()
     source: str = field(default="<memory>", metadata=NOT_IN_FILE)
 

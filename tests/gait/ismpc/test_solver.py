@@ -6,6 +6,7 @@ import numpy as np
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
+from coexistence.gait.footsteps import Footstep, Side
 from coexistence.gait.ismpc import Formulation, IsMpc, SolverChoice, TailKind
 from coexistence.gait.ismpc.assembly import assemble_qp
 from coexistence.gait.ismpc.reference_solver import solve_dense
@@ -195,13 +196,14 @@ def test_hrp4_set_is_exact_with_noise_and_velocity_steps():
     vy=st.floats(-0.05, 0.05),
     omega=st.floats(-0.4, 0.4),
     planes=st.integers(0, 2),
+    ahead=st.floats(0.0, 0.05),
 )
 def test_compiled_cycle_data_matches_the_bound_and_cost_code(
-    formulation, tail, offset, dcom, vel, vx, vy, omega, planes
+    formulation, tail, offset, dcom, vel, vx, vy, omega, planes, ahead
 ):
     """The compiled f and bounds (cycle_data_kernel) against FastSolver._data and T^T q, on
     stage inputs of every phase offset with extra half-planes (eq. 5.14) and from rest (the
-    initial stance's widened box)."""
+    initial stance's widened box), side by side and with one foot ``ahead`` (m; lengthened)."""
     from coexistence.gait.ismpc.problem import half_plane
 
     gen = _generator(formulation, tail)
@@ -220,7 +222,16 @@ def test_compiled_cycle_data_matches_the_bound_and_cost_code(
     cases.append(
         standing.stage_input(0, LipState.at_rest([0.01, -0.02]), VelocityReference(vx, vy, omega))
     )
-    for solver, (inp, _, key) in ((fast, cases[0]), (standing._fast, cases[1])):
+    half = 0.5 * NAO_MPC.lateral_distance
+    offset_stance = IsMpc(
+        gen.parameters,
+        initial_swing=Footstep(ahead, half, 0.1, Side.LEFT),
+        initial_support=Footstep(0.0, -half, 0.1, Side.RIGHT),
+    )
+    rest = LipState.at_rest([0.5 * ahead + 0.01, 0.0])
+    cases.append(offset_stance.stage_input(0, rest, VelocityReference(vx, vy, omega)))
+    solvers = (fast, standing._fast, offset_stance._fast)
+    for solver, (inp, _, key) in zip(solvers, cases, strict=True):
         space = solver._workspace(2 * key + (1 if inp.free_sides[0] > 0 else 0), inp)
         q, lo, up = (v.copy() for v in solver._data(space, inp))
         f, lo_c, up_c = solver._compiled_data(space, inp)
@@ -285,3 +296,57 @@ def test_compiled_change_of_variables_matches_the_block_products(offset, seed):
     dense = scipy.linalg.block_diag(*(t for _, t in tr.blocks))
     v = np.random.default_rng(seed).normal(size=tr.layout.size)
     np.testing.assert_allclose(tr.to_x(v), dense @ v, rtol=1e-12, atol=1e-12)
+
+
+def _offset_stance(ahead: float, yaw: float = 0.0) -> tuple[Footstep, Footstep]:
+    """NAO's feet side by side at ell, the left one ``ahead`` (m) of the right along ``yaw``
+    (the right one at the origin's lateral offset)."""
+    half = 0.5 * NAO_MPC.lateral_distance
+    c, s = np.cos(yaw), np.sin(yaw)
+    return (
+        Footstep(ahead * c - half * s, ahead * s + half * c, yaw, Side.LEFT),
+        Footstep(half * s, -half * c, yaw, Side.RIGHT),
+    )
+
+
+def test_a_walk_restarts_from_a_stance_with_one_foot_ahead():
+    """An emergency stop can leave one foot ahead of the other with the CoM at rest over it:
+    the right foot (the first support) 2.9 cm ahead of the left, the CoM 1.7 cm ahead of the
+    stance's centre, over the right foot (a stop of the sensor_faults campaign). With the
+    initial stance's box only widened it was infeasible (the recovery ladder widened it to the
+    sole); lengthened by half the offset it is feasible, and the fast path's plan is the dense
+    QP's."""
+    left, right = _offset_stance(-0.029)
+    for ahead_of_centre in (0.017, 0.02):
+        com = [-0.5 * 0.029 + ahead_of_centre, 0.0]
+        for solver in (SolverChoice.FAST, SolverChoice.REFERENCE):
+            gen = IsMpc(NAO_MPC, initial_swing=left, initial_support=right, solver=solver)
+            sol = gen.plan(0, LipState.at_rest(com), VelocityReference(0.1, 0.0, 0.0))
+            assert sol is not None, (ahead_of_centre, solver)
+            qp = assemble_qp(NAO_MPC, gen.prediction, sol.stage_input, gen._row)
+            np.testing.assert_allclose(sol.x, solve_dense(qp), atol=1e-6)
+
+
+@settings(max_examples=60, deadline=None)
+@given(ahead=st.floats(-0.12, 0.12), yaw=st.floats(-3.2, 3.2))
+def test_the_lengthened_stance_box_stays_on_the_soles(ahead, yaw):
+    """Every corner of the initial stance's ZMP box lies on one of the two soles (rectangles
+    of the robot's foot about each foot), whatever the feet's offset and yaw."""
+    left, right = _offset_stance(ahead, yaw)
+    gen = IsMpc(NAO_MPC, initial_swing=left, initial_support=right)
+    inp = gen.stage_input(0, LipState.at_rest([0.0, 0.0]), VelocityReference())[0]
+    hx = 0.5 * NAO_MPC.zmp_box_x + inp.stance_half_length
+    hy = 0.5 * NAO_MPC.zmp_box_y + inp.stance_half_width
+    assert inp.stance_half_length <= 0.5 * abs(ahead) + 1e-12
+    centre = 0.5 * np.array([left.x + right.x, left.y + right.y])
+    c, s = np.cos(yaw), np.sin(yaw)
+    foot = NAO_MPC.foot
+    for sx, sy in ((1, 1), (1, -1), (-1, 1), (-1, -1)):
+        corner = centre + np.array([c * sx * hx - s * sy * hy, s * sx * hx + c * sy * hy])
+        on_a_sole = False
+        for f in (left, right):
+            d = corner - np.array([f.x, f.y])
+            local = np.array([c * d[0] + s * d[1], -s * d[0] + c * d[1]])
+            if abs(local[0]) <= 0.5 * foot.length + 1e-9 and abs(local[1]) <= 0.5 * foot.width:
+                on_a_sole = True
+        assert on_a_sole, (ahead, yaw, corner)

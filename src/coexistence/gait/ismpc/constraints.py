@@ -95,10 +95,14 @@ def zmp_bounds(
     c, s = np.cos(theta), np.sin(theta)
     local_x = c * px + s * py
     local_y = -s * px + c * py
-    hx, hy0 = (0.5 * params.zmp_box_x, 0.5 * params.zmp_box_y) if half_sides is None else half_sides
+    hx0, hy0 = (
+        (0.5 * params.zmp_box_x, 0.5 * params.zmp_box_y) if half_sides is None else half_sides
+    )
+    hx: float | FloatArray = hx0
     hy: float | FloatArray = hy0
     stance = inp.structure.in_stance
-    if stance[0]:  # the initial stance's box spans both standing feet laterally
+    if stance[0]:  # the initial stance's box spans both standing feet
+        hx = np.where(stance, hx + inp.stance_half_length, hx)
         hy = np.where(stance, hy + inp.stance_half_width, hy)
     lower = np.concatenate([-hx - local_x, -hy - local_y])
     upper = np.concatenate([hx - local_x, hy - local_y])

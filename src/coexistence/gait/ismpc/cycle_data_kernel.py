@@ -48,8 +48,9 @@ from numpy.typing import NDArray
 FloatArray = NDArray[np.float64]
 
 #: positions in the ``scalars`` argument of :func:`cycle_data`
-ETA, HALF_X, HALF_Y, STANCE_HALF_WIDTH, LATERAL, FEASIBILITY_X, FEASIBILITY_Y = range(7)
-N_SCALARS = 7
+(ETA, HALF_X, HALF_Y, STANCE_HALF_WIDTH, LATERAL, FEASIBILITY_X, FEASIBILITY_Y,
+ STANCE_HALF_LENGTH) = range(8)  # fmt: skip
+N_SCALARS = 8
 
 # inputs read-only (the stage input's arrays are; a writable array converts), outputs writable
 _M = nb.types.Array(nb.float64, 2, "A", readonly=True)
@@ -126,8 +127,9 @@ def cycle_data(  # pragma: no cover - compiled
         c, s = cos[i], sin[i]
         lx = c * px + s * py
         ly = c * py - s * px
-        upper[i] = hx - lx
-        lower[i] = -hx - lx
+        hxs = hx + scalars[STANCE_HALF_LENGTH] if widen and in_stance[i] else hx
+        upper[i] = hxs - lx
+        lower[i] = -hxs - lx
         hys = hy + scalars[STANCE_HALF_WIDTH] if widen and in_stance[i] else hy
         upper[n + i] = hys - ly
         lower[n + i] = -hys - ly

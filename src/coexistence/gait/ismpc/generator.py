@@ -77,6 +77,17 @@ _log = logging.getLogger(__name__)
 _SIDES = {1: Side.LEFT, -1: Side.RIGHT}
 
 
+def _stance_half_length(p: MpcParameters, a: Footstep, b: Footstep) -> float:
+    """How much the initial stance's ZMP box is lengthened (m): half the feet's offset along
+    their mean yaw, at most what keeps every corner of the box on one of the two soles (the
+    foot behind reaches L/2 - offset/2 ahead of the stance's centre)."""
+    dyaw = math.atan2(math.sin(b.yaw - a.yaw), math.cos(b.yaw - a.yaw))
+    yaw = a.yaw + 0.5 * dyaw
+    offset = abs(math.cos(yaw) * (a.x - b.x) + math.sin(yaw) * (a.y - b.y))
+    reach = 0.5 * p.foot.length - 0.5 * offset - 0.5 * p.zmp_box_x
+    return max(0.0, min(0.5 * offset, reach))
+
+
 def _footstep(x: float, y: float, yaw: float, side: int) -> Footstep:
     """A :class:`Footstep` built without re-validation (hot path; values come from the QP as
     Python floats)."""
@@ -190,6 +201,7 @@ class IsMpc:
         self._feet: dict[int, Footstep] = {-1: initial_swing, 0: initial_support}
         gap = np.array([initial_swing.x - initial_support.x, initial_swing.y - initial_support.y])
         self._stance_half_width = 0.5 * float(np.linalg.norm(gap))
+        self._stance_half_length = _stance_half_length(p, initial_swing, initial_support)
         self._last_fixed = 0
         self._plan: dict[int, Footstep] = {}
         self._last: MpcSolution | None = None
@@ -545,6 +557,7 @@ class IsMpc:
             tail=tail,
             half_planes=planes,
             stance_half_width=self._stance_half_width,
+            stance_half_length=self._stance_half_length,
             planar_velocity=planar,
         )
         return inp, frame, self.clock.offset_key(n)

@@ -80,8 +80,11 @@ class StageInput:
         tail: the tail term of the stability constraint (m), shape (2,) (zero unless
             anticipative).
         half_planes: extra footstep constraints (eq. 5.14) in the planning frame.
-        stance_half_width: half the lateral distance between the two initial feet (m): the
-            ZMP box of the initial stance is widened by it (:mod:`.footstep_timing`).
+        stance_half_width: half the distance between the two initial feet (m): the ZMP box of
+            the initial stance is widened by it laterally (:mod:`.footstep_timing`).
+        stance_half_length: half their offset along the stance's mean yaw (m), at most what
+            keeps the box on the soles: the box is lengthened by it (a stance an emergency
+            stop left with one foot ahead; 0 for side-by-side feet).
         planar_velocity: (v_x, v_y) (m/s, robot frame) that ``velocity_reference`` and
             ``nominal_steps`` were built from with ``omega`` (as :meth:`IsMpc.stage_input`
             does), shape (2,); None if they were given directly. The fast path uses it for its
@@ -99,4 +102,5 @@ class StageInput:
     tail: FloatArray = field(default_factory=lambda: np.zeros(2))
     half_planes: tuple[FootstepHalfPlane, ...] = ()
     stance_half_width: float = 0.0
+    stance_half_length: float = 0.0
     planar_velocity: FloatArray | None = None

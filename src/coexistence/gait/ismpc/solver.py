@@ -71,6 +71,7 @@ from coexistence.gait.ismpc.cycle_data_kernel import (
     HALF_Y,
     LATERAL,
     N_SCALARS,
+    STANCE_HALF_LENGTH,
     STANCE_HALF_WIDTH,
     cycle_data,
     other_rows,
@@ -327,7 +328,7 @@ class FastSolver:
         scalars[ETA], scalars[LATERAL] = params.eta, params.lateral_distance
         scalars[HALF_X], scalars[HALF_Y] = self._zmp_half
         scalars[FEASIBILITY_X], scalars[FEASIBILITY_Y] = params.feasibility_x, params.feasibility_y
-        self._scalars = scalars  # STANCE_HALF_WIDTH is the stage input's, set per cycle
+        self._scalars = scalars  # the stance widening is the stage input's, set per cycle
         if clock is not None:
             self.prepare(clock)
         #: time spent building the solver (s), the prepared patterns included
@@ -833,7 +834,8 @@ class FastSolver:
             bm[n : 2 * n, 7 + 2 * k] = c * wf[:, k]
         hx, hy = self._zmp_half
         hys = np.where(structure.in_stance, hy + inp.stance_half_width, hy)
-        l0[:n], u0[:n] = -hx, hx
+        hxs = np.where(structure.in_stance, hx + inp.stance_half_length, hx)
+        l0[:n], u0[:n] = -hxs, hxs
         l0[n : 2 * n], u0[n : 2 * n] = -hys, hys
         # kinematic rows (eq. 3.14), fixed predecessors on the right-hand side
         r = 2 * n
@@ -883,6 +885,7 @@ class FastSolver:
         f = np.empty(space.layout.size)
         lower, upper = space.lower, space.upper
         self._scalars[STANCE_HALF_WIDTH] = inp.stance_half_width
+        self._scalars[STANCE_HALF_LENGTH] = inp.stance_half_length
         cycle_data(
             inp.state, inp.tail, self._scalars, self._stability, structure.weight_fixed,
             inp.fixed_positions, space.cos, space.sin, structure.in_stance, structure.previous,
@@ -913,13 +916,16 @@ class FastSolver:
         stance = inp.structure.in_stance
         lx = c * px + sn * py
         ly = c * py - sn * px
-        np.subtract(hx, lx, out=upper[:n])
-        np.subtract(-hx, lx, out=lower[:n])
         if stance[0]:
+            hxs = np.where(stance, hx + inp.stance_half_length, hx)
+            np.subtract(hxs, lx, out=upper[:n])
+            np.subtract(-hxs, lx, out=lower[:n])
             hys = np.where(stance, hy + inp.stance_half_width, hy)
             np.subtract(hys, ly, out=upper[n : 2 * n])
             np.subtract(-hys, ly, out=lower[n : 2 * n])
         else:
+            np.subtract(hx, lx, out=upper[:n])
+            np.subtract(-hx, lx, out=lower[:n])
             np.subtract(hy, ly, out=upper[n : 2 * n])
             np.subtract(-hy, ly, out=lower[n : 2 * n])
         r = 2 * n

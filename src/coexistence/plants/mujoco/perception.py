@@ -16,6 +16,7 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
+from coexistence.perception.sample_clock import CLOCK_TOLERANCE, next_sample_time
 from coexistence.plants.mujoco.scene import FullBodyScene
 
 FloatArray = NDArray[np.float64]
@@ -161,11 +162,11 @@ class ScenePerception:
         force at ``data.time`` (the newest sample at least ``latency`` old; the oldest one
         before that much time has passed)."""
         t = float(data.time)
-        if t + 1e-9 >= self._next:
+        if t + CLOCK_TOLERANCE >= self._next:
             d = distances(self.scene, data, max_distance=self._max)
             true = np.array([d[n] for n in self.names], dtype=float)
             self._queue.append((t, true, tuple(unexpected_contacts(self.scene, data))))
-            self._next = t + self._period
+            self._next = next_sample_time(t, self._period)
         due = [i for i, (ts, _, _) in enumerate(self._queue) if ts <= t - self._latency + 1e-9]
         index = due[-1] if due else 0
         seen_at, true, contacts = self._queue[index]
