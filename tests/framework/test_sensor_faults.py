@@ -174,3 +174,47 @@ def test_the_full_body_takes_a_state_fault_and_a_dropout_without_falling() -> No
     assert metrics["max_fault_standstill_s"] < 1.0
     assert metrics["zmp_left_support_polygon"] is False and metrics["min_zmp_margin_m"] > 0.005
     assert metrics["final_state"] == "stopping" and metrics["final_at_rest"] is True
+
+
+def _resumed_walk_recovery(fault: str, onset: float) -> dict[str, Any]:
+    """The IS-MPC recovery figures of a walk stopped by a 0.3 s ``fault`` at ``onset`` (s) and
+    resumed 1 s after it (the sensor_faults campaign's episode, cut 2.5 s after the onset)."""
+    table = _table(
+        {
+            "sensor": "state" if fault == "state" else "perception",
+            "kind": "nan" if fault == "state" else fault,
+            "start": onset,
+            "end": onset + 0.3,
+        },
+        release=onset + 1.3,
+    )
+    table["events"][0]["goal"] = [2.5, 0.0]
+    table["scenario"]["duration"] = onset + 2.5
+    metrics = run_scenario(parse_scenario(table, source="t")).metrics_json()
+    assert metrics["fell"] is False
+    assert metrics["walks"] == 2  # the resumed walk started
+    recovery = metrics["mpc_recovery"]
+    assert isinstance(recovery, dict)
+    return recovery
+
+
+@pytest.mark.parametrize(("fault", "onset"), [("state", 5.0), ("dropout", 5.2)])
+def test_a_walk_resumed_after_a_fault_stop_needs_no_recovery_ladder(fault, onset) -> None:
+    """A stop can leave one foot ahead with the CoM at rest over it: the resumed walk keeps
+    that foot as its first support (the one nearer the ZMP) and starts inside an
+    initial-stance box lengthened by the feet's offset. Before, both were infeasible in their
+    first cycle and the recovery ladder widened the ZMP box for 26-37 cycles: the state case
+    (the CoM over the right foot, 2.9 cm ahead of the left; the box too short) and the
+    dropout case (the CoM over the left foot, and the right one, 3.4 cm behind it, the first
+    support)."""
+    recovery = _resumed_walk_recovery(fault, onset)
+    assert recovery["widened_cycles"] == 0 and recovery["softened_cycles"] == 0
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("fault", ["state", "nan", "dropout"])
+def test_every_resumed_walk_of_the_sweep_needs_no_recovery_ladder(fault) -> None:
+    """The sensor_faults campaign's onsets (every 0.1 s over two gait cycles from 5 s)."""
+    for onset in np.linspace(5.0, 6.0, 11):
+        recovery = _resumed_walk_recovery(fault, float(onset))
+        assert recovery["widened_cycles"] == 0, (fault, onset, recovery)

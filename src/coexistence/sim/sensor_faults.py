@@ -50,8 +50,11 @@ FaultKind = Literal["nan", "dropout"]
 
 @dataclass(frozen=True)
 class SensorFaultSpec:
-    """``[[sensor_faults]]`` (module docstring): ``sensor`` faulty with ``kind`` from
-    ``start`` to ``end`` (s, loop time, ``0 <= start < end``)."""
+    """``[[sensor_faults]]``: ``sensor`` ("state": the robot's LIP state cannot be measured;
+    "perception": what it perceives of people and obstacles) faulty with ``kind`` ("nan":
+    NaN readings; "dropout": no sample at all, perception only) from ``start`` to ``end``
+    (s, loop time, ``0 <= start < end``). Framework runs; each fault's reaction (the
+    input-fault stop, the time to standstill) is in ``metrics.json``'s ``sensor_faults``."""
 
     sensor: Sensor
     start: float
