@@ -473,25 +473,6 @@ class LoopStats:
     footsteps, solve statistics, stop mode and report."""
 
 
-def _first_swing_and_support(
-    left: Footstep, right: Footstep, com: FloatArray
-) -> tuple[Footstep, Footstep]:
-    """The feet a walk starts with, (swing, support): the first support is the foot nearer the
-    CoM (m, plan frame; at rest over the ZMP), the one carrying more of the weight; the right
-    one on a tie (a robot standing centred, as every walk started before). A stop can leave
-    the CoM at rest over one foot: lifting that one first meant shifting the CoM over the other
-    within the initial stance, infeasible for a CoM 3.4 cm ahead of it (the recovery ladder
-    widened the ZMP box to the sole)."""
-    d_left = math.hypot(com[0] - left.x, com[1] - left.y)
-    d_right = math.hypot(com[0] - right.x, com[1] - right.y)
-    return (right, left) if d_left < d_right - _SUPPORT_TIE else (left, right)
-
-
-#: CoM distances to the two feet within this (m) are a tie: the right foot supports first (a
-#: standing full body sways by a few millimetres).
-_SUPPORT_TIE = 0.01
-
-
 def _initial_state(robot: Robot, feet: tuple[Footstep, Footstep]) -> LipState:
     """The state before the first tick: the robot's measurement, or (a measurement fault
     from the start) at rest above the midpoint of its feet."""
@@ -1000,11 +981,10 @@ class FrameworkLoop:
     def _start_walking(self, t: float) -> None:
         assert self.walking is not None
         left, right = self.feet
-        swing, support = _first_swing_and_support(left, right, self._measurement.state.com)
         mpc = IsMpc(
             self.walking.mpc,
-            initial_swing=swing,
-            initial_support=support,
+            initial_swing=left,
+            initial_support=right,
             start_time=t,
             solver=self.walking.solver,
         )

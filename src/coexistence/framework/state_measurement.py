@@ -59,11 +59,6 @@ class StateMeasurement:
         """When the current fault episode began (s; None: no fault)."""
 
     @property
-    def state(self) -> LipState:
-        """The state of the last :meth:`read` (measured or predicted)."""
-        return self._last
-
-    @property
     def faulty(self) -> bool:
         """This tick's state is predicted, not measured."""
         return self.fault is not None
