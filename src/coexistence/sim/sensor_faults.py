@@ -13,8 +13,10 @@ Each fault acts over ``[start, end)`` (s, loop time) on one sensor:
   stays the latest): once it is older than the loop's ``perception_timeout``, d_uo is missing,
   stale after the supervisor's input timeout: the stop.
 
-The injectors wrap the simulated robot and perception for the loop; the recording, the metrics
-and the people stay ground truth.
+The injectors wrap the simulated robot and perception for the loop; the people and the metrics
+stay ground truth (the reduced model records the state the loop planned from, which through a
+state fault is the predicted one: the plant's own to rounding, the plant being the LIP; the full
+body records its simulator's state).
 """
 
 from __future__ import annotations
