@@ -626,7 +626,6 @@ def build_run(scenario: Scenario, robot: RobotConstants, *, video: bool = False)
     if evasion.choice != "predicted":
         safety = None  # the thesis rule; the tracks still map static objects (E1 deadlock)
     faults = scenario.sensor_faults
-    perception_section = scenario.perception_section()
     loop = FrameworkLoop(
         supervisor=supervisor,
         robot=FaultyStateRobot(plant, faults, start_time) if faults else plant,
@@ -647,7 +646,7 @@ def build_run(scenario: Scenario, robot: RobotConstants, *, video: bool = False)
         walking=walking,
         body=body_settings(scenario, robot, full is not None),
         planned=planned,
-        perception_timeout=PERCEPTION_TIMEOUT_PERIODS / perception_section.rate + dt,
+        perception_timeout=PERCEPTION_TIMEOUT_PERIODS / perception.section.rate + dt,
     )
     if game_task is not None:
         game_task.bind(lambda: plant.world_com[:2], lambda: loop.heading)
